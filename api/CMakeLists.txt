@@ -1,0 +1,19 @@
+# shadelab_api: JSON and PNG to and from core types, validation. core + nlohmann + OIIO.
+add_library(shadelab_api STATIC
+  problem.cpp
+  json_parse.cpp
+  json_reader.cpp
+  png_codec.cpp
+  operation.cpp
+)
+add_library(shadelab::api ALIAS shadelab_api)
+target_include_directories(shadelab_api PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(shadelab_api
+  PUBLIC shadelab::core nlohmann_json::nlohmann_json
+  PRIVATE OpenImageIO::OpenImageIO shadelab_warnings)
+target_compile_definitions(shadelab_api PRIVATE SHADELAB_VERSION="${SHADELAB_RENDERER_VERSION}")
+
+add_subdirectory(fill)        # POST /v1/fill
+add_subdirectory(render)      # POST /v1/render
+add_subdirectory(transform)   # POST /v1/transform, /v1/check, problem sets
+add_subdirectory(compare)     # POST /v1/compare

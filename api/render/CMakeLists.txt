@@ -1,0 +1,1 @@
+target_sources(shadelab_api PRIVATE render_request.cpp)

@@ -1,0 +1,1 @@
+target_sources(shadelab_api PRIVATE transform_request.cpp)

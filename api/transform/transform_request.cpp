@@ -1,0 +1,17 @@
+// Placeholder until the transform issue lands: answers 501 so nothing pretends to work.
+#include "api/kinds.h"
+
+namespace shadelab::api {
+Prepared prepare_transform(const nlohmann::json&, const Limits&) {
+    Problem p;
+    p.status = 501;
+    p.detail = "not implemented yet";
+    return std::unexpected(p);
+}
+Prepared prepare_check(const nlohmann::json&, const Limits&) {
+    Problem p;
+    p.status = 501;
+    p.detail = "not implemented yet";
+    return std::unexpected(p);
+}
+}  // namespace shadelab::api

@@ -1,0 +1,1 @@
+# Sources of core/compare: target_sources(shadelab_core PRIVATE ...)

@@ -1,0 +1,33 @@
+#include "core/image/image.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace shadelab::core {
+
+Image8::Image8(int w, int h, Rgb8 fill) : width(w), height(h) {
+    rgb.resize(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 3);
+    for (std::size_t i = 0; i < rgb.size(); i += 3) {
+        rgb[i] = fill[0];
+        rgb[i + 1] = fill[1];
+        rgb[i + 2] = fill[2];
+    }
+}
+
+void Image8::fill_span(int y, int x0, int x1, Rgb8 c) noexcept {
+    std::uint8_t* p = rgb.data() + index(x0, y);
+    for (int x = x0; x < x1; ++x, p += 3) {
+        p[0] = c[0];
+        p[1] = c[1];
+        p[2] = c[2];
+    }
+}
+
+std::uint8_t quantize(double v, double gamma) noexcept {
+    if (!(v > 0.0)) return 0;  // also maps NaN to 0
+    if (v >= 1.0) return 255;
+    if (gamma != 1.0) v = std::pow(v, 1.0 / gamma);
+    return static_cast<std::uint8_t>(std::floor(255.0 * v + 0.5));
+}
+
+}  // namespace shadelab::core

@@ -1,0 +1,1 @@
+# Sources of core/raster: target_sources(shadelab_core PRIVATE ...)

@@ -1,0 +1,1 @@
+# Sources of core/render: target_sources(shadelab_core PRIVATE ...)

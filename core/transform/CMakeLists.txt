@@ -1,0 +1,1 @@
+# Sources of core/transform: target_sources(shadelab_core PRIVATE ...)

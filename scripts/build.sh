@@ -1,0 +1,7 @@
+#!/usr/bin/env bash
+# Configures and builds one CMake preset (default: release). Usage: scripts/build.sh [PRESET] [TARGET...]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+preset=${1:-release}; shift || true
+cmake --preset "$preset" >/dev/null
+cmake --build --preset "$preset" --parallel "${SHADELAB_JOBS:-$(nproc)}" ${1:+--target "$@"}

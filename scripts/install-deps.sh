@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Installs the Debian packages shadelab needs to build, test and benchmark.
+# Idempotent: runs `apt-get update` and `apt-get install` only when something is missing.
+# Usage: scripts/install-deps.sh [--runtime]   (--runtime: only what the server binary needs)
+set -euo pipefail
+
+build_pkgs=(
+  build-essential cmake ninja-build ccache pkg-config git
+  libboost-dev            # Boost 1.74 headers: Beast, Asio, Multiprecision
+  nlohmann-json3-dev
+  libopenimageio-dev
+  libglm-dev
+  libcli11-dev
+  libgtest-dev libgmock-dev
+  libbenchmark-dev
+  python3 curl wrk
+)
+runtime_pkgs=(libopenimageio2.4 ca-certificates curl)
+
+if [[ "${1:-}" == "--runtime" ]]; then
+  want=("${runtime_pkgs[@]}")
+else
+  want=("${build_pkgs[@]}")
+fi
+
+missing=()
+for p in "${want[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if ((${#missing[@]} == 0)); then
+  echo "install-deps: all ${#want[@]} packages present"
+  exit 0
+fi
+
+echo "install-deps: installing ${missing[*]}"
+if [[ $(id -u) -ne 0 ]]; then SUDO=sudo; else SUDO=; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,36 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# shadelab_test(NAME n LABEL unit|golden|server SOURCES ... [LIBS ...])
+function(shadelab_test)
+  cmake_parse_arguments(T "" "NAME;LABEL" "SOURCES;LIBS" ${ARGN})
+  add_executable(${T_NAME} ${T_SOURCES})
+  target_link_libraries(${T_NAME} PRIVATE shadelab::api ${T_LIBS} GTest::gtest_main GTest::gmock
+                        shadelab_warnings)
+  target_compile_definitions(${T_NAME} PRIVATE
+    SHADELAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SHADELAB_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(${T_NAME} PROPERTIES LABELS ${T_LABEL} DISCOVERY_TIMEOUT 120)
+endfunction()
+
+# The layering rule of STYLE.md: core is std + GLM only. Boost, nlohmann and OIIO headers all
+# live in /usr/include, so target dependencies alone cannot catch a stray include: this can.
+add_test(NAME layering.core_is_std_and_glm_only
+  COMMAND sh -c "! grep -rnE '#include *[<\"](boost/|nlohmann/|OpenImageIO/|CLI/)' '${PROJECT_SOURCE_DIR}/core'")
+set_tests_properties(layering.core_is_std_and_glm_only PROPERTIES LABELS unit)
+
+shadelab_test(NAME foundation_test LABEL unit SOURCES
+  core/image/image_test.cpp
+  api/json_parse_test.cpp
+  api/json_reader_test.cpp
+  api/png_codec_test.cpp
+  LIBS OpenImageIO::OpenImageIO)
+
+add_subdirectory(core/raster)      # fill issue
+add_subdirectory(core/render)      # renderer issue
+add_subdirectory(core/transform)   # transform issue
+add_subdirectory(core/compare)     # grading issue
+add_subdirectory(api/fill)
+add_subdirectory(api/render)
+add_subdirectory(api/transform)
+add_subdirectory(api/compare)
+add_subdirectory(server)           # HTTP service issue

@@ -1,0 +1,1 @@
+# Tests of api/compare: shadelab_test(NAME ... LABEL ... SOURCES ...)

@@ -1,0 +1,1 @@
+# Tests of api/fill: shadelab_test(NAME ... LABEL ... SOURCES ...)

@@ -1,0 +1,1 @@
+# Tests of api/render: shadelab_test(NAME ... LABEL ... SOURCES ...)

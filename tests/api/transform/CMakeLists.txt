@@ -1,0 +1,1 @@
+# Tests of api/transform: shadelab_test(NAME ... LABEL ... SOURCES ...)

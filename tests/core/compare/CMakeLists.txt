@@ -1,0 +1,1 @@
+# Tests of core/compare: shadelab_test(NAME ... LABEL ... SOURCES ...)

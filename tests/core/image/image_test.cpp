@@ -1,0 +1,34 @@
+#include "core/image/image.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace shadelab::core {
+namespace {
+
+TEST(Quantize, RoundsHalfUpAfterClamp) {
+    // API.md: round_half_up(255 * clamp(I, 0, 1)^(1/gamma)).
+    EXPECT_EQ(quantize(-0.5), 0);
+    EXPECT_EQ(quantize(0.0), 0);
+    EXPECT_EQ(quantize(1.0), 255);
+    EXPECT_EQ(quantize(7.0), 255);
+    EXPECT_EQ(quantize(0.5), 128);              // 127.5 rounds up
+    EXPECT_EQ(quantize(0.5 / 255.0), 1);        // 0.5 rounds up
+    EXPECT_EQ(quantize(0.49 / 255.0), 0);
+    EXPECT_EQ(quantize(std::nan("")), 0);
+    EXPECT_EQ(quantize(0.25, 2.0), 128);        // sqrt(0.25) = 0.5
+}
+
+TEST(Image8, FillSpanIsHalfOpen) {
+    Image8 img(4, 2, {1, 2, 3});
+    img.fill_span(1, 1, 3, {9, 9, 9});
+    EXPECT_EQ(img.at(0, 1), (Rgb8{1, 2, 3}));
+    EXPECT_EQ(img.at(1, 1), (Rgb8{9, 9, 9}));
+    EXPECT_EQ(img.at(2, 1), (Rgb8{9, 9, 9}));
+    EXPECT_EQ(img.at(3, 1), (Rgb8{1, 2, 3}));
+    EXPECT_EQ(img.at(1, 0), (Rgb8{1, 2, 3}));
+}
+
+}  // namespace
+}  // namespace shadelab::core

@@ -1,0 +1,1 @@
+# Tests of core/raster: shadelab_test(NAME ... LABEL ... SOURCES ...)

@@ -1,0 +1,1 @@
+# Tests of core/render: shadelab_test(NAME ... LABEL ... SOURCES ...)

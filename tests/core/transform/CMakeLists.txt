@@ -1,0 +1,1 @@
+# Tests of core/transform: shadelab_test(NAME ... LABEL ... SOURCES ...)

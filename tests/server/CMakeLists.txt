@@ -1,0 +1,1 @@
+# Tests of server: shadelab_test(NAME ... LABEL ... SOURCES ...)

@@ -1,1 +1,1 @@
-target_sources(shadelab_api PRIVATE transform_request.cpp)
+target_sources(shadelab_api PRIVATE transform_request.cpp problems.cpp)

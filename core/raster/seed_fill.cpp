@@ -1,0 +1,179 @@
+/// \file
+/// Seed fills ("контроль связности", the lecture's "Заполнение областей").
+///
+/// The pixel stack is the lecture's algorithm as written: 1. push the seed; 2. while the stack is
+/// not empty: 3. pop a pixel; 4. repaint it; 5. look at its neighbours; 6. push those that are
+/// neither repainted nor boundary; 7. repeat. A pixel can be pushed by several neighbours before
+/// it is popped; the second pop finds it already repainted and repainting it again changes
+/// nothing, so it is skipped (and not counted or recorded twice).
+///
+/// Neighbour order (the lecture's figure "Порядок перебора соседних пикселей" is not in the text;
+/// this is the classic counter-clockwise order of Rogers, "Procedural Elements for Computer
+/// Graphics", starting to the right): 4-connected right, up, left, down; 8-connected right,
+/// up-right, up, up-left, left, down-left, down, down-right. "Up" is y - 1 (y grows downwards).
+/// Neighbours are pushed in that order, so the last one pushed (down) is the next repainted.
+///
+/// The span fill (A. R. Smith, "Tint Fill", SIGGRAPH 1979; Heckbert, "A Seed Fill Algorithm",
+/// Graphics Gems 1990) pops a seed pixel, extends it left and right to the whole open run of its
+/// row, repaints the run, then pushes one seed per open run of the rows above and below that
+/// touches it (8-connected: the run widened by one pixel each side). Its stack holds runs rather
+/// than pixels, so it is much smaller and each pixel is examined a bounded number of times.
+///
+/// Both repaint exactly the connected component of the seed among the open cells, so their pixel
+/// sets are identical; only the order differs.
+
+#include "core/raster/seed_fill.h"
+
+#include <array>
+#include <limits>
+
+namespace shadelab::core {
+namespace {
+
+constexpr std::int64_t kPollInterval = 1 << 16;
+
+struct Step {
+    int dx, dy;
+};
+// Counter-clockwise from the right (see the file comment); y down, so "up" is dy = -1.
+constexpr std::array<Step, 4> kNeighbours4{{{1, 0}, {0, -1}, {-1, 0}, {0, 1}}};
+constexpr std::array<Step, 8> kNeighbours8{
+    {{1, 0}, {1, -1}, {0, -1}, {-1, -1}, {-1, 0}, {-1, 1}, {0, 1}, {1, 1}}};
+
+/// Checks for cancellation and reports progress every kPollInterval pixels.
+class Poller {
+public:
+    Poller(RunControl* control, std::int64_t total) : control_(control), total_(total) {}
+    /// False when the fill must stop.
+    bool tick(std::int64_t filled) {
+        if (control_ == nullptr || filled < next_) return true;
+        next_ = filled + kPollInterval;
+        if (control_->canceled()) return false;
+        // The component's size is unknown in advance; the canvas bounds it.
+        control_->set_progress(static_cast<double>(filled) / static_cast<double>(total_));
+        return true;
+    }
+
+private:
+    RunControl* control_;
+    std::int64_t total_;
+    std::int64_t next_ = kPollInterval;
+};
+
+template <std::size_t N>
+Result<SeedFillStats> pixel_stack(RegionMask& region, std::uint32_t seed,
+                                  const std::array<Step, N>& neighbours, Poller& poll,
+                                  std::vector<std::uint32_t>* order) {
+    SeedFillStats stats;
+    const int w = region.width, h = region.height;
+    std::uint8_t* cells = region.cells.data();
+    std::vector<std::uint32_t> stack;
+    // 1. Push the seed.
+    stack.push_back(seed);
+    stats.pushes = 1;
+    stats.largest_stack = 1;
+    // 2. While the stack is not empty:
+    while (!stack.empty()) {
+        // 3. Take a pixel from the stack.
+        const std::uint32_t p = stack.back();
+        stack.pop_back();
+        if (cells[p] == RegionMask::kFilled) continue;  // pushed twice, already repainted
+        // 4. Repaint it.
+        cells[p] = RegionMask::kFilled;
+        ++stats.pixels;
+        if (order != nullptr) order->push_back(p);
+        if (!poll.tick(stats.pixels)) return fail(ErrorCode::kCanceled, "seed fill canceled");
+        // 5.-6. Push the neighbours that are neither repainted nor boundary.
+        const int x = static_cast<int>(p % static_cast<std::uint32_t>(w));
+        const int y = static_cast<int>(p / static_cast<std::uint32_t>(w));
+        for (const Step s : neighbours) {
+            const int nx = x + s.dx, ny = y + s.dy;
+            if (nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
+            const std::uint32_t q =
+                static_cast<std::uint32_t>(ny) * static_cast<std::uint32_t>(w) +
+                static_cast<std::uint32_t>(nx);
+            if (cells[q] != RegionMask::kOpen) continue;
+            stack.push_back(q);
+            ++stats.pushes;
+        }
+        if (static_cast<std::int64_t>(stack.size()) > stats.largest_stack)
+            stats.largest_stack = static_cast<std::int64_t>(stack.size());
+    }
+    return stats;
+}
+
+Result<SeedFillStats> span_fill(RegionMask& region, std::uint32_t seed, bool eight, Poller& poll,
+                                std::vector<std::uint32_t>* order) {
+    SeedFillStats stats;
+    const int w = region.width, h = region.height;
+    const auto uw = static_cast<std::uint32_t>(w);
+    std::uint8_t* cells = region.cells.data();
+    std::vector<std::uint32_t> stack;
+    stack.push_back(seed);
+    stats.pushes = 1;
+    stats.largest_stack = 1;
+    const int widen = eight ? 1 : 0;
+    while (!stack.empty()) {
+        const std::uint32_t p = stack.back();
+        stack.pop_back();
+        if (cells[p] != RegionMask::kOpen) continue;  // filled since it was pushed
+        const int y = static_cast<int>(p / uw);
+        const int x = static_cast<int>(p % uw);
+        std::uint8_t* row = cells + static_cast<std::size_t>(y) * uw;
+        // Extend to the whole open run of this row.
+        int xl = x, xr = x + 1;
+        while (xl > 0 && row[xl - 1] == RegionMask::kOpen) --xl;
+        while (xr < w && row[xr] == RegionMask::kOpen) ++xr;
+        // Repaint it, left to right.
+        for (int i = xl; i < xr; ++i) row[i] = RegionMask::kFilled;
+        if (order != nullptr) {
+            const std::uint32_t base = static_cast<std::uint32_t>(y) * uw;
+            for (int i = xl; i < xr; ++i) order->push_back(base + static_cast<std::uint32_t>(i));
+        }
+        stats.pixels += xr - xl;
+        ++stats.spans;
+        if (!poll.tick(stats.pixels)) return fail(ErrorCode::kCanceled, "seed fill canceled");
+        // One seed per open run touching [xl - widen, xr + widen) in the rows below and above
+        // (below pushed first, so the row above is explored first, as the pixel stack does).
+        const int lo = xl - widen < 0 ? 0 : xl - widen;
+        const int hi = xr + widen > w ? w : xr + widen;
+        for (const int ny : {y + 1, y - 1}) {
+            if (ny < 0 || ny >= h) continue;
+            const std::uint8_t* nrow = cells + static_cast<std::size_t>(ny) * uw;
+            const std::uint32_t base = static_cast<std::uint32_t>(ny) * uw;
+            int i = lo;
+            while (i < hi) {
+                if (nrow[i] != RegionMask::kOpen) {
+                    ++i;
+                    continue;
+                }
+                stack.push_back(base + static_cast<std::uint32_t>(i));
+                ++stats.pushes;
+                while (i < hi && nrow[i] == RegionMask::kOpen) ++i;
+            }
+        }
+        if (static_cast<std::int64_t>(stack.size()) > stats.largest_stack)
+            stats.largest_stack = static_cast<std::int64_t>(stack.size());
+    }
+    return stats;
+}
+
+}  // namespace
+
+Result<SeedFillStats> seed_fill(RegionMask& region, glm::ivec2 seed, const SeedFillOptions& options,
+                                RunControl* control, std::vector<std::uint32_t>* order) {
+    if (!region.contains(seed.x, seed.y))
+        return fail(ErrorCode::kInvalidArgument, "the seed is outside the canvas");
+    if (region.cells.size() > std::numeric_limits<std::uint32_t>::max())
+        return fail(ErrorCode::kInvalidArgument, "the canvas is too large for a seed fill");
+    if (region.at(seed.x, seed.y) != RegionMask::kOpen)
+        return fail(ErrorCode::kInvalidArgument, "the seed is on a boundary pixel");
+    const auto start = static_cast<std::uint32_t>(region.index(seed.x, seed.y));
+    Poller poll(control, static_cast<std::int64_t>(region.cells.size()));
+    const bool eight = options.connectivity == Connectivity::k8;
+    if (options.method == SeedFillMethod::kSpan) return span_fill(region, start, eight, poll, order);
+    return eight ? pixel_stack(region, start, kNeighbours8, poll, order)
+                 : pixel_stack(region, start, kNeighbours4, poll, order);
+}
+
+}  // namespace shadelab::core

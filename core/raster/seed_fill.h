@@ -1,0 +1,49 @@
+#pragma once
+/// \file
+/// Seed fill ("контроль связности"): repaint the connected component of a seed pixel through
+/// 4- or 8-neighbours, on a RegionMask (open / blocked / filled cells). Two algorithms with
+/// identical pixel sets: the lecture's pixel stack and the span (scanline) fill, the fast default.
+
+#include <cstdint>
+#include <vector>
+
+#include <glm/vec2.hpp>
+
+#include "core/common/result.h"
+#include "core/common/run_control.h"
+#include "core/raster/connectivity.h"
+#include "core/raster/region_mask.h"
+
+namespace shadelab::core {
+
+enum class SeedFillMethod {
+    kPixelStack,  ///< the lecture's algorithm: a stack of single pixels
+    kSpan,        ///< scanline fill: a stack of seeds, each filling a whole run of a row
+};
+
+struct SeedFillOptions {
+    Connectivity connectivity = Connectivity::k4;
+    SeedFillMethod method = SeedFillMethod::kSpan;
+};
+
+/// What a seed fill did.
+struct SeedFillStats {
+    std::int64_t pixels = 0;         ///< pixels repainted
+    std::int64_t spans = 0;          ///< runs filled (span fill); 0 for the pixel stack
+    std::int64_t pushes = 0;         ///< entries pushed on the stack
+    std::int64_t largest_stack = 0;  ///< most entries on the stack at once
+};
+
+/// Fills the component of `seed` among the kOpen cells of `region`, turning them to kFilled.
+/// Cells already kFilled (an earlier fill) are neither entered nor passed through. When `order`
+/// is given, the index (y * width + x) of every repainted pixel is appended in the order it was
+/// repainted. Polls `control` (may be null) every 64 Ki pixels.
+/// Memory: the stack holds 4-byte entries; the pixel stack may push a pixel once per filled
+/// neighbour (at most connectivity x pixels entries), the span fill one entry per run touched.
+/// Errors: kInvalidArgument when the seed is outside the mask or not kOpen, or the mask has
+/// 2^32 pixels or more; kCanceled when `control` asked to stop (the mask is then partly filled).
+Result<SeedFillStats> seed_fill(RegionMask& region, glm::ivec2 seed, const SeedFillOptions& options,
+                                RunControl* control = nullptr,
+                                std::vector<std::uint32_t>* order = nullptr);
+
+}  // namespace shadelab::core

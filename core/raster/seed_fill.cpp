@@ -26,6 +26,7 @@
 
 #include <array>
 #include <limits>
+#include <optional>
 
 namespace shadelab::core {
 namespace {
@@ -60,13 +61,41 @@ private:
     std::int64_t next_ = kPollInterval;
 };
 
-template <std::size_t N>
-Result<SeedFillStats> pixel_stack(RegionMask& region, std::uint32_t seed,
+/// The open/blocked/filled cells of a RegionMask.
+class MaskCells {
+public:
+    explicit MaskCells(RegionMask& m) : cells_(m.cells.data()) {}
+    [[nodiscard]] bool open(std::uint32_t i) const { return cells_[i] == RegionMask::kOpen; }
+    [[nodiscard]] bool filled(std::uint32_t i) const { return cells_[i] == RegionMask::kFilled; }
+    void fill(std::uint32_t i) { cells_[i] = RegionMask::kFilled; }
+
+private:
+    std::uint8_t* cells_;
+};
+
+/// Pixels of one colour in an image, minus those already kFilled in `taken`.
+class ColourCells {
+public:
+    ColourCells(const Image8& image, RegionMask& taken, Rgb8 colour)
+        : rgb_(image.rgb.data()), taken_(taken.cells.data()), c_(colour) {}
+    [[nodiscard]] bool open(std::uint32_t i) const {
+        const std::uint8_t* p = rgb_ + static_cast<std::size_t>(i) * 3;
+        return taken_[i] != RegionMask::kFilled && p[0] == c_[0] && p[1] == c_[1] && p[2] == c_[2];
+    }
+    [[nodiscard]] bool filled(std::uint32_t i) const { return taken_[i] == RegionMask::kFilled; }
+    void fill(std::uint32_t i) { taken_[i] = RegionMask::kFilled; }
+
+private:
+    const std::uint8_t* rgb_;
+    std::uint8_t* taken_;
+    Rgb8 c_;
+};
+
+template <class Cells, std::size_t N>
+Result<SeedFillStats> pixel_stack(Cells cells, int w, int h, std::uint32_t seed,
                                   const std::array<Step, N>& neighbours, Poller& poll,
                                   std::vector<std::uint32_t>* order) {
     SeedFillStats stats;
-    const int w = region.width, h = region.height;
-    std::uint8_t* cells = region.cells.data();
     std::vector<std::uint32_t> stack;
     // 1. Push the seed.
     stack.push_back(seed);
@@ -77,9 +106,9 @@ Result<SeedFillStats> pixel_stack(RegionMask& region, std::uint32_t seed,
         // 3. Take a pixel from the stack.
         const std::uint32_t p = stack.back();
         stack.pop_back();
-        if (cells[p] == RegionMask::kFilled) continue;  // pushed twice, already repainted
+        if (cells.filled(p)) continue;  // pushed twice, already repainted
         // 4. Repaint it.
-        cells[p] = RegionMask::kFilled;
+        cells.fill(p);
         ++stats.pixels;
         if (order != nullptr) order->push_back(p);
         if (!poll.tick(stats.pixels)) return fail(ErrorCode::kCanceled, "seed fill canceled");
@@ -92,7 +121,7 @@ Result<SeedFillStats> pixel_stack(RegionMask& region, std::uint32_t seed,
             const std::uint32_t q =
                 static_cast<std::uint32_t>(ny) * static_cast<std::uint32_t>(w) +
                 static_cast<std::uint32_t>(nx);
-            if (cells[q] != RegionMask::kOpen) continue;
+            if (!cells.open(q)) continue;
             stack.push_back(q);
             ++stats.pushes;
         }
@@ -102,12 +131,11 @@ Result<SeedFillStats> pixel_stack(RegionMask& region, std::uint32_t seed,
     return stats;
 }
 
-Result<SeedFillStats> span_fill(RegionMask& region, std::uint32_t seed, bool eight, Poller& poll,
-                                std::vector<std::uint32_t>* order) {
+template <class Cells>
+Result<SeedFillStats> span_fill(Cells cells, int w, int h, std::uint32_t seed, bool eight,
+                                Poller& poll, std::vector<std::uint32_t>* order) {
     SeedFillStats stats;
-    const int w = region.width, h = region.height;
     const auto uw = static_cast<std::uint32_t>(w);
-    std::uint8_t* cells = region.cells.data();
     std::vector<std::uint32_t> stack;
     stack.push_back(seed);
     stats.pushes = 1;
@@ -116,20 +144,19 @@ Result<SeedFillStats> span_fill(RegionMask& region, std::uint32_t seed, bool eig
     while (!stack.empty()) {
         const std::uint32_t p = stack.back();
         stack.pop_back();
-        if (cells[p] != RegionMask::kOpen) continue;  // filled since it was pushed
+        if (!cells.open(p)) continue;  // filled since it was pushed
         const int y = static_cast<int>(p / uw);
         const int x = static_cast<int>(p % uw);
-        std::uint8_t* row = cells + static_cast<std::size_t>(y) * uw;
+        const std::uint32_t row = static_cast<std::uint32_t>(y) * uw;
+        auto at = [row](int i) { return row + static_cast<std::uint32_t>(i); };
         // Extend to the whole open run of this row.
         int xl = x, xr = x + 1;
-        while (xl > 0 && row[xl - 1] == RegionMask::kOpen) --xl;
-        while (xr < w && row[xr] == RegionMask::kOpen) ++xr;
+        while (xl > 0 && cells.open(at(xl - 1))) --xl;
+        while (xr < w && cells.open(at(xr))) ++xr;
         // Repaint it, left to right.
-        for (int i = xl; i < xr; ++i) row[i] = RegionMask::kFilled;
-        if (order != nullptr) {
-            const std::uint32_t base = static_cast<std::uint32_t>(y) * uw;
-            for (int i = xl; i < xr; ++i) order->push_back(base + static_cast<std::uint32_t>(i));
-        }
+        for (int i = xl; i < xr; ++i) cells.fill(at(i));
+        if (order != nullptr)
+            for (int i = xl; i < xr; ++i) order->push_back(at(i));
         stats.pixels += xr - xl;
         ++stats.spans;
         if (!poll.tick(stats.pixels)) return fail(ErrorCode::kCanceled, "seed fill canceled");
@@ -139,17 +166,16 @@ Result<SeedFillStats> span_fill(RegionMask& region, std::uint32_t seed, bool eig
         const int hi = xr + widen > w ? w : xr + widen;
         for (const int ny : {y + 1, y - 1}) {
             if (ny < 0 || ny >= h) continue;
-            const std::uint8_t* nrow = cells + static_cast<std::size_t>(ny) * uw;
             const std::uint32_t base = static_cast<std::uint32_t>(ny) * uw;
             int i = lo;
             while (i < hi) {
-                if (nrow[i] != RegionMask::kOpen) {
+                if (!cells.open(base + static_cast<std::uint32_t>(i))) {
                     ++i;
                     continue;
                 }
                 stack.push_back(base + static_cast<std::uint32_t>(i));
                 ++stats.pushes;
-                while (i < hi && nrow[i] == RegionMask::kOpen) ++i;
+                while (i < hi && cells.open(base + static_cast<std::uint32_t>(i))) ++i;
             }
         }
         if (static_cast<std::int64_t>(stack.size()) > stats.largest_stack)
@@ -158,22 +184,44 @@ Result<SeedFillStats> span_fill(RegionMask& region, std::uint32_t seed, bool eig
     return stats;
 }
 
+template <class Cells>
+Result<SeedFillStats> run(Cells cells, int w, int h, glm::ivec2 seed, const SeedFillOptions& options,
+                          RunControl* control, std::vector<std::uint32_t>* order) {
+    const auto start = static_cast<std::uint32_t>(seed.y) * static_cast<std::uint32_t>(w) +
+                       static_cast<std::uint32_t>(seed.x);
+    if (!cells.open(start))
+        return fail(ErrorCode::kInvalidArgument, "the seed is on a boundary pixel");
+    Poller poll(control, std::int64_t{w} * h);
+    const bool eight = options.connectivity == Connectivity::k8;
+    if (options.method == SeedFillMethod::kSpan) return span_fill(cells, w, h, start, eight, poll, order);
+    return eight ? pixel_stack(cells, w, h, start, kNeighbours8, poll, order)
+                 : pixel_stack(cells, w, h, start, kNeighbours4, poll, order);
+}
+
+std::optional<Error> check_size(int w, int h, glm::ivec2 seed) {
+    if (seed.x < 0 || seed.y < 0 || seed.x >= w || seed.y >= h)
+        return Error{ErrorCode::kInvalidArgument, "the seed is outside the canvas"};
+    if (std::int64_t{w} * h > std::int64_t{std::numeric_limits<std::uint32_t>::max()})
+        return Error{ErrorCode::kInvalidArgument, "the canvas is too large for a seed fill"};
+    return std::nullopt;
+}
+
 }  // namespace
 
 Result<SeedFillStats> seed_fill(RegionMask& region, glm::ivec2 seed, const SeedFillOptions& options,
                                 RunControl* control, std::vector<std::uint32_t>* order) {
-    if (!region.contains(seed.x, seed.y))
-        return fail(ErrorCode::kInvalidArgument, "the seed is outside the canvas");
-    if (region.cells.size() > std::numeric_limits<std::uint32_t>::max())
-        return fail(ErrorCode::kInvalidArgument, "the canvas is too large for a seed fill");
-    if (region.at(seed.x, seed.y) != RegionMask::kOpen)
-        return fail(ErrorCode::kInvalidArgument, "the seed is on a boundary pixel");
-    const auto start = static_cast<std::uint32_t>(region.index(seed.x, seed.y));
-    Poller poll(control, static_cast<std::int64_t>(region.cells.size()));
-    const bool eight = options.connectivity == Connectivity::k8;
-    if (options.method == SeedFillMethod::kSpan) return span_fill(region, start, eight, poll, order);
-    return eight ? pixel_stack(region, start, kNeighbours8, poll, order)
-                 : pixel_stack(region, start, kNeighbours4, poll, order);
+    if (auto e = check_size(region.width, region.height, seed)) return std::unexpected(*e);
+    return run(MaskCells(region), region.width, region.height, seed, options, control, order);
+}
+
+Result<SeedFillStats> seed_fill_colour(const Image8& image, RegionMask& taken, glm::ivec2 seed,
+                                       const SeedFillOptions& options, RunControl* control,
+                                       std::vector<std::uint32_t>* order) {
+    if (auto e = check_size(image.width, image.height, seed)) return std::unexpected(*e);
+    if (taken.width != image.width || taken.height != image.height)
+        return fail(ErrorCode::kInvalidArgument, "the mask and the image differ in size");
+    return run(ColourCells(image, taken, image.at(seed.x, seed.y)), image.width, image.height, seed,
+               options, control, order);
 }
 
 }  // namespace shadelab::core

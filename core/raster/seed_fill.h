@@ -46,4 +46,14 @@ Result<SeedFillStats> seed_fill(RegionMask& region, glm::ivec2 seed, const SeedF
                                 RunControl* control = nullptr,
                                 std::vector<std::uint32_t>* order = nullptr);
 
+/// `region: "interior"` straight on an image (no mask to build): fills the component of `seed`
+/// among the pixels of exactly the seed's colour in `image` that are not kFilled in `taken`
+/// (same size as the image), marking them kFilled there. Seeds filled one after another on the
+/// same `taken` never refill a pixel. Errors as seed_fill (kInvalidArgument also when the seed is
+/// already taken or the sizes differ).
+Result<SeedFillStats> seed_fill_colour(const Image8& image, RegionMask& taken, glm::ivec2 seed,
+                                       const SeedFillOptions& options,
+                                       RunControl* control = nullptr,
+                                       std::vector<std::uint32_t>* order = nullptr);
+
 }  // namespace shadelab::core

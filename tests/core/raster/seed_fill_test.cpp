@@ -173,6 +173,16 @@ TEST(SeedFill, MatchesBfsOnRandomRasters) {
                         }
                         EXPECT_LE(st->largest_stack, st->pushes);
                         got[m == SeedFillMethod::kSpan] = f;
+                        if (interior) {
+                            // The same fill straight on the image's colours.
+                            RegionMask taken(img.width, img.height);
+                            const auto sc = seed_fill_colour(
+                                img, taken, seed,
+                                {conn == 4 ? Connectivity::k4 : Connectivity::k8, m});
+                            ASSERT_TRUE(sc.has_value());
+                            EXPECT_EQ(filled_of(taken), ref) << c.name;
+                            EXPECT_EQ(sc->pixels, st->pixels);
+                        }
                         filled_total += st->pixels;
                     }
                     EXPECT_EQ(got[0], got[1]);

@@ -5,4 +5,5 @@ target_sources(shadelab_core PRIVATE
   outline.cpp
   region_mask.cpp
   seed_fill.cpp
+  fill_scene.cpp
 )

@@ -51,7 +51,9 @@ public:
         next_ = filled + kPollInterval;
         if (control_->canceled()) return false;
         // The component's size is unknown in advance; the canvas bounds it.
-        control_->set_progress(static_cast<double>(filled) / static_cast<double>(total_));
+        // Never backwards: a caller running several fills reports its own progress too.
+        const double f = static_cast<double>(filled) / static_cast<double>(total_);
+        if (f > control_->progress()) control_->set_progress(f);
         return true;
     }
 

@@ -1,11 +1,342 @@
-// Placeholder until the fill issue lands: answers 501 so nothing pretends to work.
+/// \file
+/// POST /v1/fill: validation (api/json_reader.h, every error with its JSON pointer) and the Task
+/// that runs core::fill_scene and reports stats.
+
+#include "api/fill/fill_request.h"
+
+#include <chrono>
+#include <climits>
+#include <cmath>
+#include <string>
+
+#include "api/json_reader.h"
 #include "api/kinds.h"
+#include "api/png_codec.h"
+#include "core/raster/outline.h"
 
 namespace shadelab::api {
-Prepared prepare_fill(const nlohmann::json&, const Limits&) {
-    Problem p;
-    p.status = 501;
-    p.detail = "not implemented yet";
-    return std::unexpected(p);
+namespace {
+
+using core::Rgb8;
+
+Rgb8 to_rgb8(const glm::dvec3& c) {
+    return {core::quantize(c.x), core::quantize(c.y), core::quantize(c.z)};
 }
+
+std::string rgb_text(Rgb8 c) {
+    return "[" + std::to_string(c[0]) + ", " + std::to_string(c[1]) + ", " + std::to_string(c[2]) +
+           "] (bytes)";
+}
+
+/// Adds the errors of a problem (a failed PNG decode) to `errors`, keeping 413 as a limit.
+void merge(const Problem& p, const std::string& pointer, Errors& errors) {
+    if (p.errors.empty()) {
+        if (p.status == 413) errors.add_limit(pointer, p.detail);
+        else errors.add(pointer, p.detail);
+        return;
+    }
+    for (const FieldError& e : p.errors) {
+        if (p.status == 413) errors.add_limit(e.pointer, e.message);
+        else errors.add(e.pointer, e.message);
+    }
+}
+
+/// A canvas side: an integer >= 1; over the limit is a 413.
+std::optional<int> read_dimension(ObjectReader& r, std::string_view key, const Limits& limits) {
+    const json* v = r.find(key);
+    if (v == nullptr) return std::nullopt;
+    const auto n = read_integer(*v, r.ptr(key), r.errors(), 1, LLONG_MAX);
+    if (!n) return std::nullopt;
+    if (*n > limits.max_dimension) {
+        r.errors().add_limit(r.ptr(key), "must be at most " + std::to_string(limits.max_dimension) +
+                                             ", got " + std::to_string(*n));
+        return std::nullopt;
+    }
+    return static_cast<int>(*n);
+}
+
+/// A seed: [i, j] integer pixel indices.
+std::optional<glm::ivec2> read_seed(const json& v, const std::string& pointer, Errors& errors) {
+    if (!v.is_array() || v.size() != 2) {
+        errors.add(pointer, "must be [i, j], two integer pixel indices, got " +
+                                (v.is_array() ? std::to_string(v.size()) + " elements"
+                                              : type_phrase(v)));
+        return std::nullopt;
+    }
+    const auto i = read_integer(v[0], pointer_join(pointer, std::size_t{0}), errors, INT_MIN, INT_MAX);
+    const auto j = read_integer(v[1], pointer_join(pointer, std::size_t{1}), errors, INT_MIN, INT_MAX);
+    if (!i || !j) return std::nullopt;
+    return glm::ivec2{static_cast<int>(*i), static_cast<int>(*j)};
+}
+
+bool on_canvas(glm::ivec2 p, int w, int h) { return p.x >= 0 && p.y >= 0 && p.x < w && p.y < h; }
+
+std::string canvas_text(int w, int h) {
+    return "must be on the canvas: i in 0.." + std::to_string(w - 1) + ", j in 0.." +
+           std::to_string(h - 1);
+}
+
+/// Counts vertices and shapes before anything is read, so the limits hold before any work.
+bool check_shape_counts(const json& shapes, const Limits& limits, Errors& errors) {
+    if (!shapes.is_array()) return true;  // reported when read
+    if (static_cast<std::int64_t>(shapes.size()) > limits.max_faces) {
+        errors.add_limit("/shapes", "has " + std::to_string(shapes.size()) +
+                                        " shapes, over the limit of " +
+                                        std::to_string(limits.max_faces));
+        return false;
+    }
+    std::int64_t vertices = 0;
+    for (const json& s : shapes) {
+        if (!s.is_object()) continue;
+        const auto it = s.find("contours");
+        if (it == s.end() || !it->is_array()) continue;
+        for (const json& c : *it)
+            if (c.is_array()) vertices += static_cast<std::int64_t>(c.size());
+    }
+    if (vertices > limits.max_vertices) {
+        errors.add_limit("/shapes", "has " + std::to_string(vertices) +
+                                        " vertices, over the limit of " +
+                                        std::to_string(limits.max_vertices));
+        return false;
+    }
+    return true;
+}
+
+std::optional<std::vector<core::Contour>> read_contours(ObjectReader& sr) {
+    const json* v = sr.require("contours");
+    if (v == nullptr) return std::nullopt;
+    const std::string p = sr.ptr("contours");
+    if (!read_array(*v, p, sr.errors(), 1)) return std::nullopt;
+    std::vector<core::Contour> contours;
+    contours.reserve(v->size());
+    bool ok = true;
+    for (std::size_t c = 0; c < v->size(); ++c) {
+        const json& cj = (*v)[c];
+        const std::string cp = pointer_join(p, c);
+        if (!read_array(cj, cp, sr.errors())) {
+            ok = false;
+            continue;
+        }
+        core::Contour contour;
+        contour.reserve(cj.size());
+        for (std::size_t k = 0; k < cj.size(); ++k) {
+            const auto vtx = read_vec2(cj[k], pointer_join(cp, k), sr.errors(), -kMaxCoordinate,
+                                       kMaxCoordinate);
+            if (vtx) contour.push_back(*vtx);
+            else ok = false;
+        }
+        contours.push_back(std::move(contour));
+    }
+    if (!ok) return std::nullopt;
+    return contours;
+}
+
+/// Runs a validated fill.
+class FillTask : public Task {
+public:
+    explicit FillTask(core::FillScene scene) : scene_(std::move(scene)) {}
+
+    std::expected<Output, Problem> run(core::RunControl& control) const override {
+        const auto start = std::chrono::steady_clock::now();
+        ImageOutput out;
+        const auto r = core::fill_scene(scene_, out.image, &control);
+        if (!r) {
+            if (r.error().code == core::ErrorCode::kCanceled) return std::unexpected(canceled_problem());
+            return std::unexpected(invalid_field("", r.error().message));
+        }
+        control.set_progress(1.0);
+        const double ms =
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+                .count();
+        const bool seed = scene_.algorithm == core::FillAlgorithm::kSeed;
+        out.stats = {{"algorithm", seed ? "seed" : "parity"},
+                     {"pixels_filled", r->pixels_filled},
+                     {"spans", r->spans},
+                     {"time_ms", ms}};
+        if (seed) {
+            out.stats["seed_method"] =
+                scene_.seed_options.method == core::SeedFillMethod::kSpan ? "span" : "stack";
+            out.stats["connectivity"] = static_cast<int>(scene_.seed_options.connectivity);
+            out.stats["largest_stack"] = r->largest_stack;
+            out.stats["pushes"] = r->pushes;
+            if (scene_.image) {
+                out.stats["seeds"] = scene_.seeds.size();
+                out.stats["seeds_skipped"] = r->seeds_skipped;
+            } else {
+                out.stats["shapes"] = scene_.shapes.size();
+                out.stats["seeds_chosen"] = r->seeds_chosen;
+                out.stats["shapes_unfilled"] = r->shapes_unfilled;
+            }
+        } else {
+            out.stats["shapes"] = scene_.shapes.size();
+            out.stats["edges"] = r->edges;
+        }
+        return out;
+    }
+
+    [[nodiscard]] std::int64_t pixels() const override {
+        return std::int64_t{scene_.width} * scene_.height;
+    }
+
+private:
+    core::FillScene scene_;
+};
+
+}  // namespace
+
+std::expected<core::FillScene, Problem> parse_fill_request(const nlohmann::json& body,
+                                                           const Limits& limits) {
+    Errors errors;
+    ObjectReader r(body, "", errors);
+    if (!r.valid()) return std::unexpected(errors.problem());
+    core::FillScene scene;
+
+    // The uploaded image first: its header sets the canvas, and is checked before decoding.
+    if (const json* image = r.find("image")) {
+        if (!image->is_string()) {
+            errors.add("/image", "must be a PNG as a base64 string, or null, got " + type_phrase(*image));
+        } else if (auto bytes = base64_decode(image->get_ref<const std::string&>()); !bytes) {
+            errors.add("/image", "is not valid base64");
+        } else if (auto decoded = decode_png(*bytes, limits, "/image"); !decoded) {
+            merge(decoded.error(), "/image", errors);
+        } else {
+            scene.image = std::move(*decoded);
+        }
+    }
+    const bool has_image = r.has("image");
+
+    // Canvas size: limits before anything is allocated.
+    const auto width = read_dimension(r, "width", limits);
+    const auto height = read_dimension(r, "height", limits);
+    bool canvas_ok = false;
+    if (scene.image) {
+        scene.width = scene.image->width;
+        scene.height = scene.image->height;
+        canvas_ok = true;
+        if (width && *width != scene.width) {
+            errors.add("/width", "must match the image's width " + std::to_string(scene.width) +
+                                     " (or be left out)");
+        }
+        if (height && *height != scene.height) {
+            errors.add("/height", "must match the image's height " + std::to_string(scene.height) +
+                                      " (or be left out)");
+        }
+    } else if (!has_image) {
+        if (!r.has("width")) errors.add("/width", "is required (or give an image)");
+        if (!r.has("height")) errors.add("/height", "is required (or give an image)");
+        if (width && height) {
+            const std::int64_t pixels = std::int64_t{*width} * *height;
+            if (pixels > limits.max_pixels) {
+                errors.add_limit("/width", "width x height = " + std::to_string(pixels) +
+                                               " pixels, over the limit of " +
+                                               std::to_string(limits.max_pixels));
+            } else {
+                scene.width = *width;
+                scene.height = *height;
+                canvas_ok = true;
+            }
+        }
+    }
+
+    // Modes.
+    scene.background = to_rgb8(r.color("background", glm::dvec3(1, 1, 1)).value_or(glm::dvec3(1)));
+    const auto algorithm = r.one_of("algorithm", {"parity", "seed"},
+                                    std::string(has_image ? "seed" : "parity"));
+    if (algorithm) {
+        scene.algorithm = *algorithm == "seed" ? core::FillAlgorithm::kSeed : core::FillAlgorithm::kParity;
+        if (has_image && *algorithm == "parity")
+            errors.add("/algorithm", "an uploaded image is filled by seed fill: use \"seed\"");
+    }
+    if (const auto conn = r.integer("connectivity", LLONG_MIN, LLONG_MAX, 4)) {
+        if (*conn == 4 || *conn == 8) {
+            scene.seed_options.connectivity =
+                *conn == 8 ? core::Connectivity::k8 : core::Connectivity::k4;
+        } else {
+            errors.add("/connectivity", "must be 4 or 8, got " + std::to_string(*conn));
+        }
+    }
+    if (const auto region = r.one_of("region", {"boundary", "interior"}, std::string("boundary")))
+        scene.region = *region == "interior" ? core::FillRegion::kInterior : core::FillRegion::kBoundary;
+    if (const auto m = r.one_of("seed_method", {"span", "stack"}, std::string("span")))
+        scene.seed_options.method =
+            *m == "stack" ? core::SeedFillMethod::kPixelStack : core::SeedFillMethod::kSpan;
+    if (const auto vis = r.one_of("visualize", {"result", "order"}, std::string("result")))
+        scene.visualize_order = *vis == "order";
+    if (const auto c = r.color("fill_color", glm::dvec3(1, 0, 0))) scene.fill_color = to_rgb8(*c);
+    if (const auto c = r.color("boundary_color", glm::dvec3(0, 0, 0)))
+        scene.boundary_color = to_rgb8(*c);
+    const bool seed_mode = scene.algorithm == core::FillAlgorithm::kSeed;
+    const bool boundary = scene.region == core::FillRegion::kBoundary;
+    const core::Connectivity outline_conn = core::sealing_outline(scene.seed_options.connectivity);
+
+    // Shapes.
+    if (const json* shapes = r.find("shapes")) {
+        if (read_array(*shapes, "/shapes", errors) && check_shape_counts(*shapes, limits, errors)) {
+            scene.shapes.reserve(shapes->size());
+            for (std::size_t i = 0; i < shapes->size(); ++i) {
+                ObjectReader sr((*shapes)[i], pointer_join("/shapes", i), errors);
+                if (!sr.valid()) continue;
+                core::FillShape shape;
+                auto contours = read_contours(sr);
+                if (const auto c = sr.color("color", glm::dvec3(0, 0, 0))) shape.color = to_rgb8(*c);
+                if (const json* oj = sr.find("outline")) {
+                    if (const auto o = read_vec3(*oj, sr.ptr("outline"), errors, 0.0, 1.0))
+                        shape.outline = to_rgb8(*o);
+                }
+                if (const json* sj = sr.find("seed")) {
+                    const std::string sp = sr.ptr("seed");
+                    if (const auto seed = read_seed(*sj, sp, errors)) {
+                        if (canvas_ok && !on_canvas(*seed, scene.width, scene.height)) {
+                            errors.add(sp, canvas_text(scene.width, scene.height));
+                        } else if (seed_mode && boundary && contours && !has_image &&
+                                   core::outline_contains(*contours, outline_conn,
+                                                          {seed->x, seed->y})) {
+                            errors.add(sp, "is on the shape's outline: a boundary fill needs a "
+                                           "seed inside it");
+                        } else {
+                            shape.seed = *seed;
+                        }
+                    }
+                }
+                sr.finish();
+                if (contours) shape.contours = std::move(*contours);
+                scene.shapes.push_back(std::move(shape));
+            }
+        }
+    }
+
+    // Seeds on the image.
+    const json* seeds = has_image ? r.require("seeds") : r.find("seeds");
+    if (seeds != nullptr && read_array(*seeds, "/seeds", errors, has_image ? 1 : 0)) {
+        if (static_cast<std::int64_t>(seeds->size()) > limits.max_vertices) {
+            errors.add_limit("/seeds", "has " + std::to_string(seeds->size()) +
+                                           " seeds, over the limit of " +
+                                           std::to_string(limits.max_vertices));
+        } else {
+            for (std::size_t k = 0; k < seeds->size(); ++k) {
+                const std::string sp = pointer_join("/seeds", k);
+                const auto seed = read_seed((*seeds)[k], sp, errors);
+                if (!seed || !scene.image) continue;
+                if (!on_canvas(*seed, scene.width, scene.height)) {
+                    errors.add(sp, canvas_text(scene.width, scene.height));
+                } else if (boundary && scene.image->at(seed->x, seed->y) == scene.boundary_color) {
+                    errors.add(sp, "is on a boundary-colour pixel " + rgb_text(scene.boundary_color));
+                } else {
+                    scene.seeds.push_back(*seed);
+                }
+            }
+        }
+    }
+    r.finish();
+    if (!errors.empty()) return std::unexpected(errors.problem());
+    if (has_image) scene.shapes.clear();  // the image is filled instead of drawing shapes
+    return scene;
+}
+
+Prepared prepare_fill(const nlohmann::json& body, const Limits& limits) {
+    auto scene = parse_fill_request(body, limits);
+    if (!scene) return std::unexpected(std::move(scene.error()));
+    return std::make_unique<FillTask>(std::move(*scene));
+}
+
 }  // namespace shadelab::api

@@ -1,1 +1,5 @@
-target_sources(shadelab_api PRIVATE transform_request.cpp problems.cpp)
+target_sources(shadelab_api PRIVATE
+  transform_json.cpp
+  transform_request.cpp
+  problems.cpp
+)

@@ -1,1 +1,3 @@
-# Sources of core/transform: target_sources(shadelab_core PRIVATE ...)
+target_sources(shadelab_core PRIVATE
+  transform_step.cpp
+)

@@ -1,1 +1,3 @@
-# Tests of api/transform: shadelab_test(NAME ... LABEL ... SOURCES ...)
+shadelab_test(NAME api_transform_test LABEL unit SOURCES
+  transform_json_test.cpp
+)

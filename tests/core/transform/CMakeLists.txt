@@ -1,1 +1,3 @@
-# Tests of core/transform: shadelab_test(NAME ... LABEL ... SOURCES ...)
+shadelab_test(NAME core_transform_test LABEL unit SOURCES
+  transform_step_test.cpp
+)

@@ -1,0 +1,274 @@
+#include "core/transform/exact_number.h"
+
+#include <charconv>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <numeric>
+
+namespace shadelab::core {
+
+namespace {
+
+constexpr std::int64_t kMin = std::numeric_limits<std::int64_t>::min();
+
+bool mul(std::int64_t a, std::int64_t b, std::int64_t& out) {
+    return !__builtin_mul_overflow(a, b, &out) && out != kMin;
+}
+bool add(std::int64_t a, std::int64_t b, std::int64_t& out) {
+    return !__builtin_add_overflow(a, b, &out) && out != kMin;
+}
+
+/// ⌊√v⌋ for v ≥ 0.
+std::int64_t isqrt(std::int64_t v) {
+    auto s = static_cast<std::int64_t>(std::sqrt(static_cast<double>(v)));
+    std::int64_t sq = 0;
+    while (s > 0 && (!mul(s, s, sq) || sq > v)) --s;
+    while (mul(s + 1, s + 1, sq) && sq <= v) ++s;
+    return s;
+}
+
+constexpr double kSqrt2 = 1.4142135623730951;
+constexpr double kSqrt3 = 1.7320508075688772;
+constexpr double kSqrt6 = 2.449489742783178;
+
+}  // namespace
+
+// ---- Rational ------------------------------------------------------------------------------
+
+Rational Rational::inexact() {
+    Rational r;
+    r.num_ = 0;
+    r.den_ = 0;
+    return r;
+}
+
+Rational Rational::fraction(std::int64_t num, std::int64_t den) {
+    if (den == 0 || num == kMin || den == kMin) return inexact();
+    if (den < 0) {
+        num = -num;
+        den = -den;
+    }
+    const std::int64_t g = std::gcd(num, den);  // > 0 since den > 0
+    Rational r;
+    r.num_ = num / g;
+    r.den_ = den / g;
+    return r;
+}
+
+Rational Rational::from_double(double x) {
+    if (!std::isfinite(x)) return inexact();
+    char buf[64];
+    const auto res = std::to_chars(buf, buf + sizeof buf, x);  // shortest round-trip form
+    if (res.ec != std::errc()) return inexact();
+    // Parse [-]digits[.digits][e[+-]digits].
+    const char* p = buf;
+    const char* end = res.ptr;
+    bool negative = false;
+    if (p < end && *p == '-') {
+        negative = true;
+        ++p;
+    }
+    std::int64_t mantissa = 0;
+    int scale = 0;
+    bool in_fraction = false;
+    for (; p < end && *p != 'e'; ++p) {
+        if (*p == '.') {
+            in_fraction = true;
+            continue;
+        }
+        if (!mul(mantissa, 10, mantissa) || !add(mantissa, *p - '0', mantissa)) return inexact();
+        if (in_fraction) --scale;
+    }
+    if (p < end && *p == 'e') {
+        int e = 0;
+        const auto er = std::from_chars(p + 1 + (p[1] == '+' ? 1 : 0), end, e);
+        if (er.ec != std::errc()) return inexact();
+        scale += e;
+    }
+    if (negative) mantissa = -mantissa;
+    std::int64_t pow10 = 1;
+    for (int i = 0; i < std::abs(scale); ++i)
+        if (!mul(pow10, 10, pow10)) return inexact();
+    if (scale >= 0) {
+        std::int64_t n = 0;
+        if (!mul(mantissa, pow10, n)) return inexact();
+        return Rational(n);
+    }
+    return fraction(mantissa, pow10);
+}
+
+double Rational::to_double() const noexcept {
+    if (!exact()) return std::numeric_limits<double>::quiet_NaN();
+    return static_cast<double>(num_) / static_cast<double>(den_);
+}
+
+Rational operator+(const Rational& a, const Rational& b) {
+    if (!a.exact() || !b.exact()) return Rational::inexact();
+    if (a.num_ == 0) return b;
+    if (b.num_ == 0) return a;
+    // a/b + c/d with g = gcd(b, d): (a·(d/g) + c·(b/g)) / (b/g·d).
+    const std::int64_t g = std::gcd(a.den_, b.den_);
+    std::int64_t x = 0, y = 0, n = 0, d = 0;
+    if (!mul(a.num_, b.den_ / g, x) || !mul(b.num_, a.den_ / g, y) || !add(x, y, n) ||
+        !mul(a.den_ / g, b.den_, d))
+        return Rational::inexact();
+    return Rational::fraction(n, d);
+}
+
+Rational operator-(const Rational& a) {
+    if (!a.exact()) return a;
+    Rational r = a;
+    r.num_ = -a.num_;  // num_ != INT64_MIN by construction
+    return r;
+}
+
+Rational operator-(const Rational& a, const Rational& b) { return a + (-b); }
+
+Rational operator*(const Rational& a, const Rational& b) {
+    if (!a.exact() || !b.exact()) return Rational::inexact();
+    if (a.num_ == 0 || b.num_ == 0) return Rational(0);
+    // Cross-reduce first so that products stay small: (a/g1)(c/g2) / ((b/g2)(d/g1)).
+    const std::int64_t g1 = std::gcd(a.num_, b.den_);
+    const std::int64_t g2 = std::gcd(b.num_, a.den_);
+    std::int64_t n = 0, d = 0;
+    if (!mul(a.num_ / g1, b.num_ / g2, n) || !mul(a.den_ / g2, b.den_ / g1, d))
+        return Rational::inexact();
+    Rational r;
+    r.num_ = n;
+    r.den_ = d;
+    return r;
+}
+
+Rational operator/(const Rational& a, const Rational& b) {
+    if (!a.exact() || !b.exact() || b.num_ == 0) return Rational::inexact();
+    return a * Rational::fraction(b.den_, b.num_);
+}
+
+// ---- Surd ----------------------------------------------------------------------------------
+
+Surd Surd::times_sqrt(Rational r, int k) {
+    Surd s;
+    switch (k) {
+        case 1: s.c_[0] = r; break;
+        case 2: s.c_[1] = r; break;
+        case 3: s.c_[2] = r; break;
+        case 6: s.c_[3] = r; break;
+        default: s.c_[0] = Rational::inexact(); break;
+    }
+    return s;
+}
+
+bool Surd::exact() const noexcept {
+    return c_[0].exact() && c_[1].exact() && c_[2].exact() && c_[3].exact();
+}
+
+bool Surd::is_zero() const noexcept {
+    return c_[0].is_zero() && c_[1].is_zero() && c_[2].is_zero() && c_[3].is_zero();
+}
+
+double Surd::to_double() const noexcept {
+    return c_[0].to_double() + c_[1].to_double() * kSqrt2 + c_[2].to_double() * kSqrt3 +
+           c_[3].to_double() * kSqrt6;
+}
+
+Surd operator+(const Surd& a, const Surd& b) {
+    return {a.c_[0] + b.c_[0], a.c_[1] + b.c_[1], a.c_[2] + b.c_[2], a.c_[3] + b.c_[3]};
+}
+
+Surd operator-(const Surd& a) { return {-a.c_[0], -a.c_[1], -a.c_[2], -a.c_[3]}; }
+
+Surd operator-(const Surd& a, const Surd& b) { return a + (-b); }
+
+Surd operator*(const Surd& x, const Surd& y) {
+    const auto& a = x.c_;
+    const auto& b = y.c_;
+    const Rational two(2), three(3), six(6);
+    // (a0 + a1√2 + a2√3 + a3√6)(b0 + b1√2 + b2√3 + b3√6), collected over 1, √2, √3, √6.
+    return {a[0] * b[0] + two * (a[1] * b[1]) + three * (a[2] * b[2]) + six * (a[3] * b[3]),
+            a[0] * b[1] + a[1] * b[0] + three * (a[2] * b[3] + a[3] * b[2]),
+            a[0] * b[2] + a[2] * b[0] + two * (a[1] * b[3] + a[3] * b[1]),
+            a[0] * b[3] + a[3] * b[0] + a[1] * b[2] + a[2] * b[1]};
+}
+
+Surd cos_15_multiple(long long k) {
+    long long r = k % 24;
+    if (r < 0) r += 24;
+    // cos over 0..90° in 15° steps; the other quadrants by symmetry.
+    auto first_quadrant = [](long long q) -> Surd {
+        switch (q) {
+            case 0: return Surd(1);
+            case 1: return Surd(0, Rational::fraction(1, 4), 0, Rational::fraction(1, 4));
+            case 2: return Surd::times_sqrt(Rational::fraction(1, 2), 3);
+            case 3: return Surd::times_sqrt(Rational::fraction(1, 2), 2);
+            case 4: return Surd(Rational::fraction(1, 2));
+            case 5: return Surd(0, Rational::fraction(-1, 4), 0, Rational::fraction(1, 4));
+            default: return Surd(0);
+        }
+    };
+    if (r <= 6) return first_quadrant(r);
+    if (r <= 12) return -first_quadrant(12 - r);
+    if (r <= 18) return -first_quadrant(r - 12);
+    return first_quadrant(24 - r);
+}
+
+Surd sin_15_multiple(long long k) { return cos_15_multiple(k - 6); }
+
+std::optional<Surd> inverse_sqrt(const Rational& r) {
+    if (!r.exact() || r.num() <= 0) return std::nullopt;
+    // 1/√(n/d) = √(n·d)/n, and n·d = m²·k with k square-free in {1, 2, 3, 6}.
+    std::int64_t nd = 0;
+    if (!mul(r.num(), r.den(), nd)) return std::nullopt;
+    for (int k : Surd::kRadicands) {
+        if (nd % k != 0) continue;
+        const std::int64_t q = nd / k;
+        const std::int64_t m = isqrt(q);
+        if (m * m != q) continue;
+        const Rational coef = Rational::fraction(m, r.num());
+        if (!coef.exact()) return std::nullopt;
+        return Surd::times_sqrt(coef, k);
+    }
+    return std::nullopt;
+}
+
+// ---- Text ----------------------------------------------------------------------------------
+
+namespace {
+
+/// |coef|·√k in Python syntax (coef != 0).
+std::string python_term(std::int64_t p, std::int64_t q, int k) {
+    const std::string ps = std::to_string(p), qs = std::to_string(q);
+    if (k == 1) return q == 1 ? ps : ps + "/" + qs;
+    const std::string root = "sqrt(" + std::to_string(k) + ")";
+    if (q == 1) return p == 1 ? root : ps + "*" + root;
+    return p == 1 ? root + "/" + qs : "(" + ps + "*" + root + ")/" + qs;
+}
+
+std::string latex_term(std::int64_t p, std::int64_t q, int k) {
+    const std::string ps = std::to_string(p), qs = std::to_string(q);
+    const std::string root = k == 1 ? "" : "\\sqrt{" + std::to_string(k) + "}";
+    const std::string top = k == 1 ? ps : (p == 1 ? root : ps + root);
+    if (q == 1) return top;
+    return "\\frac{" + top + "}{" + qs + "}";
+}
+
+template <class Term>
+std::string join_terms(const Surd& x, Term term) {
+    std::string out;
+    for (int i = 0; i < 4; ++i) {
+        const Rational& c = x.coef(i);
+        if (c.is_zero()) continue;
+        const bool negative = c.num() < 0;
+        const std::string t = term(negative ? -c.num() : c.num(), c.den(), Surd::kRadicands[static_cast<std::size_t>(i)]);
+        if (out.empty()) out = (negative ? "-" : "") + t;
+        else out += (negative ? " - " : " + ") + t;
+    }
+    return out.empty() ? "0" : out;
+}
+
+}  // namespace
+
+std::string to_python(const Surd& x) { return join_terms(x, python_term); }
+std::string to_latex(const Surd& x) { return join_terms(x, latex_term); }
+
+}  // namespace shadelab::core

@@ -1,5 +1,6 @@
 target_sources(shadelab_api PRIVATE
   transform_json.cpp
+  problem_json.cpp
   transform_request.cpp
   problems.cpp
 )

@@ -1,5 +1,7 @@
 // POST /v1/transform and POST /v1/check, JSON in and out through api::prepare (no sockets).
 #include <cmath>
+#include <iterator>
+#include <random>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -296,6 +298,56 @@ TEST(CheckRequest, ValidationPointers) {
               std::make_pair(422, Pointers{"/problem/problems"}));
     EXPECT_EQ(rejected(Kind::kCheck, R"({"answer": {"point": [1, 2, 3]}})"),
               std::make_pair(422, Pointers{"/problem"}));
+}
+
+}  // namespace
+}  // namespace shadelab::api
+
+namespace shadelab::api {
+namespace {
+
+/// Replaces one random node of `j` by a random value of another type.
+void mutate(nlohmann::json& j, std::mt19937_64& rng) {
+    auto pick = [&](std::size_t n) { return std::uniform_int_distribution<std::size_t>(0, n - 1)(rng); };
+    nlohmann::json* node = &j;
+    while ((node->is_object() || node->is_array()) && !node->empty() && pick(3) != 0) {
+        auto it = node->begin();
+        std::advance(it, static_cast<long>(pick(node->size())));
+        node = &*it;
+    }
+    const nlohmann::json values[] = {nullptr, true, -1, 0, 1e308, -1e-300, "x", "sqrt(-1)",
+                                     "1/0", nlohmann::json::array(), nlohmann::json::object(),
+                                     nlohmann::json::array({0, 0, 0}), nlohmann::json::array({1, 2}),
+                                     "y", 18446744073709551615ull, 60, "row"};
+    *node = values[pick(std::size(values))];
+}
+
+TEST(TransformRequest, MutatedRequestsGiveAnswersOr4xx) {
+    std::mt19937_64 rng(5);
+    const nlohmann::json transform = nlohmann::json::parse(R"({"point": [10, 0, 10],
+        "transforms": [{"translate": [1, 2, 3]}, {"rotate": {"axis": [0, 3, 4], "angle_deg": 60,
+        "through": [5, 5, 5]}}, {"scale": [1, 2, 3]}], "convention": "row", "handedness": "left"})");
+    const nlohmann::json check = {{"problem", transform},
+                                  {"answer", {{"matrix", nlohmann::json::parse(
+                                      R"([[1, 0, 0, 0], [0, "1/2", 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])")},
+                                              {"point", {1, "sqrt(2)", 3}}}},
+                                  {"tolerance", 0.01}};
+    for (int i = 0; i < 3000; ++i) {
+        const bool is_check = i % 2 == 1;
+        nlohmann::json body = is_check ? check : transform;
+        const int n = 1 + static_cast<int>(rng() % 3);
+        for (int k = 0; k < n; ++k) mutate(body, rng);
+        auto task = prepare(is_check ? Kind::kCheck : Kind::kTransform, body, Limits{});
+        if (!task) {
+            ASSERT_TRUE(task.error().status == 422 || task.error().status == 413) << body.dump();
+            ASSERT_FALSE(task.error().errors.empty()) << body.dump();
+            continue;
+        }
+        core::RunControl control;
+        auto out = (*task)->run(control);
+        ASSERT_TRUE(out) << body.dump();
+        ASSERT_FALSE(std::get<nlohmann::json>(*out).dump().empty());
+    }
 }
 
 }  // namespace

@@ -125,7 +125,7 @@ private:
     }
 
     Result<double> number() {
-        // digits [. digits] [e [+-] digits]: scanned here so that from_chars sees only that.
+        // digits [. digits]: scanned here so that from_chars sees only that.
         const std::size_t start = pos_;
         auto digits = [&] {
             std::size_t n = 0;
@@ -141,11 +141,9 @@ private:
             n += digits();
         }
         if (n == 0) return error("a number needs digits");
-        if (pos_ < s_.size() && (s_[pos_] == 'e' || s_[pos_] == 'E')) {
-            ++pos_;
-            if (pos_ < s_.size() && (s_[pos_] == '+' || s_[pos_] == '-')) ++pos_;
-            if (digits() == 0) return error("an exponent needs digits");
-        }
+        // No exponent: "1e-3" is not how exact values are written (JSON numbers cover it).
+        if (pos_ < s_.size() && (s_[pos_] == 'e' || s_[pos_] == 'E'))
+            return error("exponents are not allowed (write 1/1000, or send a JSON number)");
         double v = 0.0;
         const auto res = std::from_chars(s_.data() + start, s_.data() + pos_, v);
         if (res.ec != std::errc() || res.ptr != s_.data() + pos_) return error("bad number");

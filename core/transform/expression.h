@@ -1,7 +1,7 @@
 #pragma once
 /// \file
 /// The arithmetic students write matrix entries in: the syntax of the exact forms this service
-/// prints, as Python and SymPy read it. Numbers (integers, decimals such as 0.5 or 2.5e-3),
+/// prints, as Python and SymPy read it. Numbers (integers and, as a convenience, decimals such as 0.5; no exponents),
 /// `sqrt(...)`, binary `+ - * /`, unary `+ -` and parentheses, with the usual precedence;
 /// white space is ignored. Nothing else: no `**`, no `pi`, no implicit products ("2sqrt(3)").
 ///

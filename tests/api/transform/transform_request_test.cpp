@@ -352,3 +352,23 @@ TEST(TransformRequest, MutatedRequestsGiveAnswersOr4xx) {
 
 }  // namespace
 }  // namespace shadelab::api
+
+namespace shadelab::api {
+namespace {
+
+TEST(TransformRequest, CanceledRunIs409AndRunsRepeat) {
+    auto task = prepare(Kind::kTransform, nlohmann::json::parse(kLecture12), Limits{});
+    ASSERT_TRUE(task);
+    core::RunControl canceled;
+    canceled.request_cancel();
+    auto out = (*task)->run(canceled);
+    ASSERT_FALSE(out);
+    EXPECT_EQ(out.error().status, 409);
+    // The same task runs again to the same bytes.
+    core::RunControl a, b;
+    EXPECT_EQ(std::get<nlohmann::json>(*(*task)->run(a)).dump(),
+              std::get<nlohmann::json>(*(*task)->run(b)).dump());
+}
+
+}  // namespace
+}  // namespace shadelab::api

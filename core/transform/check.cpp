@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
+#include <limits>
 #include <numbers>
 
 #include <glm/geometric.hpp>
@@ -100,7 +102,8 @@ std::string_view mistake_message(Mistake m) {
     return "";
 }
 
-std::optional<NumericAnswer> answer_with_mistake(const TransformProblem& problem, Mistake m) {
+std::optional<NumericAnswer> answer_with_mistakes(const TransformProblem& problem,
+                                                  std::span<const Mistake> mistakes) {
     bool has_rotation = false, has_through = false, has_raw_axis = false;
     std::size_t translations = 0;
     for (const auto& s : problem.steps) {
@@ -112,47 +115,51 @@ std::optional<NumericAnswer> answer_with_mistake(const TransformProblem& problem
         if (r->axis == AxisKind::kArbitrary && std::fabs(glm::length(r->direction) - 1.0) > 1e-12)
             has_raw_axis = true;
     }
-    switch (m) {
-        case Mistake::kTransposed: {
-            // The other convention's matrix; the point is the same point in either convention.
-            NumericAnswer a = solve_numeric(problem);
-            a.matrix = glm::transpose(a.matrix);
-            return a;
-        }
-        case Mistake::kAngleSign: {
-            if (!has_rotation) return std::nullopt;
-            TransformProblem p = problem;
-            p.handedness = problem.handedness == Handedness::kRight ? Handedness::kLeft
-                                                                    : Handedness::kRight;
-            return solve_numeric(p);
-        }
-        case Mistake::kRadiansForDegrees: {
-            if (!has_rotation) return std::nullopt;
-            TransformProblem p = problem;
-            for (auto& s : p.steps)
-                if (auto* r = std::get_if<Rotate>(&s)) r->angle_rad *= 180.0 / std::numbers::pi;
-            return solve_numeric(p);
-        }
-        case Mistake::kTranslationOrder: {
-            TransformProblem p = problem;
-            if (has_through) {
-                // T(−c)·R·T(c) is the rotation about the parallel axis through −c.
+    TransformProblem p = problem;
+    bool transpose = false, raw_axes = false;
+    for (Mistake m : mistakes) {
+        switch (m) {
+            case Mistake::kTransposed:
+                // The other convention's matrix; the point is the same point in either one.
+                transpose = true;
+                break;
+            case Mistake::kAngleSign:
+                if (!has_rotation) return std::nullopt;
+                p.handedness = p.handedness == Handedness::kRight ? Handedness::kLeft
+                                                                  : Handedness::kRight;
+                break;
+            case Mistake::kRadiansForDegrees:
+                if (!has_rotation) return std::nullopt;
                 for (auto& s : p.steps)
-                    if (auto* r = std::get_if<Rotate>(&s); r && r->through)
-                        r->through = -*r->through;
-            } else if (translations > 0 && problem.steps.size() > 1) {
-                std::reverse(p.steps.begin(), p.steps.end());
-            } else {
-                return std::nullopt;
-            }
-            return solve_numeric(p);
-        }
-        case Mistake::kAxisNotNormalized: {
-            if (!has_raw_axis) return std::nullopt;
-            return numeric_from_column(problem, compose_raw_axes(problem.steps, problem.handedness));
+                    if (auto* r = std::get_if<Rotate>(&s)) r->angle_rad *= 180.0 / std::numbers::pi;
+                break;
+            case Mistake::kTranslationOrder:
+                if (has_through) {
+                    // T(−c)·R·T(c) is the rotation about the parallel axis through −c.
+                    for (auto& s : p.steps)
+                        if (auto* r = std::get_if<Rotate>(&s); r && r->through)
+                            r->through = -*r->through;
+                } else if (translations > 0 && problem.steps.size() > 1) {
+                    std::reverse(p.steps.begin(), p.steps.end());
+                } else {
+                    return std::nullopt;
+                }
+                break;
+            case Mistake::kAxisNotNormalized:
+                if (!has_raw_axis) return std::nullopt;
+                raw_axes = true;
+                break;
         }
     }
-    return std::nullopt;
+    const glm::dmat4 column =
+        raw_axes ? compose_raw_axes(p.steps, p.handedness) : compose(p.steps, p.handedness);
+    NumericAnswer out = numeric_from_column(p, column);
+    if (transpose) out.matrix = glm::transpose(out.matrix);
+    return out;
+}
+
+std::optional<NumericAnswer> answer_with_mistake(const TransformProblem& problem, Mistake m) {
+    return answer_with_mistakes(problem, std::span<const Mistake>(&m, 1));
 }
 
 CheckResult check_answer(const TransformProblem& problem, const NumericAnswer& reference,
@@ -179,6 +186,18 @@ CheckResult check_answer(const TransformProblem& problem, const NumericAnswer& r
         auto alt = answer_with_mistake(problem, m);
         if (alt && matches(*alt, given, tolerance)) out.diagnosis.push_back(m);
     }
+    if (!out.diagnosis.empty()) return out;
+    // No single mistake explains the answer: try two at once (the other convention and a sign
+    // flip, say) and name both of every pair that does.
+    bool named[std::size(kAllMistakes)] = {};
+    for (std::size_t i = 0; i < std::size(kAllMistakes); ++i)
+        for (std::size_t j = i + 1; j < std::size(kAllMistakes); ++j) {
+            const Mistake pair[2] = {kAllMistakes[i], kAllMistakes[j]};
+            auto alt = answer_with_mistakes(problem, pair);
+            if (alt && matches(*alt, given, tolerance)) named[i] = named[j] = true;
+        }
+    for (std::size_t i = 0; i < std::size(kAllMistakes); ++i)
+        if (named[i]) out.diagnosis.push_back(kAllMistakes[i]);
     return out;
 }
 

@@ -8,11 +8,13 @@
 /// angle's sign flipped (or the other handedness), the degree number taken as radians,
 /// T(−c)·R·T(c) where T(c)·R·T(−c) was due (or a list multiplied in the reverse order), Rodrigues'
 /// formula with the axis not normalized — and every mistake whose answer matches all the given
-/// entries is named. A mistake that changes nothing for this problem (transposing a symmetric
+/// entries is named. When no single mistake matches, pairs of mistakes are tried and both of each
+/// matching pair are named. A mistake that changes nothing for this problem (transposing a symmetric
 /// matrix, normalizing a unit axis) is never named.
 
 #include <array>
 #include <optional>
+#include <span>
 #include <string_view>
 #include <vector>
 
@@ -55,12 +57,17 @@ struct CheckResult {
     double score = 0.0;          ///< 1 when correct, else the fraction of given entries in tolerance
     double max_abs_error = 0.0;  ///< over the given entries
     std::vector<EntryCheck> wrong;     ///< given entries off by more than the tolerance
-    std::vector<Mistake> diagnosis;    ///< empty when correct or when nothing known matches
+    std::vector<Mistake> diagnosis;    ///< empty when correct or when nothing known matches;
+                                       ///< in the order of the Mistake enumeration
 };
 
 /// The reference's numbers under one mistake, or nullopt when the mistake does not apply to this
 /// problem (no arbitrary axis to normalize, no rotation through a point, ...).
 std::optional<NumericAnswer> answer_with_mistake(const TransformProblem& problem, Mistake m);
+/// The same under several mistakes made together (each at most once); nullopt if any of them
+/// does not apply.
+std::optional<NumericAnswer> answer_with_mistakes(const TransformProblem& problem,
+                                                  std::span<const Mistake> mistakes);
 
 /// Checks `answer` against `reference` (the numbers of solve(problem)) with |got − expected| <=
 /// tolerance per entry; diagnoses mistakes when it is not correct.

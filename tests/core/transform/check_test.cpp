@@ -192,6 +192,8 @@ TEST(Check, EachMistakeRecognisedOverRandomProblems) {
         glm::dvec3 axis(small(-4, 4), small(-4, 4), small(-4, 4));
         if (std::fabs(glm::length(axis) - 1.0) < 1e-9 || axis == glm::dvec3(0)) axis = {1, 2, 2};
         const glm::dvec3 c(small(1, 9), small(-9, 9), small(-9, 9));
+        // A centre on the axis makes T(c)·R·T(−c) = T(−c)·R·T(c): that is no mistake.
+        if (glm::length(glm::cross(axis, c)) < 1e-9) continue;
         p.steps = {rotate_about(axis, k * 15 * kDeg, c)};
         p.point = glm::dvec3(small(-9, 9), small(-9, 9), small(-9, 9));
         const glm::dvec3 u = glm::normalize(axis);
@@ -217,7 +219,38 @@ TEST(Check, EachMistakeRecognisedOverRandomProblems) {
             ++named[m];
         }
     }
-    for (int m = 0; m < 5; ++m) EXPECT_EQ(named[m], 1500);
+    for (int m = 0; m < 5; ++m) EXPECT_GT(named[m], 1400);
+}
+
+TEST(Check, TwoMistakesAtOnceAreBothNamed) {
+    std::mt19937_64 rng(31);
+    auto small = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
+    for (int i = 0; i < 500; ++i) {
+        TransformProblem p;
+        const int k = small(1, 11);
+        const glm::dvec3 axis(small(1, 4), small(-4, 4), small(1, 4));  // never of length 1
+        const glm::dvec3 c(small(1, 9), small(-9, 9), small(-9, 9));
+        // A centre on the axis makes T(c)·R·T(−c) = T(−c)·R·T(c): that is no mistake.
+        if (glm::length(glm::cross(axis, c)) < 1e-9) continue;
+        p.steps = {rotate_about(axis, k * 15 * kDeg, c)};
+        p.point = glm::dvec3(small(-9, 9), small(-9, 9), small(-9, 9));
+        const glm::dvec3 u = glm::normalize(axis);
+        const double a = k * 15 * kDeg;
+        // Built by hand: the row form of the opposite rotation; the radian angle with the
+        // translations swapped; the raw axis with the opposite angle.
+        const glm::dmat4 opposite = translation(c) * rodrigues_by_hand(u, -a) * translation(-c);
+        const glm::dmat4 transposed_sign = glm::transpose(opposite);
+        const glm::dmat4 radians_order =
+            translation(-c) * rodrigues_by_hand(u, k * 15.0) * translation(c);
+        const glm::dmat4 raw_sign = translation(c) * rodrigues_by_hand(axis, -a) * translation(-c);
+        using Codes = std::vector<std::string_view>;
+        EXPECT_EQ(codes(run(p, {rows_of(transposed_sign), apply(opposite, *p.point)})),
+                  (Codes{"transposed", "angle_sign"})) << i;
+        EXPECT_EQ(codes(run(p, {rows_of(radians_order), apply(radians_order, *p.point)})),
+                  (Codes{"radians_for_degrees", "translation_order"})) << i;
+        EXPECT_EQ(codes(run(p, {rows_of(raw_sign), apply(raw_sign, *p.point)})),
+                  (Codes{"angle_sign", "axis_not_normalized"})) << i;
+    }
 }
 
 }  // namespace

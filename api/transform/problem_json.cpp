@@ -128,8 +128,7 @@ std::optional<core::TransformProblem> read_transform_problem(const json& value,
     // Exactly one of `rotation` and `transforms`.
     const json* rotation = r.find("rotation");
     const json* transforms = r.find("transforms");
-    if (r.has("problems")) {
-        r.find("problems");
+    if (r.find("problems")) {
         errors.add(r.ptr("problems"), "batches do not nest: a problem of a batch is one problem");
         ok = false;
     }
@@ -153,7 +152,7 @@ std::optional<core::TransformProblem> read_transform_problem(const json& value,
     for (auto it = value.begin(); it != value.end(); ++it) {
         const auto& k = it.key();
         if (k != "point" && k != "rotation" && k != "transforms" && k != "convention" &&
-            k != "handedness")
+            k != "handedness" && k != "problems")
             ok = false;
     }
     if (!ok) return std::nullopt;

@@ -181,7 +181,7 @@ Prepared prepare_check(const nlohmann::json& body, const Limits&) {
 
     std::optional<core::TransformProblem> problem;
     if (const json* p = r.require("problem")) {
-        if (p->is_object() && p->contains("problems"))
+        if (p->is_object() && p->contains("problems") && !(*p)["problems"].is_null())
             errors.add("/problem/problems", "a check takes one problem, not a batch");
         else problem = read_transform_problem(*p, "/problem", errors);
     }

@@ -145,6 +145,15 @@ TEST(TransformRequest, NoExactFormForAxisNeedingSqrt14) {
     EXPECT_NE(a["latex"].get<std::string>().find("pmatrix"), std::string::npos);
 }
 
+TEST(TransformRequest, NullMeansAbsent) {
+    const json a = run_ok(Kind::kTransform, R"({"point": null, "problems": null, "convention": null,
+        "rotation": {"axis": "z", "angle_deg": 30, "through": null}})");
+    EXPECT_EQ(a["point"], nullptr);
+    EXPECT_EQ(a["convention"], "column");
+    EXPECT_EQ(a["steps"].size(), 1u);
+    EXPECT_EQ(a["exact"][0][1], "-1/2");
+}
+
 TEST(TransformRequest, BatchAnswersInOrder) {
     const json a = run_ok(Kind::kTransform, R"({"problems": [
         {"point": [10, 0, 10], "rotation": {"axis": "x", "angle_deg": 60}},

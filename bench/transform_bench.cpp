@@ -1,8 +1,8 @@
 // The cost of /v1/transform and /v1/check in core and api: the lecture's problems with exact
 // forms. Run: build/release/bench/bench --benchmark_filter=Transform --benchmark_repetitions=10
-#include <numbers>
-
 #include <benchmark/benchmark.h>
+
+#include <numbers>
 
 #include "api/kinds.h"
 #include "core/transform/check.h"
@@ -18,11 +18,15 @@ core::TransformProblem lecture(int which) {
     core::TransformProblem p;
     p.point = glm::dvec3(10, 0, 10);
     switch (which) {
-        case 1: p.steps = {core::rotate_about(core::AxisKind::kX, 60 * kDeg)}; break;
+        case 1:
+            p.steps = {core::rotate_about(core::AxisKind::kX, 60 * kDeg)};
+            break;
         case 2:
             p.steps = {core::rotate_about(core::AxisKind::kX, 60 * kDeg, glm::dvec3(5, 5, 5))};
             break;
-        default: p.steps = {core::rotate_about(glm::dvec3(0, 3, 4), 60 * kDeg)}; break;
+        default:
+            p.steps = {core::rotate_about(glm::dvec3(0, 3, 4), 60 * kDeg)};
+            break;
     }
     return p;
 }
@@ -60,7 +64,8 @@ void BM_TransformCheckLecture12(benchmark::State& state) {
     core::StudentAnswer a;
     std::array<double, 16> m{};
     for (int r = 0; r < 4; ++r)
-        for (int c = 0; c < 4; ++c) m[static_cast<std::size_t>(r * 4 + c)] = core::entry(ref.matrix, c, r);
+        for (int c = 0; c < 4; ++c)
+            m[static_cast<std::size_t>(r * 4 + c)] = core::entry(ref.matrix, c, r);
     a.matrix = m;
     for (auto _ : state) {
         auto r = core::check_answer(p, ref, a, 1e-3);

@@ -3,9 +3,8 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
-#include <numbers>
-
 #include <glm/gtc/type_ptr.hpp>
+#include <numbers>
 
 #include "api/transform/transform_json.h"
 
@@ -83,25 +82,33 @@ std::string format_degrees(double angle_rad) {
 }
 
 std::string step_label(const core::TransformStep& step) {
-    if (const auto* t = std::get_if<core::Translate>(&step)) return "T(" + vec_text(t->offset) + ")";
+    if (const auto* t = std::get_if<core::Translate>(&step))
+        return "T(" + vec_text(t->offset) + ")";
     if (const auto* s = std::get_if<core::Scale>(&step)) return "S(" + vec_text(s->factors) + ")";
     const auto& r = std::get<core::Rotate>(step);
     std::string axis;
     switch (r.axis) {
-        case core::AxisKind::kX: axis = "x"; break;
-        case core::AxisKind::kY: axis = "y"; break;
-        case core::AxisKind::kZ: axis = "z"; break;
-        case core::AxisKind::kArbitrary: axis = "(" + vec_text(r.direction) + ")"; break;
+        case core::AxisKind::kX:
+            axis = "x";
+            break;
+        case core::AxisKind::kY:
+            axis = "y";
+            break;
+        case core::AxisKind::kZ:
+            axis = "z";
+            break;
+        case core::AxisKind::kArbitrary:
+            axis = "(" + vec_text(r.direction) + ")";
+            break;
     }
     std::string label = "R_" + axis + "(" + format_degrees(r.angle_rad) + ")";
     if (r.through) label += " through (" + vec_text(*r.through) + ")";
     return label;
 }
 
-std::optional<core::TransformProblem> read_transform_problem(const json& value,
-                                                             const std::string& pointer,
-                                                             Errors& errors,
-                                                             const core::TransformProblem& defaults) {
+std::optional<core::TransformProblem> read_transform_problem(
+    const json& value, const std::string& pointer, Errors& errors,
+    const core::TransformProblem& defaults) {
     ObjectReader r(value, pointer, errors);
     if (!r.valid()) return std::nullopt;
     bool ok = true;
@@ -119,7 +126,8 @@ std::optional<core::TransformProblem> read_transform_problem(const json& value,
                                      p.convention == core::Convention::kRow ? "row" : "column");
     const auto handedness = r.one_of("handedness", {"right", "left"},
                                      p.handedness == core::Handedness::kLeft ? "left" : "right");
-    if (!convention || !handedness) ok = false;
+    if (!convention || !handedness)
+        ok = false;
     else {
         p.convention = *convention == "row" ? core::Convention::kRow : core::Convention::kColumn;
         p.handedness = *handedness == "left" ? core::Handedness::kLeft : core::Handedness::kRight;
@@ -137,12 +145,16 @@ std::optional<core::TransformProblem> read_transform_problem(const json& value,
         ok = false;
     } else if (rotation) {
         auto rot = read_rotation(*rotation, r.ptr("rotation"), errors);
-        if (rot) p.steps = {*rot};
-        else ok = false;
+        if (rot)
+            p.steps = {*rot};
+        else
+            ok = false;
     } else if (transforms) {
         auto steps = read_transform_list(*transforms, r.ptr("transforms"), errors);
-        if (steps) p.steps = std::move(*steps);
-        else ok = false;
+        if (steps)
+            p.steps = std::move(*steps);
+        else
+            ok = false;
     } else if (r.valid()) {
         errors.add(r.ptr("rotation"), "is required (or give transforms, a list of steps)");
         ok = false;

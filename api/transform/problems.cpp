@@ -72,11 +72,13 @@ Spec vector_axis(std::string id, const Vec& point, const Vec& axis, long long an
     s.id = std::move(id);
     const std::string deg = int_text(angle_deg) + "°";
     s.text_ru = "Точка " + vec_text(point) + ". Повернуть вокруг оси " + vec_text(axis) + " на " +
-                deg + " (ось проходит через начало координат). Записать матричную форму "
-                      "преобразования.";
+                deg +
+                " (ось проходит через начало координат). Записать матричную форму "
+                "преобразования.";
     s.text_en = "Point " + vec_text(point) + ". Rotate it by " + deg + " about the axis " +
-                vec_text(axis) + " through the origin. Write the matrix form of the "
-                                 "transformation.";
+                vec_text(axis) +
+                " through the origin. Write the matrix form of the "
+                "transformation.";
     s.request = {{"point", vec_json(point)},
                  {"rotation", {{"axis", vec_json(axis)}, {"angle_deg", angle_deg}}}};
     return s;
@@ -98,7 +100,7 @@ std::vector<Spec> lecture_variant(int variant) {
 
 /// SplitMix64.
 class SplitMix {
-public:
+  public:
     explicit SplitMix(std::uint64_t seed) : state_(seed) {}
     std::uint64_t next() {
         std::uint64_t z = (state_ += 0x9e3779b97f4a7c15ull);
@@ -111,7 +113,7 @@ public:
         return lo + static_cast<long long>(next() % static_cast<std::uint64_t>(hi - lo + 1));
     }
 
-private:
+  private:
     std::uint64_t state_;
 };
 
@@ -137,10 +139,13 @@ std::vector<Spec> random_set(std::uint64_t seed, int count) {
         const long long angle = 15 * rng.range(1, 23);  // 15°..345°, never a whole turn
         const char axis = "xyz"[rng.range(0, 2)];
         switch (rng.range(0, 2)) {
-            case 0: out.push_back(named_axis(id, point, axis, angle, nullptr)); break;
+            case 0:
+                out.push_back(named_axis(id, point, axis, angle, nullptr));
+                break;
             case 1: {
                 Vec c{0, 0, 0};
-                while (c == Vec{0, 0, 0}) c = {rng.range(-9, 9), rng.range(-9, 9), rng.range(-9, 9)};
+                while (c == Vec{0, 0, 0})
+                    c = {rng.range(-9, 9), rng.range(-9, 9), rng.range(-9, 9)};
                 out.push_back(named_axis(id, point, axis, angle, &c));
                 break;
             }
@@ -166,8 +171,8 @@ std::vector<Spec> random_set(std::uint64_t seed, int count) {
 json problems_json(const std::vector<Spec>& specs) {
     json arr = json::array();
     for (const auto& s : specs)
-        arr.push_back({{"id", s.id}, {"text_ru", s.text_ru}, {"text_en", s.text_en},
-                       {"request", s.request}});
+        arr.push_back(
+            {{"id", s.id}, {"text_ru", s.text_ru}, {"text_en", s.text_en}, {"request", s.request}});
     return arr;
 }
 
@@ -212,8 +217,10 @@ std::expected<nlohmann::json, Problem> rotation_problems(
     }
     if (seed == query.end()) {
         if (count != query.end()) errors.add("/count", "only with seed");
-        errors.add("/variant", "is required: variant=1|2 for the lecture's sets, or seed=N "
-                               "(and count=1.." + max_text + ") for a random set");
+        errors.add("/variant",
+                   "is required: variant=1|2 for the lecture's sets, or seed=N "
+                   "(and count=1.." +
+                       max_text + ") for a random set");
         return std::unexpected(errors.problem());
     }
     const auto seed_value = parse_unsigned(seed->second);

@@ -34,9 +34,12 @@ std::optional<core::Rotate> read_rotation(const json& value, const std::string& 
         ok = false;
     } else if (axis->is_string()) {
         const auto& name = axis->get_ref<const std::string&>();
-        if (name == "x") rot = core::rotate_about(core::AxisKind::kX, angle_rad, through);
-        else if (name == "y") rot = core::rotate_about(core::AxisKind::kY, angle_rad, through);
-        else if (name == "z") rot = core::rotate_about(core::AxisKind::kZ, angle_rad, through);
+        if (name == "x")
+            rot = core::rotate_about(core::AxisKind::kX, angle_rad, through);
+        else if (name == "y")
+            rot = core::rotate_about(core::AxisKind::kY, angle_rad, through);
+        else if (name == "z")
+            rot = core::rotate_about(core::AxisKind::kZ, angle_rad, through);
         else {
             errors.add(r.ptr("axis"), "must be \"x\", \"y\", \"z\" or [ax, ay, az], got \"" +
                                           name.substr(0, 32) + "\"");
@@ -66,16 +69,19 @@ std::optional<core::Rotate> read_rotation(const json& value, const std::string& 
 }
 
 std::optional<core::TransformStep> read_transform_step(const json& value,
-                                                       const std::string& pointer,
-                                                       Errors& errors) {
+                                                       const std::string& pointer, Errors& errors) {
     if (!value.is_object()) {
-        errors.add(pointer, "must be an object with one of \"translate\", \"rotate\", \"scale\", "
-                            "got " + type_phrase(value));
+        errors.add(pointer,
+                   "must be an object with one of \"translate\", \"rotate\", \"scale\", "
+                   "got " +
+                       type_phrase(value));
         return std::nullopt;
     }
     if (value.size() != 1) {
-        errors.add(pointer, "must have exactly one key: \"translate\", \"rotate\" or \"scale\" "
-                            "(one step per element), got " + std::to_string(value.size()));
+        errors.add(pointer,
+                   "must have exactly one key: \"translate\", \"rotate\" or \"scale\" "
+                   "(one step per element), got " +
+                       std::to_string(value.size()));
         return std::nullopt;
     }
     const auto it = value.begin();
@@ -125,8 +131,10 @@ std::optional<std::vector<core::TransformStep>> read_transform_list(const json& 
     bool ok = true;
     for (std::size_t i = 0; i < arr->size(); ++i) {
         auto s = read_transform_step((*arr)[i], pointer_join(pointer, i), errors);
-        if (s) steps.push_back(*s);
-        else ok = false;
+        if (s)
+            steps.push_back(*s);
+        else
+            ok = false;
     }
     if (!ok) return std::nullopt;
     return steps;

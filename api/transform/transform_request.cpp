@@ -1,12 +1,11 @@
 // POST /v1/transform and POST /v1/check: validation of the request (prepare_*) and the work
 // (Task::run) for rotation and transform problems.
-#include "api/kinds.h"
-
 #include <array>
 #include <cmath>
 #include <utility>
 #include <vector>
 
+#include "api/kinds.h"
 #include "api/transform/problem_json.h"
 #include "core/transform/check.h"
 #include "core/transform/expression.h"
@@ -17,7 +16,7 @@ namespace {
 
 /// Problems of one request: one, or a batch answered as {"results": [...]}.
 class TransformTask final : public Task {
-public:
+  public:
     TransformTask(std::vector<core::TransformProblem> problems, bool batch)
         : problems_(std::move(problems)), batch_(batch) {}
 
@@ -26,13 +25,14 @@ public:
         for (std::size_t i = 0; i < problems_.size(); ++i) {
             if (control.canceled()) return std::unexpected(canceled_problem());
             results.push_back(solution_json(problems_[i], core::solve(problems_[i])));
-            control.set_progress(static_cast<double>(i + 1) / static_cast<double>(problems_.size()));
+            control.set_progress(static_cast<double>(i + 1) /
+                                 static_cast<double>(problems_.size()));
         }
         if (!batch_) return Output{std::move(results[0])};
         return Output{json{{"results", std::move(results)}}};
     }
 
-private:
+  private:
     std::vector<core::TransformProblem> problems_;
     bool batch_;
 };
@@ -82,14 +82,14 @@ Prepared prepare_transform(const nlohmann::json& body, const Limits&) {
     if (arr) {
         problems.reserve(arr->size());
         for (std::size_t i = 0; i < arr->size(); ++i) {
-            auto p = read_transform_problem((*arr)[i], pointer_join("/problems", i), errors,
-                                            defaults);
+            auto p =
+                read_transform_problem((*arr)[i], pointer_join("/problems", i), errors, defaults);
             if (!p) continue;
             steps += step_count(*p);
             if (steps > kMaxBatchSteps) {
-                errors.add_limit(pointer_join("/problems", i),
-                                 "the batch has more than " + std::to_string(kMaxBatchSteps) +
-                                     " transform steps in all");
+                errors.add_limit(pointer_join("/problems", i), "the batch has more than " +
+                                                                   std::to_string(kMaxBatchSteps) +
+                                                                   " transform steps in all");
                 return std::unexpected(errors.problem());
             }
             problems.push_back(std::move(*p));
@@ -108,15 +108,17 @@ std::optional<double> read_entry(const json& v, const std::string& pointer, Erro
     if (v.is_string()) {
         auto value = core::evaluate_expression(v.get_ref<const std::string&>());
         if (!value) {
-            errors.add(pointer, "is not a number in the exact syntax (integers, rationals, "
-                                "sqrt(k), + - * / and parentheses): " +
-                                    value.error().message);
+            errors.add(pointer,
+                       "is not a number in the exact syntax (integers, rationals, "
+                       "sqrt(k), + - * / and parentheses): " +
+                           value.error().message);
             return std::nullopt;
         }
         return *value;
     }
     if (v.is_number()) return read_number(v, pointer, errors, -1e300, 1e300);
-    errors.add(pointer, "must be a number or a string such as \"sqrt(3)/2\", got " + type_phrase(v));
+    errors.add(pointer,
+               "must be a number or a string such as \"sqrt(3)/2\", got " + type_phrase(v));
     return std::nullopt;
 }
 
@@ -124,9 +126,9 @@ std::optional<double> read_entry(const json& v, const std::string& pointer, Erro
 const json* fixed_array(const json& v, const std::string& pointer, std::size_t n,
                         const std::string& what, Errors& errors) {
     if (!v.is_array() || v.size() != n) {
-        errors.add(pointer, "must be " + what + ", got " +
-                                (v.is_array() ? std::to_string(v.size()) + " elements"
-                                              : type_phrase(v)));
+        errors.add(pointer,
+                   "must be " + what + ", got " +
+                       (v.is_array() ? std::to_string(v.size()) + " elements" : type_phrase(v)));
         return nullptr;
     }
     return &v;
@@ -139,7 +141,7 @@ json pointer_of_entry(int index) {
 }
 
 class CheckTask final : public Task {
-public:
+  public:
     CheckTask(core::TransformProblem problem, core::StudentAnswer answer, double tolerance)
         : problem_(std::move(problem)), answer_(answer), tolerance_(tolerance) {}
 
@@ -166,7 +168,7 @@ public:
                            {"diagnosis", std::move(diagnosis)}}};
     }
 
-private:
+  private:
     core::TransformProblem problem_;
     core::StudentAnswer answer_;
     double tolerance_;
@@ -183,7 +185,8 @@ Prepared prepare_check(const nlohmann::json& body, const Limits&) {
     if (const json* p = r.require("problem")) {
         if (p->is_object() && p->contains("problems") && !(*p)["problems"].is_null())
             errors.add("/problem/problems", "a check takes one problem, not a batch");
-        else problem = read_transform_problem(*p, "/problem", errors);
+        else
+            problem = read_transform_problem(*p, "/problem", errors);
     }
     const auto tolerance = r.number("tolerance", 0.0, 1e9, 1e-3);
 
@@ -191,8 +194,8 @@ Prepared prepare_check(const nlohmann::json& body, const Limits&) {
     if (const json* a = r.require("answer")) {
         ObjectReader ar(*a, "/answer", errors);
         if (const json* m = ar.find("matrix")) {
-            if (const json* rows = fixed_array(*m, "/answer/matrix", 4, "4 rows of 4 entries",
-                                               errors)) {
+            if (const json* rows =
+                    fixed_array(*m, "/answer/matrix", 4, "4 rows of 4 entries", errors)) {
                 std::array<double, 16> values{};
                 bool ok = true;
                 for (std::size_t i = 0; i < 4; ++i) {
@@ -204,8 +207,10 @@ Prepared prepare_check(const nlohmann::json& body, const Limits&) {
                     }
                     for (std::size_t j = 0; j < 4; ++j) {
                         auto v = read_entry((*row)[j], pointer_join(rp, j), errors);
-                        if (v) values[i * 4 + j] = *v;
-                        else ok = false;
+                        if (v)
+                            values[i * 4 + j] = *v;
+                        else
+                            ok = false;
                     }
                 }
                 if (ok) answer.matrix = values;
@@ -217,8 +222,10 @@ Prepared prepare_check(const nlohmann::json& body, const Limits&) {
                 bool ok = true;
                 for (std::size_t i = 0; i < 3; ++i) {
                     auto e = read_entry((*arr)[i], pointer_join("/answer/point", i), errors);
-                    if (e) v[static_cast<glm::length_t>(i)] = *e;
-                    else ok = false;
+                    if (e)
+                        v[static_cast<glm::length_t>(i)] = *e;
+                    else
+                        ok = false;
                 }
                 if (ok) answer.point = v;
             }

@@ -2,11 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <glm/geometric.hpp>
 #include <iterator>
 #include <limits>
 #include <numbers>
-
-#include <glm/geometric.hpp>
 
 namespace shadelab::core {
 
@@ -70,11 +69,16 @@ bool matches(const NumericAnswer& r, const std::vector<std::pair<int, double>>& 
 
 std::string_view mistake_code(Mistake m) {
     switch (m) {
-        case Mistake::kTransposed: return "transposed";
-        case Mistake::kAngleSign: return "angle_sign";
-        case Mistake::kRadiansForDegrees: return "radians_for_degrees";
-        case Mistake::kTranslationOrder: return "translation_order";
-        case Mistake::kAxisNotNormalized: return "axis_not_normalized";
+        case Mistake::kTransposed:
+            return "transposed";
+        case Mistake::kAngleSign:
+            return "angle_sign";
+        case Mistake::kRadiansForDegrees:
+            return "radians_for_degrees";
+        case Mistake::kTranslationOrder:
+            return "translation_order";
+        case Mistake::kAxisNotNormalized:
+            return "axis_not_normalized";
     }
     return "unknown";
 }
@@ -125,8 +129,8 @@ std::optional<NumericAnswer> answer_with_mistakes(const TransformProblem& proble
                 break;
             case Mistake::kAngleSign:
                 if (!has_rotation) return std::nullopt;
-                p.handedness = p.handedness == Handedness::kRight ? Handedness::kLeft
-                                                                  : Handedness::kRight;
+                p.handedness =
+                    p.handedness == Handedness::kRight ? Handedness::kLeft : Handedness::kRight;
                 break;
             case Mistake::kRadiansForDegrees:
                 if (!has_rotation) return std::nullopt;
@@ -171,14 +175,15 @@ CheckResult check_answer(const TransformProblem& problem, const NumericAnswer& r
         const double e = reference_value(reference, i);
         const double err = std::fabs(v - e);
         out.max_abs_error = std::max(out.max_abs_error, err);
-        if (err <= tolerance) ++good;
-        else out.wrong.push_back({i, e, v});
+        if (err <= tolerance)
+            ++good;
+        else
+            out.wrong.push_back({i, e, v});
     }
     out.correct = !given.empty() && out.wrong.empty();
-    out.score = out.correct ? 1.0
-                : given.empty()
-                    ? 0.0
-                    : static_cast<double>(good) / static_cast<double>(given.size());
+    out.score = out.correct     ? 1.0
+                : given.empty() ? 0.0
+                                : static_cast<double>(good) / static_cast<double>(given.size());
     if (out.correct || given.empty()) return out;
 
     // Recompute under each mistake; name those that explain every given entry.

@@ -9,16 +9,15 @@
 /// T(−c)·R·T(c) where T(c)·R·T(−c) was due (or a list multiplied in the reverse order), Rodrigues'
 /// formula with the axis not normalized — and every mistake whose answer matches all the given
 /// entries is named. When no single mistake matches, pairs of mistakes are tried and both of each
-/// matching pair are named. A mistake that changes nothing for this problem (transposing a symmetric
-/// matrix, normalizing a unit axis) is never named.
+/// matching pair are named. A mistake that changes nothing for this problem (transposing a
+/// symmetric matrix, normalizing a unit axis) is never named.
 
 #include <array>
+#include <glm/vec3.hpp>
 #include <optional>
 #include <span>
 #include <string_view>
 #include <vector>
-
-#include <glm/vec3.hpp>
 
 #include "core/transform/solution.h"
 
@@ -33,11 +32,11 @@ struct StudentAnswer {
 
 /// The mistakes the checker recognises.
 enum class Mistake {
-    kTransposed,          ///< the other convention's matrix
-    kAngleSign,           ///< the angle's sign flipped, or the other handedness
-    kRadiansForDegrees,   ///< the degree number used as radians
-    kTranslationOrder,    ///< T(−c)·R·T(c) for T(c)·R·T(−c), or the list in reverse order
-    kAxisNotNormalized,   ///< Rodrigues with the raw axis
+    kTransposed,         ///< the other convention's matrix
+    kAngleSign,          ///< the angle's sign flipped, or the other handedness
+    kRadiansForDegrees,  ///< the degree number used as radians
+    kTranslationOrder,   ///< T(−c)·R·T(c) for T(c)·R·T(−c), or the list in reverse order
+    kAxisNotNormalized,  ///< Rodrigues with the raw axis
 };
 
 /// "transposed", "angle_sign", "radians_for_degrees", "translation_order", "axis_not_normalized".
@@ -54,11 +53,11 @@ struct EntryCheck {
 
 struct CheckResult {
     bool correct = false;
-    double score = 0.0;          ///< 1 when correct, else the fraction of given entries in tolerance
-    double max_abs_error = 0.0;  ///< over the given entries
-    std::vector<EntryCheck> wrong;     ///< given entries off by more than the tolerance
-    std::vector<Mistake> diagnosis;    ///< empty when correct or when nothing known matches;
-                                       ///< in the order of the Mistake enumeration
+    double score = 0.0;  ///< 1 when correct, else the fraction of given entries in tolerance
+    double max_abs_error = 0.0;      ///< over the given entries
+    std::vector<EntryCheck> wrong;   ///< given entries off by more than the tolerance
+    std::vector<Mistake> diagnosis;  ///< empty when correct or when nothing known matches;
+                                     ///< in the order of the Mistake enumeration
 };
 
 /// The reference's numbers under one mistake, or nullopt when the mistake does not apply to this

@@ -59,9 +59,15 @@ std::optional<ExactMatrix> exact_rotation(const Rotate& r, Handedness handedness
     const Surd s = sin_15_multiple(k_signed), c = cos_15_multiple(k_signed);
     ExactVec3 u;
     switch (r.axis) {
-        case AxisKind::kX: u = {Surd(1), Surd(0), Surd(0)}; break;
-        case AxisKind::kY: u = {Surd(0), Surd(1), Surd(0)}; break;
-        case AxisKind::kZ: u = {Surd(0), Surd(0), Surd(1)}; break;
+        case AxisKind::kX:
+            u = {Surd(1), Surd(0), Surd(0)};
+            break;
+        case AxisKind::kY:
+            u = {Surd(0), Surd(1), Surd(0)};
+            break;
+        case AxisKind::kZ:
+            u = {Surd(0), Surd(0), Surd(1)};
+            break;
         case AxisKind::kArbitrary: {
             auto v = exact_vec(r.direction);
             if (!v) return std::nullopt;

@@ -7,10 +7,9 @@
 /// √14, an overflow of the 64-bit rationals) has no exact form: nullopt.
 
 #include <array>
+#include <glm/vec3.hpp>
 #include <optional>
 #include <span>
-
-#include <glm/vec3.hpp>
 
 #include "core/transform/exact_number.h"
 #include "core/transform/transform_step.h"

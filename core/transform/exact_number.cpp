@@ -150,11 +150,21 @@ Rational operator/(const Rational& a, const Rational& b) {
 Surd Surd::times_sqrt(Rational r, int k) {
     Surd s;
     switch (k) {
-        case 1: s.c_[0] = r; break;
-        case 2: s.c_[1] = r; break;
-        case 3: s.c_[2] = r; break;
-        case 6: s.c_[3] = r; break;
-        default: s.c_[0] = Rational::inexact(); break;
+        case 1:
+            s.c_[0] = r;
+            break;
+        case 2:
+            s.c_[1] = r;
+            break;
+        case 3:
+            s.c_[2] = r;
+            break;
+        case 6:
+            s.c_[3] = r;
+            break;
+        default:
+            s.c_[0] = Rational::inexact();
+            break;
     }
     return s;
 }
@@ -197,13 +207,20 @@ Surd cos_15_multiple(long long k) {
     // cos over 0..90° in 15° steps; the other quadrants by symmetry.
     auto first_quadrant = [](long long q) -> Surd {
         switch (q) {
-            case 0: return Surd(1);
-            case 1: return Surd(0, Rational::fraction(1, 4), 0, Rational::fraction(1, 4));
-            case 2: return Surd::times_sqrt(Rational::fraction(1, 2), 3);
-            case 3: return Surd::times_sqrt(Rational::fraction(1, 2), 2);
-            case 4: return Surd(Rational::fraction(1, 2));
-            case 5: return Surd(0, Rational::fraction(-1, 4), 0, Rational::fraction(1, 4));
-            default: return Surd(0);
+            case 0:
+                return Surd(1);
+            case 1:
+                return Surd(0, Rational::fraction(1, 4), 0, Rational::fraction(1, 4));
+            case 2:
+                return Surd::times_sqrt(Rational::fraction(1, 2), 3);
+            case 3:
+                return Surd::times_sqrt(Rational::fraction(1, 2), 2);
+            case 4:
+                return Surd(Rational::fraction(1, 2));
+            case 5:
+                return Surd(0, Rational::fraction(-1, 4), 0, Rational::fraction(1, 4));
+            default:
+                return Surd(0);
         }
     };
     if (r <= 6) return first_quadrant(r);
@@ -259,9 +276,12 @@ std::string join_terms(const Surd& x, Term term) {
         const Rational& c = x.coef(i);
         if (c.is_zero()) continue;
         const bool negative = c.num() < 0;
-        const std::string t = term(negative ? -c.num() : c.num(), c.den(), Surd::kRadicands[static_cast<std::size_t>(i)]);
-        if (out.empty()) out = (negative ? "-" : "") + t;
-        else out += (negative ? " - " : " + ") + t;
+        const std::string t = term(negative ? -c.num() : c.num(), c.den(),
+                                   Surd::kRadicands[static_cast<std::size_t>(i)]);
+        if (out.empty())
+            out = (negative ? "-" : "") + t;
+        else
+            out += (negative ? " - " : " + ") + t;
     }
     return out.empty() ? "0" : out;
 }

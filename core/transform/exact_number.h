@@ -26,7 +26,7 @@ namespace shadelab::core {
 
 /// A reduced fraction num/den with den > 0, or the "inexact" marker after an overflow.
 class Rational {
-public:
+  public:
     /// Zero.
     constexpr Rational() = default;
     /// The integer n.
@@ -55,19 +55,19 @@ public:
     friend Rational operator/(const Rational& a, const Rational& b);
     friend bool operator==(const Rational&, const Rational&) = default;
 
-private:
+  private:
     std::int64_t num_ = 0;
     std::int64_t den_ = 1;  ///< 0 marks inexact
 };
 
 /// An element a + b·√2 + c·√3 + d·√6 of Q(√2, √3), or inexact if any coefficient is.
 class Surd {
-public:
+  public:
     /// The basis: 1, √2, √3, √6 (index 0..3).
     static constexpr std::array<int, 4> kRadicands = {1, 2, 3, 6};
 
     constexpr Surd() = default;
-    Surd(Rational r) : c_{r, 0, 0, 0} {}  // NOLINT: a rational is an element
+    Surd(Rational r) : c_{r, 0, 0, 0} {}                // NOLINT: a rational is an element
     Surd(std::int64_t n) : c_{Rational(n), 0, 0, 0} {}  // NOLINT
     /// a + b√2 + c√3 + d√6.
     Surd(Rational a, Rational b, Rational c, Rational d) : c_{a, b, c, d} {}
@@ -87,7 +87,7 @@ public:
     friend Surd operator*(const Surd& a, const Surd& b);
     friend bool operator==(const Surd&, const Surd&) = default;
 
-private:
+  private:
     std::array<Rational, 4> c_{};
 };
 

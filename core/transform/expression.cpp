@@ -9,7 +9,7 @@ namespace shadelab::core {
 namespace {
 
 class Parser {
-public:
+  public:
     explicit Parser(std::string_view text) : s_(text) {}
 
     Result<double> parse() {
@@ -20,7 +20,7 @@ public:
         return v;
     }
 
-private:
+  private:
     std::unexpected<Error> error(const std::string& what) const {
         return fail(ErrorCode::kInvalidArgument,
                     what + " at position " + std::to_string(pos_ + 1) +

@@ -1,9 +1,10 @@
 #pragma once
 /// \file
 /// The arithmetic students write matrix entries in: the syntax of the exact forms this service
-/// prints, as Python and SymPy read it. Numbers (integers and, as a convenience, decimals such as 0.5; no exponents),
-/// `sqrt(...)`, binary `+ - * /`, unary `+ -` and parentheses, with the usual precedence;
-/// white space is ignored. Nothing else: no `**`, no `pi`, no implicit products ("2sqrt(3)").
+/// prints, as Python and SymPy read it. Numbers (integers and, as a convenience, decimals such as
+/// 0.5; no exponents), `sqrt(...)`, binary `+ - * /`, unary `+ -` and parentheses, with the usual
+/// precedence; white space is ignored. Nothing else: no `**`, no `pi`, no implicit products
+/// ("2sqrt(3)").
 ///
 /// Teaching note. A recursive-descent parser, one function per precedence level
 /// (expression := term {(+|-) term}; term := unary {(*|/) unary}; unary := (+|-) unary | primary;

@@ -9,11 +9,10 @@
 /// the transpose and the first step is leftmost (M = S_1ᵀ·…·S_nᵀ, p' = p·M), which is the
 /// transpose of the column composite, so both give the same point.
 
-#include <optional>
-#include <vector>
-
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
+#include <optional>
+#include <vector>
 
 #include "core/transform/exact_matrix.h"
 #include "core/transform/transform_step.h"
@@ -30,8 +29,8 @@ struct TransformProblem {
 
 /// One elementary step of the answer, its matrix in the problem's convention.
 struct SolvedStep {
-    TransformStep step;  ///< elementary: a Rotate here never has `through`
-    glm::dmat4 matrix;   ///< in the problem's convention
+    TransformStep step;                ///< elementary: a Rotate here never has `through`
+    glm::dmat4 matrix;                 ///< in the problem's convention
     std::optional<ExactMatrix> exact;  ///< in the problem's convention; none if not in Q(√2,√3)
 };
 

@@ -2,10 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
-
 #include <glm/geometric.hpp>
 #include <glm/matrix.hpp>
+#include <numbers>
 
 #include "core/common/check.h"
 
@@ -16,9 +15,9 @@ namespace {
 /// cos(k·15°) for k = 0..6, each the correctly rounded double of its exact value.
 constexpr double kCos15[7] = {
     1.0,
-    0.9659258262890683,   // (√6 + √2)/4
-    0.8660254037844386,   // √3/2
-    0.7071067811865476,   // √2/2
+    0.9659258262890683,  // (√6 + √2)/4
+    0.8660254037844386,  // √3/2
+    0.7071067811865476,  // √2/2
     0.5,
     0.25881904510252074,  // (√6 − √2)/4
     0.0,
@@ -176,10 +175,18 @@ glm::dmat4 step_matrix(const TransformStep& step, Handedness handedness) {
     const double a = signed_angle(r.angle_rad, handedness);
     glm::dmat4 rot;
     switch (r.axis) {
-        case AxisKind::kX: rot = rotate_x_matrix(a); break;
-        case AxisKind::kY: rot = rotate_y_matrix(a); break;
-        case AxisKind::kZ: rot = rotate_z_matrix(a); break;
-        case AxisKind::kArbitrary: rot = rotate_axis_matrix(r.direction, a); break;
+        case AxisKind::kX:
+            rot = rotate_x_matrix(a);
+            break;
+        case AxisKind::kY:
+            rot = rotate_y_matrix(a);
+            break;
+        case AxisKind::kZ:
+            rot = rotate_z_matrix(a);
+            break;
+        case AxisKind::kArbitrary:
+            rot = rotate_axis_matrix(r.direction, a);
+            break;
     }
     if (!r.through) return rot;
     // About an axis through c: move c to the origin, rotate, move back.

@@ -16,13 +16,12 @@
 ///
 /// Angles are radians here; degrees are converted at the api edge only.
 
+#include <glm/mat4x4.hpp>
+#include <glm/vec3.hpp>
 #include <optional>
 #include <span>
 #include <variant>
 #include <vector>
-
-#include <glm/mat4x4.hpp>
-#include <glm/vec3.hpp>
 
 namespace shadelab::core {
 

@@ -1,9 +1,9 @@
 #include "api/transform/problems.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <set>
-
-#include <gtest/gtest.h>
 
 #include "api/kinds.h"
 
@@ -43,21 +43,27 @@ TEST(RotationProblems, LectureVariantsAreTheLecturesProblems) {
     EXPECT_EQ(v1["variant"], 1);
     ASSERT_EQ(v1["problems"].size(), 3u);
     EXPECT_EQ(v1["problems"][0]["id"], "1.1");
-    EXPECT_EQ(v1["problems"][1]["request"],
-              json::parse(R"({"point": [10, 0, 10], "rotation": {"axis": "x", "angle_deg": 60, "through": [5, 5, 5]}})"));
-    EXPECT_EQ(v1["problems"][2]["request"],
-              json::parse(R"({"point": [10, 0, 10], "rotation": {"axis": [0, 3, 4], "angle_deg": 60}})"));
+    EXPECT_EQ(
+        v1["problems"][1]["request"],
+        json::parse(
+            R"({"point": [10, 0, 10], "rotation": {"axis": "x", "angle_deg": 60, "through": [5, 5, 5]}})"));
+    EXPECT_EQ(
+        v1["problems"][2]["request"],
+        json::parse(R"({"point": [10, 0, 10], "rotation": {"axis": [0, 3, 4], "angle_deg": 60}})"));
     const json v2 = ok({{"variant", "2"}});
     ASSERT_EQ(v2["problems"].size(), 3u);
     EXPECT_EQ(v2["problems"][0]["request"],
               json::parse(R"({"point": [1, 1, 10], "rotation": {"axis": "y", "angle_deg": 60}})"));
     // "по оси U" read as the Y axis through the point, and the texts say so.
-    EXPECT_EQ(v2["problems"][1]["request"],
-              json::parse(R"({"point": [1, 1, 10], "rotation": {"axis": "y", "angle_deg": 60, "through": [-5, -5, 5]}})"));
+    EXPECT_EQ(
+        v2["problems"][1]["request"],
+        json::parse(
+            R"({"point": [1, 1, 10], "rotation": {"axis": "y", "angle_deg": 60, "through": [-5, -5, 5]}})"));
     EXPECT_NE(v2["problems"][1]["text_ru"].get<std::string>().find("U"), std::string::npos);
     EXPECT_NE(v2["problems"][1]["text_en"].get<std::string>().find("read as Y"), std::string::npos);
-    EXPECT_EQ(v2["problems"][2]["request"],
-              json::parse(R"({"point": [10, 0, 10], "rotation": {"axis": [0, 5, 5], "angle_deg": 60}})"));
+    EXPECT_EQ(
+        v2["problems"][2]["request"],
+        json::parse(R"({"point": [10, 0, 10], "rotation": {"axis": [0, 5, 5], "angle_deg": 60}})"));
     // Each is a valid /v1/transform body whose answer has exact forms; 1.1 gives (10, −5√3, 5).
     for (const json* v : {&v1, &v2})
         for (const auto& p : (*v)["problems"]) {

@@ -1,8 +1,8 @@
 #include "api/transform/transform_json.h"
 
-#include <numbers>
-
 #include <gtest/gtest.h>
+
+#include <numbers>
 
 namespace shadelab::api {
 namespace {
@@ -47,8 +47,7 @@ TEST(TransformJson, BadFieldsNameTheirPointers) {
               V{"/t/0/rotate/axis"});
     EXPECT_EQ(list_errors(R"([{"rotate": {"axis": "w", "angle_deg": 10}}])"),
               V{"/t/0/rotate/axis"});
-    EXPECT_EQ(list_errors(R"([{"rotate": {"axis": 3, "angle_deg": 10}}])"),
-              V{"/t/0/rotate/axis"});
+    EXPECT_EQ(list_errors(R"([{"rotate": {"axis": 3, "angle_deg": 10}}])"), V{"/t/0/rotate/axis"});
     EXPECT_EQ(list_errors(R"([{"rotate": {"axis": "x", "angle_deg": "60"}}])"),
               V{"/t/0/rotate/angle_deg"});
     EXPECT_EQ(list_errors(R"([{"rotate": {"axis": "x"}}])"), V{"/t/0/rotate/angle_deg"});
@@ -71,7 +70,8 @@ TEST(TransformJson, BadFieldsNameTheirPointers) {
     EXPECT_EQ(list_errors(R"([{"rotate": {"axis": "x", "angle_deg": 1e300}}])"),
               V{"/t/0/rotate/angle_deg"});
     // Errors in several elements are all reported.
-    EXPECT_EQ(list_errors(R"([{"scale": "a"}, {"translate": 1}])"), (V{"/t/0/scale", "/t/1/translate"}));
+    EXPECT_EQ(list_errors(R"([{"scale": "a"}, {"translate": 1}])"),
+              (V{"/t/0/scale", "/t/1/translate"}));
 }
 
 TEST(TransformJson, TooManyStepsIs413) {

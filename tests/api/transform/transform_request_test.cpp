@@ -1,10 +1,10 @@
 // POST /v1/transform and POST /v1/check, JSON in and out through api::prepare (no sockets).
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <iterator>
 #include <random>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "api/kinds.h"
 #include "api/operation.h"
@@ -104,17 +104,21 @@ TEST(TransformRequest, RowConventionIsTransposeWithFirstStepLeftmost) {
         double next[4][4] = {};
         for (int i = 0; i < 4; ++i)
             for (int j = 0; j < 4; ++j)
-                for (int k = 0; k < 4; ++k) next[i][j] += prod[i][k] * st["matrix"][k][j].get<double>();
+                for (int k = 0; k < 4; ++k)
+                    next[i][j] += prod[i][k] * st["matrix"][k][j].get<double>();
         std::copy(&next[0][0], &next[0][0] + 16, &prod[0][0]);
     }
     for (int i = 0; i < 4; ++i)
-        for (int j = 0; j < 4; ++j) EXPECT_NEAR(prod[i][j], row["matrix"][i][j].get<double>(), 1e-12);
+        for (int j = 0; j < 4; ++j)
+            EXPECT_NEAR(prod[i][j], row["matrix"][i][j].get<double>(), 1e-12);
 }
 
 TEST(TransformRequest, HandednessLeftIsMinusAngle) {
-    const json left = run_ok(Kind::kTransform,
-                             R"({"rotation": {"axis": [0, 3, 4], "angle_deg": 60}, "handedness": "left"})");
-    const json minus = run_ok(Kind::kTransform, R"({"rotation": {"axis": [0, 3, 4], "angle_deg": -60}})");
+    const json left =
+        run_ok(Kind::kTransform,
+               R"({"rotation": {"axis": [0, 3, 4], "angle_deg": 60}, "handedness": "left"})");
+    const json minus =
+        run_ok(Kind::kTransform, R"({"rotation": {"axis": [0, 3, 4], "angle_deg": -60}})");
     EXPECT_EQ(left["handedness"], "left");
     EXPECT_EQ(left["matrix"], minus["matrix"]);
     EXPECT_EQ(left["exact"], minus["exact"]);
@@ -134,8 +138,9 @@ TEST(TransformRequest, TransformsListActsInOrder) {
 }
 
 TEST(TransformRequest, NoExactFormForAxisNeedingSqrt14) {
-    const json a = run_ok(Kind::kTransform,
-                          R"({"point": [1, 0, 0], "rotation": {"axis": [1, 2, 3], "angle_deg": 60}})");
+    const json a =
+        run_ok(Kind::kTransform,
+               R"({"point": [1, 0, 0], "rotation": {"axis": [1, 2, 3], "angle_deg": 60}})");
     EXPECT_EQ(a["exact"], nullptr);
     EXPECT_EQ(a["point_exact"], nullptr);
     EXPECT_EQ(a["steps"][0]["exact"], nullptr);
@@ -171,27 +176,37 @@ TEST(TransformRequest, ValidationPointers) {
               std::make_pair(422, Pointers{"/rotation/axis"}));
     EXPECT_EQ(rejected(Kind::kTransform, R"({"rotation": {"axis": "u", "angle_deg": 60}})"),
               std::make_pair(422, Pointers{"/rotation/axis"}));
-    EXPECT_EQ(rejected(Kind::kTransform, R"({"point": [1, "a", 3], "rotation": {"axis": "x", "angle_deg": 60}})"),
+    EXPECT_EQ(rejected(Kind::kTransform,
+                       R"({"point": [1, "a", 3], "rotation": {"axis": "x", "angle_deg": 60}})"),
               std::make_pair(422, Pointers{"/point/1"}));
-    EXPECT_EQ(rejected(Kind::kTransform, R"({"rotation": {"axis": "x", "angle_deg": 60}, "convention": "columns"})"),
+    EXPECT_EQ(rejected(Kind::kTransform,
+                       R"({"rotation": {"axis": "x", "angle_deg": 60}, "convention": "columns"})"),
               std::make_pair(422, Pointers{"/convention"}));
-    EXPECT_EQ(rejected(Kind::kTransform, R"({"rotation": {"axis": "x", "angle_deg": 60}, "handedness": 1})"),
+    EXPECT_EQ(rejected(Kind::kTransform,
+                       R"({"rotation": {"axis": "x", "angle_deg": 60}, "handedness": 1})"),
               std::make_pair(422, Pointers{"/handedness"}));
-    EXPECT_EQ(rejected(Kind::kTransform, R"({"rotation": {"axis": "x", "angle_deg": 60}, "shadng": 1})"),
-              std::make_pair(422, Pointers{"/shadng"}));
+    EXPECT_EQ(
+        rejected(Kind::kTransform, R"({"rotation": {"axis": "x", "angle_deg": 60}, "shadng": 1})"),
+        std::make_pair(422, Pointers{"/shadng"}));
     EXPECT_EQ(rejected(Kind::kTransform, R"({"point": [1, 2, 3]})"),
               std::make_pair(422, Pointers{"/rotation"}));
-    EXPECT_EQ(rejected(Kind::kTransform, R"({"rotation": {"axis": "x", "angle_deg": 1}, "transforms": []})"),
+    EXPECT_EQ(rejected(Kind::kTransform,
+                       R"({"rotation": {"axis": "x", "angle_deg": 1}, "transforms": []})"),
               std::make_pair(422, Pointers{"/transforms"}));
-    EXPECT_EQ(rejected(Kind::kTransform, R"({"transforms": [{"rotate": {"axis": "x", "angle_deg": null}}]})"),
+    EXPECT_EQ(rejected(Kind::kTransform,
+                       R"({"transforms": [{"rotate": {"axis": "x", "angle_deg": null}}]})"),
               std::make_pair(422, Pointers{"/transforms/0/rotate/angle_deg"}));
     EXPECT_EQ(rejected(Kind::kTransform, R"({"problems": []})"),
               std::make_pair(422, Pointers{"/problems"}));
     EXPECT_EQ(rejected(Kind::kTransform, R"({"problems": [{"problems": []}]})"),
               std::make_pair(422, Pointers{"/problems/0/problems", "/problems/0/rotation"}));
-    EXPECT_EQ(rejected(Kind::kTransform, R"({"problems": [{"rotation": {"axis": "x", "angle_deg": 1}}], "point": [1, 2, 3]})"),
-              std::make_pair(422, Pointers{"/point"}));
-    EXPECT_EQ(rejected(Kind::kTransform, R"({"problems": [{"rotation": {"axis": "x", "angle_deg": 1}}, 5]})"),
+    EXPECT_EQ(
+        rejected(
+            Kind::kTransform,
+            R"({"problems": [{"rotation": {"axis": "x", "angle_deg": 1}}], "point": [1, 2, 3]})"),
+        std::make_pair(422, Pointers{"/point"}));
+    EXPECT_EQ(rejected(Kind::kTransform,
+                       R"({"problems": [{"rotation": {"axis": "x", "angle_deg": 1}}, 5]})"),
               std::make_pair(422, Pointers{"/problems/1"}));
     EXPECT_EQ(rejected(Kind::kTransform, R"([1, 2])"), std::make_pair(422, Pointers{""}));
     // Too many problems is a 413.
@@ -224,8 +239,8 @@ TEST(CheckRequest, ExactStringsAreRight) {
 }
 
 TEST(CheckRequest, WrongEntriesHavePointers) {
-    const json a = run_ok(Kind::kCheck, check_body(R"({"point": [10, 0, 0]})", kLecture12,
-                                                   R"(, "tolerance": 0.01)"));
+    const json a = run_ok(
+        Kind::kCheck, check_body(R"({"point": [10, 0, 0]})", kLecture12, R"(, "tolerance": 0.01)"));
     EXPECT_EQ(a["correct"], false);
     ASSERT_EQ(a["entries_wrong"].size(), 2u);
     EXPECT_EQ(a["entries_wrong"][0]["pointer"], "/answer/point/1");
@@ -245,12 +260,14 @@ TEST(CheckRequest, DiagnosesMistakesByCode) {
     EXPECT_FALSE(a["diagnosis"][0]["message"].get<std::string>().empty());
     // Angle sign: R_x(−60) about (5,5,5) moves (10,0,10) to (10, 5/2 + 5√3/2, 15/2 + 5√3/2)
     // (p − c = (5,−5,5): y = −5/2 + 5√3/2, z = 5√3/2 + 5/2, then + c).
-    a = run_ok(Kind::kCheck, check_body(R"({"point": [10, "5/2 + 5*sqrt(3)/2", "15/2 + 5*sqrt(3)/2"]})"));
+    a = run_ok(Kind::kCheck,
+               check_body(R"({"point": [10, "5/2 + 5*sqrt(3)/2", "15/2 + 5*sqrt(3)/2"]})"));
     ASSERT_EQ(a["diagnosis"].size(), 1u);
     EXPECT_EQ(a["diagnosis"][0]["code"], "angle_sign");
     // Translation order: T(−c)·R·T(c) rotates about −c = (−5,−5,−5): p + c = (15, 5, 15),
     // R_x: y = 5/2 − 15√3/2, z = 5√3/2 + 15/2; − c -> (10, −5/2 − 15√3/2, 5/2 + 5√3/2).
-    a = run_ok(Kind::kCheck, check_body(R"({"point": [10, "-5/2 - 15*sqrt(3)/2", "5/2 + 5*sqrt(3)/2"]})"));
+    a = run_ok(Kind::kCheck,
+               check_body(R"({"point": [10, "-5/2 - 15*sqrt(3)/2", "5/2 + 5*sqrt(3)/2"]})"));
     ASSERT_EQ(a["diagnosis"].size(), 1u);
     EXPECT_EQ(a["diagnosis"][0]["code"], "translation_order");
     // Radians for degrees: R_x(60 rad) of (10, 0, 10) about the origin.
@@ -263,9 +280,12 @@ TEST(CheckRequest, DiagnosesMistakesByCode) {
     EXPECT_EQ(a["diagnosis"][0]["code"], "radians_for_degrees");
     // Axis not normalized, lecture 1.3: with u = (0, 3, 4) raw, u·p = 40 and u×p = (30, 40, −30):
     // p' = (5, 0, 5) + (15√3, 20√3, −15√3) + (0, 3, 4)·40·1/2 = (5 + 15√3, 60 + 20√3, 85 − 15√3).
-    const std::string p13 = R"({"point": [10, 0, 10], "rotation": {"axis": [0, 3, 4], "angle_deg": 60}})";
-    a = run_ok(Kind::kCheck, check_body(R"J({"point": ["5 + 15*sqrt(3)", "60 + 20*sqrt(3)", "85 - 15*sqrt(3)"]})J",
-                                        p13.c_str()));
+    const std::string p13 =
+        R"({"point": [10, 0, 10], "rotation": {"axis": [0, 3, 4], "angle_deg": 60}})";
+    a = run_ok(
+        Kind::kCheck,
+        check_body(R"J({"point": ["5 + 15*sqrt(3)", "60 + 20*sqrt(3)", "85 - 15*sqrt(3)"]})J",
+                   p13.c_str()));
     ASSERT_EQ(a["diagnosis"].size(), 1u);
     EXPECT_EQ(a["diagnosis"][0]["code"], "axis_not_normalized");
     // Nothing known: no diagnosis.
@@ -276,7 +296,8 @@ TEST(CheckRequest, DiagnosesMistakesByCode) {
 TEST(CheckRequest, ValidationPointers) {
     const std::string good_row = "[0, 0, 0, 1]";
     auto matrix_with = [&](const std::string& entry) {
-        return R"({"matrix": [[1, 0, 0, 0], [0, 1, )" + entry + R"(, 0], [0, 0, 1, 0], )" + good_row + "]}";
+        return R"({"matrix": [[1, 0, 0, 0], [0, 1, )" + entry + R"(, 0], [0, 0, 1, 0], )" +
+               good_row + "]}";
     };
     EXPECT_EQ(rejected(Kind::kCheck, check_body(matrix_with("\"sqrt(3)**2\""))),
               std::make_pair(422, Pointers{"/answer/matrix/1/2"}));
@@ -286,23 +307,31 @@ TEST(CheckRequest, ValidationPointers) {
               std::make_pair(422, Pointers{"/answer/matrix/1/2"}));
     EXPECT_EQ(rejected(Kind::kCheck, check_body(matrix_with("\"1/0\""))),
               std::make_pair(422, Pointers{"/answer/matrix/1/2"}));
-    EXPECT_EQ(rejected(Kind::kCheck, check_body(R"({"matrix": [[1, 0, 0], [0, 1, 0], [0, 0, 1]]})")),
-              std::make_pair(422, Pointers{"/answer/matrix"}));
-    EXPECT_EQ(rejected(Kind::kCheck, check_body(R"({"matrix": [[1, 0, 0, 0], [0, 1, 0], [0, 0, 1, 0], [0, 0, 0, 1]]})")),
+    EXPECT_EQ(
+        rejected(Kind::kCheck, check_body(R"({"matrix": [[1, 0, 0], [0, 1, 0], [0, 0, 1]]})")),
+        std::make_pair(422, Pointers{"/answer/matrix"}));
+    EXPECT_EQ(rejected(Kind::kCheck,
+                       check_body(
+                           R"({"matrix": [[1, 0, 0, 0], [0, 1, 0], [0, 0, 1, 0], [0, 0, 0, 1]]})")),
               std::make_pair(422, Pointers{"/answer/matrix/1"}));
     EXPECT_EQ(rejected(Kind::kCheck, check_body(R"({"point": [1, 2]})")),
               std::make_pair(422, Pointers{"/answer/point"}));
-    EXPECT_EQ(rejected(Kind::kCheck, check_body(R"({})")), std::make_pair(422, Pointers{"/answer"}));
+    EXPECT_EQ(rejected(Kind::kCheck, check_body(R"({})")),
+              std::make_pair(422, Pointers{"/answer"}));
     EXPECT_EQ(rejected(Kind::kCheck, check_body(R"({"point": [1, 2, 3], "matrx": 1})")),
               std::make_pair(422, Pointers{"/answer/matrx"}));
-    EXPECT_EQ(rejected(Kind::kCheck, check_body(R"({"point": [1, 2, 3]})", kLecture12, R"(, "tolerance": -1)")),
+    EXPECT_EQ(rejected(Kind::kCheck,
+                       check_body(R"({"point": [1, 2, 3]})", kLecture12, R"(, "tolerance": -1)")),
               std::make_pair(422, Pointers{"/tolerance"}));
     EXPECT_EQ(rejected(Kind::kCheck, check_body(R"({"point": [1, 2, 3]})",
                                                 R"({"rotation": {"axis": "x", "angle_deg": 1}})")),
               std::make_pair(422, Pointers{"/answer/point"}));
-    EXPECT_EQ(rejected(Kind::kCheck, check_body(R"({"point": [1, 2, 3]})",
-                                                R"({"rotation": {"axis": [0, 0, 0], "angle_deg": 1}, "point": [1, 1, 1]})")),
-              std::make_pair(422, Pointers{"/problem/rotation/axis"}));
+    EXPECT_EQ(
+        rejected(
+            Kind::kCheck,
+            check_body(R"({"point": [1, 2, 3]})",
+                       R"({"rotation": {"axis": [0, 0, 0], "angle_deg": 1}, "point": [1, 1, 1]})")),
+        std::make_pair(422, Pointers{"/problem/rotation/axis"}));
     EXPECT_EQ(rejected(Kind::kCheck, check_body(R"({"point": [1, 2, 3]})", R"({"problems": []})")),
               std::make_pair(422, Pointers{"/problem/problems"}));
     EXPECT_EQ(rejected(Kind::kCheck, R"({"answer": {"point": [1, 2, 3]}})"),
@@ -317,17 +346,32 @@ namespace {
 
 /// Replaces one random node of `j` by a random value of another type.
 void mutate(nlohmann::json& j, std::mt19937_64& rng) {
-    auto pick = [&](std::size_t n) { return std::uniform_int_distribution<std::size_t>(0, n - 1)(rng); };
+    auto pick = [&](std::size_t n) {
+        return std::uniform_int_distribution<std::size_t>(0, n - 1)(rng);
+    };
     nlohmann::json* node = &j;
     while ((node->is_object() || node->is_array()) && !node->empty() && pick(3) != 0) {
         auto it = node->begin();
         std::advance(it, static_cast<long>(pick(node->size())));
         node = &*it;
     }
-    const nlohmann::json values[] = {nullptr, true, -1, 0, 1e308, -1e-300, "x", "sqrt(-1)",
-                                     "1/0", nlohmann::json::array(), nlohmann::json::object(),
-                                     nlohmann::json::array({0, 0, 0}), nlohmann::json::array({1, 2}),
-                                     "y", 18446744073709551615ull, 60, "row"};
+    const nlohmann::json values[] = {nullptr,
+                                     true,
+                                     -1,
+                                     0,
+                                     1e308,
+                                     -1e-300,
+                                     "x",
+                                     "sqrt(-1)",
+                                     "1/0",
+                                     nlohmann::json::array(),
+                                     nlohmann::json::object(),
+                                     nlohmann::json::array({0, 0, 0}),
+                                     nlohmann::json::array({1, 2}),
+                                     "y",
+                                     18446744073709551615ull,
+                                     60,
+                                     "row"};
     *node = values[pick(std::size(values))];
 }
 
@@ -336,11 +380,13 @@ TEST(TransformRequest, MutatedRequestsGiveAnswersOr4xx) {
     const nlohmann::json transform = nlohmann::json::parse(R"({"point": [10, 0, 10],
         "transforms": [{"translate": [1, 2, 3]}, {"rotate": {"axis": [0, 3, 4], "angle_deg": 60,
         "through": [5, 5, 5]}}, {"scale": [1, 2, 3]}], "convention": "row", "handedness": "left"})");
-    const nlohmann::json check = {{"problem", transform},
-                                  {"answer", {{"matrix", nlohmann::json::parse(
-                                      R"([[1, 0, 0, 0], [0, "1/2", 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])")},
-                                              {"point", {1, "sqrt(2)", 3}}}},
-                                  {"tolerance", 0.01}};
+    const nlohmann::json check = {
+        {"problem", transform},
+        {"answer",
+         {{"matrix", nlohmann::json::parse(
+                         R"([[1, 0, 0, 0], [0, "1/2", 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])")},
+          {"point", {1, "sqrt(2)", 3}}}},
+        {"tolerance", 0.01}};
     for (int i = 0; i < 3000; ++i) {
         const bool is_check = i % 2 == 1;
         nlohmann::json body = is_check ? check : transform;

@@ -1,11 +1,11 @@
 #include "core/transform/check.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
+#include <glm/matrix.hpp>
 #include <numbers>
 #include <random>
-
-#include <glm/matrix.hpp>
-#include <gtest/gtest.h>
 
 namespace shadelab::core {
 namespace {
@@ -23,9 +23,10 @@ std::array<double, 16> rows_of(const glm::dmat4& m) {
 glm::dmat4 rodrigues_by_hand(glm::dvec3 u, double a) {
     const double c = std::cos(a), s = std::sin(a), t = 1 - c;
     glm::dmat4 m(1.0);
-    const double rows[3][3] = {{c + t * u.x * u.x, t * u.x * u.y - s * u.z, t * u.x * u.z + s * u.y},
-                               {t * u.x * u.y + s * u.z, c + t * u.y * u.y, t * u.y * u.z - s * u.x},
-                               {t * u.x * u.z - s * u.y, t * u.y * u.z + s * u.x, c + t * u.z * u.z}};
+    const double rows[3][3] = {
+        {c + t * u.x * u.x, t * u.x * u.y - s * u.z, t * u.x * u.z + s * u.y},
+        {t * u.x * u.y + s * u.z, c + t * u.y * u.y, t * u.y * u.z - s * u.x},
+        {t * u.x * u.z - s * u.y, t * u.y * u.z + s * u.x, c + t * u.z * u.z}};
     for (int r = 0; r < 3; ++r)
         for (int k = 0; k < 3; ++k) m[k][r] = rows[r][k];
     return m;
@@ -117,12 +118,14 @@ TEST(Check, Transposed) {
     EXPECT_FALSE(r.correct);
     EXPECT_EQ(codes(r), std::vector<std::string_view>{"transposed"});
     // The same answer is right in the row convention.
-    EXPECT_TRUE(run(lecture_1_2(Convention::kRow), {rows_of(glm::transpose(m)), std::nullopt}).correct);
+    EXPECT_TRUE(
+        run(lecture_1_2(Convention::kRow), {rows_of(glm::transpose(m)), std::nullopt}).correct);
 }
 
 TEST(Check, AngleSign) {
     const TransformProblem p = lecture_1_2();
-    const glm::dmat4 m = translation({5, 5, 5}) * rx_by_hand(-60 * kDeg) * translation({-5, -5, -5});
+    const glm::dmat4 m =
+        translation({5, 5, 5}) * rx_by_hand(-60 * kDeg) * translation({-5, -5, -5});
     const CheckResult r = run(p, {rows_of(m), apply(m, {10, 0, 10})});
     EXPECT_TRUE(has(r, Mistake::kAngleSign));
     EXPECT_FALSE(has(r, Mistake::kTransposed));  // the translation column is not transposed
@@ -245,11 +248,14 @@ TEST(Check, TwoMistakesAtOnceAreBothNamed) {
         const glm::dmat4 raw_sign = translation(c) * rodrigues_by_hand(axis, -a) * translation(-c);
         using Codes = std::vector<std::string_view>;
         EXPECT_EQ(codes(run(p, {rows_of(transposed_sign), apply(opposite, *p.point)})),
-                  (Codes{"transposed", "angle_sign"})) << i;
+                  (Codes{"transposed", "angle_sign"}))
+            << i;
         EXPECT_EQ(codes(run(p, {rows_of(radians_order), apply(radians_order, *p.point)})),
-                  (Codes{"radians_for_degrees", "translation_order"})) << i;
+                  (Codes{"radians_for_degrees", "translation_order"}))
+            << i;
         EXPECT_EQ(codes(run(p, {rows_of(raw_sign), apply(raw_sign, *p.point)})),
-                  (Codes{"angle_sign", "axis_not_normalized"})) << i;
+                  (Codes{"angle_sign", "axis_not_normalized"}))
+            << i;
     }
 }
 

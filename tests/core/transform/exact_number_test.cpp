@@ -1,10 +1,10 @@
 #include "core/transform/exact_number.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <limits>
 #include <numbers>
-
-#include <gtest/gtest.h>
 
 #include "core/transform/expression.h"
 
@@ -52,7 +52,8 @@ TEST(Rational, FromDoubleReadsTheShortestDecimal) {
 }
 
 TEST(Surd, FieldArithmetic) {
-    const Surd r2 = Surd::times_sqrt(1, 2), r3 = Surd::times_sqrt(1, 3), r6 = Surd::times_sqrt(1, 6);
+    const Surd r2 = Surd::times_sqrt(1, 2), r3 = Surd::times_sqrt(1, 3),
+               r6 = Surd::times_sqrt(1, 6);
     EXPECT_EQ(r2 * r2, Surd(2));
     EXPECT_EQ(r3 * r3, Surd(3));
     EXPECT_EQ(r2 * r3, r6);
@@ -79,7 +80,7 @@ TEST(Surd, SinCosOfMultiplesOf15MatchTheNumbers) {
 }
 
 TEST(Surd, InverseSqrtOfAxisLengths) {
-    EXPECT_EQ(*inverse_sqrt(25), Surd(Rational::fraction(1, 5)));             // (0, 3, 4)
+    EXPECT_EQ(*inverse_sqrt(25), Surd(Rational::fraction(1, 5)));                  // (0, 3, 4)
     EXPECT_EQ(*inverse_sqrt(50), Surd::times_sqrt(Rational::fraction(1, 10), 2));  // (0, 5, 5)
     EXPECT_EQ(*inverse_sqrt(3), Surd::times_sqrt(Rational::fraction(1, 3), 3));    // (1, 1, 1)
     EXPECT_EQ(*inverse_sqrt(6), Surd::times_sqrt(Rational::fraction(1, 6), 6));    // (1, 1, 2)
@@ -98,8 +99,9 @@ TEST(Surd, PythonAndLatexText) {
     EXPECT_EQ(to_python(Surd::times_sqrt(Rational::fraction(2, 5), 3)), "(2*sqrt(3))/5");
     EXPECT_EQ(to_python(Surd(5) + Surd::times_sqrt(Rational::fraction(5, 2), 3)),
               "5 + (5*sqrt(3))/2");
-    EXPECT_EQ(to_python(Surd(Rational::fraction(5, 2)) - Surd::times_sqrt(Rational::fraction(5, 2), 3)),
-              "5/2 - (5*sqrt(3))/2");
+    EXPECT_EQ(
+        to_python(Surd(Rational::fraction(5, 2)) - Surd::times_sqrt(Rational::fraction(5, 2), 3)),
+        "5/2 - (5*sqrt(3))/2");
     EXPECT_EQ(to_python(Surd::times_sqrt(-3, 2)), "-3*sqrt(2)");
     EXPECT_EQ(to_python(Surd::times_sqrt(1, 6)), "sqrt(6)");
     EXPECT_EQ(to_latex(Surd::times_sqrt(Rational::fraction(-1, 2), 3)), "-\\frac{\\sqrt{3}}{2}");

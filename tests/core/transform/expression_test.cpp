@@ -1,9 +1,9 @@
 #include "core/transform/expression.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <string>
-
-#include <gtest/gtest.h>
 
 namespace shadelab::core {
 namespace {
@@ -24,18 +24,19 @@ TEST(Expression, StudentsSyntax) {
     EXPECT_DOUBLE_EQ(eval("  -  ( 1 )  "), -1);
     EXPECT_DOUBLE_EQ(eval("0.5"), 0.5);
     EXPECT_DOUBLE_EQ(eval("2.25"), 2.25);
-    EXPECT_DOUBLE_EQ(eval("2 - 3 - 4"), -5);   // left associative
+    EXPECT_DOUBLE_EQ(eval("2 - 3 - 4"), -5);  // left associative
     EXPECT_DOUBLE_EQ(eval("8 / 4 / 2"), 1);
-    EXPECT_DOUBLE_EQ(eval("1 + 2 * 3"), 7);    // precedence
+    EXPECT_DOUBLE_EQ(eval("1 + 2 * 3"), 7);  // precedence
     EXPECT_DOUBLE_EQ(eval("--2"), 2);
     EXPECT_DOUBLE_EQ(eval("sqrt(sqrt(16))"), 2);
     EXPECT_DOUBLE_EQ(eval("sqrt(6)/4 + sqrt(2)/4"), (std::sqrt(6.0) + std::sqrt(2.0)) / 4);
 }
 
 TEST(Expression, RejectsEverythingElse) {
-    for (const char* bad : {"", " ", "pi", "2**3", "2^3", "2sqrt(3)", "sqrt 3", "sqrt(-1)", "1/0",
-                            "1/(2-2)", "(1", "1)", "1 2", "cos(0)", "1e", "1e+", "1e-3", "2.5E2", ".", "0x10",
-                            "√3", "1,5", "nan", "inf", "1e400", "SQRT(2)", "3 +", "* 3"}) {
+    for (const char* bad :
+         {"",   " ",   "pi",  "2**3",   "2^3",   "2sqrt(3)", "sqrt 3", "sqrt(-1)", "1/0", "1/(2-2)",
+          "(1", "1)",  "1 2", "cos(0)", "1e",    "1e+",      "1e-3",   "2.5E2",    ".",   "0x10",
+          "√3", "1,5", "nan", "inf",    "1e400", "SQRT(2)",  "3 +",    "* 3"}) {
         auto v = evaluate_expression(bad);
         EXPECT_FALSE(v) << "'" << bad << "' gave " << (v ? *v : 0.0);
     }

@@ -1,12 +1,12 @@
 #include "core/transform/solution.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
+#include <glm/matrix.hpp>
 #include <numbers>
 #include <random>
 #include <string>
-
-#include <glm/matrix.hpp>
-#include <gtest/gtest.h>
 
 #include "core/transform/expression.h"
 
@@ -58,7 +58,8 @@ TransformProblem problem(TransformStep step, glm::dvec3 point) {
 TEST(Lecture, Variant1Problem1) {
     const Solution s = solve(problem(rotate_about(AxisKind::kX, 60 * kDeg), {10, 0, 10}));
     expect_point(s, {10, -5 * kS3, 5});
-    const double m[4][4] = {{1, 0, 0, 0}, {0, 0.5, -kS3 / 2, 0}, {0, kS3 / 2, 0.5, 0}, {0, 0, 0, 1}};
+    const double m[4][4] = {
+        {1, 0, 0, 0}, {0, 0.5, -kS3 / 2, 0}, {0, kS3 / 2, 0.5, 0}, {0, 0, 0, 1}};
     const char* const t[4][4] = {{"1", "0", "0", "0"},
                                  {"0", "1/2", "-sqrt(3)/2", "0"},
                                  {"0", "sqrt(3)/2", "1/2", "0"},
@@ -119,7 +120,8 @@ TEST(Lecture, Variant1Problem3) {
 TEST(Lecture, Variant2Problem1) {
     const Solution s = solve(problem(rotate_about(AxisKind::kY, 60 * kDeg), {1, 1, 10}));
     expect_point(s, {0.5 + 5 * kS3, 1, 5 - kS3 / 2});
-    const double m[4][4] = {{0.5, 0, kS3 / 2, 0}, {0, 1, 0, 0}, {-kS3 / 2, 0, 0.5, 0}, {0, 0, 0, 1}};
+    const double m[4][4] = {
+        {0.5, 0, kS3 / 2, 0}, {0, 1, 0, 0}, {-kS3 / 2, 0, 0.5, 0}, {0, 0, 0, 1}};
     const char* const t[4][4] = {{"1/2", "0", "sqrt(3)/2", "0"},
                                  {"0", "1", "0", "0"},
                                  {"-sqrt(3)/2", "0", "1/2", "0"},
@@ -211,8 +213,8 @@ TEST(Solution, OverflowGivesNullNotGarbage) {
 }
 
 TEST(Solution, RowConventionTransposesAndKeepsThePoint) {
-    TransformProblem p = problem(rotate_about(AxisKind::kX, 60 * kDeg, glm::dvec3(5, 5, 5)),
-                                 {10, 0, 10});
+    TransformProblem p =
+        problem(rotate_about(AxisKind::kX, 60 * kDeg, glm::dvec3(5, 5, 5)), {10, 0, 10});
     const Solution col = solve(p);
     p.convention = Convention::kRow;
     const Solution row = solve(p);
@@ -240,7 +242,9 @@ TEST(Solution, RowConventionTransposesAndKeepsThePoint) {
 struct RandomProblems {
     std::mt19937_64 rng{2024};
     int small(int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); }
-    glm::dvec3 vec(int lo, int hi) { return glm::dvec3(small(lo, hi), small(lo, hi), small(lo, hi)); }
+    glm::dvec3 vec(int lo, int hi) {
+        return glm::dvec3(small(lo, hi), small(lo, hi), small(lo, hi));
+    }
     TransformProblem next() {
         TransformProblem p;
         const int n = small(1, 4);
@@ -249,17 +253,27 @@ struct RandomProblems {
             std::optional<glm::dvec3> through;
             if (small(0, 1)) through = vec(-9, 9);
             switch (small(0, 5)) {
-                case 0: p.steps.push_back(rotate_about(AxisKind::kX, angle, through)); break;
-                case 1: p.steps.push_back(rotate_about(AxisKind::kY, angle, through)); break;
-                case 2: p.steps.push_back(rotate_about(AxisKind::kZ, angle, through)); break;
+                case 0:
+                    p.steps.push_back(rotate_about(AxisKind::kX, angle, through));
+                    break;
+                case 1:
+                    p.steps.push_back(rotate_about(AxisKind::kY, angle, through));
+                    break;
+                case 2:
+                    p.steps.push_back(rotate_about(AxisKind::kZ, angle, through));
+                    break;
                 case 3: {
                     glm::dvec3 axis = vec(-5, 5);
                     if (axis == glm::dvec3(0)) axis = glm::dvec3(1, 1, 1);
                     p.steps.push_back(rotate_about(axis, angle, through));
                     break;
                 }
-                case 4: p.steps.push_back(Translate{vec(-9, 9)}); break;
-                default: p.steps.push_back(Scale{vec(1, 3)}); break;
+                case 4:
+                    p.steps.push_back(Translate{vec(-9, 9)});
+                    break;
+                default:
+                    p.steps.push_back(Scale{vec(1, 3)});
+                    break;
             }
         }
         p.point = vec(-10, 10);
@@ -280,10 +294,10 @@ TEST(SolutionProperties, ExactEqualsNumbersAndCompositeIsTheProductOfSteps) {
         for (const auto& st : s.steps)
             prod = p.convention == Convention::kColumn ? st.matrix * prod : prod * st.matrix;
         for (int r = 0; r < 4; ++r)
-            for (int c = 0; c < 4; ++c)
-                ASSERT_NEAR(entry(prod, r, c), entry(s.matrix, r, c), 1e-9);
+            for (int c = 0; c < 4; ++c) ASSERT_NEAR(entry(prod, r, c), entry(s.matrix, r, c), 1e-9);
         // Row form is the transpose of column_composite.
-        const glm::dmat4 col = p.convention == Convention::kRow ? glm::transpose(s.matrix) : s.matrix;
+        const glm::dmat4 col =
+            p.convention == Convention::kRow ? glm::transpose(s.matrix) : s.matrix;
         ASSERT_EQ(col, s.column_composite);
         // Exact values and their text equal the numbers.
         for (const auto& st : s.steps) {

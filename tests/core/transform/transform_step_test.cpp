@@ -1,11 +1,11 @@
 #include "core/transform/transform_step.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
+#include <glm/matrix.hpp>
 #include <numbers>
 #include <random>
-
-#include <glm/matrix.hpp>
-#include <gtest/gtest.h>
 
 namespace shadelab::core {
 namespace {

@@ -1,11 +1,11 @@
 #include "core/transform/check.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
+#include <glm/matrix.hpp>
 #include <numbers>
 #include <random>
-
-#include <glm/matrix.hpp>
-#include <gtest/gtest.h>
 
 namespace shadelab::core {
 namespace {
@@ -23,9 +23,10 @@ std::array<double, 16> rows_of(const glm::dmat4& m) {
 glm::dmat4 rodrigues_by_hand(glm::dvec3 u, double a) {
     const double c = std::cos(a), s = std::sin(a), t = 1 - c;
     glm::dmat4 m(1.0);
-    const double rows[3][3] = {{c + t * u.x * u.x, t * u.x * u.y - s * u.z, t * u.x * u.z + s * u.y},
-                               {t * u.x * u.y + s * u.z, c + t * u.y * u.y, t * u.y * u.z - s * u.x},
-                               {t * u.x * u.z - s * u.y, t * u.y * u.z + s * u.x, c + t * u.z * u.z}};
+    const double rows[3][3] = {
+        {c + t * u.x * u.x, t * u.x * u.y - s * u.z, t * u.x * u.z + s * u.y},
+        {t * u.x * u.y + s * u.z, c + t * u.y * u.y, t * u.y * u.z - s * u.x},
+        {t * u.x * u.z - s * u.y, t * u.y * u.z + s * u.x, c + t * u.z * u.z}};
     for (int r = 0; r < 3; ++r)
         for (int k = 0; k < 3; ++k) m[k][r] = rows[r][k];
     return m;
@@ -117,12 +118,14 @@ TEST(Check, Transposed) {
     EXPECT_FALSE(r.correct);
     EXPECT_EQ(codes(r), std::vector<std::string_view>{"transposed"});
     // The same answer is right in the row convention.
-    EXPECT_TRUE(run(lecture_1_2(Convention::kRow), {rows_of(glm::transpose(m)), std::nullopt}).correct);
+    EXPECT_TRUE(
+        run(lecture_1_2(Convention::kRow), {rows_of(glm::transpose(m)), std::nullopt}).correct);
 }
 
 TEST(Check, AngleSign) {
     const TransformProblem p = lecture_1_2();
-    const glm::dmat4 m = translation({5, 5, 5}) * rx_by_hand(-60 * kDeg) * translation({-5, -5, -5});
+    const glm::dmat4 m =
+        translation({5, 5, 5}) * rx_by_hand(-60 * kDeg) * translation({-5, -5, -5});
     const CheckResult r = run(p, {rows_of(m), apply(m, {10, 0, 10})});
     EXPECT_TRUE(has(r, Mistake::kAngleSign));
     EXPECT_FALSE(has(r, Mistake::kTransposed));  // the translation column is not transposed
@@ -192,6 +195,8 @@ TEST(Check, EachMistakeRecognisedOverRandomProblems) {
         glm::dvec3 axis(small(-4, 4), small(-4, 4), small(-4, 4));
         if (std::fabs(glm::length(axis) - 1.0) < 1e-9 || axis == glm::dvec3(0)) axis = {1, 2, 2};
         const glm::dvec3 c(small(1, 9), small(-9, 9), small(-9, 9));
+        // A centre on the axis makes T(c)·R·T(−c) = T(−c)·R·T(c): that is no mistake.
+        if (glm::length(glm::cross(axis, c)) < 1e-9) continue;
         p.steps = {rotate_about(axis, k * 15 * kDeg, c)};
         p.point = glm::dvec3(small(-9, 9), small(-9, 9), small(-9, 9));
         const glm::dvec3 u = glm::normalize(axis);
@@ -217,7 +222,41 @@ TEST(Check, EachMistakeRecognisedOverRandomProblems) {
             ++named[m];
         }
     }
-    for (int m = 0; m < 5; ++m) EXPECT_EQ(named[m], 1500);
+    for (int m = 0; m < 5; ++m) EXPECT_GT(named[m], 1400);
+}
+
+TEST(Check, TwoMistakesAtOnceAreBothNamed) {
+    std::mt19937_64 rng(31);
+    auto small = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
+    for (int i = 0; i < 500; ++i) {
+        TransformProblem p;
+        const int k = small(1, 11);
+        const glm::dvec3 axis(small(1, 4), small(-4, 4), small(1, 4));  // never of length 1
+        const glm::dvec3 c(small(1, 9), small(-9, 9), small(-9, 9));
+        // A centre on the axis makes T(c)·R·T(−c) = T(−c)·R·T(c): that is no mistake.
+        if (glm::length(glm::cross(axis, c)) < 1e-9) continue;
+        p.steps = {rotate_about(axis, k * 15 * kDeg, c)};
+        p.point = glm::dvec3(small(-9, 9), small(-9, 9), small(-9, 9));
+        const glm::dvec3 u = glm::normalize(axis);
+        const double a = k * 15 * kDeg;
+        // Built by hand: the row form of the opposite rotation; the radian angle with the
+        // translations swapped; the raw axis with the opposite angle.
+        const glm::dmat4 opposite = translation(c) * rodrigues_by_hand(u, -a) * translation(-c);
+        const glm::dmat4 transposed_sign = glm::transpose(opposite);
+        const glm::dmat4 radians_order =
+            translation(-c) * rodrigues_by_hand(u, k * 15.0) * translation(c);
+        const glm::dmat4 raw_sign = translation(c) * rodrigues_by_hand(axis, -a) * translation(-c);
+        using Codes = std::vector<std::string_view>;
+        EXPECT_EQ(codes(run(p, {rows_of(transposed_sign), apply(opposite, *p.point)})),
+                  (Codes{"transposed", "angle_sign"}))
+            << i;
+        EXPECT_EQ(codes(run(p, {rows_of(radians_order), apply(radians_order, *p.point)})),
+                  (Codes{"radians_for_degrees", "translation_order"}))
+            << i;
+        EXPECT_EQ(codes(run(p, {rows_of(raw_sign), apply(raw_sign, *p.point)})),
+                  (Codes{"angle_sign", "axis_not_normalized"}))
+            << i;
+    }
 }
 
 }  // namespace

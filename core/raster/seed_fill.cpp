@@ -24,7 +24,9 @@
 
 #include "core/raster/seed_fill.h"
 
+#include <algorithm>
 #include <array>
+#include <cstring>
 #include <limits>
 #include <optional>
 
@@ -63,7 +65,8 @@ private:
     std::int64_t next_ = kPollInterval;
 };
 
-/// The open/blocked/filled cells of a RegionMask.
+/// The open/blocked/filled cells of a RegionMask. The run operations scan 8 cells per step
+/// (one 64-bit word) where they can: the span fill spends its time finding run ends.
 class MaskCells {
 public:
     explicit MaskCells(RegionMask& m) : cells_(m.cells.data()) {}
@@ -71,7 +74,41 @@ public:
     [[nodiscard]] bool filled(std::uint32_t i) const { return cells_[i] == RegionMask::kFilled; }
     void fill(std::uint32_t i) { cells_[i] = RegionMask::kFilled; }
 
+    /// The first i in [x, end) that is not open, or end.
+    [[nodiscard]] std::uint32_t run_end(std::uint32_t x, std::uint32_t end) const {
+        while (x + 8 <= end && word(x) == kAllOpen) x += 8;
+        while (x < end && cells_[x] == RegionMask::kOpen) ++x;
+        return x;
+    }
+    /// The smallest i in [begin, x] with [i, x) all open (x itself is not looked at).
+    [[nodiscard]] std::uint32_t run_begin(std::uint32_t x, std::uint32_t begin) const {
+        while (x >= begin + 8 && word(x - 8) == kAllOpen) x -= 8;
+        while (x > begin && cells_[x - 1] == RegionMask::kOpen) --x;
+        return x;
+    }
+    /// The first open i in [x, end), or end.
+    [[nodiscard]] std::uint32_t next_open(std::uint32_t x, std::uint32_t end) const {
+        while (x + 8 <= end && !has_open(word(x))) x += 8;
+        while (x < end && cells_[x] != RegionMask::kOpen) ++x;
+        return x;
+    }
+    void fill_run(std::uint32_t x0, std::uint32_t x1) {
+        std::memset(cells_ + x0, RegionMask::kFilled, x1 - x0);
+    }
+
 private:
+    static constexpr std::uint64_t kOnes = 0x0101010101010101ull;
+    static constexpr std::uint64_t kAllOpen = kOnes * RegionMask::kOpen;
+    [[nodiscard]] std::uint64_t word(std::uint32_t i) const {
+        std::uint64_t v;
+        std::memcpy(&v, cells_ + i, 8);
+        return v;
+    }
+    /// True when some byte of v is kOpen (the classic "has zero byte" test on v ^ kAllOpen).
+    static bool has_open(std::uint64_t v) {
+        const std::uint64_t t = v ^ kAllOpen;
+        return ((t - kOnes) & ~t & (kOnes << 7)) != 0;
+    }
     std::uint8_t* cells_;
 };
 
@@ -86,6 +123,22 @@ public:
     }
     [[nodiscard]] bool filled(std::uint32_t i) const { return taken_[i] == RegionMask::kFilled; }
     void fill(std::uint32_t i) { taken_[i] = RegionMask::kFilled; }
+
+    [[nodiscard]] std::uint32_t run_end(std::uint32_t x, std::uint32_t end) const {
+        while (x < end && open(x)) ++x;
+        return x;
+    }
+    [[nodiscard]] std::uint32_t run_begin(std::uint32_t x, std::uint32_t begin) const {
+        while (x > begin && open(x - 1)) --x;
+        return x;
+    }
+    [[nodiscard]] std::uint32_t next_open(std::uint32_t x, std::uint32_t end) const {
+        while (x < end && !open(x)) ++x;
+        return x;
+    }
+    void fill_run(std::uint32_t x0, std::uint32_t x1) {
+        for (std::uint32_t i = x0; i < x1; ++i) taken_[i] = RegionMask::kFilled;
+    }
 
 private:
     const std::uint8_t* rgb_;
@@ -142,42 +195,36 @@ Result<SeedFillStats> span_fill(Cells cells, int w, int h, std::uint32_t seed, b
     stack.push_back(seed);
     stats.pushes = 1;
     stats.largest_stack = 1;
-    const int widen = eight ? 1 : 0;
+    const std::uint32_t widen = eight ? 1 : 0;
     while (!stack.empty()) {
         const std::uint32_t p = stack.back();
         stack.pop_back();
         if (!cells.open(p)) continue;  // filled since it was pushed
-        const int y = static_cast<int>(p / uw);
-        const int x = static_cast<int>(p % uw);
-        const std::uint32_t row = static_cast<std::uint32_t>(y) * uw;
-        auto at = [row](int i) { return row + static_cast<std::uint32_t>(i); };
-        // Extend to the whole open run of this row.
-        int xl = x, xr = x + 1;
-        while (xl > 0 && cells.open(at(xl - 1))) --xl;
-        while (xr < w && cells.open(at(xr))) ++xr;
+        const std::uint32_t y = p / uw;
+        const std::uint32_t row = y * uw;
+        // Extend to the whole open run of this row: [xl, xr) as indices.
+        const std::uint32_t xl = cells.run_begin(p, row);
+        const std::uint32_t xr = cells.run_end(p + 1, row + uw);
         // Repaint it, left to right.
-        for (int i = xl; i < xr; ++i) cells.fill(at(i));
+        cells.fill_run(xl, xr);
         if (order != nullptr)
-            for (int i = xl; i < xr; ++i) order->push_back(at(i));
+            for (std::uint32_t i = xl; i < xr; ++i) order->push_back(i);
         stats.pixels += xr - xl;
         ++stats.spans;
         if (!poll.tick(stats.pixels)) return fail(ErrorCode::kCanceled, "seed fill canceled");
         // One seed per open run touching [xl - widen, xr + widen) in the rows below and above
         // (below pushed first, so the row above is explored first, as the pixel stack does).
-        const int lo = xl - widen < 0 ? 0 : xl - widen;
-        const int hi = xr + widen > w ? w : xr + widen;
-        for (const int ny : {y + 1, y - 1}) {
+        const std::uint32_t lo = (xl - row) < widen ? 0 : xl - row - widen;
+        const std::uint32_t hi = std::min(xr - row + widen, uw);
+        for (const int dy : {1, -1}) {
+            const int ny = static_cast<int>(y) + dy;
             if (ny < 0 || ny >= h) continue;
             const std::uint32_t base = static_cast<std::uint32_t>(ny) * uw;
-            int i = lo;
-            while (i < hi) {
-                if (!cells.open(base + static_cast<std::uint32_t>(i))) {
-                    ++i;
-                    continue;
-                }
-                stack.push_back(base + static_cast<std::uint32_t>(i));
+            std::uint32_t i = cells.next_open(base + lo, base + hi);
+            while (i < base + hi) {
+                stack.push_back(i);
                 ++stats.pushes;
-                while (i < hi && cells.open(base + static_cast<std::uint32_t>(i))) ++i;
+                i = cells.next_open(cells.run_end(i + 1, base + hi), base + hi);
             }
         }
         if (static_cast<std::int64_t>(stack.size()) > stats.largest_stack)

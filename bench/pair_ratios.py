@@ -1,0 +1,36 @@
+#!/usr/bin/env python3
+"""Pairs Google Benchmark results whose names differ only in their last part
+(`parity_star/shadelab` beside `parity_star/opencv`) and prints median CPU times and ratios.
+
+Usage: bench --benchmark_repetitions=5 --benchmark_out=out.json --benchmark_out_format=json
+       bench/pair_ratios.py out.json [baseline=opencv]
+"""
+import json
+import sys
+from collections import defaultdict
+
+
+def main() -> None:
+    data = json.load(open(sys.argv[1]))
+    baseline = sys.argv[2] if len(sys.argv) > 2 else "opencv"
+    medians = {}
+    for b in data["benchmarks"]:
+        if b.get("aggregate_name", "median") != "median":
+            continue
+        name = b.get("run_name", b["name"])
+        medians[name] = (b["cpu_time"], b["real_time"], b.get("time_unit", "ns"))
+    groups = defaultdict(dict)
+    for name, t in medians.items():
+        head, _, last = name.rpartition("/")
+        groups[head][last] = t
+    print(f"{'workload':32} {'variant':10} {'cpu median':>12} {'wall median':>12} {'vs ' + baseline:>10}")
+    for head in sorted(groups):
+        g = groups[head]
+        base = g.get(baseline)
+        for last, (cpu, real, unit) in sorted(g.items()):
+            ratio = f"{cpu / base[0]:.2f}x" if base and last != baseline else ""
+            print(f"{head:32} {last:10} {cpu:9.2f} {unit:2} {real:9.2f} {unit:2} {ratio:>10}")
+
+
+if __name__ == "__main__":
+    main()

@@ -20,8 +20,11 @@
 #include "core/raster/parity_fill.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstddef>
 #include <limits>
+#include <memory_resource>
 
 namespace shadelab::core {
 namespace {
@@ -58,8 +61,9 @@ bool finite(const glm::dvec2& p) { return std::isfinite(p.x) && std::isfinite(p.
 
 /// Build the edge table: non-horizontal edges crossing at least one canvas row, sorted by first
 /// row (ties by edge number, so the walk is deterministic).
-std::vector<Edge> build_edge_table(std::span<const Contour> contours, int height) {
-    std::vector<Edge> edges;
+std::pmr::vector<Edge> build_edge_table(std::span<const Contour> contours, int height,
+                                        std::pmr::memory_resource* memory) {
+    std::pmr::vector<Edge> edges(memory);
     std::size_t total = 0;
     for (const Contour& c : contours) total += c.size();
     edges.reserve(total);
@@ -95,16 +99,26 @@ template <class Emit>
 ParityStats walk(std::span<const Contour> contours, int width, int height, Emit&& emit) {
     ParityStats stats;
     if (width <= 0 || height <= 0) return stats;
-    const std::vector<Edge> table = build_edge_table(contours, height);
+    // Small polygons (most calls: a renderer's triangles) keep their tables on the stack.
+    std::array<std::byte, 4096> buffer;
+    std::pmr::monotonic_buffer_resource memory(buffer.data(), buffer.size());
+    const std::pmr::vector<Edge> table = build_edge_table(contours, height, &memory);
     stats.edges = static_cast<std::int64_t>(table.size());
-    std::vector<Active> ael;
+    std::pmr::vector<Active> ael(&memory);
+    ael.reserve(std::min<std::size_t>(table.size(), 64));
+    int next_end = std::numeric_limits<int>::max();  // the first row an active edge ends at
     std::size_t next = 0;  // next edge of the table to activate
     int row = table.empty() ? height : table.front().row_first;
     while (row < height) {
         // Update the active edge list: drop edges that ended, add edges that start here.
-        std::erase_if(ael, [row](const Active& a) { return a.edge->row_end <= row; });
+        if (next_end <= row) {
+            std::erase_if(ael, [row](const Active& a) { return a.edge->row_end <= row; });
+            next_end = std::numeric_limits<int>::max();
+            for (const Active& a : ael) next_end = std::min(next_end, a.edge->row_end);
+        }
         while (next < table.size() && table[next].row_first == row) {
             ael.push_back(Active{0.0, &table[next]});
+            next_end = std::min(next_end, table[next].row_end);
             ++next;
         }
         if (ael.empty()) {

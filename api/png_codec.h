@@ -16,11 +16,20 @@
 
 namespace shadelab::api {
 
-/// How hard to compress. `kFast` is the service default (see README for the measurements).
+/// libpng's PNG_FILTER_NONE bit (png.h): every row stored unfiltered.
+inline constexpr int kPngFilterNone = 0x08;
+
+/// How hard to compress. The default is the fast setting measured in bench/README.md (1024 x 1024
+/// in about 4-8 ms of CPU: zlib level 1, no row filter; libpng's adaptive filter choice costs 3-4x
+/// more and gives files about as large); `smallest()` is level 9, still unfiltered (about 3x the
+/// time of the default for files 2-3x smaller; adaptive filtering at level 9 took up to 60x).
 struct PngOptions {
     int compression_level = 1;  ///< zlib level 0..9
     /// libpng filter selection: PNG_FILTER_* bit mask; 0 lets libpng choose (adaptive).
-    int filter = 0;
+    int filter = kPngFilterNone;
+
+    /// The option for smaller files: zlib level 9, unfiltered.
+    static constexpr PngOptions smallest() noexcept { return PngOptions{9, kPngFilterNone}; }
 };
 
 /// Encodes `image` (8-bit RGB) as PNG bytes. Deterministic: same pixels, same bytes.

@@ -5,6 +5,7 @@
 #include <deque>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <sstream>
 
 #include "api/json_parse.h"
@@ -310,6 +311,86 @@ TEST(FillRequest, ApiExampleBodyIsAccepted) {
     const core::Image8 img = run_ok(body);
     EXPECT_EQ(img.at(30, 20), (Rgb8{255, 0, 0}));
     EXPECT_EQ(img.at(0, 47), (Rgb8{255, 255, 255}));
+}
+
+}  // namespace
+}  // namespace shadelab::api
+
+namespace shadelab::api {
+namespace {
+
+/// Replaces the value at a random place of `j` by a random JSON value.
+void mutate(json& j, std::mt19937& rng) {
+    json* node = &j;
+    for (int depth = 0; depth < 6; ++depth) {
+        const bool descend = depth == 0 || rng() % 3 != 0;  // never replace the whole body
+        if (node->is_object() && !node->empty() && descend) {
+            auto it = node->begin();
+            std::advance(it, static_cast<long>(rng() % node->size()));
+            node = &it.value();
+        } else if (node->is_array() && !node->empty() && descend) {
+            node = &(*node)[rng() % node->size()];
+        } else {
+            break;
+        }
+    }
+    switch (rng() % 10) {
+        case 0: *node = nullptr; break;
+        case 1: *node = -1; break;
+        case 2: *node = 1e308; break;
+        case 3: *node = "x"; break;
+        case 4: *node = json::array(); break;
+        case 5: *node = json::object(); break;
+        case 6: *node = json::array({json::array({0, 0}), json::array({1e9, -1e9}), json::array({5, 5})}); break;
+        case 7: *node = static_cast<int>(rng() % 70) - 5; break;
+        case 8: *node = true; break;
+        default:
+            if (node->is_object()) (*node)["extra"] = 1;
+            else *node = json::object({{"extra", 1}});
+            break;
+    }
+}
+
+TEST(FillRequest, MutatedRequestsNeverCrashOrFailWithoutAPointer) {
+    const json seed_body = {
+        {"width", 48}, {"height", 32}, {"algorithm", "seed"}, {"connectivity", 8},
+        {"region", "boundary"}, {"visualize", "order"}, {"seed_method", "stack"},
+        {"shapes", {{{"contours", {{{2, 2}, {40, 5}, {20, 30}}, {{10, 10}, {14, 10}, {12, 14}}}},
+                     {"color", {1, 0, 0}}, {"outline", {0, 0, 0}}, {"seed", {20, 12}}}}},
+        {"fill_color", {0, 1, 0}}, {"boundary_color", {0, 0, 0}}};
+    std::mt19937 rng(4242);
+    int ran = 0;
+    for (int t = 0; t < 3000; ++t) {
+        json body = seed_body;
+        if (t % 3 == 0) body["algorithm"] = "parity";
+        const int n = 1 + static_cast<int>(rng() % 2);
+        for (int k = 0; k < n; ++k) mutate(body, rng);
+        auto task = prepare_fill(body, Limits{});
+        if (!task) {
+            EXPECT_TRUE(task.error().status == 422 || task.error().status == 413) << body.dump();
+            EXPECT_FALSE(task.error().errors.empty()) << body.dump();
+            continue;
+        }
+        core::RunControl control;
+        auto out = (*task)->run(control);
+        ASSERT_TRUE(out.has_value()) << body.dump();
+        ++ran;
+    }
+    EXPECT_GT(ran, 40);  // most mutations are invalid by design
+}
+
+TEST(FillRequest, FarVerticesAreClippedNotWalked) {
+    // Edges 2e9 pixels long, in both modes: the outline is clipped in closed form.
+    for (const char* algorithm : {"parity", "seed"}) {
+        json body = parse(R"({"width": 64, "height": 64,
+            "shapes": [{"contours": [[[-1e9, -1e9], [1e9, 3], [5, 1e9]]], "color": [0, 0, 1],
+                        "outline": [0, 0, 0]}]})");
+        body["algorithm"] = algorithm;
+        nlohmann::json stats;
+        const core::Image8 img = run_ok(body, &stats);
+        EXPECT_EQ(img.width, 64);
+        EXPECT_GT(stats["pixels_filled"].get<std::int64_t>(), 1000) << algorithm;
+    }
 }
 
 }  // namespace

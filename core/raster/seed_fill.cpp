@@ -28,6 +28,7 @@
 #include <array>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <optional>
 
 namespace shadelab::core {
@@ -146,21 +147,62 @@ private:
     Rgb8 c_;
 };
 
+/// The fills' stack of pixel indices, in blocks that are never moved (4 Ki entries, doubling up
+/// to 256 Ki = 1 MiB): a std::vector would copy its whole content at every doubling and fault in
+/// twice the memory, and the lecture's pixel stack holds up to ~3 entries per pixel on open areas.
+class PixelStack {
+public:
+    void push(std::uint32_t v) {
+        if (top_ == sizes_[block_]) {
+            ++block_;
+            if (block_ == blocks_.size()) add_block(std::min(sizes_.back() * 2, kMaxBlock));
+            top_ = 0;
+        }
+        blocks_[block_][top_++] = v;
+        ++size_;
+    }
+    std::uint32_t pop() {
+        if (top_ == 0) {
+            --block_;
+            top_ = sizes_[block_];
+        }
+        --size_;
+        return blocks_[block_][--top_];
+    }
+    [[nodiscard]] bool empty() const noexcept { return size_ == 0; }
+    [[nodiscard]] std::size_t size() const noexcept { return size_; }
+
+    PixelStack() { add_block(kFirstBlock); }
+
+private:
+    static constexpr std::size_t kFirstBlock = std::size_t{1} << 12;
+    static constexpr std::size_t kMaxBlock = std::size_t{1} << 18;
+    void add_block(std::size_t n) {
+        // Default-initialized: entries are written before they are read.
+        blocks_.emplace_back(new std::uint32_t[n]);
+        sizes_.push_back(n);
+    }
+    std::vector<std::unique_ptr<std::uint32_t[]>> blocks_;
+    std::vector<std::size_t> sizes_;
+    std::size_t block_ = 0;
+    std::size_t top_ = 0;
+    std::size_t size_ = 0;
+};
+
 template <class Cells, std::size_t N>
 Result<SeedFillStats> pixel_stack(Cells cells, int w, int h, std::uint32_t seed,
                                   const std::array<Step, N>& neighbours, Poller& poll,
                                   std::vector<std::uint32_t>* order) {
     SeedFillStats stats;
-    std::vector<std::uint32_t> stack;
+    PixelStack stack;
     // 1. Push the seed.
-    stack.push_back(seed);
+    stack.push(seed);
     stats.pushes = 1;
     stats.largest_stack = 1;
     // 2. While the stack is not empty:
     while (!stack.empty()) {
         // 3. Take a pixel from the stack.
-        const std::uint32_t p = stack.back();
-        stack.pop_back();
+        const std::uint32_t p = stack.pop();
         if (cells.filled(p)) continue;  // pushed twice, already repainted
         // 4. Repaint it.
         cells.fill(p);
@@ -177,7 +219,7 @@ Result<SeedFillStats> pixel_stack(Cells cells, int w, int h, std::uint32_t seed,
                 static_cast<std::uint32_t>(ny) * static_cast<std::uint32_t>(w) +
                 static_cast<std::uint32_t>(nx);
             if (!cells.open(q)) continue;
-            stack.push_back(q);
+            stack.push(q);
             ++stats.pushes;
         }
         if (static_cast<std::int64_t>(stack.size()) > stats.largest_stack)
@@ -191,14 +233,13 @@ Result<SeedFillStats> span_fill(Cells cells, int w, int h, std::uint32_t seed, b
                                 Poller& poll, std::vector<std::uint32_t>* order) {
     SeedFillStats stats;
     const auto uw = static_cast<std::uint32_t>(w);
-    std::vector<std::uint32_t> stack;
-    stack.push_back(seed);
+    PixelStack stack;
+    stack.push(seed);
     stats.pushes = 1;
     stats.largest_stack = 1;
     const std::uint32_t widen = eight ? 1 : 0;
     while (!stack.empty()) {
-        const std::uint32_t p = stack.back();
-        stack.pop_back();
+        const std::uint32_t p = stack.pop();
         if (!cells.open(p)) continue;  // filled since it was pushed
         const std::uint32_t y = p / uw;
         const std::uint32_t row = y * uw;
@@ -222,7 +263,7 @@ Result<SeedFillStats> span_fill(Cells cells, int w, int h, std::uint32_t seed, b
             const std::uint32_t base = static_cast<std::uint32_t>(ny) * uw;
             std::uint32_t i = cells.next_open(base + lo, base + hi);
             while (i < base + hi) {
-                stack.push_back(i);
+                stack.push(i);
                 ++stats.pushes;
                 i = cells.next_open(cells.run_end(i + 1, base + hi), base + hi);
             }

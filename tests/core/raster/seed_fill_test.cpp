@@ -274,3 +274,28 @@ TEST(SeedFill, InteriorRegionRepaintsOnlyTheSeedColour) {
 
 }  // namespace
 }  // namespace shadelab::core
+
+namespace shadelab::core {
+namespace {
+
+TEST(SeedFill, LargeStacksCrossManyBlocks) {
+    // An open 600 x 500 area with a few walls: the pixel stack grows to hundreds of thousands of
+    // entries (many stack blocks, pushed and popped across their boundaries).
+    for (const Connectivity c : {Connectivity::k4, Connectivity::k8}) {
+        RegionMask base(600, 500);
+        for (int y = 0; y < 400; ++y) base.set(200, y, RegionMask::kBlocked);
+        for (int x = 100; x < 600; ++x) base.set(x, 300, RegionMask::kBlocked);
+        RegionMask stack = base, span = base;
+        const auto a = seed_fill(stack, {10, 10}, {c, SeedFillMethod::kPixelStack});
+        const auto b = seed_fill(span, {10, 10}, {c, SeedFillMethod::kSpan});
+        ASSERT_TRUE(a && b);
+        // Open cells minus the walls ((200, 300) is in both), minus the pocket x > 200, y < 300
+        // the two walls close off with the canvas edges (399 x 300).
+        EXPECT_EQ(a->pixels, 600 * 500 - (400 + 500 - 1) - 399 * 300);
+        EXPECT_EQ(stack.cells, span.cells);
+        EXPECT_GT(a->largest_stack, 100000);
+    }
+}
+
+}  // namespace
+}  // namespace shadelab::core

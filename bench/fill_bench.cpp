@@ -33,11 +33,11 @@ constexpr shadelab::core::Rgb8 kColor{200, 30, 60};
 
 /// Paints spans into an RGB image: what a fill request does.
 class PaintSink : public shadelab::core::SpanSink {
-public:
+  public:
     explicit PaintSink(shadelab::core::Image8& image) : image_(image) {}
     void span(int y, int x0, int x1) override { image_.fill_span(y, x0, x1, kColor); }
 
-private:
+  private:
     shadelab::core::Image8& image_;
 };
 
@@ -97,7 +97,9 @@ void BM_ParityTriangles10k(benchmark::State& state) {
 }
 BENCHMARK(BM_ParityStar)->Name("parity_star/shadelab")->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ParityRandom1000)->Name("parity_random1000/shadelab")->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_ParityTriangles10k)->Name("parity_triangles10k/shadelab")->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ParityTriangles10k)
+    ->Name("parity_triangles10k/shadelab")
+    ->Unit(benchmark::kMillisecond);
 
 // ---- Seed fill rasters: 1 = open, 0 = wall -------------------------------------------------
 
@@ -138,7 +140,8 @@ RegionMask corridors() {
     RegionMask m(kSize, kSize, RegionMask::kBlocked);
     for (int x = 1; x < kSize - 1; x += 2)
         for (int y = 1; y < kSize - 1; ++y) m.set(x, y, RegionMask::kOpen);
-    for (int x = 2, k = 0; x < kSize - 2; x += 2, ++k) m.set(x, k % 2 ? kSize - 2 : 1, RegionMask::kOpen);
+    for (int x = 2, k = 0; x < kSize - 2; x += 2, ++k)
+        m.set(x, k % 2 ? kSize - 2 : 1, RegionMask::kOpen);
     return m;
 }
 
@@ -161,20 +164,22 @@ void seed_core(benchmark::State& state, const SeedCase& c, int conn,
         state.ResumeTiming();
         st = *shadelab::core::seed_fill(
             work, {c.seed_x, c.seed_y},
-            {conn == 8 ? shadelab::core::Connectivity::k8 : shadelab::core::Connectivity::k4, method});
+            {conn == 8 ? shadelab::core::Connectivity::k8 : shadelab::core::Connectivity::k4,
+             method});
         benchmark::DoNotOptimize(work.cells.data());
     }
     state.counters["pixels"] = static_cast<double>(st.pixels);
     state.counters["largest_stack"] = static_cast<double>(st.largest_stack);
 }
 
-#define SEED_BENCH(workload, kase, conn)                                                        \
-    BENCHMARK_CAPTURE(seed_core, workload##_span, kase, conn, shadelab::core::SeedFillMethod::kSpan) \
-        ->Name(#workload "_" #conn "/span")                                                     \
-        ->Unit(benchmark::kMillisecond);                                                        \
-    BENCHMARK_CAPTURE(seed_core, workload##_stack, kase, conn,                                  \
-                      shadelab::core::SeedFillMethod::kPixelStack)                              \
-        ->Name(#workload "_" #conn "/stack")                                                    \
+#define SEED_BENCH(workload, kase, conn)                           \
+    BENCHMARK_CAPTURE(seed_core, workload##_span, kase, conn,      \
+                      shadelab::core::SeedFillMethod::kSpan)       \
+        ->Name(#workload "_" #conn "/span")                        \
+        ->Unit(benchmark::kMillisecond);                           \
+    BENCHMARK_CAPTURE(seed_core, workload##_stack, kase, conn,     \
+                      shadelab::core::SeedFillMethod::kPixelStack) \
+        ->Name(#workload "_" #conn "/stack")                       \
         ->Unit(benchmark::kMillisecond);
 
 SEED_BENCH(seed_open, kOpen, 4)
@@ -211,13 +216,16 @@ void BM_CvParityTriangles10k(benchmark::State& state) {
     for (const auto& t : small_triangles()) tris.push_back(to_cv(t));
     cv::Mat image(kSize, kSize, CV_8UC3, cv::Scalar(255, 255, 255));
     for (auto _ : state) {
-        for (const auto& t : tris) cv::fillPoly(image, t, cv::Scalar(kColor[2], kColor[1], kColor[0]));
+        for (const auto& t : tris)
+            cv::fillPoly(image, t, cv::Scalar(kColor[2], kColor[1], kColor[0]));
         benchmark::DoNotOptimize(image.data);
     }
 }
 BENCHMARK(BM_CvParityStar)->Name("parity_star/opencv")->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CvParityRandom1000)->Name("parity_random1000/opencv")->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_CvParityTriangles10k)->Name("parity_triangles10k/opencv")->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CvParityTriangles10k)
+    ->Name("parity_triangles10k/opencv")
+    ->Unit(benchmark::kMillisecond);
 
 /// cv::floodFill on the same raster as a 1-byte image (open 1, wall 0), repainting to 2 with
 /// zero tolerance: the same component as the region fill.
@@ -236,9 +244,9 @@ void seed_cv(benchmark::State& state, const SeedCase& c, int conn) {
     }
     state.counters["pixels"] = pixels;
 }
-#define SEED_CV(workload, kase, conn)                      \
-    BENCHMARK_CAPTURE(seed_cv, workload##_cv, kase, conn)  \
-        ->Name(#workload "_" #conn "/opencv")              \
+#define SEED_CV(workload, kase, conn)                     \
+    BENCHMARK_CAPTURE(seed_cv, workload##_cv, kase, conn) \
+        ->Name(#workload "_" #conn "/opencv")             \
         ->Unit(benchmark::kMillisecond);
 SEED_CV(seed_open, kOpen, 4)
 SEED_CV(seed_open, kOpen, 8)

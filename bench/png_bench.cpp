@@ -39,9 +39,11 @@ Image8 shaded_image() {
         for (int x = 0; x < 1024; ++x) {
             const double dx = (x - 512) / 400.0, dy = (y - 512) / 400.0;
             const double r2 = dx * dx + dy * dy;
-            const double v = r2 < 1 ? 0.1 + 0.9 * std::sqrt(1 - r2) * (0.6 - 0.4 * dx - 0.3 * dy) : 0;
-            img.set(x, y, {shadelab::core::quantize(v), shadelab::core::quantize(v * 0.5),
-                           shadelab::core::quantize(v * 0.2)});
+            const double v =
+                r2 < 1 ? 0.1 + 0.9 * std::sqrt(1 - r2) * (0.6 - 0.4 * dx - 0.3 * dy) : 0;
+            img.set(x, y,
+                    {shadelab::core::quantize(v), shadelab::core::quantize(v * 0.5),
+                     shadelab::core::quantize(v * 0.2)});
         }
     return img;
 }
@@ -61,7 +63,8 @@ void png(benchmark::State& state, int which) {
 void args(benchmark::internal::Benchmark* b) {
     b->ArgNames({"level", "filter"});
     for (int level : {0, 1, 3, 6, 9})
-        for (int filter : {0, kFilterNone, kFilterSub, kFilterUp, kFilterPaeth}) b->Args({level, filter});
+        for (int filter : {0, kFilterNone, kFilterSub, kFilterUp, kFilterPaeth})
+            b->Args({level, filter});
     b->Unit(benchmark::kMillisecond);
 }
 BENCHMARK_CAPTURE(png, fill, 0)->Name("png_encode_1024/fill")->Apply(args);

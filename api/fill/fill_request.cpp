@@ -31,13 +31,17 @@ std::string rgb_text(Rgb8 c) {
 /// Adds the errors of a problem (a failed PNG decode) to `errors`, keeping 413 as a limit.
 void merge(const Problem& p, const std::string& pointer, Errors& errors) {
     if (p.errors.empty()) {
-        if (p.status == 413) errors.add_limit(pointer, p.detail);
-        else errors.add(pointer, p.detail);
+        if (p.status == 413)
+            errors.add_limit(pointer, p.detail);
+        else
+            errors.add(pointer, p.detail);
         return;
     }
     for (const FieldError& e : p.errors) {
-        if (p.status == 413) errors.add_limit(e.pointer, e.message);
-        else errors.add(e.pointer, e.message);
+        if (p.status == 413)
+            errors.add_limit(e.pointer, e.message);
+        else
+            errors.add(e.pointer, e.message);
     }
 }
 
@@ -58,13 +62,15 @@ std::optional<int> read_dimension(ObjectReader& r, std::string_view key, const L
 /// A seed: [i, j] integer pixel indices.
 std::optional<glm::ivec2> read_seed(const json& v, const std::string& pointer, Errors& errors) {
     if (!v.is_array() || v.size() != 2) {
-        errors.add(pointer, "must be [i, j], two integer pixel indices, got " +
-                                (v.is_array() ? std::to_string(v.size()) + " elements"
-                                              : type_phrase(v)));
+        errors.add(pointer,
+                   "must be [i, j], two integer pixel indices, got " +
+                       (v.is_array() ? std::to_string(v.size()) + " elements" : type_phrase(v)));
         return std::nullopt;
     }
-    const auto i = read_integer(v[0], pointer_join(pointer, std::size_t{0}), errors, INT_MIN, INT_MAX);
-    const auto j = read_integer(v[1], pointer_join(pointer, std::size_t{1}), errors, INT_MIN, INT_MAX);
+    const auto i =
+        read_integer(v[0], pointer_join(pointer, std::size_t{0}), errors, INT_MIN, INT_MAX);
+    const auto j =
+        read_integer(v[1], pointer_join(pointer, std::size_t{1}), errors, INT_MIN, INT_MAX);
     if (!i || !j) return std::nullopt;
     return glm::ivec2{static_cast<int>(*i), static_cast<int>(*j)};
 }
@@ -120,10 +126,12 @@ std::optional<std::vector<core::Contour>> read_contours(ObjectReader& sr) {
         core::Contour contour;
         contour.reserve(cj.size());
         for (std::size_t k = 0; k < cj.size(); ++k) {
-            const auto vtx = read_vec2(cj[k], pointer_join(cp, k), sr.errors(), -kMaxCoordinate,
-                                       kMaxCoordinate);
-            if (vtx) contour.push_back(*vtx);
-            else ok = false;
+            const auto vtx =
+                read_vec2(cj[k], pointer_join(cp, k), sr.errors(), -kMaxCoordinate, kMaxCoordinate);
+            if (vtx)
+                contour.push_back(*vtx);
+            else
+                ok = false;
         }
         contours.push_back(std::move(contour));
     }
@@ -133,7 +141,7 @@ std::optional<std::vector<core::Contour>> read_contours(ObjectReader& sr) {
 
 /// Runs a validated fill.
 class FillTask : public Task {
-public:
+  public:
     explicit FillTask(core::FillScene scene) : scene_(std::move(scene)) {}
 
     std::expected<Output, Problem> run(core::RunControl& control) const override {
@@ -141,7 +149,8 @@ public:
         ImageOutput out;
         const auto r = core::fill_scene(scene_, out.image, &control);
         if (!r) {
-            if (r.error().code == core::ErrorCode::kCanceled) return std::unexpected(canceled_problem());
+            if (r.error().code == core::ErrorCode::kCanceled)
+                return std::unexpected(canceled_problem());
             return std::unexpected(invalid_field("", r.error().message));
         }
         control.set_progress(1.0);
@@ -178,7 +187,7 @@ public:
         return std::int64_t{scene_.width} * scene_.height;
     }
 
-private:
+  private:
     core::FillScene scene_;
 };
 
@@ -194,7 +203,8 @@ std::expected<core::FillScene, Problem> parse_fill_request(const nlohmann::json&
     // The uploaded image first: its header sets the canvas, and is checked before decoding.
     if (const json* image = r.find("image")) {
         if (!image->is_string()) {
-            errors.add("/image", "must be a PNG as a base64 string, or null, got " + type_phrase(*image));
+            errors.add("/image",
+                       "must be a PNG as a base64 string, or null, got " + type_phrase(*image));
         } else if (auto bytes = base64_decode(image->get_ref<const std::string&>()); !bytes) {
             errors.add("/image", "is not valid base64");
         } else if (auto decoded = decode_png(*bytes, limits, "/image"); !decoded) {
@@ -240,10 +250,11 @@ std::expected<core::FillScene, Problem> parse_fill_request(const nlohmann::json&
 
     // Modes.
     scene.background = to_rgb8(r.color("background", glm::dvec3(1, 1, 1)).value_or(glm::dvec3(1)));
-    const auto algorithm = r.one_of("algorithm", {"parity", "seed"},
-                                    std::string(has_image ? "seed" : "parity"));
+    const auto algorithm =
+        r.one_of("algorithm", {"parity", "seed"}, std::string(has_image ? "seed" : "parity"));
     if (algorithm) {
-        scene.algorithm = *algorithm == "seed" ? core::FillAlgorithm::kSeed : core::FillAlgorithm::kParity;
+        scene.algorithm =
+            *algorithm == "seed" ? core::FillAlgorithm::kSeed : core::FillAlgorithm::kParity;
         if (has_image && *algorithm == "parity")
             errors.add("/algorithm", "an uploaded image is filled by seed fill: use \"seed\"");
     }
@@ -256,7 +267,8 @@ std::expected<core::FillScene, Problem> parse_fill_request(const nlohmann::json&
         }
     }
     if (const auto region = r.one_of("region", {"boundary", "interior"}, std::string("boundary")))
-        scene.region = *region == "interior" ? core::FillRegion::kInterior : core::FillRegion::kBoundary;
+        scene.region =
+            *region == "interior" ? core::FillRegion::kInterior : core::FillRegion::kBoundary;
     if (const auto m = r.one_of("seed_method", {"span", "stack"}, std::string("span")))
         scene.seed_options.method =
             *m == "stack" ? core::SeedFillMethod::kPixelStack : core::SeedFillMethod::kSpan;
@@ -278,7 +290,8 @@ std::expected<core::FillScene, Problem> parse_fill_request(const nlohmann::json&
                 if (!sr.valid()) continue;
                 core::FillShape shape;
                 auto contours = read_contours(sr);
-                if (const auto c = sr.color("color", glm::dvec3(0, 0, 0))) shape.color = to_rgb8(*c);
+                if (const auto c = sr.color("color", glm::dvec3(0, 0, 0)))
+                    shape.color = to_rgb8(*c);
                 if (const json* oj = sr.find("outline")) {
                     if (const auto o = read_vec3(*oj, sr.ptr("outline"), errors, 0.0, 1.0))
                         shape.outline = to_rgb8(*o);
@@ -291,8 +304,9 @@ std::expected<core::FillScene, Problem> parse_fill_request(const nlohmann::json&
                         } else if (seed_mode && boundary && contours && !has_image &&
                                    core::outline_contains(*contours, outline_conn,
                                                           {seed->x, seed->y})) {
-                            errors.add(sp, "is on the shape's outline: a boundary fill needs a "
-                                           "seed inside it");
+                            errors.add(sp,
+                                       "is on the shape's outline: a boundary fill needs a "
+                                       "seed inside it");
                         } else {
                             shape.seed = *seed;
                         }
@@ -320,7 +334,8 @@ std::expected<core::FillScene, Problem> parse_fill_request(const nlohmann::json&
                 if (!on_canvas(*seed, scene.width, scene.height)) {
                     errors.add(sp, canvas_text(scene.width, scene.height));
                 } else if (boundary && scene.image->at(seed->x, seed->y) == scene.boundary_color) {
-                    errors.add(sp, "is on a boundary-colour pixel " + rgb_text(scene.boundary_color));
+                    errors.add(sp,
+                               "is on a boundary-colour pixel " + rgb_text(scene.boundary_color));
                 } else {
                     scene.seeds.push_back(*seed);
                 }

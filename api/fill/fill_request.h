@@ -3,7 +3,6 @@
 /// POST /v1/fill: the request JSON (API.md) to a core::FillScene, and the Task that runs it.
 
 #include <expected>
-
 #include <nlohmann/json.hpp>
 
 #include "api/limits.h"

@@ -17,23 +17,20 @@ Image8::Image8(int w, int h, Rgb8 fill) : width(w), height(h) {
 
 void Image8::fill_span(int y, int x0, int x1, Rgb8 c) noexcept {
     std::uint8_t* p = rgb.data() + index(x0, y);
-    auto n = static_cast<std::size_t>(x1 - x0) * 3;
-    // Spans are the fills' hot loop: copy a 96-byte (32-pixel) pattern in blocks, which the
-    // compiler turns into wide stores, instead of writing 3 bytes at a time.
-    constexpr std::size_t kBlock = 96;
-    if (n >= kBlock) {
-        std::uint8_t pattern[kBlock];
-        for (std::size_t i = 0; i < kBlock; i += 3) {
-            pattern[i] = c[0];
-            pattern[i + 1] = c[1];
-            pattern[i + 2] = c[2];
-        }
-        for (; n >= kBlock; n -= kBlock, p += kBlock) std::memcpy(p, pattern, kBlock);
+    const auto n = static_cast<std::size_t>(x1 - x0) * 3;
+    // Spans are the fills' hot loop: write up to 32 pixels by hand, then double the painted
+    // prefix with memcpy (OpenCV's hline does the same), which runs at the library's widest
+    // stores instead of 3 bytes at a time.
+    const std::size_t first = n < 96 ? n : 96;
+    for (std::size_t i = 0; i < first; i += 3) {
+        p[i] = c[0];
+        p[i + 1] = c[1];
+        p[i + 2] = c[2];
     }
-    for (; n > 0; n -= 3, p += 3) {
-        p[0] = c[0];
-        p[1] = c[1];
-        p[2] = c[2];
+    for (std::size_t done = first; done < n;) {
+        const std::size_t chunk = done < n - done ? done : n - done;
+        std::memcpy(p + done, p, chunk);
+        done += chunk;
     }
 }
 

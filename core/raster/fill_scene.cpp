@@ -20,7 +20,7 @@ void advance(RunControl* control, double f) {
 
 /// Paints parity spans and optionally records the pixels in fill order.
 class PaintSink : public SpanSink {
-public:
+  public:
     PaintSink(Image8& image, Rgb8 color, std::vector<std::uint32_t>* order)
         : image_(image), color_(color), order_(order) {}
     void span(int y, int x0, int x1) override {
@@ -30,7 +30,7 @@ public:
         for (int x = x0; x < x1; ++x) order_->push_back(base + static_cast<std::uint32_t>(x));
     }
 
-private:
+  private:
     Image8& image_;
     Rgb8 color_;
     std::vector<std::uint32_t>* order_;
@@ -64,7 +64,8 @@ Result<FillSceneStats> parity_shapes(const FillScene& scene, Image8& out, RunCon
     std::vector<std::uint32_t>* rec = scene.visualize_order ? &order : nullptr;
     const std::size_t n = scene.shapes.size();
     for (std::size_t k = 0; k < n; ++k) {
-        if (control != nullptr && control->canceled()) return fail(ErrorCode::kCanceled, "canceled");
+        if (control != nullptr && control->canceled())
+            return fail(ErrorCode::kCanceled, "canceled");
         const FillShape& shape = scene.shapes[k];
         PaintSink sink(out, shape.color, rec);
         const ParityStats st = parity_fill(shape.contours, out.width, out.height, sink);
@@ -94,7 +95,8 @@ Result<FillSceneStats> seed_shapes(const FillScene& scene, Image8& out, RunContr
     std::vector<std::uint32_t> filled, order;
     const std::size_t n = scene.shapes.size();
     for (std::size_t k = 0; k < n; ++k) {
-        if (control != nullptr && control->canceled()) return fail(ErrorCode::kCanceled, "canceled");
+        if (control != nullptr && control->canceled())
+            return fail(ErrorCode::kCanceled, "canceled");
         const FillShape& shape = scene.shapes[k];
         const Rgb8 outline = shape.outline.value_or(Rgb8{0, 0, 0});
         // Draw the outline on the canvas and block it in the mask.
@@ -151,7 +153,8 @@ Result<FillSceneStats> seed_image(const FillScene& scene, Image8& out, RunContro
                           : RegionMask(image.width, image.height, RegionMask::kOpen);
     const std::size_t n = scene.seeds.size();
     for (std::size_t k = 0; k < n; ++k) {
-        if (control != nullptr && control->canceled()) return fail(ErrorCode::kCanceled, "canceled");
+        if (control != nullptr && control->canceled())
+            return fail(ErrorCode::kCanceled, "canceled");
         const glm::ivec2 seed = scene.seeds[k];
         if (mask.at(seed.x, seed.y) != RegionMask::kOpen) {
             // Already repainted by an earlier seed of this request (or, defensively, boundary).

@@ -5,10 +5,9 @@
 /// to a FillScene; the renderer and the grader can build one directly.
 
 #include <cstdint>
+#include <glm/vec2.hpp>
 #include <optional>
 #include <vector>
-
-#include <glm/vec2.hpp>
 
 #include "core/common/result.h"
 #include "core/common/run_control.h"
@@ -53,10 +52,10 @@ struct FillScene {
 struct FillSceneStats {
     std::int64_t pixels_filled = 0;  ///< repaints (a pixel filled by two shapes counts twice)
     std::int64_t spans = 0;
-    std::int64_t edges = 0;          ///< parity: non-horizontal edges
-    std::int64_t pushes = 0;         ///< seed: stack pushes
-    std::int64_t largest_stack = 0;  ///< seed: the largest stack of any one fill
-    std::int64_t seeds_chosen = 0;   ///< shapes whose seed the service picked
+    std::int64_t edges = 0;            ///< parity: non-horizontal edges
+    std::int64_t pushes = 0;           ///< seed: stack pushes
+    std::int64_t largest_stack = 0;    ///< seed: the largest stack of any one fill
+    std::int64_t seeds_chosen = 0;     ///< shapes whose seed the service picked
     std::int64_t shapes_unfilled = 0;  ///< seed: shapes with no interior pixel (outline only)
     std::int64_t seeds_skipped = 0;    ///< image seeds inside an area an earlier seed filled
 };

@@ -13,10 +13,10 @@ __extension__ typedef __int128 Int128;
 /// A line in major/minor form: major(k) = m0 + sm·k, minor(k) = n0 + sn·offset(k).
 struct Axes {
     bool x_major;
-    std::int64_t m0, n0;  // start on the major / minor axis
-    int sm, sn;           // step signs
-    std::int64_t steps;   // n = max(|dx|, |dy|)
-    std::int64_t dminor;  // |d_minor|
+    std::int64_t m0, n0;                  // start on the major / minor axis
+    int sm, sn;                           // step signs
+    std::int64_t steps;                   // n = max(|dx|, |dy|)
+    std::int64_t dminor;                  // |d_minor|
     std::int64_t major_size, minor_size;  // canvas extent along each axis
 
     /// floor((2k|d| + n) / (2n)): the minor offset of step k, rounded half up.
@@ -29,8 +29,8 @@ struct Axes {
     [[nodiscard]] std::int64_t minor_at(std::int64_t off) const { return n0 + sn * off; }
 };
 
-inline Axes make_axes(std::int64_t ax, std::int64_t ay, std::int64_t bx, std::int64_t by,
-                      int width, int height) {
+inline Axes make_axes(std::int64_t ax, std::int64_t ay, std::int64_t bx, std::int64_t by, int width,
+                      int height) {
     const std::int64_t dx = bx - ax, dy = by - ay;
     const std::int64_t adx = dx < 0 ? -dx : dx, ady = dy < 0 ? -dy : dy;
     Axes l{};
@@ -72,14 +72,20 @@ inline void minor_range(const Axes& l, std::int64_t& lo, std::int64_t& hi) {
     std::int64_t a = lo, b = hi + 1;
     while (a < b) {
         const std::int64_t mid = a + (b - a) / 2;
-        if (l.offset(mid) >= off_lo) b = mid; else a = mid + 1;
+        if (l.offset(mid) >= off_lo)
+            b = mid;
+        else
+            a = mid + 1;
     }
     const std::int64_t first = a;
     a = lo - 1;
     b = hi;
     while (a < b) {
         const std::int64_t mid = b - (b - a) / 2;
-        if (l.offset(mid) <= off_hi) a = mid; else b = mid - 1;
+        if (l.offset(mid) <= off_hi)
+            a = mid;
+        else
+            b = mid - 1;
     }
     lo = first;
     hi = a;

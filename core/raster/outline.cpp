@@ -41,8 +41,7 @@ RegionMask outline_region(std::span<const Contour> contours, Connectivity conn, 
     return mask;
 }
 
-void draw_outline(std::span<const Contour> contours, Connectivity conn, Rgb8 color,
-                  Image8& image) {
+void draw_outline(std::span<const Contour> contours, Connectivity conn, Rgb8 color, Image8& image) {
     for_each_outline_pixel(contours, conn, image.width, image.height,
                            [&image, color](int x, int y) { image.set(x, y, color); });
 }
@@ -51,7 +50,7 @@ namespace {
 
 /// Records parity spans.
 class CollectSink : public SpanSink {
-public:
+  public:
     void span(int y, int x0, int x1) override { spans.push_back({y, x0, x1}); }
     struct Span {
         int y, x0, x1;
@@ -62,7 +61,7 @@ public:
 /// Intersects the parity spans of the traced polygon with those of the given one (both arrive
 /// in row, then x order) and keeps the longest run of open mask pixels.
 class LongestRunSink : public SpanSink {
-public:
+  public:
     LongestRunSink(const RegionMask& mask, const std::vector<CollectSink::Span>& given)
         : mask_(mask), given_(given) {}
     void span(int y, int x0, int x1) override {
@@ -85,7 +84,7 @@ public:
         return glm::ivec2{best_end_ - best_ + (best_ - 1) / 2, best_row_};
     }
 
-private:
+  private:
     const RegionMask& mask_;
     const std::vector<CollectSink::Span>& given_;
     std::size_t next_ = 0;
@@ -94,8 +93,7 @@ private:
 
 }  // namespace
 
-std::optional<glm::ivec2> interior_seed(std::span<const Contour> contours,
-                                        const RegionMask& mask) {
+std::optional<glm::ivec2> interior_seed(std::span<const Contour> contours, const RegionMask& mask) {
     // The outline joins vertex *pixels*, so it traces the polygon through their centres
     // (floor(v) + 0.5), which may be up to a pixel off the given one: a pixel inside the given
     // polygon near its boundary can lie outside the traced one, on the far side of the outline.

@@ -4,10 +4,9 @@
 /// line between its vertex pixels (floor(x), floor(y)), and the interior seed the service picks
 /// for a shape without one.
 
+#include <glm/vec2.hpp>
 #include <optional>
 #include <span>
-
-#include <glm/vec2.hpp>
 
 #include "core/image/image.h"
 #include "core/raster/connectivity.h"
@@ -51,7 +50,6 @@ void draw_outline(std::span<const Contour> contours, Connectivity conn, Rgb8 col
 /// seed sits in the thick of the shape rather than in a corner pocket the outline cuts off.
 /// nullopt when there is none (a shape thinner than its outline): the caller then fills nothing.
 /// Cost: two parity fills.
-std::optional<glm::ivec2> interior_seed(std::span<const Contour> contours,
-                                        const RegionMask& mask);
+std::optional<glm::ivec2> interior_seed(std::span<const Contour> contours, const RegionMask& mask);
 
 }  // namespace shadelab::core

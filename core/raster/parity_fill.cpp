@@ -31,11 +31,11 @@ namespace {
 
 /// An edge of the table, stored top end first.
 struct Edge {
-    double x0, y0;  ///< upper end (smaller y)
-    double dx, dy;  ///< x1 - x0, y1 - y0 (dy > 0)
+    double x0, y0;   ///< upper end (smaller y)
+    double dx, dy;   ///< x1 - x0, y1 - y0 (dy > 0)
     double yk, dyk;  ///< y of the edge's vertex k and (y of vertex k+1) - yk, for EdgeCrossing::t
-    int row_first;  ///< first scanline crossed (clipped to the canvas)
-    int row_end;    ///< one past the last scanline crossed (clipped)
+    int row_first;   ///< first scanline crossed (clipped to the canvas)
+    int row_end;     ///< one past the last scanline crossed (clipped)
     std::uint32_t id;
 };
 
@@ -107,7 +107,7 @@ ParityStats walk(std::span<const Contour> contours, int width, int height, Emit&
     std::pmr::vector<Active> ael(&memory);
     ael.reserve(std::min<std::size_t>(table.size(), 64));
     int next_end = std::numeric_limits<int>::max();  // the first row an active edge ends at
-    std::size_t next = 0;  // next edge of the table to activate
+    std::size_t next = 0;                            // next edge of the table to activate
     int row = table.empty() ? height : table.front().row_first;
     while (row < height) {
         // Update the active edge list: drop edges that ended, add edges that start here.
@@ -168,10 +168,9 @@ EdgeCrossing crossing(const Active& a, int row) {
 }  // namespace
 
 ParityStats parity_fill(std::span<const Contour> contours, int width, int height, SpanSink& sink) {
-    return walk(contours, width, height,
-                [&sink](int y, int x0, int x1, const Active&, const Active&) {
-                    sink.span(y, x0, x1);
-                });
+    return walk(
+        contours, width, height,
+        [&sink](int y, int x0, int x1, const Active&, const Active&) { sink.span(y, x0, x1); });
 }
 
 ParityStats parity_fill(std::span<const Contour> contours, int width, int height,

@@ -6,10 +6,9 @@
 /// which edges bound each span so attributes can be interpolated along them.
 
 #include <cstdint>
+#include <glm/vec2.hpp>
 #include <span>
 #include <vector>
-
-#include <glm/vec2.hpp>
 
 #include "core/raster/span_sink.h"
 
@@ -31,7 +30,7 @@ struct EdgeCrossing {
 
 /// Receives the spans of a parity fill together with the crossings bounding them.
 class CrossingSink {
-public:
+  public:
     virtual ~CrossingSink() = default;
     /// Pixels [x0, x1) of row y (clipped to the canvas, x0 < x1) lie between `left` and `right`.
     virtual void span(int y, int x0, int x1, const EdgeCrossing& left,

@@ -3,7 +3,8 @@
 namespace shadelab::core {
 
 RegionMask::RegionMask(int w, int h, std::uint8_t state)
-    : width(w), height(h),
+    : width(w),
+      height(h),
       cells(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), state) {}
 
 RegionMask boundary_region(const Image8& image, Rgb8 boundary) {

@@ -6,9 +6,8 @@
 /// a face's outline.
 
 #include <cstdint>
-#include <vector>
-
 #include <glm/vec2.hpp>
+#include <vector>
 
 #include "core/image/image.h"
 

@@ -46,7 +46,7 @@ constexpr std::array<Step, 8> kNeighbours8{
 
 /// Checks for cancellation and reports progress every kPollInterval pixels.
 class Poller {
-public:
+  public:
     Poller(RunControl* control, std::int64_t total) : control_(control), total_(total) {}
     /// False when the fill must stop.
     bool tick(std::int64_t filled) {
@@ -60,7 +60,7 @@ public:
         return true;
     }
 
-private:
+  private:
     RunControl* control_;
     std::int64_t total_;
     std::int64_t next_ = kPollInterval;
@@ -69,7 +69,7 @@ private:
 /// The open/blocked/filled cells of a RegionMask. The run operations scan 8 cells per step
 /// (one 64-bit word) where they can: the span fill spends its time finding run ends.
 class MaskCells {
-public:
+  public:
     explicit MaskCells(RegionMask& m) : cells_(m.cells.data()) {}
     [[nodiscard]] bool open(std::uint32_t i) const { return cells_[i] == RegionMask::kOpen; }
     [[nodiscard]] bool filled(std::uint32_t i) const { return cells_[i] == RegionMask::kFilled; }
@@ -97,7 +97,7 @@ public:
         std::memset(cells_ + x0, RegionMask::kFilled, x1 - x0);
     }
 
-private:
+  private:
     static constexpr std::uint64_t kOnes = 0x0101010101010101ull;
     static constexpr std::uint64_t kAllOpen = kOnes * RegionMask::kOpen;
     [[nodiscard]] std::uint64_t word(std::uint32_t i) const {
@@ -115,7 +115,7 @@ private:
 
 /// Pixels of one colour in an image, minus those already kFilled in `taken`.
 class ColourCells {
-public:
+  public:
     ColourCells(const Image8& image, RegionMask& taken, Rgb8 colour)
         : rgb_(image.rgb.data()), taken_(taken.cells.data()), c_(colour) {}
     [[nodiscard]] bool open(std::uint32_t i) const {
@@ -141,7 +141,7 @@ public:
         for (std::uint32_t i = x0; i < x1; ++i) taken_[i] = RegionMask::kFilled;
     }
 
-private:
+  private:
     const std::uint8_t* rgb_;
     std::uint8_t* taken_;
     Rgb8 c_;
@@ -151,7 +151,7 @@ private:
 /// to 256 Ki = 1 MiB): a std::vector would copy its whole content at every doubling and fault in
 /// twice the memory, and the lecture's pixel stack holds up to ~3 entries per pixel on open areas.
 class PixelStack {
-public:
+  public:
     void push(std::uint32_t v) {
         if (top_ == sizes_[block_]) {
             ++block_;
@@ -174,7 +174,7 @@ public:
 
     PixelStack() { add_block(kFirstBlock); }
 
-private:
+  private:
     static constexpr std::size_t kFirstBlock = std::size_t{1} << 12;
     static constexpr std::size_t kMaxBlock = std::size_t{1} << 18;
     void add_block(std::size_t n) {
@@ -215,9 +215,8 @@ Result<SeedFillStats> pixel_stack(Cells cells, int w, int h, std::uint32_t seed,
         for (const Step s : neighbours) {
             const int nx = x + s.dx, ny = y + s.dy;
             if (nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
-            const std::uint32_t q =
-                static_cast<std::uint32_t>(ny) * static_cast<std::uint32_t>(w) +
-                static_cast<std::uint32_t>(nx);
+            const std::uint32_t q = static_cast<std::uint32_t>(ny) * static_cast<std::uint32_t>(w) +
+                                    static_cast<std::uint32_t>(nx);
             if (!cells.open(q)) continue;
             stack.push(q);
             ++stats.pushes;
@@ -275,15 +274,17 @@ Result<SeedFillStats> span_fill(Cells cells, int w, int h, std::uint32_t seed, b
 }
 
 template <class Cells>
-Result<SeedFillStats> run(Cells cells, int w, int h, glm::ivec2 seed, const SeedFillOptions& options,
-                          RunControl* control, std::vector<std::uint32_t>* order) {
+Result<SeedFillStats> run(Cells cells, int w, int h, glm::ivec2 seed,
+                          const SeedFillOptions& options, RunControl* control,
+                          std::vector<std::uint32_t>* order) {
     const auto start = static_cast<std::uint32_t>(seed.y) * static_cast<std::uint32_t>(w) +
                        static_cast<std::uint32_t>(seed.x);
     if (!cells.open(start))
         return fail(ErrorCode::kInvalidArgument, "the seed is on a boundary pixel");
     Poller poll(control, std::int64_t{w} * h);
     const bool eight = options.connectivity == Connectivity::k8;
-    if (options.method == SeedFillMethod::kSpan) return span_fill(cells, w, h, start, eight, poll, order);
+    if (options.method == SeedFillMethod::kSpan)
+        return span_fill(cells, w, h, start, eight, poll, order);
     return eight ? pixel_stack(cells, w, h, start, kNeighbours8, poll, order)
                  : pixel_stack(cells, w, h, start, kNeighbours4, poll, order);
 }

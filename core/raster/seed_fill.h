@@ -5,9 +5,8 @@
 /// identical pixel sets: the lecture's pixel stack and the span (scanline) fill, the fast default.
 
 #include <cstdint>
-#include <vector>
-
 #include <glm/vec2.hpp>
+#include <vector>
 
 #include "core/common/result.h"
 #include "core/common/run_control.h"

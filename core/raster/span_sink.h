@@ -9,7 +9,7 @@ namespace shadelab::core {
 /// Receives half-open spans [x0, x1) on row y, already clipped to the canvas, x0 < x1.
 /// Rows arrive in increasing y; spans within a row in increasing x and never overlapping.
 class SpanSink {
-public:
+  public:
     virtual ~SpanSink() = default;
     virtual void span(int y, int x0, int x1) = 0;
 };

@@ -59,7 +59,8 @@ TEST(FillRequest, ParityMatchesTheEvenOddOracle) {
         for (int x = 0; x < 40; ++x) {
             const bool in = core::testing::even_odd_inside(contours, x + 0.5, y + 0.5);
             inside += in;
-            ASSERT_EQ(img.at(x, y), in ? (Rgb8{0, 0, 255}) : (Rgb8{255, 255, 255})) << x << "," << y;
+            ASSERT_EQ(img.at(x, y), in ? (Rgb8{0, 0, 255}) : (Rgb8{255, 255, 255}))
+                << x << "," << y;
         }
     EXPECT_EQ(stats["pixels_filled"], inside);
     EXPECT_EQ(stats["algorithm"], "parity");
@@ -138,14 +139,16 @@ TEST(FillRequest, ImageSeedsRepaintTheirRegions) {
 }
 
 TEST(FillRequest, SameRequestSameBytes) {
-    const json body = parse(R"({"width": 64, "height": 48, "algorithm": "seed", "visualize": "order",
+    const json body =
+        parse(R"({"width": 64, "height": 48, "algorithm": "seed", "visualize": "order",
         "shapes": [{"contours": [[[4, 4], [60, 10], [30, 44]]], "color": [1, 0, 0]}]})");
     EXPECT_EQ(encode_png(run_ok(body)), encode_png(run_ok(body)));
 }
 
 TEST(FillRequest, CanceledRunIs409) {
     auto task = prepare_fill(parse(R"({"width": 64, "height": 48,
-        "shapes": [{"contours": [[[4, 4], [60, 10], [30, 44]]]}]})"), Limits{});
+        "shapes": [{"contours": [[[4, 4], [60, 10], [30, 44]]]}]})"),
+                             Limits{});
     ASSERT_TRUE(task);
     core::RunControl control;
     control.request_cancel();
@@ -157,7 +160,8 @@ TEST(FillRequest, CanceledRunIs409) {
 
 TEST(FillRequest, ExamplesRun) {
     int n = 0;
-    for (const auto& e : std::filesystem::directory_iterator(SHADELAB_SOURCE_DIR "/examples/fill")) {
+    for (const auto& e :
+         std::filesystem::directory_iterator(SHADELAB_SOURCE_DIR "/examples/fill")) {
         if (e.path().extension() != ".json") continue;
         std::ifstream in(e.path());
         std::stringstream ss;
@@ -216,7 +220,8 @@ TEST(FillRequest, BadRequestsNameTheirField) {
         {R"({"width": 10, "height": 10, "shapes": [3]})", 422, "/shapes/0"},
         {R"({"width": 10, "height": 10, "shapes": [{}]})", 422, "/shapes/0/contours"},
         {R"({"width": 10, "height": 10, "shapes": [{"contours": []}]})", 422, "/shapes/0/contours"},
-        {R"({"width": 10, "height": 10, "shapes": [{"contours": [5]}]})", 422, "/shapes/0/contours/0"},
+        {R"({"width": 10, "height": 10, "shapes": [{"contours": [5]}]})", 422,
+         "/shapes/0/contours/0"},
         {R"({"width": 10, "height": 10, "shapes": [{"contours": [[[1, 2], [3]]]}]})", 422,
          "/shapes/0/contours/0/1"},
         {R"({"width": 10, "height": 10, "shapes": [{"contours": [[[1, 2], [3, "a"]]]}]})", 422,
@@ -335,29 +340,59 @@ void mutate(json& j, std::mt19937& rng) {
         }
     }
     switch (rng() % 10) {
-        case 0: *node = nullptr; break;
-        case 1: *node = -1; break;
-        case 2: *node = 1e308; break;
-        case 3: *node = "x"; break;
-        case 4: *node = json::array(); break;
-        case 5: *node = json::object(); break;
-        case 6: *node = json::array({json::array({0, 0}), json::array({1e9, -1e9}), json::array({5, 5})}); break;
-        case 7: *node = static_cast<int>(rng() % 70) - 5; break;
-        case 8: *node = true; break;
+        case 0:
+            *node = nullptr;
+            break;
+        case 1:
+            *node = -1;
+            break;
+        case 2:
+            *node = 1e308;
+            break;
+        case 3:
+            *node = "x";
+            break;
+        case 4:
+            *node = json::array();
+            break;
+        case 5:
+            *node = json::object();
+            break;
+        case 6:
+            *node =
+                json::array({json::array({0, 0}), json::array({1e9, -1e9}), json::array({5, 5})});
+            break;
+        case 7:
+            *node = static_cast<int>(rng() % 70) - 5;
+            break;
+        case 8:
+            *node = true;
+            break;
         default:
-            if (node->is_object()) (*node)["extra"] = 1;
-            else *node = json::object({{"extra", 1}});
+            if (node->is_object())
+                (*node)["extra"] = 1;
+            else
+                *node = json::object({{"extra", 1}});
             break;
     }
 }
 
 TEST(FillRequest, MutatedRequestsNeverCrashOrFailWithoutAPointer) {
     const json seed_body = {
-        {"width", 48}, {"height", 32}, {"algorithm", "seed"}, {"connectivity", 8},
-        {"region", "boundary"}, {"visualize", "order"}, {"seed_method", "stack"},
-        {"shapes", {{{"contours", {{{2, 2}, {40, 5}, {20, 30}}, {{10, 10}, {14, 10}, {12, 14}}}},
-                     {"color", {1, 0, 0}}, {"outline", {0, 0, 0}}, {"seed", {20, 12}}}}},
-        {"fill_color", {0, 1, 0}}, {"boundary_color", {0, 0, 0}}};
+        {"width", 48},
+        {"height", 32},
+        {"algorithm", "seed"},
+        {"connectivity", 8},
+        {"region", "boundary"},
+        {"visualize", "order"},
+        {"seed_method", "stack"},
+        {"shapes",
+         {{{"contours", {{{2, 2}, {40, 5}, {20, 30}}, {{10, 10}, {14, 10}, {12, 14}}}},
+           {"color", {1, 0, 0}},
+           {"outline", {0, 0, 0}},
+           {"seed", {20, 12}}}}},
+        {"fill_color", {0, 1, 0}},
+        {"boundary_color", {0, 0, 0}}};
     std::mt19937 rng(4242);
     int ran = 0;
     for (int t = 0; t < 3000; ++t) {

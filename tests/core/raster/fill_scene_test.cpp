@@ -53,7 +53,8 @@ std::vector<std::uint8_t> bfs_inside_outline(const std::vector<Contour>& c, Conn
         q.pop_front();
         for (int dy = -1; dy <= 1; ++dy)
             for (int dx = -1; dx <= 1; ++dx) {
-                if ((dx == 0 && dy == 0) || (fill == Connectivity::k4 && dx != 0 && dy != 0)) continue;
+                if ((dx == 0 && dy == 0) || (fill == Connectivity::k4 && dx != 0 && dy != 0))
+                    continue;
                 const int x = p.x + dx, y = p.y + dy;
                 if (x < 0 || y < 0 || x >= w || y >= h) continue;
                 auto& s = seen[static_cast<std::size_t>(y * w + x)];
@@ -78,8 +79,8 @@ TEST(FillScene, SeedShapesFillInsideTheirOutline) {
             std::int64_t n = 0;
             for (int y = 0; y < 48; ++y)
                 for (int x = 0; x < 64; ++x) {
-                    const bool on_outline = outline_contains(s.shapes[0].contours,
-                                                             sealing_outline(conn), {x, y});
+                    const bool on_outline =
+                        outline_contains(s.shapes[0].contours, sealing_outline(conn), {x, y});
                     const Rgb8 expected = ref[static_cast<std::size_t>(y * 64 + x)] ? kRed
                                           : on_outline                              ? kBlack
                                                                                     : kWhite;

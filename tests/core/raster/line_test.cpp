@@ -101,9 +101,9 @@ TEST(Line, FourConnectedStepsShareAnEdge) {
         EXPECT_EQ(p.front(), std::pair(a.x, a.y));
         EXPECT_EQ(p.back(), std::pair(b.x, b.y));
         for (std::size_t k = 1; k < p.size(); ++k)
-            EXPECT_EQ(std::llabs(p[k].first - p[k - 1].first) +
-                          std::llabs(p[k].second - p[k - 1].second),
-                      1);
+            EXPECT_EQ(
+                std::llabs(p[k].first - p[k - 1].first) + std::llabs(p[k].second - p[k - 1].second),
+                1);
         // It contains the 8-connected line.
         const std::set<std::pair<std::int64_t, std::int64_t>> s(p.begin(), p.end());
         for (const auto& q : draw(a, b, Connectivity::k8, 64, 64)) EXPECT_TRUE(s.contains(q));

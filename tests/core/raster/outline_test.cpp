@@ -97,7 +97,8 @@ TEST(Outline, EightConnectedFillLeaksThroughAnEightConnectedOutline) {
     int leaks = 0;
     for (int t = 0; t < 200; ++t) {
         const std::vector<Contour> shape{random_polygon(rng, true)};
-        leaks += fill_inside(shape, Connectivity::k8, Connectivity::k8, SeedFillMethod::kSpan).leaked;
+        leaks +=
+            fill_inside(shape, Connectivity::k8, Connectivity::k8, SeedFillMethod::kSpan).leaked;
     }
     EXPECT_GT(leaks, 20);
 }

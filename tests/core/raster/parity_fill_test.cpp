@@ -105,9 +105,8 @@ TEST(ParityFill, RandomFansCoverThePolygonExactlyOnce) {
         }
         std::vector<int> sum(32 * 32, 0);
         for (int k = 0; k < n; ++k) {
-            const std::vector<Contour> tri{
-                {centre, poly[static_cast<std::size_t>(k)],
-                 poly[static_cast<std::size_t>((k + 1) % n)]}};
+            const std::vector<Contour> tri{{centre, poly[static_cast<std::size_t>(k)],
+                                            poly[static_cast<std::size_t>((k + 1) % n)]}};
             RecordingSink s(32, 32);
             parity_fill(tri, 32, 32, s);
             const std::vector<int> c = s.coverage();
@@ -127,14 +126,19 @@ TEST(ParityFill, MatchesBruteForceOracleOnRandomPolygons) {
     for (int trial = 0; trial < 4000; ++trial) {
         const int w = 1 + static_cast<int>(u(rng) * 24);
         const int h = 1 + static_cast<int>(u(rng) * 24);
-        const int mode = trial % 4;  // 0 fractional, 1 integer, 2 half-integer (on centres), 3 mixed
+        const int mode =
+            trial % 4;  // 0 fractional, 1 integer, 2 half-integer (on centres), 3 mixed
         auto coord = [&](double extent) {
             const double v = -6 + u(rng) * (extent + 12);  // reaches off the canvas
             switch (mode) {
-                case 0: return v;
-                case 1: return std::floor(v);
-                case 2: return std::floor(v) + 0.5;
-                default: return u(rng) < 0.5 ? std::floor(v) : v;
+                case 0:
+                    return v;
+                case 1:
+                    return std::floor(v);
+                case 2:
+                    return std::floor(v) + 0.5;
+                default:
+                    return u(rng) < 0.5 ? std::floor(v) : v;
             }
         };
         std::vector<Contour> contours(1 + static_cast<std::size_t>(u(rng) * 3));
@@ -197,7 +201,8 @@ TEST(ParityFill, ClipsHugeCoordinates) {
     const std::vector<Contour> huge{{{-1e9, -1e9}, {1e9, -1e9}, {0, 1e9}}};
     const Spans spans = fill_spans(huge, 7, 5);
     ASSERT_EQ(spans.size(), 5U);
-    for (int j = 0; j < 5; ++j) EXPECT_EQ(spans[static_cast<std::size_t>(j)], (std::tuple{j, 0, 7}));
+    for (int j = 0; j < 5; ++j)
+        EXPECT_EQ(spans[static_cast<std::size_t>(j)], (std::tuple{j, 0, 7}));
 }
 
 TEST(ParityFill, FilledAreaApproachesShoelaceArea) {
@@ -222,7 +227,7 @@ TEST(ParityFill, FilledAreaApproachesShoelaceArea) {
 
 /// Records crossings so their edge numbers and parameters can be checked against geometry.
 class CrossingRecorder : public CrossingSink {
-public:
+  public:
     void span(int y, int x0, int x1, const EdgeCrossing& l, const EdgeCrossing& r) override {
         rows.push_back({y, x0, x1, l, r});
     }
@@ -244,7 +249,8 @@ TEST(ParityFill, CrossingsNameTheirEdgeAndParameter) {
             const std::size_t n = 3 + static_cast<std::size_t>(trial % 5);
             for (std::size_t k = 0; k < n; ++k) c.push_back({u(rng), u(rng)});
             const std::size_t base = all.size();
-            for (std::size_t k = 0; k < n; ++k) edge_ends.emplace_back(base + k, base + (k + 1) % n);
+            for (std::size_t k = 0; k < n; ++k)
+                edge_ends.emplace_back(base + k, base + (k + 1) % n);
             all.insert(all.end(), c.begin(), c.end());
         }
         CrossingRecorder rec;

@@ -18,7 +18,7 @@ namespace shadelab::core::testing {
 /// Records spans and checks the sink contract: clipped, x0 < x1, rows increasing, spans within a
 /// row increasing and disjoint.
 class RecordingSink : public SpanSink {
-public:
+  public:
     RecordingSink(int width, int height) : width_(width), height_(height) {}
     void span(int y, int x0, int x1) override {
         EXPECT_GE(y, 0);
@@ -41,7 +41,7 @@ public:
     }
     std::vector<std::tuple<int, int, int>> spans;
 
-private:
+  private:
     int width_, height_;
 };
 

@@ -17,8 +17,8 @@ constexpr Rgb8 kFree{255, 255, 255};
 
 /// A plain BFS over the image itself (not the mask): the set the fill must repaint.
 /// boundary mode: pixels whose colour is not `wall`; interior mode: colour == seed's.
-std::vector<std::uint8_t> bfs_reference(const Image8& img, glm::ivec2 seed, int conn,
-                                        bool interior, Rgb8 wall) {
+std::vector<std::uint8_t> bfs_reference(const Image8& img, glm::ivec2 seed, int conn, bool interior,
+                                        Rgb8 wall) {
     std::vector<std::uint8_t> seen(static_cast<std::size_t>(img.width * img.height), 0);
     const Rgb8 seed_colour = img.at(seed.x, seed.y);
     auto passable = [&](int x, int y) {
@@ -77,14 +77,16 @@ Image8 maze(std::mt19937& rng, int cells_w, int cells_h) {
         std::vector<glm::ivec2> next;
         for (const glm::ivec2 d : {glm::ivec2{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
             const glm::ivec2 n = c + d;
-            if (n.x >= 0 && n.y >= 0 && n.x < cells_w && n.y < cells_h && !seen.contains({n.x, n.y}))
+            if (n.x >= 0 && n.y >= 0 && n.x < cells_w && n.y < cells_h &&
+                !seen.contains({n.x, n.y}))
                 next.push_back(n);
         }
         if (next.empty()) {
             stack.pop_back();
             continue;
         }
-        const glm::ivec2 n = next[std::uniform_int_distribution<std::size_t>(0, next.size() - 1)(rng)];
+        const glm::ivec2 n =
+            next[std::uniform_int_distribution<std::size_t>(0, next.size() - 1)(rng)];
         seen.insert({n.x, n.y});
         img.set(2 * n.x + 1, 2 * n.y + 1, kFree);
         img.set(c.x + n.x + 1, c.y + n.y + 1, kFree);  // the wall between c and n
@@ -128,8 +130,9 @@ std::vector<Case> rasters() {
                        "walls" + std::to_string(i)});
     }
     for (int i = 0; i < 30; ++i)
-        out.push_back({maze(rng, 2 + static_cast<int>(rng() % 15), 2 + static_cast<int>(rng() % 15)),
-                       "maze" + std::to_string(i)});
+        out.push_back(
+            {maze(rng, 2 + static_cast<int>(rng() % 15), 2 + static_cast<int>(rng() % 15)),
+             "maze" + std::to_string(i)});
     for (int s : {1, 2, 5, 9, 16, 33, 40}) {
         out.push_back({spiral(s, false), "spiral" + std::to_string(s)});
         out.push_back({spiral(s, true), "spiral_gaps" + std::to_string(s)});
@@ -151,13 +154,14 @@ TEST(SeedFill, MatchesBfsOnRandomRasters) {
                 for (const int conn : {4, 8}) {
                     const auto ref = bfs_reference(img, seed, conn, interior, kWall);
                     std::vector<std::uint8_t> got[2];
-                    for (const SeedFillMethod m : {SeedFillMethod::kPixelStack, SeedFillMethod::kSpan}) {
-                        RegionMask mask = interior ? interior_region(img, seed)
-                                                   : boundary_region(img, kWall);
+                    for (const SeedFillMethod m :
+                         {SeedFillMethod::kPixelStack, SeedFillMethod::kSpan}) {
+                        RegionMask mask =
+                            interior ? interior_region(img, seed) : boundary_region(img, kWall);
                         std::vector<std::uint32_t> order;
                         const auto st = seed_fill(
-                            mask, seed,
-                            {conn == 4 ? Connectivity::k4 : Connectivity::k8, m}, nullptr, &order);
+                            mask, seed, {conn == 4 ? Connectivity::k4 : Connectivity::k8, m},
+                            nullptr, &order);
                         ASSERT_TRUE(st.has_value()) << c.name;
                         const auto f = filled_of(mask);
                         ASSERT_EQ(f, ref) << c.name << " conn " << conn << " interior " << interior
@@ -200,8 +204,8 @@ TEST(SeedFill, PixelStackFollowsTheLectureNeighbourOrder) {
     // last pushed (down) is repainted next; worked by hand from the lecture's steps 1-7.
     RegionMask mask(3, 3);
     std::vector<std::uint32_t> order;
-    const auto st = seed_fill(mask, {1, 1}, {Connectivity::k4, SeedFillMethod::kPixelStack},
-                              nullptr, &order);
+    const auto st =
+        seed_fill(mask, {1, 1}, {Connectivity::k4, SeedFillMethod::kPixelStack}, nullptr, &order);
     ASSERT_TRUE(st);
     auto at = [](int x, int y) { return static_cast<std::uint32_t>(y * 3 + x); };
     EXPECT_EQ(order, (std::vector<std::uint32_t>{at(1, 1), at(1, 2), at(0, 2), at(0, 1), at(0, 0),

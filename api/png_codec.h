@@ -21,7 +21,7 @@ inline constexpr int kPngFilterNone = 0x08;
 
 /// How hard to compress. The default is the fast setting measured in bench/README.md (1024 x 1024
 /// in about 4-8 ms of CPU: zlib level 1, no row filter; libpng's adaptive filter choice costs 3-4x
-/// more and gives files about as large); `smallest()` is level 9, still unfiltered (about 3x the
+/// more and gives files about as large); `smallest()` is level 9, still unfiltered (about 4x the
 /// time of the default for files 2-3x smaller; adaptive filtering at level 9 took up to 60x).
 struct PngOptions {
     int compression_level = 1;  ///< zlib level 0..9

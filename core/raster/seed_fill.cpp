@@ -24,8 +24,11 @@
 
 #include "core/raster/seed_fill.h"
 
+#include <algorithm>
 #include <array>
+#include <cstring>
 #include <limits>
+#include <memory>
 #include <optional>
 
 namespace shadelab::core {
@@ -43,7 +46,7 @@ constexpr std::array<Step, 8> kNeighbours8{
 
 /// Checks for cancellation and reports progress every kPollInterval pixels.
 class Poller {
-public:
+  public:
     Poller(RunControl* control, std::int64_t total) : control_(control), total_(total) {}
     /// False when the fill must stop.
     bool tick(std::int64_t filled) {
@@ -57,27 +60,62 @@ public:
         return true;
     }
 
-private:
+  private:
     RunControl* control_;
     std::int64_t total_;
     std::int64_t next_ = kPollInterval;
 };
 
-/// The open/blocked/filled cells of a RegionMask.
+/// The open/blocked/filled cells of a RegionMask. The run operations scan 8 cells per step
+/// (one 64-bit word) where they can: the span fill spends its time finding run ends.
 class MaskCells {
-public:
+  public:
     explicit MaskCells(RegionMask& m) : cells_(m.cells.data()) {}
     [[nodiscard]] bool open(std::uint32_t i) const { return cells_[i] == RegionMask::kOpen; }
     [[nodiscard]] bool filled(std::uint32_t i) const { return cells_[i] == RegionMask::kFilled; }
     void fill(std::uint32_t i) { cells_[i] = RegionMask::kFilled; }
 
-private:
+    /// The first i in [x, end) that is not open, or end.
+    [[nodiscard]] std::uint32_t run_end(std::uint32_t x, std::uint32_t end) const {
+        while (x + 8 <= end && word(x) == kAllOpen) x += 8;
+        while (x < end && cells_[x] == RegionMask::kOpen) ++x;
+        return x;
+    }
+    /// The smallest i in [begin, x] with [i, x) all open (x itself is not looked at).
+    [[nodiscard]] std::uint32_t run_begin(std::uint32_t x, std::uint32_t begin) const {
+        while (x >= begin + 8 && word(x - 8) == kAllOpen) x -= 8;
+        while (x > begin && cells_[x - 1] == RegionMask::kOpen) --x;
+        return x;
+    }
+    /// The first open i in [x, end), or end.
+    [[nodiscard]] std::uint32_t next_open(std::uint32_t x, std::uint32_t end) const {
+        while (x + 8 <= end && !has_open(word(x))) x += 8;
+        while (x < end && cells_[x] != RegionMask::kOpen) ++x;
+        return x;
+    }
+    void fill_run(std::uint32_t x0, std::uint32_t x1) {
+        std::memset(cells_ + x0, RegionMask::kFilled, x1 - x0);
+    }
+
+  private:
+    static constexpr std::uint64_t kOnes = 0x0101010101010101ull;
+    static constexpr std::uint64_t kAllOpen = kOnes * RegionMask::kOpen;
+    [[nodiscard]] std::uint64_t word(std::uint32_t i) const {
+        std::uint64_t v;
+        std::memcpy(&v, cells_ + i, 8);
+        return v;
+    }
+    /// True when some byte of v is kOpen (the classic "has zero byte" test on v ^ kAllOpen).
+    static bool has_open(std::uint64_t v) {
+        const std::uint64_t t = v ^ kAllOpen;
+        return ((t - kOnes) & ~t & (kOnes << 7)) != 0;
+    }
     std::uint8_t* cells_;
 };
 
 /// Pixels of one colour in an image, minus those already kFilled in `taken`.
 class ColourCells {
-public:
+  public:
     ColourCells(const Image8& image, RegionMask& taken, Rgb8 colour)
         : rgb_(image.rgb.data()), taken_(taken.cells.data()), c_(colour) {}
     [[nodiscard]] bool open(std::uint32_t i) const {
@@ -87,10 +125,68 @@ public:
     [[nodiscard]] bool filled(std::uint32_t i) const { return taken_[i] == RegionMask::kFilled; }
     void fill(std::uint32_t i) { taken_[i] = RegionMask::kFilled; }
 
-private:
+    [[nodiscard]] std::uint32_t run_end(std::uint32_t x, std::uint32_t end) const {
+        while (x < end && open(x)) ++x;
+        return x;
+    }
+    [[nodiscard]] std::uint32_t run_begin(std::uint32_t x, std::uint32_t begin) const {
+        while (x > begin && open(x - 1)) --x;
+        return x;
+    }
+    [[nodiscard]] std::uint32_t next_open(std::uint32_t x, std::uint32_t end) const {
+        while (x < end && !open(x)) ++x;
+        return x;
+    }
+    void fill_run(std::uint32_t x0, std::uint32_t x1) {
+        for (std::uint32_t i = x0; i < x1; ++i) taken_[i] = RegionMask::kFilled;
+    }
+
+  private:
     const std::uint8_t* rgb_;
     std::uint8_t* taken_;
     Rgb8 c_;
+};
+
+/// The fills' stack of pixel indices, in blocks that are never moved (4 Ki entries, doubling up
+/// to 256 Ki = 1 MiB): a std::vector would copy its whole content at every doubling and fault in
+/// twice the memory, and the lecture's pixel stack holds up to ~3 entries per pixel on open areas.
+class PixelStack {
+  public:
+    void push(std::uint32_t v) {
+        if (top_ == sizes_[block_]) {
+            ++block_;
+            if (block_ == blocks_.size()) add_block(std::min(sizes_.back() * 2, kMaxBlock));
+            top_ = 0;
+        }
+        blocks_[block_][top_++] = v;
+        ++size_;
+    }
+    std::uint32_t pop() {
+        if (top_ == 0) {
+            --block_;
+            top_ = sizes_[block_];
+        }
+        --size_;
+        return blocks_[block_][--top_];
+    }
+    [[nodiscard]] bool empty() const noexcept { return size_ == 0; }
+    [[nodiscard]] std::size_t size() const noexcept { return size_; }
+
+    PixelStack() { add_block(kFirstBlock); }
+
+  private:
+    static constexpr std::size_t kFirstBlock = std::size_t{1} << 12;
+    static constexpr std::size_t kMaxBlock = std::size_t{1} << 18;
+    void add_block(std::size_t n) {
+        // Default-initialized: entries are written before they are read.
+        blocks_.emplace_back(new std::uint32_t[n]);
+        sizes_.push_back(n);
+    }
+    std::vector<std::unique_ptr<std::uint32_t[]>> blocks_;
+    std::vector<std::size_t> sizes_;
+    std::size_t block_ = 0;
+    std::size_t top_ = 0;
+    std::size_t size_ = 0;
 };
 
 template <class Cells, std::size_t N>
@@ -98,16 +194,15 @@ Result<SeedFillStats> pixel_stack(Cells cells, int w, int h, std::uint32_t seed,
                                   const std::array<Step, N>& neighbours, Poller& poll,
                                   std::vector<std::uint32_t>* order) {
     SeedFillStats stats;
-    std::vector<std::uint32_t> stack;
+    PixelStack stack;
     // 1. Push the seed.
-    stack.push_back(seed);
+    stack.push(seed);
     stats.pushes = 1;
     stats.largest_stack = 1;
     // 2. While the stack is not empty:
     while (!stack.empty()) {
         // 3. Take a pixel from the stack.
-        const std::uint32_t p = stack.back();
-        stack.pop_back();
+        const std::uint32_t p = stack.pop();
         if (cells.filled(p)) continue;  // pushed twice, already repainted
         // 4. Repaint it.
         cells.fill(p);
@@ -120,11 +215,10 @@ Result<SeedFillStats> pixel_stack(Cells cells, int w, int h, std::uint32_t seed,
         for (const Step s : neighbours) {
             const int nx = x + s.dx, ny = y + s.dy;
             if (nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
-            const std::uint32_t q =
-                static_cast<std::uint32_t>(ny) * static_cast<std::uint32_t>(w) +
-                static_cast<std::uint32_t>(nx);
+            const std::uint32_t q = static_cast<std::uint32_t>(ny) * static_cast<std::uint32_t>(w) +
+                                    static_cast<std::uint32_t>(nx);
             if (!cells.open(q)) continue;
-            stack.push_back(q);
+            stack.push(q);
             ++stats.pushes;
         }
         if (static_cast<std::int64_t>(stack.size()) > stats.largest_stack)
@@ -138,46 +232,39 @@ Result<SeedFillStats> span_fill(Cells cells, int w, int h, std::uint32_t seed, b
                                 Poller& poll, std::vector<std::uint32_t>* order) {
     SeedFillStats stats;
     const auto uw = static_cast<std::uint32_t>(w);
-    std::vector<std::uint32_t> stack;
-    stack.push_back(seed);
+    PixelStack stack;
+    stack.push(seed);
     stats.pushes = 1;
     stats.largest_stack = 1;
-    const int widen = eight ? 1 : 0;
+    const std::uint32_t widen = eight ? 1 : 0;
     while (!stack.empty()) {
-        const std::uint32_t p = stack.back();
-        stack.pop_back();
+        const std::uint32_t p = stack.pop();
         if (!cells.open(p)) continue;  // filled since it was pushed
-        const int y = static_cast<int>(p / uw);
-        const int x = static_cast<int>(p % uw);
-        const std::uint32_t row = static_cast<std::uint32_t>(y) * uw;
-        auto at = [row](int i) { return row + static_cast<std::uint32_t>(i); };
-        // Extend to the whole open run of this row.
-        int xl = x, xr = x + 1;
-        while (xl > 0 && cells.open(at(xl - 1))) --xl;
-        while (xr < w && cells.open(at(xr))) ++xr;
+        const std::uint32_t y = p / uw;
+        const std::uint32_t row = y * uw;
+        // Extend to the whole open run of this row: [xl, xr) as indices.
+        const std::uint32_t xl = cells.run_begin(p, row);
+        const std::uint32_t xr = cells.run_end(p + 1, row + uw);
         // Repaint it, left to right.
-        for (int i = xl; i < xr; ++i) cells.fill(at(i));
+        cells.fill_run(xl, xr);
         if (order != nullptr)
-            for (int i = xl; i < xr; ++i) order->push_back(at(i));
+            for (std::uint32_t i = xl; i < xr; ++i) order->push_back(i);
         stats.pixels += xr - xl;
         ++stats.spans;
         if (!poll.tick(stats.pixels)) return fail(ErrorCode::kCanceled, "seed fill canceled");
         // One seed per open run touching [xl - widen, xr + widen) in the rows below and above
         // (below pushed first, so the row above is explored first, as the pixel stack does).
-        const int lo = xl - widen < 0 ? 0 : xl - widen;
-        const int hi = xr + widen > w ? w : xr + widen;
-        for (const int ny : {y + 1, y - 1}) {
+        const std::uint32_t lo = (xl - row) < widen ? 0 : xl - row - widen;
+        const std::uint32_t hi = std::min(xr - row + widen, uw);
+        for (const int dy : {1, -1}) {
+            const int ny = static_cast<int>(y) + dy;
             if (ny < 0 || ny >= h) continue;
             const std::uint32_t base = static_cast<std::uint32_t>(ny) * uw;
-            int i = lo;
-            while (i < hi) {
-                if (!cells.open(base + static_cast<std::uint32_t>(i))) {
-                    ++i;
-                    continue;
-                }
-                stack.push_back(base + static_cast<std::uint32_t>(i));
+            std::uint32_t i = cells.next_open(base + lo, base + hi);
+            while (i < base + hi) {
+                stack.push(i);
                 ++stats.pushes;
-                while (i < hi && cells.open(base + static_cast<std::uint32_t>(i))) ++i;
+                i = cells.next_open(cells.run_end(i + 1, base + hi), base + hi);
             }
         }
         if (static_cast<std::int64_t>(stack.size()) > stats.largest_stack)
@@ -187,15 +274,17 @@ Result<SeedFillStats> span_fill(Cells cells, int w, int h, std::uint32_t seed, b
 }
 
 template <class Cells>
-Result<SeedFillStats> run(Cells cells, int w, int h, glm::ivec2 seed, const SeedFillOptions& options,
-                          RunControl* control, std::vector<std::uint32_t>* order) {
+Result<SeedFillStats> run(Cells cells, int w, int h, glm::ivec2 seed,
+                          const SeedFillOptions& options, RunControl* control,
+                          std::vector<std::uint32_t>* order) {
     const auto start = static_cast<std::uint32_t>(seed.y) * static_cast<std::uint32_t>(w) +
                        static_cast<std::uint32_t>(seed.x);
     if (!cells.open(start))
         return fail(ErrorCode::kInvalidArgument, "the seed is on a boundary pixel");
     Poller poll(control, std::int64_t{w} * h);
     const bool eight = options.connectivity == Connectivity::k8;
-    if (options.method == SeedFillMethod::kSpan) return span_fill(cells, w, h, start, eight, poll, order);
+    if (options.method == SeedFillMethod::kSpan)
+        return span_fill(cells, w, h, start, eight, poll, order);
     return eight ? pixel_stack(cells, w, h, start, kNeighbours8, poll, order)
                  : pixel_stack(cells, w, h, start, kNeighbours4, poll, order);
 }

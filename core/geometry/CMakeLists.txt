@@ -1,0 +1,5 @@
+target_sources(shadelab_core PRIVATE
+  mesh.cpp
+  primitives.cpp
+  obj.cpp
+)

@@ -1,0 +1,622 @@
+#include "core/render/renderer.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include <glm/geometric.hpp>
+#include <glm/mat3x3.hpp>
+
+#include "core/raster/parity_fill.h"
+#include "core/render/clip.h"
+#include "core/render/face_seed_fill.h"
+
+namespace shadelab::core {
+
+namespace {
+
+constexpr std::size_t kChunkFaces = 2048;
+constexpr std::size_t kChunkVertices = 8192;
+/// Share of the progress figure for the geometry stages; the bands take the rest.
+constexpr double kGeometryShare = 0.2;
+
+/// Runs fn(i) for i in [0, count) on `threads` threads (the caller included), dynamically
+/// scheduled. The order in which indices run is not fixed, so fn must write only to storage
+/// owned by index i.
+template <class F>
+void parallel_for(std::size_t count, int threads, F&& fn) {
+    std::atomic<std::size_t> next{0};
+    auto worker = [&] {
+        for (;;) {
+            const std::size_t i = next.fetch_add(1, std::memory_order_relaxed);
+            if (i >= count) return;
+            fn(i);
+        }
+    };
+    const std::size_t extra =
+        std::min(count, static_cast<std::size_t>(std::max(1, threads))) - std::min<std::size_t>(count, 1);
+    std::vector<std::jthread> pool;
+    pool.reserve(extra);
+    for (std::size_t t = 0; t < extra; ++t) pool.emplace_back(worker);
+    worker();
+}
+
+glm::dvec3 normalized_or_zero(const glm::dvec3& v) {
+    const double len2 = glm::dot(v, v);
+    if (!(len2 > 0.0) || !std::isfinite(len2)) return glm::dvec3(0.0);
+    return v / std::sqrt(len2);
+}
+
+/// The scene's meshes in world space, concatenated in object order.
+struct World {
+    std::vector<glm::dvec3> position;
+    std::vector<glm::dvec3> normal;  ///< unit, or zero: use the face normal at each corner
+    std::vector<std::uint32_t> indices;
+    std::vector<std::uint32_t> face_offsets{0};
+    std::vector<std::uint32_t> face_material;
+    std::vector<glm::dvec3> face_normal;  ///< unit, or zero for a degenerate face
+};
+
+World build_world(const Scene& scene) {
+    World w;
+    std::size_t vertices = 0, indices = 0, faces = 0;
+    for (const SceneObject& o : scene.objects) {
+        vertices += o.mesh.positions.size();
+        indices += o.mesh.indices.size();
+        faces += o.mesh.face_count();
+    }
+    w.position.reserve(vertices);
+    w.normal.reserve(vertices);
+    w.indices.reserve(indices);
+    w.face_offsets.reserve(faces + 1);
+    w.face_material.reserve(faces);
+    w.face_normal.reserve(faces);
+    std::vector<glm::dvec3> sum;
+    for (const SceneObject& o : scene.objects) {
+        const auto base = static_cast<std::uint32_t>(w.position.size());
+        const std::size_t first_face = w.face_normal.size();
+        const glm::dmat4& m = o.world_from_model;
+        // Normals transform by the inverse transpose of the linear part, here its cofactor
+        // matrix (the inverse transpose times det), which exists for singular matrices too; the
+        // sign of det keeps it pointing the same way.
+        const glm::dvec3 a0(m[0]), a1(m[1]), a2(m[2]);
+        const double det = glm::dot(a0, glm::cross(a1, a2));
+        const double sign = det < 0.0 ? -1.0 : 1.0;
+        const glm::dmat3 normal_from_model(sign * glm::cross(a1, a2), sign * glm::cross(a2, a0),
+                                           sign * glm::cross(a0, a1));
+        for (const glm::dvec3& p : o.mesh.positions) w.position.push_back(glm::dvec3(m * glm::dvec4(p, 1.0)));
+        const bool has_normals = !o.mesh.normals.empty();
+        bool needs_derived = !has_normals;
+        for (std::size_t v = 0; v < o.mesh.positions.size(); ++v) {
+            glm::dvec3 n(0.0);
+            if (has_normals) n = normalized_or_zero(normal_from_model * o.mesh.normals[v]);
+            needs_derived = needs_derived || n == glm::dvec3(0.0);
+            w.normal.push_back(n);
+        }
+        // A mirroring transform (det < 0) would turn the faces clockwise seen from outside:
+        // reverse their vertex order so they stay front faces.
+        for (std::size_t f = 0; f < o.mesh.face_count(); ++f) {
+            const auto face = o.mesh.face(f);
+            const std::size_t start = w.indices.size();
+            for (std::uint32_t idx : face) w.indices.push_back(base + idx);
+            if (det < 0.0) std::reverse(w.indices.begin() + static_cast<std::ptrdiff_t>(start), w.indices.end());
+            w.face_offsets.push_back(static_cast<std::uint32_t>(w.indices.size()));
+            w.face_material.push_back(o.material);
+            const std::span<const std::uint32_t> wf(w.indices.data() + start, face.size());
+            glm::dvec3 n(0.0);
+            const std::size_t count = wf.size();
+            for (std::size_t i = 0; i < count; ++i) {
+                const glm::dvec3& a = w.position[wf[i]];
+                const glm::dvec3& b = w.position[wf[(i + 1) % count]];
+                n.x += (a.y - b.y) * (a.z + b.z);
+                n.y += (a.z - b.z) * (a.x + b.x);
+                n.z += (a.x - b.x) * (a.y + b.y);
+            }
+            w.face_normal.push_back(normalized_or_zero(n));
+        }
+        if (!needs_derived) continue;
+        // Derived vertex normals: normalized sum of the unit normals of adjacent faces.
+        sum.assign(o.mesh.positions.size(), glm::dvec3(0.0));
+        for (std::size_t f = first_face; f < w.face_normal.size(); ++f)
+            for (std::uint32_t k = w.face_offsets[f]; k < w.face_offsets[f + 1]; ++k)
+                sum[w.indices[k] - base] += w.face_normal[f];
+        for (std::size_t v = 0; v < sum.size(); ++v)
+            if (w.normal[base + v] == glm::dvec3(0.0)) w.normal[base + v] = normalized_or_zero(sum[v]);
+    }
+    return w;
+}
+
+/// A face after clipping and projection, ready to fill.
+struct ScreenFace {
+    std::uint32_t chunk = 0;
+    std::uint32_t first = 0;  ///< first vertex in the chunk's arena
+    std::uint32_t count = 0;  ///< 0: not drawn
+    std::int32_t row_lo = 0, row_hi = 0;  ///< rows [row_lo, row_hi) its edges cross
+    std::uint32_t material = 0;
+    Rgb8 flat{};
+    std::uint32_t first_span = 0, span_count = 0;  ///< seed fill coverage in the chunk's arena
+};
+
+/// Per chunk of faces: projected vertices (x px, y px, z ndc), their attributes and stats.
+struct Chunk {
+    std::vector<glm::dvec3> screen;
+    std::vector<double> attr;  ///< `stride` per vertex
+    std::vector<RowSpan> spans;
+    RenderStats stats;
+};
+
+struct Frame {
+    const Scene* scene = nullptr;
+    const RenderOptions* options = nullptr;
+    Lighting lighting;
+    std::size_t stride = 0;  ///< attributes per vertex: flat 0, Gouraud 3 (colour), Phong 6
+    int width = 0, height = 0;
+};
+
+std::uint8_t q(double v, double gamma) { return quantize(v, gamma); }
+
+Rgb8 to_rgb8(const glm::dvec3& c, double gamma) {
+    return {q(c.r, gamma), q(c.g, gamma), q(c.b, gamma)};
+}
+
+/// Fills one face's spans within a band, interpolating depth and attributes.
+class FaceShader final : public CrossingSink {
+public:
+    FaceShader(const Frame& frame, Image8& image, std::vector<double>& depth)
+        : frame_(frame), image_(image), depth_(depth) {}
+
+    void begin_band(int y0, int y1) {
+        y0_ = y0;
+        y1_ = y1;
+    }
+    void begin_face(const ScreenFace& face, const Chunk& chunk, const glm::dvec3& face_normal) {
+        face_ = &face;
+        screen_ = chunk.screen.data() + face.first;
+        attr_ = chunk.attr.data() + static_cast<std::size_t>(face.first) * frame_.stride;
+        n_ = face.count;
+        material_ = &frame_.scene->materials[face.material];
+        face_normal_ = face_normal;
+    }
+
+    void span(int y, int x0, int x1, const EdgeCrossing& left, const EdgeCrossing& right) override {
+        if (y < y0_ || y >= y1_) return;
+        double zl, zr;
+        std::array<double, kMaxAttributes> al{}, ar{};
+        at_crossing(left, zl, al);
+        at_crossing(right, zr, ar);
+        shade_run(y, x0, x1, left.x, right.x, zl, zr, al, ar);
+    }
+
+    /// Shades pixels [x0, x1) of row y with depth and attributes interpolated between the
+    /// crossings at xl (zl, al) and xr (zr, ar); s is clamped to [0, 1] for pixels beyond them
+    /// (seed-filled boundary pixels).
+    void shade_run(int y, int x0, int x1, double xl, double xr, double zl, double zr,
+                   const std::array<double, kMaxAttributes>& al,
+                   const std::array<double, kMaxAttributes>& ar) {
+        filled_ += x1 - x0;
+        const double width = xr - xl;
+        const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(frame_.width);
+        const double gamma = frame_.options->gamma;
+        for (int i = x0; i < x1; ++i) {
+            double s = width > 0.0 ? (i + 0.5 - xl) / width : 0.0;
+            s = std::clamp(s, 0.0, 1.0);
+            const double z = zl + s * (zr - zl);
+            double& d = depth_[row + static_cast<std::size_t>(i)];
+            if (!(z < d)) continue;
+            d = z;
+            ++shaded_;
+            Rgb8 c;
+            switch (frame_.options->shading) {
+                case Shading::kFlat: c = face_->flat; break;
+                case Shading::kGouraud:
+                    c = {q(al[0] + s * (ar[0] - al[0]), gamma), q(al[1] + s * (ar[1] - al[1]), gamma),
+                         q(al[2] + s * (ar[2] - al[2]), gamma)};
+                    break;
+                case Shading::kPhong: {
+                    const glm::dvec3 p(al[0] + s * (ar[0] - al[0]), al[1] + s * (ar[1] - al[1]),
+                                       al[2] + s * (ar[2] - al[2]));
+                    glm::dvec3 n = normalized_or_zero(glm::dvec3(al[3] + s * (ar[3] - al[3]),
+                                                                 al[4] + s * (ar[4] - al[4]),
+                                                                 al[5] + s * (ar[5] - al[5])));
+                    if (n == glm::dvec3(0.0)) n = face_normal_;
+                    c = to_rgb8(illuminate(frame_.lighting, *material_, p, n), gamma);
+                    break;
+                }
+            }
+            image_.set(i, y, c);
+        }
+    }
+
+    /// Depth and attributes where an edge of the current face is crossed.
+    void at_crossing(const EdgeCrossing& e, double& z, std::array<double, kMaxAttributes>& a) const {
+        const std::uint32_t k0 = e.edge;
+        const std::uint32_t k1 = (e.edge + 1) % n_;
+        z = screen_[k0].z + e.t * (screen_[k1].z - screen_[k0].z);
+        const std::size_t stride = frame_.stride;
+        const double* a0 = attr_ + k0 * stride;
+        const double* a1 = attr_ + k1 * stride;
+        for (std::size_t j = 0; j < stride; ++j) a[j] = a0[j] + e.t * (a1[j] - a0[j]);
+    }
+    /// Depth and attributes at vertex k of the current face.
+    void at_vertex(std::uint32_t k, double& z, std::array<double, kMaxAttributes>& a) const {
+        z = screen_[k].z;
+        for (std::size_t j = 0; j < frame_.stride; ++j) a[j] = attr_[k * frame_.stride + j];
+    }
+    [[nodiscard]] const glm::dvec3* screen() const { return screen_; }
+    [[nodiscard]] std::uint32_t vertex_count() const { return n_; }
+
+    std::int64_t filled_ = 0;
+    std::int64_t shaded_ = 0;
+
+private:
+    const Frame& frame_;
+    Image8& image_;
+    std::vector<double>& depth_;
+    int y0_ = 0, y1_ = 0;
+    const ScreenFace* face_ = nullptr;
+    const glm::dvec3* screen_ = nullptr;
+    const double* attr_ = nullptr;
+    std::uint32_t n_ = 0;
+    const Material* material_ = nullptr;
+    glm::dvec3 face_normal_{0.0};
+};
+
+/// Shades the seed-fill coverage of the current face on row y (see renderer.h for the rule).
+void shade_seed_row(FaceShader& shader, const RowSpan* spans, std::size_t count, int y,
+                    std::vector<EdgeCrossing>& crossings) {
+    const glm::dvec3* s = shader.screen();
+    const std::uint32_t n = shader.vertex_count();
+    // The row's crossings, computed as the parity fill computes them.
+    crossings.clear();
+    const double yc = y + 0.5;
+    for (std::uint32_t k = 0; k < n; ++k) {
+        const glm::dvec3& a = s[k];
+        const glm::dvec3& b = s[(k + 1) % n];
+        if (a.y == b.y) continue;
+        const bool a_low = a.y < b.y;
+        const glm::dvec3& lo = a_low ? a : b;
+        const glm::dvec3& hi = a_low ? b : a;
+        if (!(lo.y <= yc && yc < hi.y)) continue;
+        const double x = lo.x + (yc - lo.y) * (hi.x - lo.x) / (hi.y - lo.y);
+        const double t = (yc - a.y) / (b.y - a.y);
+        crossings.push_back({x, k, t});
+    }
+    std::sort(crossings.begin(), crossings.end(),
+              [](const EdgeCrossing& p, const EdgeCrossing& r) { return p.x < r.x; });
+    std::array<double, kMaxAttributes> al{}, ar{};
+    double zl = 0, zr = 0;
+    for (std::size_t i = 0; i < count; ++i) {
+        const RowSpan& span = spans[i];
+        if (crossings.size() < 2) {
+            // No crossing on this row: every pixel takes the nearest vertex.
+            for (int x = span.x0; x < span.x1; ++x) {
+                std::uint32_t best = 0;
+                double best_d = std::numeric_limits<double>::infinity();
+                for (std::uint32_t k = 0; k < n; ++k) {
+                    const double dx = s[k].x - (x + 0.5), dy = s[k].y - yc;
+                    const double d = dx * dx + dy * dy;
+                    if (d < best_d) {
+                        best_d = d;
+                        best = k;
+                    }
+                }
+                shader.at_vertex(best, zl, al);
+                shader.shade_run(y, x, x + 1, 0.0, 0.0, zl, zl, al, al);
+            }
+            continue;
+        }
+        // Each pixel: the crossing pair (xl, xr) holding its centre, else the pair nearest it.
+        for (int x = span.x0; x < span.x1; ++x) {
+            const double c = x + 0.5;
+            std::size_t best = 0;
+            double best_d = std::numeric_limits<double>::infinity();
+            for (std::size_t p = 0; p + 1 < crossings.size(); p += 2) {
+                const double xl = crossings[p].x, xr = crossings[p + 1].x;
+                const double d = c < xl ? xl - c : (c >= xr ? c - xr : 0.0);
+                if (d < best_d) {
+                    best_d = d;
+                    best = p;
+                }
+            }
+            shader.at_crossing(crossings[best], zl, al);
+            shader.at_crossing(crossings[best + 1], zr, ar);
+            shader.shade_run(y, x, x + 1, crossings[best].x, crossings[best + 1].x, zl, zr, al, ar);
+        }
+    }
+}
+
+}  // namespace
+
+Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
+                            RunControl& control) {
+    if (auto problem = validate(scene.camera))
+        return fail(ErrorCode::kInvalidArgument, "camera: " + problem->message);
+    if (scene.width < 1 || scene.height < 1)
+        return fail(ErrorCode::kInvalidArgument, "canvas must be at least 1x1");
+    for (const SceneObject& o : scene.objects) {
+        if (!o.mesh.positions.empty() || o.mesh.face_count() > 0)
+            if (o.material >= scene.materials.size())
+                return fail(ErrorCode::kInvalidArgument, "material index out of range");
+        for (std::uint32_t idx : o.mesh.indices)
+            if (idx >= o.mesh.positions.size())
+                return fail(ErrorCode::kInvalidArgument, "vertex index out of range");
+        if (!o.mesh.normals.empty() && o.mesh.normals.size() != o.mesh.positions.size())
+            return fail(ErrorCode::kInvalidArgument, "normals must match the vertices");
+    }
+    const int threads = options.threads > 0
+                            ? options.threads
+                            : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+
+    RenderResult result;
+    result.image = Image8(scene.width, scene.height,
+                          to_rgb8(scene.background, 1.0));
+
+    // ---- World space ---------------------------------------------------------------------
+    const World world = build_world(scene);
+    const std::size_t vertex_count = world.position.size();
+    const std::size_t face_count = world.face_normal.size();
+    result.stats.vertices = static_cast<std::int64_t>(vertex_count);
+    result.stats.faces = static_cast<std::int64_t>(face_count);
+
+    Frame frame;
+    frame.scene = &scene;
+    frame.options = &options;
+    frame.width = scene.width;
+    frame.height = scene.height;
+    frame.stride = options.shading == Shading::kFlat ? 0 : (options.shading == Shading::kGouraud ? 3 : 6);
+    Lighting& lighting = frame.lighting;
+    lighting.ambient = scene.ambient;
+    lighting.lights = scene.lights;
+    lighting.perspective = scene.camera.projection == Projection::kPerspective;
+    lighting.eye = scene.camera.eye;
+    lighting.view_to_eye = glm::normalize(scene.camera.eye - scene.camera.target);
+    lighting.attenuation = scene.attenuation;
+    lighting.k = scene.attenuation_k;
+    if (!lighting.perspective && scene.attenuation) {
+        // The object nearest to the viewer: min depth over all vertices, culled or clipped ones
+        // included.
+        double min_depth = std::numeric_limits<double>::infinity();
+        for (const glm::dvec3& p : world.position)
+            min_depth = std::min(min_depth, -glm::dot(p - scene.camera.eye, lighting.view_to_eye));
+        lighting.min_depth = std::isfinite(min_depth) ? min_depth : 0.0;
+    }
+    finish_lighting(lighting);
+
+    // ---- Vertices to clip space (and Gouraud's vertex intensities) -------------------------
+    const glm::dmat4 clip_from_world =
+        clip_from_view(scene.camera, scene.width, scene.height) * view_from_world(scene.camera);
+    std::vector<glm::dvec4> clip(vertex_count);
+    std::vector<glm::dvec3> vertex_color(options.shading == Shading::kGouraud ? vertex_count : 0);
+    std::vector<std::uint8_t> vertex_material;
+    // Gouraud lights a vertex with the material of the faces that use it; vertices belong to
+    // one object, so take the material of the object through its first face.
+    std::vector<std::uint32_t> material_of_vertex;
+    if (options.shading == Shading::kGouraud) {
+        material_of_vertex.assign(vertex_count, 0);
+        std::uint32_t base = 0;
+        for (const SceneObject& o : scene.objects) {
+            for (std::size_t v = 0; v < o.mesh.positions.size(); ++v)
+                material_of_vertex[base + v] = o.material;
+            base += static_cast<std::uint32_t>(o.mesh.positions.size());
+        }
+    }
+    std::atomic<bool> canceled{false};
+    const std::size_t vertex_chunks = (vertex_count + kChunkVertices - 1) / kChunkVertices;
+    parallel_for(vertex_chunks, threads, [&](std::size_t c) {
+        if (control.canceled()) {
+            canceled = true;
+            return;
+        }
+        const std::size_t end = std::min(vertex_count, (c + 1) * kChunkVertices);
+        for (std::size_t v = c * kChunkVertices; v < end; ++v) {
+            clip[v] = clip_from_world * glm::dvec4(world.position[v], 1.0);
+            if (!vertex_color.empty() && world.normal[v] != glm::dvec3(0.0))
+                vertex_color[v] = illuminate(lighting, scene.materials[material_of_vertex[v]],
+                                             world.position[v], world.normal[v]);
+        }
+    });
+    if (canceled) return fail(ErrorCode::kCanceled, "canceled");
+    control.set_progress(0.05);
+
+    // ---- Faces: clip, project, cull, flat shading ---------------------------------------
+    const std::size_t chunk_count = (face_count + kChunkFaces - 1) / kChunkFaces;
+    std::vector<Chunk> chunks(chunk_count);
+    std::vector<ScreenFace> faces(face_count);
+    const double width_d = scene.width, height_d = scene.height;
+    const std::size_t stride = frame.stride;
+    std::mutex progress_mutex;
+    std::size_t chunks_done = 0;
+    parallel_for(chunk_count, threads, [&](std::size_t c) {
+        if (canceled || control.canceled()) {
+            canceled = true;
+            return;
+        }
+        Chunk& chunk = chunks[c];
+        std::vector<ClipVertex> polygon, scratch;
+        std::vector<Contour> outline(1);
+        const std::size_t end = std::min(face_count, (c + 1) * kChunkFaces);
+        for (std::size_t f = c * kChunkFaces; f < end; ++f) {
+            ScreenFace& out = faces[f];
+            const glm::dvec3& nf = world.face_normal[f];
+            if (nf == glm::dvec3(0.0)) {
+                ++chunk.stats.faces_degenerate;
+                continue;
+            }
+            const Material& material = scene.materials[world.face_material[f]];
+            polygon.clear();
+            glm::dvec3 centroid(0.0);
+            for (std::uint32_t k = world.face_offsets[f]; k < world.face_offsets[f + 1]; ++k) {
+                const std::uint32_t v = world.indices[k];
+                ClipVertex cv;
+                cv.clip = clip[v];
+                centroid += world.position[v];
+                const bool own_normal = world.normal[v] != glm::dvec3(0.0);
+                if (options.shading == Shading::kGouraud) {
+                    const glm::dvec3 color =
+                        own_normal ? vertex_color[v]
+                                   : illuminate(lighting, material, world.position[v], nf);
+                    cv.attr = {color.r, color.g, color.b, 0, 0, 0};
+                } else if (options.shading == Shading::kPhong) {
+                    const glm::dvec3& p = world.position[v];
+                    const glm::dvec3 n = own_normal ? world.normal[v] : nf;
+                    cv.attr = {p.x, p.y, p.z, n.x, n.y, n.z};
+                }
+                polygon.push_back(cv);
+            }
+            centroid /= static_cast<double>(polygon.size());
+            bool clipped = false;
+            if (!inside_near_far(polygon)) {
+                clip_near_far(polygon, stride, scratch);
+                clipped = true;
+                if (polygon.size() < 3) {
+                    ++chunk.stats.faces_outside;
+                    continue;
+                }
+            }
+            // Divide by w and map to pixels; signed area in NDC (y up) for the winding.
+            const auto first = static_cast<std::uint32_t>(chunk.screen.size());
+            double area2 = 0.0;
+            double y_min = std::numeric_limits<double>::infinity();
+            double y_max = -y_min;
+            for (const ClipVertex& cv : polygon) {
+                const double inv_w = 1.0 / cv.clip.w;
+                const double x_ndc = cv.clip.x * inv_w, y_ndc = cv.clip.y * inv_w;
+                const glm::dvec3 p((x_ndc + 1.0) * 0.5 * width_d, (1.0 - y_ndc) * 0.5 * height_d,
+                                   cv.clip.z * inv_w);
+                chunk.screen.push_back(p);
+                y_min = std::min(y_min, p.y);
+                y_max = std::max(y_max, p.y);
+            }
+            const std::size_t n = polygon.size();
+            for (std::size_t i = 0; i < n; ++i) {
+                // Pixels have y down: the NDC area is minus the pixel-space area.
+                const glm::dvec3& a = chunk.screen[first + i];
+                const glm::dvec3& b = chunk.screen[first + (i + 1) % n];
+                area2 -= a.x * b.y - b.x * a.y;
+            }
+            if (options.cull_backfaces && area2 < 0.0) {
+                chunk.screen.resize(first);
+                ++chunk.stats.faces_culled;
+                continue;
+            }
+            for (const ClipVertex& cv : polygon)
+                chunk.attr.insert(chunk.attr.end(), cv.attr.begin(),
+                                  cv.attr.begin() + static_cast<std::ptrdiff_t>(stride));
+            if (clipped) ++chunk.stats.faces_clipped;
+            ++chunk.stats.faces_drawn;
+            out.chunk = static_cast<std::uint32_t>(c);
+            out.first = first;
+            out.count = static_cast<std::uint32_t>(n);
+            out.material = world.face_material[f];
+            if (options.shading == Shading::kFlat)
+                out.flat = to_rgb8(illuminate(lighting, material, centroid, nf), options.gamma);
+            // Rows j whose centre line y = j + 0.5 lies in [y_min, y_max).
+            const double lo = std::clamp(std::ceil(y_min - 0.5), 0.0, height_d);
+            const double hi = std::clamp(std::ceil(y_max - 0.5), 0.0, height_d);
+            out.row_lo = static_cast<std::int32_t>(lo);
+            out.row_hi = static_cast<std::int32_t>(hi);
+            if (options.fill == FaceFill::kSeed) {
+                // Seed fill covers the outline too, which reaches the rows of the vertices.
+                outline[0].clear();
+                for (std::size_t i = 0; i < n; ++i)
+                    outline[0].push_back({chunk.screen[first + i].x, chunk.screen[first + i].y});
+                out.first_span = static_cast<std::uint32_t>(chunk.spans.size());
+                seed_fill_face(outline[0], scene.width, scene.height, options.connectivity,
+                               chunk.spans);
+                out.span_count = static_cast<std::uint32_t>(chunk.spans.size()) - out.first_span;
+                if (out.span_count > 0) {
+                    out.row_lo = chunk.spans[out.first_span].y;
+                    out.row_hi = chunk.spans.back().y + 1;
+                } else {
+                    out.row_lo = out.row_hi = 0;
+                }
+            }
+        }
+        std::lock_guard lock(progress_mutex);
+        ++chunks_done;
+        control.set_progress(0.05 + (kGeometryShare - 0.05) * static_cast<double>(chunks_done) /
+                                        static_cast<double>(chunk_count));
+    });
+    if (canceled) return fail(ErrorCode::kCanceled, "canceled");
+    for (const Chunk& c : chunks) {
+        result.stats.faces_drawn += c.stats.faces_drawn;
+        result.stats.faces_culled += c.stats.faces_culled;
+        result.stats.faces_clipped += c.stats.faces_clipped;
+        result.stats.faces_outside += c.stats.faces_outside;
+        result.stats.faces_degenerate += c.stats.faces_degenerate;
+    }
+
+    // ---- Bin faces into bands of rows, in scene order -------------------------------------
+    const int band_count = (scene.height + kBandRows - 1) / kBandRows;
+    result.stats.bands = band_count;
+    std::vector<std::vector<std::uint32_t>> bins(static_cast<std::size_t>(band_count));
+    for (std::size_t f = 0; f < face_count; ++f) {
+        const ScreenFace& face = faces[f];
+        if (face.count == 0 || face.row_lo >= face.row_hi) continue;
+        for (int b = face.row_lo / kBandRows; b <= (face.row_hi - 1) / kBandRows; ++b)
+            bins[static_cast<std::size_t>(b)].push_back(static_cast<std::uint32_t>(f));
+    }
+
+    // ---- Fill the bands ------------------------------------------------------------------
+    std::vector<double> depth(static_cast<std::size_t>(scene.width) *
+                                  static_cast<std::size_t>(scene.height),
+                              std::numeric_limits<double>::infinity());
+    std::vector<std::int64_t> band_filled(static_cast<std::size_t>(band_count), 0);
+    std::vector<std::int64_t> band_shaded(static_cast<std::size_t>(band_count), 0);
+    std::size_t bands_done = 0;
+    parallel_for(static_cast<std::size_t>(band_count), threads, [&](std::size_t b) {
+        if (canceled || control.canceled()) {
+            canceled = true;
+            return;
+        }
+        const int y0 = static_cast<int>(b) * kBandRows;
+        const int y1 = std::min(scene.height, y0 + kBandRows);
+        FaceShader shader(frame, result.image, depth);
+        shader.begin_band(y0, y1);
+        std::vector<Contour> contours(1);
+        std::vector<EdgeCrossing> crossings;
+        for (std::uint32_t f : bins[b]) {
+            const ScreenFace& face = faces[f];
+            const Chunk& chunk = chunks[face.chunk];
+            shader.begin_face(face, chunk, world.face_normal[f]);
+            if (options.fill == FaceFill::kParity) {
+                Contour& contour = contours[0];
+                contour.clear();
+                for (std::uint32_t k = 0; k < face.count; ++k)
+                    contour.push_back({chunk.screen[face.first + k].x, chunk.screen[face.first + k].y});
+                parity_fill(contours, scene.width, scene.height, shader);
+            } else {
+                // Spans are sorted by row; take the rows of this band.
+                const RowSpan* spans = chunk.spans.data() + face.first_span;
+                std::size_t i = 0;
+                while (i < face.span_count) {
+                    const int y = spans[i].y;
+                    std::size_t j = i;
+                    while (j < face.span_count && spans[j].y == y) ++j;
+                    if (y >= y0 && y < y1) shade_seed_row(shader, spans + i, j - i, y, crossings);
+                    i = j;
+                }
+            }
+        }
+        band_filled[b] = shader.filled_;
+        band_shaded[b] = shader.shaded_;
+        std::lock_guard lock(progress_mutex);
+        ++bands_done;
+        control.set_progress(kGeometryShare + (1.0 - kGeometryShare) *
+                                                  static_cast<double>(bands_done) /
+                                                  static_cast<double>(band_count));
+    });
+    if (canceled) return fail(ErrorCode::kCanceled, "canceled");
+    for (int b = 0; b < band_count; ++b) {
+        result.stats.pixels_filled += band_filled[static_cast<std::size_t>(b)];
+        result.stats.pixels_shaded += band_shaded[static_cast<std::size_t>(b)];
+    }
+    control.set_progress(1.0);
+    return result;
+}
+
+}  // namespace shadelab::core

@@ -1,0 +1,3 @@
+target_sources(shadelab_core PRIVATE
+  illumination.cpp
+)

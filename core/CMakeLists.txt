@@ -12,6 +12,8 @@ target_compile_definitions(shadelab_core PUBLIC GLM_FORCE_CXX17 GLM_ENABLE_EXPER
 
 # One folder a concept; each adds its sources with target_sources(shadelab_core PRIVATE ...).
 add_subdirectory(raster)      # parity and seed fills (fill issue)
+add_subdirectory(geometry)    # meshes, primitives, OBJ (renderer issue)
+add_subdirectory(shading)     # the illumination model (renderer issue)
 add_subdirectory(render)      # camera, meshes, illumination, flat/Gouraud/Phong (renderer issue)
 add_subdirectory(transform)   # rotation matrices, exact forms, checking (transform issue)
 add_subdirectory(compare)     # image comparison metrics (grading issue)

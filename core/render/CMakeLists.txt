@@ -1,1 +1,6 @@
-# Sources of core/render: target_sources(shadelab_core PRIVATE ...)
+target_sources(shadelab_core PRIVATE
+  camera.cpp
+  clip.cpp
+  face_seed_fill.cpp
+  renderer.cpp
+)

@@ -209,7 +209,7 @@ public:
             if (!(z < d)) continue;
             d = z;
             ++shaded_;
-            Rgb8 c;
+            Rgb8 c{};
             switch (frame_.options->shading) {
                 case Shading::kFlat: c = face_->flat; break;
                 case Shading::kGouraud:
@@ -391,7 +391,6 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
         clip_from_view(scene.camera, scene.width, scene.height) * view_from_world(scene.camera);
     std::vector<glm::dvec4> clip(vertex_count);
     std::vector<glm::dvec3> vertex_color(options.shading == Shading::kGouraud ? vertex_count : 0);
-    std::vector<std::uint8_t> vertex_material;
     // Gouraud lights a vertex with the material of the faces that use it; vertices belong to
     // one object, so take the material of the object through its first face.
     std::vector<std::uint32_t> material_of_vertex;
@@ -514,9 +513,10 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
             out.material = world.face_material[f];
             if (options.shading == Shading::kFlat)
                 out.flat = to_rgb8(illuminate(lighting, material, centroid, nf), options.gamma);
-            // Rows j whose centre line y = j + 0.5 lies in [y_min, y_max).
-            const double lo = std::clamp(std::ceil(y_min - 0.5), 0.0, height_d);
-            const double hi = std::clamp(std::ceil(y_max - 0.5), 0.0, height_d);
+            // Rows j whose centre line y = j + 0.5 lies in [y_min, y_max), widened by one row
+            // each way: binning only has to be conservative, the fill decides the exact rows.
+            const double lo = std::clamp(std::ceil(y_min - 0.5) - 1.0, 0.0, height_d);
+            const double hi = std::clamp(std::ceil(y_max - 0.5) + 1.0, 0.0, height_d);
             out.row_lo = static_cast<std::int32_t>(lo);
             out.row_hi = static_cast<std::int32_t>(hi);
             if (options.fill == FaceFill::kSeed) {

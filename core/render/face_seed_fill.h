@@ -1,16 +1,20 @@
 #pragma once
 /// \file
-/// Seed fill ("контроль связности") of one projected face, for `fill: "seed"` renders: the face's
-/// outline is rasterized into a mask, and the interior is repainted from seed pixels through
-/// 4- or 8-neighbours, stopping at the outline. The outline is drawn so that the fill's
-/// connectivity cannot leak through it (8-connected Bresenham lines for a 4-connected fill,
-/// 4-connected lines for an 8-connected fill), and the face covers the outline pixels too.
+/// Seed fill ("контроль связности") of one projected face, for `fill: "seed"` renders, built on
+/// core/raster's outline lines and seed fill: the face's outline is rasterized into a mask over
+/// its bounding box (8-connected Bresenham lines for a 4-connected fill, 4-connected lines for an
+/// 8-connected fill, so the fill cannot leak through), and the interior is repainted from seed
+/// pixels through 4- or 8-neighbours, stopping at the outline. The face covers its outline
+/// pixels too.
 ///
 /// Seeds: every pixel whose centre is inside the face by the parity rule and that no earlier seed
-/// reached (so each interior region of a concave or self-intersecting face gets one). The face is
-/// first clipped to a rectangle one pixel outside the canvas so the outline stays closed and
-/// small; a region that reaches the mask's border (a sliver whose parity pixels fall outside the
-/// rasterized outline) is outside the outline and is dropped, keeping its parity pixels.
+/// reached, so each interior region of a concave or self-intersecting face gets one. The mask is
+/// the bounding box of the outline and parity pixels plus a ring of one pixel (where the canvas
+/// allows); a fill that reaches the ring started outside the rasterized outline (a sliver whose
+/// parity pixels the outline does not enclose) and is dropped, keeping its parity pixels. So a
+/// seed-filled face is its parity-filled pixels plus its outline plus any pixels the outline
+/// encloses that the parity rule left out: never less than the parity face, at most about one
+/// outline's width more.
 
 #include <vector>
 

@@ -13,6 +13,7 @@
 
 #include "core/raster/parity_fill.h"
 #include "core/render/clip.h"
+#include "core/render/face_rows.h"
 #include "core/render/face_seed_fill.h"
 
 namespace shadelab::core {
@@ -130,18 +131,22 @@ World build_world(const Scene& scene) {
     return w;
 }
 
-/// A face after clipping and projection, ready to fill.
+/// A face after clipping and projection, ready to fill. Its vertices are either the scene's
+/// (indexed: `first` is an offset into World::indices, data per vertex) or its own (local: after
+/// clipping, or with corners lit by the face normal; `first` indexes the chunk's arena).
 struct ScreenFace {
-    std::uint32_t chunk = 0;
-    std::uint32_t first = 0;  ///< first vertex in the chunk's arena
+    static constexpr std::uint32_t kIndexed = 0xffffffffu;
+    std::uint32_t chunk = kIndexed;
+    std::uint32_t first = 0;
     std::uint32_t count = 0;  ///< 0: not drawn
-    std::int32_t row_lo = 0, row_hi = 0;  ///< rows [row_lo, row_hi) its edges cross
+    std::int32_t row_lo = 0, row_hi = 0;  ///< rows [row_lo, row_hi) it may cover
     std::uint32_t material = 0;
     Rgb8 flat{};
     std::uint32_t first_span = 0, span_count = 0;  ///< seed fill coverage in the chunk's arena
 };
 
-/// Per chunk of faces: projected vertices (x px, y px, z ndc), their attributes and stats.
+/// Per chunk of faces: the vertices of local faces (x px, y px, z ndc), their attributes, the
+/// seed-fill coverage, and the chunk's counts.
 struct Chunk {
     std::vector<glm::dvec3> screen;
     std::vector<double> attr;  ///< `stride` per vertex
@@ -163,7 +168,9 @@ Rgb8 to_rgb8(const glm::dvec3& c, double gamma) {
     return {q(c.r, gamma), q(c.g, gamma), q(c.b, gamma)};
 }
 
-/// Fills one face's spans within a band, interpolating depth and attributes.
+/// Fills one face's spans within a band, interpolating depth and attributes. The face's vertices
+/// are gathered into `screen_` / `attr_` first (a few per face), so the inner loops see one
+/// layout whether the face was indexed or local.
 class FaceShader final : public CrossingSink {
 public:
     FaceShader(const Frame& frame, Image8& image, std::vector<double>& depth)
@@ -173,14 +180,16 @@ public:
         y0_ = y0;
         y1_ = y1;
     }
-    void begin_face(const ScreenFace& face, const Chunk& chunk, const glm::dvec3& face_normal) {
+    void begin_face(const ScreenFace& face, const glm::dvec3& face_normal) {
         face_ = &face;
-        screen_ = chunk.screen.data() + face.first;
-        attr_ = chunk.attr.data() + static_cast<std::size_t>(face.first) * frame_.stride;
-        n_ = face.count;
         material_ = &frame_.scene->materials[face.material];
         face_normal_ = face_normal;
+        n_ = face.count;
+        screen_.resize(n_);
+        attr_.resize(static_cast<std::size_t>(n_) * frame_.stride);
     }
+    std::vector<glm::dvec3>& screen() { return screen_; }
+    std::vector<double>& attr() { return attr_; }
 
     void span(int y, int x0, int x1, const EdgeCrossing& left, const EdgeCrossing& right) override {
         if (y < y0_ || y >= y1_) return;
@@ -192,8 +201,8 @@ public:
     }
 
     /// Shades pixels [x0, x1) of row y with depth and attributes interpolated between the
-    /// crossings at xl (zl, al) and xr (zr, ar); s is clamped to [0, 1] for pixels beyond them
-    /// (seed-filled boundary pixels).
+    /// crossings at xl (zl, al) and xr (zr, ar): s = (i + 0.5 − xl) / (xr − xl), clamped to
+    /// [0, 1] for pixels beyond them (seed-filled boundary pixels).
     void shade_run(int y, int x0, int x1, double xl, double xr, double zl, double zr,
                    const std::array<double, kMaxAttributes>& al,
                    const std::array<double, kMaxAttributes>& ar) {
@@ -201,33 +210,36 @@ public:
         const double width = xr - xl;
         const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(frame_.width);
         const double gamma = frame_.options->gamma;
+        double* depth = depth_.data() + row;
+        std::uint8_t* rgb = image_.rgb.data() + row * 3;
+        const Shading shading = frame_.options->shading;
         for (int i = x0; i < x1; ++i) {
             double s = width > 0.0 ? (i + 0.5 - xl) / width : 0.0;
             s = std::clamp(s, 0.0, 1.0);
             const double z = zl + s * (zr - zl);
-            double& d = depth_[row + static_cast<std::size_t>(i)];
+            double& d = depth[i];
             if (!(z < d)) continue;
             d = z;
             ++shaded_;
             Rgb8 c{};
-            switch (frame_.options->shading) {
-                case Shading::kFlat: c = face_->flat; break;
-                case Shading::kGouraud:
-                    c = {q(al[0] + s * (ar[0] - al[0]), gamma), q(al[1] + s * (ar[1] - al[1]), gamma),
-                         q(al[2] + s * (ar[2] - al[2]), gamma)};
-                    break;
-                case Shading::kPhong: {
-                    const glm::dvec3 p(al[0] + s * (ar[0] - al[0]), al[1] + s * (ar[1] - al[1]),
-                                       al[2] + s * (ar[2] - al[2]));
-                    glm::dvec3 n = normalized_or_zero(glm::dvec3(al[3] + s * (ar[3] - al[3]),
-                                                                 al[4] + s * (ar[4] - al[4]),
-                                                                 al[5] + s * (ar[5] - al[5])));
-                    if (n == glm::dvec3(0.0)) n = face_normal_;
-                    c = to_rgb8(illuminate(frame_.lighting, *material_, p, n), gamma);
-                    break;
-                }
+            if (shading == Shading::kFlat) {
+                c = face_->flat;
+            } else if (shading == Shading::kGouraud) {
+                c = {q(al[0] + s * (ar[0] - al[0]), gamma), q(al[1] + s * (ar[1] - al[1]), gamma),
+                     q(al[2] + s * (ar[2] - al[2]), gamma)};
+            } else {
+                const glm::dvec3 p(al[0] + s * (ar[0] - al[0]), al[1] + s * (ar[1] - al[1]),
+                                   al[2] + s * (ar[2] - al[2]));
+                glm::dvec3 n = normalized_or_zero(glm::dvec3(al[3] + s * (ar[3] - al[3]),
+                                                             al[4] + s * (ar[4] - al[4]),
+                                                             al[5] + s * (ar[5] - al[5])));
+                if (n == glm::dvec3(0.0)) n = face_normal_;
+                c = to_rgb8(illuminate(frame_.lighting, *material_, p, n), gamma);
             }
-            image_.set(i, y, c);
+            std::uint8_t* px = rgb + static_cast<std::size_t>(i) * 3;
+            px[0] = c[0];
+            px[1] = c[1];
+            px[2] = c[2];
         }
     }
 
@@ -237,8 +249,8 @@ public:
         const std::uint32_t k1 = (e.edge + 1) % n_;
         z = screen_[k0].z + e.t * (screen_[k1].z - screen_[k0].z);
         const std::size_t stride = frame_.stride;
-        const double* a0 = attr_ + k0 * stride;
-        const double* a1 = attr_ + k1 * stride;
+        const double* a0 = attr_.data() + k0 * stride;
+        const double* a1 = attr_.data() + k1 * stride;
         for (std::size_t j = 0; j < stride; ++j) a[j] = a0[j] + e.t * (a1[j] - a0[j]);
     }
     /// Depth and attributes at vertex k of the current face.
@@ -246,7 +258,7 @@ public:
         z = screen_[k].z;
         for (std::size_t j = 0; j < frame_.stride; ++j) a[j] = attr_[k * frame_.stride + j];
     }
-    [[nodiscard]] const glm::dvec3* screen() const { return screen_; }
+    [[nodiscard]] const glm::dvec3* screen_data() const { return screen_.data(); }
     [[nodiscard]] std::uint32_t vertex_count() const { return n_; }
 
     std::int64_t filled_ = 0;
@@ -258,8 +270,8 @@ private:
     std::vector<double>& depth_;
     int y0_ = 0, y1_ = 0;
     const ScreenFace* face_ = nullptr;
-    const glm::dvec3* screen_ = nullptr;
-    const double* attr_ = nullptr;
+    std::vector<glm::dvec3> screen_;
+    std::vector<double> attr_;
     std::uint32_t n_ = 0;
     const Material* material_ = nullptr;
     glm::dvec3 face_normal_{0.0};
@@ -268,7 +280,7 @@ private:
 /// Shades the seed-fill coverage of the current face on row y (see renderer.h for the rule).
 void shade_seed_row(FaceShader& shader, const RowSpan* spans, std::size_t count, int y,
                     std::vector<EdgeCrossing>& crossings) {
-    const glm::dvec3* s = shader.screen();
+    const glm::dvec3* s = shader.screen_data();
     const std::uint32_t n = shader.vertex_count();
     // The row's crossings, computed as the parity fill computes them.
     crossings.clear();
@@ -386,15 +398,19 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
     }
     finish_lighting(lighting);
 
-    // ---- Vertices to clip space (and Gouraud's vertex intensities) -------------------------
+    // ---- Vertices: clip space, pixels where inside near/far, Gouraud's intensities -------
     const glm::dmat4 clip_from_world =
         clip_from_view(scene.camera, scene.width, scene.height) * view_from_world(scene.camera);
+    const double width_d = scene.width, height_d = scene.height;
     std::vector<glm::dvec4> clip(vertex_count);
-    std::vector<glm::dvec3> vertex_color(options.shading == Shading::kGouraud ? vertex_count : 0);
-    // Gouraud lights a vertex with the material of the faces that use it; vertices belong to
-    // one object, so take the material of the object through its first face.
+    std::vector<glm::dvec3> screen(vertex_count);
+    std::vector<std::uint8_t> inside(vertex_count);
+    const bool gouraud = options.shading == Shading::kGouraud;
+    const bool phong = options.shading == Shading::kPhong;
+    std::vector<glm::dvec3> vertex_color(gouraud ? vertex_count : 0);
+    // Gouraud lights a vertex with its object's material.
     std::vector<std::uint32_t> material_of_vertex;
-    if (options.shading == Shading::kGouraud) {
+    if (gouraud) {
         material_of_vertex.assign(vertex_count, 0);
         std::uint32_t base = 0;
         for (const SceneObject& o : scene.objects) {
@@ -412,8 +428,15 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
         }
         const std::size_t end = std::min(vertex_count, (c + 1) * kChunkVertices);
         for (std::size_t v = c * kChunkVertices; v < end; ++v) {
-            clip[v] = clip_from_world * glm::dvec4(world.position[v], 1.0);
-            if (!vertex_color.empty() && world.normal[v] != glm::dvec3(0.0))
+            const glm::dvec4 cv = clip_from_world * glm::dvec4(world.position[v], 1.0);
+            clip[v] = cv;
+            inside[v] = cv.z + cv.w >= 0.0 && cv.w - cv.z >= 0.0;
+            if (inside[v]) {
+                const double inv_w = 1.0 / cv.w;
+                screen[v] = {(cv.x * inv_w + 1.0) * 0.5 * width_d,
+                             (1.0 - cv.y * inv_w) * 0.5 * height_d, cv.z * inv_w};
+            }
+            if (gouraud && world.normal[v] != glm::dvec3(0.0))
                 vertex_color[v] = illuminate(lighting, scene.materials[material_of_vertex[v]],
                                              world.position[v], world.normal[v]);
         }
@@ -425,7 +448,6 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
     const std::size_t chunk_count = (face_count + kChunkFaces - 1) / kChunkFaces;
     std::vector<Chunk> chunks(chunk_count);
     std::vector<ScreenFace> faces(face_count);
-    const double width_d = scene.width, height_d = scene.height;
     const std::size_t stride = frame.stride;
     std::mutex progress_mutex;
     std::size_t chunks_done = 0;
@@ -436,7 +458,8 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
         }
         Chunk& chunk = chunks[c];
         std::vector<ClipVertex> polygon, scratch;
-        std::vector<Contour> outline(1);
+        std::vector<glm::dvec3> projected;
+        Contour outline;
         const std::size_t end = std::min(face_count, (c + 1) * kChunkFaces);
         for (std::size_t f = c * kChunkFaces; f < end; ++f) {
             ScreenFace& out = faces[f];
@@ -446,69 +469,90 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
                 continue;
             }
             const Material& material = scene.materials[world.face_material[f]];
-            polygon.clear();
+            const std::uint32_t k_begin = world.face_offsets[f], k_end = world.face_offsets[f + 1];
+            const std::uint32_t n_in = k_end - k_begin;
+            bool all_inside = true, own_normals = true;
             glm::dvec3 centroid(0.0);
-            for (std::uint32_t k = world.face_offsets[f]; k < world.face_offsets[f + 1]; ++k) {
+            for (std::uint32_t k = k_begin; k < k_end; ++k) {
                 const std::uint32_t v = world.indices[k];
-                ClipVertex cv;
-                cv.clip = clip[v];
+                all_inside = all_inside && inside[v];
+                own_normals = own_normals && world.normal[v] != glm::dvec3(0.0);
                 centroid += world.position[v];
-                const bool own_normal = world.normal[v] != glm::dvec3(0.0);
-                if (options.shading == Shading::kGouraud) {
-                    const glm::dvec3 color =
-                        own_normal ? vertex_color[v]
-                                   : illuminate(lighting, material, world.position[v], nf);
-                    cv.attr = {color.r, color.g, color.b, 0, 0, 0};
-                } else if (options.shading == Shading::kPhong) {
-                    const glm::dvec3& p = world.position[v];
-                    const glm::dvec3 n = own_normal ? world.normal[v] : nf;
-                    cv.attr = {p.x, p.y, p.z, n.x, n.y, n.z};
-                }
-                polygon.push_back(cv);
             }
-            centroid /= static_cast<double>(polygon.size());
+            centroid /= static_cast<double>(n_in);
+            // Local vertices when the face is cut, or when a corner is lit with the face normal.
+            const bool local = !all_inside || (!own_normals && stride > 0);
             bool clipped = false;
-            if (!inside_near_far(polygon)) {
-                clip_near_far(polygon, stride, scratch);
-                clipped = true;
-                if (polygon.size() < 3) {
-                    ++chunk.stats.faces_outside;
-                    continue;
+            projected.clear();
+            polygon.clear();
+            if (local) {
+                for (std::uint32_t k = k_begin; k < k_end; ++k) {
+                    const std::uint32_t v = world.indices[k];
+                    ClipVertex cv;
+                    cv.clip = clip[v];
+                    const bool own = world.normal[v] != glm::dvec3(0.0);
+                    if (gouraud) {
+                        const glm::dvec3 color =
+                            own ? vertex_color[v]
+                                : illuminate(lighting, material, world.position[v], nf);
+                        cv.attr = {color.r, color.g, color.b, 0, 0, 0};
+                    } else if (phong) {
+                        const glm::dvec3& p = world.position[v];
+                        const glm::dvec3 n = own ? world.normal[v] : nf;
+                        cv.attr = {p.x, p.y, p.z, n.x, n.y, n.z};
+                    }
+                    polygon.push_back(cv);
                 }
+                if (!all_inside) {
+                    clip_near_far(polygon, stride, scratch);
+                    clipped = true;
+                    if (polygon.size() < 3) {
+                        ++chunk.stats.faces_outside;
+                        continue;
+                    }
+                    for (const ClipVertex& cv : polygon) {
+                        const double inv_w = 1.0 / cv.clip.w;
+                        projected.push_back({(cv.clip.x * inv_w + 1.0) * 0.5 * width_d,
+                                             (1.0 - cv.clip.y * inv_w) * 0.5 * height_d,
+                                             cv.clip.z * inv_w});
+                    }
+                } else {
+                    for (std::uint32_t k = k_begin; k < k_end; ++k)
+                        projected.push_back(screen[world.indices[k]]);
+                }
+            } else {
+                for (std::uint32_t k = k_begin; k < k_end; ++k)
+                    projected.push_back(screen[world.indices[k]]);
             }
-            // Divide by w and map to pixels; signed area in NDC (y up) for the winding.
-            const auto first = static_cast<std::uint32_t>(chunk.screen.size());
+            // Winding: the signed area in NDC (y up) is minus the pixel-space (y down) one.
+            const std::size_t n = projected.size();
             double area2 = 0.0;
             double y_min = std::numeric_limits<double>::infinity();
             double y_max = -y_min;
-            for (const ClipVertex& cv : polygon) {
-                const double inv_w = 1.0 / cv.clip.w;
-                const double x_ndc = cv.clip.x * inv_w, y_ndc = cv.clip.y * inv_w;
-                const glm::dvec3 p((x_ndc + 1.0) * 0.5 * width_d, (1.0 - y_ndc) * 0.5 * height_d,
-                                   cv.clip.z * inv_w);
-                chunk.screen.push_back(p);
-                y_min = std::min(y_min, p.y);
-                y_max = std::max(y_max, p.y);
-            }
-            const std::size_t n = polygon.size();
             for (std::size_t i = 0; i < n; ++i) {
-                // Pixels have y down: the NDC area is minus the pixel-space area.
-                const glm::dvec3& a = chunk.screen[first + i];
-                const glm::dvec3& b = chunk.screen[first + (i + 1) % n];
+                const glm::dvec3& a = projected[i];
+                const glm::dvec3& b = projected[(i + 1) % n];
                 area2 -= a.x * b.y - b.x * a.y;
+                y_min = std::min(y_min, a.y);
+                y_max = std::max(y_max, a.y);
             }
             if (options.cull_backfaces && area2 < 0.0) {
-                chunk.screen.resize(first);
                 ++chunk.stats.faces_culled;
                 continue;
             }
-            for (const ClipVertex& cv : polygon)
-                chunk.attr.insert(chunk.attr.end(), cv.attr.begin(),
-                                  cv.attr.begin() + static_cast<std::ptrdiff_t>(stride));
+            if (local) {
+                out.chunk = static_cast<std::uint32_t>(c);
+                out.first = static_cast<std::uint32_t>(chunk.screen.size());
+                chunk.screen.insert(chunk.screen.end(), projected.begin(), projected.end());
+                for (const ClipVertex& cv : polygon)
+                    chunk.attr.insert(chunk.attr.end(), cv.attr.begin(),
+                                      cv.attr.begin() + static_cast<std::ptrdiff_t>(stride));
+            } else {
+                out.chunk = ScreenFace::kIndexed;
+                out.first = k_begin;
+            }
             if (clipped) ++chunk.stats.faces_clipped;
             ++chunk.stats.faces_drawn;
-            out.chunk = static_cast<std::uint32_t>(c);
-            out.first = first;
             out.count = static_cast<std::uint32_t>(n);
             out.material = world.face_material[f];
             if (options.shading == Shading::kFlat)
@@ -521,18 +565,30 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
             out.row_hi = static_cast<std::int32_t>(hi);
             if (options.fill == FaceFill::kSeed) {
                 // Seed fill covers the outline too, which reaches the rows of the vertices.
-                outline[0].clear();
-                for (std::size_t i = 0; i < n; ++i)
-                    outline[0].push_back({chunk.screen[first + i].x, chunk.screen[first + i].y});
+                outline.clear();
+                for (const glm::dvec3& p : projected) outline.push_back({p.x, p.y});
                 out.first_span = static_cast<std::uint32_t>(chunk.spans.size());
-                seed_fill_face(outline[0], scene.width, scene.height, options.connectivity,
+                seed_fill_face(outline, scene.width, scene.height, options.connectivity,
                                chunk.spans);
                 out.span_count = static_cast<std::uint32_t>(chunk.spans.size()) - out.first_span;
-                if (out.span_count > 0) {
-                    out.row_lo = chunk.spans[out.first_span].y;
-                    out.row_hi = chunk.spans.back().y + 1;
-                } else {
-                    out.row_lo = out.row_hi = 0;
+                out.row_lo = out.span_count > 0 ? chunk.spans[out.first_span].y : 0;
+                out.row_hi = out.span_count > 0 ? chunk.spans.back().y + 1 : 0;
+                out.chunk = static_cast<std::uint32_t>(c);  // spans live in this chunk
+                if (!local) {
+                    // Keep the vertices with the spans: copy them into the arena too.
+                    out.first = static_cast<std::uint32_t>(chunk.screen.size());
+                    chunk.screen.insert(chunk.screen.end(), projected.begin(), projected.end());
+                    for (std::uint32_t k = k_begin; k < k_end; ++k) {
+                        const std::uint32_t v = world.indices[k];
+                        if (gouraud) {
+                            chunk.attr.insert(chunk.attr.end(),
+                                              {vertex_color[v].r, vertex_color[v].g, vertex_color[v].b});
+                        } else if (phong) {
+                            const glm::dvec3& p = world.position[v];
+                            const glm::dvec3& nv = world.normal[v];
+                            chunk.attr.insert(chunk.attr.end(), {p.x, p.y, p.z, nv.x, nv.y, nv.z});
+                        }
+                    }
                 }
             }
         }
@@ -553,12 +609,23 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
     // ---- Bin faces into bands of rows, in scene order -------------------------------------
     const int band_count = (scene.height + kBandRows - 1) / kBandRows;
     result.stats.bands = band_count;
-    std::vector<std::vector<std::uint32_t>> bins(static_cast<std::size_t>(band_count));
+    std::vector<std::uint32_t> bin_size(static_cast<std::size_t>(band_count) + 1, 0);
     for (std::size_t f = 0; f < face_count; ++f) {
         const ScreenFace& face = faces[f];
         if (face.count == 0 || face.row_lo >= face.row_hi) continue;
         for (int b = face.row_lo / kBandRows; b <= (face.row_hi - 1) / kBandRows; ++b)
-            bins[static_cast<std::size_t>(b)].push_back(static_cast<std::uint32_t>(f));
+            ++bin_size[static_cast<std::size_t>(b) + 1];
+    }
+    for (std::size_t b = 1; b < bin_size.size(); ++b) bin_size[b] += bin_size[b - 1];
+    std::vector<std::uint32_t> bin_faces(bin_size.back());
+    {
+        std::vector<std::uint32_t> fill_at(bin_size.begin(), bin_size.end() - 1);
+        for (std::size_t f = 0; f < face_count; ++f) {
+            const ScreenFace& face = faces[f];
+            if (face.count == 0 || face.row_lo >= face.row_hi) continue;
+            for (int b = face.row_lo / kBandRows; b <= (face.row_hi - 1) / kBandRows; ++b)
+                bin_faces[fill_at[static_cast<std::size_t>(b)]++] = static_cast<std::uint32_t>(f);
+        }
     }
 
     // ---- Fill the bands ------------------------------------------------------------------
@@ -579,26 +646,55 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
         shader.begin_band(y0, y1);
         std::vector<Contour> contours(1);
         std::vector<EdgeCrossing> crossings;
-        for (std::uint32_t f : bins[b]) {
+        for (std::uint32_t i = bin_size[b]; i < bin_size[b + 1]; ++i) {
+            const std::uint32_t f = bin_faces[i];
             const ScreenFace& face = faces[f];
-            const Chunk& chunk = chunks[face.chunk];
-            shader.begin_face(face, chunk, world.face_normal[f]);
+            shader.begin_face(face, world.face_normal[f]);
+            // Gather the face's vertices.
+            std::vector<glm::dvec3>& fs = shader.screen();
+            std::vector<double>& fa = shader.attr();
+            if (face.chunk == ScreenFace::kIndexed) {
+                for (std::uint32_t k = 0; k < face.count; ++k) {
+                    const std::uint32_t v = world.indices[face.first + k];
+                    fs[k] = screen[v];
+                    if (gouraud) {
+                        fa[3 * k] = vertex_color[v].r;
+                        fa[3 * k + 1] = vertex_color[v].g;
+                        fa[3 * k + 2] = vertex_color[v].b;
+                    } else if (phong) {
+                        const glm::dvec3& p = world.position[v];
+                        const glm::dvec3& nv = world.normal[v];
+                        double* a = fa.data() + 6 * k;
+                        a[0] = p.x, a[1] = p.y, a[2] = p.z, a[3] = nv.x, a[4] = nv.y, a[5] = nv.z;
+                    }
+                }
+            } else {
+                const Chunk& chunk = chunks[face.chunk];
+                std::copy_n(chunk.screen.begin() + face.first, face.count, fs.begin());
+                std::copy_n(chunk.attr.begin() + static_cast<std::ptrdiff_t>(face.first * stride),
+                            face.count * stride, fa.begin());
+            }
             if (options.fill == FaceFill::kParity) {
-                Contour& contour = contours[0];
-                contour.clear();
-                for (std::uint32_t k = 0; k < face.count; ++k)
-                    contour.push_back({chunk.screen[face.first + k].x, chunk.screen[face.first + k].y});
-                parity_fill(contours, scene.width, scene.height, shader);
+                if (face.count <= kMaxFaceRowEdges) {
+                    walk_face_rows(fs, scene.width, scene.height, y0, y1,
+                                   [&](int y, int x0, int x1, const EdgeCrossing& l,
+                                       const EdgeCrossing& r) { shader.span(y, x0, x1, l, r); });
+                } else {
+                    Contour& contour = contours[0];
+                    contour.clear();
+                    for (const glm::dvec3& p : fs) contour.push_back({p.x, p.y});
+                    parity_fill(contours, scene.width, scene.height, shader);
+                }
             } else {
                 // Spans are sorted by row; take the rows of this band.
-                const RowSpan* spans = chunk.spans.data() + face.first_span;
-                std::size_t i = 0;
-                while (i < face.span_count) {
-                    const int y = spans[i].y;
-                    std::size_t j = i;
+                const RowSpan* spans = chunks[face.chunk].spans.data() + face.first_span;
+                std::size_t s = 0;
+                while (s < face.span_count) {
+                    const int y = spans[s].y;
+                    std::size_t j = s;
                     while (j < face.span_count && spans[j].y == y) ++j;
-                    if (y >= y0 && y < y1) shade_seed_row(shader, spans + i, j - i, y, crossings);
-                    i = j;
+                    if (y >= y0 && y < y1) shade_seed_row(shader, spans + s, j - s, y, crossings);
+                    s = j;
                 }
             }
         }

@@ -13,6 +13,7 @@
 #include "core/geometry/primitives.h"
 #include "core/raster/parity_fill.h"
 #include "core/raster/span_sink.h"
+#include "core/render/face_rows.h"
 #include "core/render/face_seed_fill.h"
 
 namespace shadelab::core {
@@ -511,6 +512,59 @@ TEST(FaceSeedFill, CoversTheParityPixelsAndStaysNearThem) {
                     EXPECT_TRUE(near) << x << "," << y << " polygon " << poly.size() << "@" << poly[0].x << " conn " << conn;
                 }
         }
+}
+
+}  // namespace
+}  // namespace shadelab::core
+
+namespace shadelab::core {
+namespace {
+
+// ---- The band walk is the parity fill ------------------------------------------------------
+
+struct CrossingRecorder final : CrossingSink {
+    struct Span {
+        int y, x0, x1;
+        double xl, tl, xr, tr;
+        std::uint32_t el, er;
+        bool operator==(const Span&) const = default;
+    };
+    std::vector<Span> spans;
+    void span(int y, int x0, int x1, const EdgeCrossing& l, const EdgeCrossing& r) override {
+        spans.push_back({y, x0, x1, l.x, l.t, r.x, r.t, l.edge, r.edge});
+    }
+};
+
+TEST(FaceRows, WalkGivesExactlyTheParityFillSpansAndCrossings) {
+    // Random polygons of 3..12 vertices on a half-pixel grid (ties on centres, horizontal and
+    // shared edges, self-intersections) and off the canvas; every band split.
+    std::uint64_t state = 12345;
+    auto next = [&](int lo, int hi) {
+        state = state * 6364136223846793005ull + 1442695040888963407ull;
+        return lo + static_cast<int>((state >> 33) % static_cast<std::uint64_t>(hi - lo + 1));
+    };
+    const int w = 23, h = 19;
+    for (int trial = 0; trial < 3000; ++trial) {
+        const int n = next(3, 12);
+        std::vector<glm::dvec3> poly;
+        Contour contour;
+        for (int i = 0; i < n; ++i) {
+            const double x = next(-10, 2 * w + 10) * 0.5 + (trial % 3 == 0 ? next(0, 99) * 1e-3 : 0.0);
+            const double y = next(-10, 2 * h + 10) * 0.5;
+            poly.push_back({x, y, 0.0});
+            contour.push_back({x, y});
+        }
+        CrossingRecorder reference;
+        parity_fill(std::span<const Contour>(&contour, 1), w, h, reference);
+        CrossingRecorder banded;
+        const int band = next(1, 7);
+        for (int y0 = 0; y0 < h; y0 += band)
+            walk_face_rows(poly, w, h, y0, std::min(h, y0 + band),
+                           [&](int y, int x0, int x1, const EdgeCrossing& l, const EdgeCrossing& r) {
+                               banded.span(y, x0, x1, l, r);
+                           });
+        ASSERT_EQ(reference.spans, banded.spans) << "trial " << trial;
+    }
 }
 
 }  // namespace

@@ -1,0 +1,110 @@
+#pragma once
+/// \file
+/// The parity fill of one small polygon restricted to a band of rows, without allocating: the
+/// renderer's inner loop. It computes exactly what core/raster's parity_fill computes (the same
+/// edges, the same half-open row ranges, the crossing x = x0 + (y − y0)·(x1 − x0)/(y1 − y0) with
+/// (x0, y0) the upper end, pairs sorted by (x, edge), centres xl <= i + 0.5 < xr), so every face
+/// gets the pixels and crossings of API.md's parity rule; a test compares the two span by span.
+/// What it adds is the band: rows outside [y0, y1) are never visited, and the edge table is a
+/// fixed array (faces of up to kMaxFaceRowEdges edges; bigger faces use parity_fill).
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <span>
+
+#include <glm/vec3.hpp>
+
+#include "core/raster/parity_fill.h"
+
+namespace shadelab::core {
+
+/// Faces with more edges go through core::parity_fill.
+inline constexpr std::size_t kMaxFaceRowEdges = 32;
+
+namespace face_rows_detail {
+
+/// The smallest integer n with n + 0.5 >= v, clamped to [lo, hi] (as core/raster/parity_fill.cpp:
+/// decided by the exact comparison with n + 0.5).
+inline int first_centre_at_or_after(double v, int lo, int hi) {
+    if (!(v > static_cast<double>(lo) - 0.5)) return lo;
+    if (v > static_cast<double>(hi) + 0.5) return hi;
+    int n = static_cast<int>(std::ceil(v - 0.5));
+    while (n > lo && static_cast<double>(n - 1) + 0.5 >= v) --n;
+    while (n < hi && static_cast<double>(n) + 0.5 < v) ++n;
+    return std::clamp(n, lo, hi);
+}
+
+struct Edge {
+    double x0, y0, dx, dy, yk, dyk;
+    int first, end;
+    std::uint32_t id;
+};
+
+}  // namespace face_rows_detail
+
+/// Calls emit(y, x0, x1, left, right) for each span of the parity fill of the polygon `screen`
+/// (x, y in pixels; z ignored) on a width x height canvas, for rows y in [y0, y1) only.
+/// Precondition: screen.size() <= kMaxFaceRowEdges.
+template <class Emit>
+void walk_face_rows(std::span<const glm::dvec3> screen, int width, int height, int y0, int y1,
+                    Emit&& emit) {
+    using namespace face_rows_detail;
+    Edge edges[kMaxFaceRowEdges];
+    std::size_t count = 0;
+    int row_lo = height, row_hi = 0;
+    const std::size_t n = screen.size();
+    for (std::size_t k = 0; k < n; ++k) {
+        const glm::dvec3& a = screen[k];
+        const glm::dvec3& b = screen[(k + 1) % n];
+        if (a.y == b.y || !std::isfinite(a.x) || !std::isfinite(a.y) || !std::isfinite(b.x) ||
+            !std::isfinite(b.y))
+            continue;
+        const glm::dvec3& top = a.y < b.y ? a : b;
+        const glm::dvec3& bottom = a.y < b.y ? b : a;
+        const int first = first_centre_at_or_after(top.y, 0, height);
+        const int end = first_centre_at_or_after(bottom.y, 0, height);
+        if (first >= end) continue;
+        edges[count++] = Edge{top.x, top.y, bottom.x - top.x, bottom.y - top.y, a.y, b.y - a.y,
+                              first, end, static_cast<std::uint32_t>(k)};
+        row_lo = std::min(row_lo, first);
+        row_hi = std::max(row_hi, end);
+    }
+    row_lo = std::max(row_lo, y0);
+    row_hi = std::min(row_hi, y1);
+    struct Active {
+        double x;
+        const Edge* edge;
+    };
+    Active active[kMaxFaceRowEdges];
+    for (int row = row_lo; row < row_hi; ++row) {
+        const double y = static_cast<double>(row) + 0.5;
+        std::size_t m = 0;
+        for (std::size_t i = 0; i < count; ++i) {
+            const Edge& e = edges[i];
+            if (e.first <= row && row < e.end) active[m++] = Active{e.x0 + (y - e.y0) * e.dx / e.dy, &e};
+        }
+        for (std::size_t i = 1; i < m; ++i) {
+            const Active v = active[i];
+            std::size_t k = i;
+            while (k > 0 && (active[k - 1].x > v.x ||
+                             (active[k - 1].x == v.x && active[k - 1].edge->id > v.edge->id))) {
+                active[k] = active[k - 1];
+                --k;
+            }
+            active[k] = v;
+        }
+        for (std::size_t i = 0; i + 1 < m; i += 2) {
+            const int x0 = first_centre_at_or_after(active[i].x, 0, width);
+            const int x1 = first_centre_at_or_after(active[i + 1].x, 0, width);
+            if (x0 < x1) {
+                const Edge& l = *active[i].edge;
+                const Edge& r = *active[i + 1].edge;
+                emit(row, x0, x1, EdgeCrossing{active[i].x, l.id, (y - l.yk) / l.dyk},
+                     EdgeCrossing{active[i + 1].x, r.id, (y - r.yk) / r.dyk});
+            }
+        }
+    }
+}
+
+}  // namespace shadelab::core

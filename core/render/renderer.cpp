@@ -136,6 +136,7 @@ World build_world(const Scene& scene) {
 /// clipping, or with corners lit by the face normal; `first` indexes the chunk's arena).
 struct ScreenFace {
     static constexpr std::uint32_t kIndexed = 0xffffffffu;
+    std::uint32_t face = 0;  ///< index into the World's faces
     std::uint32_t chunk = kIndexed;
     std::uint32_t first = 0;
     std::uint32_t count = 0;  ///< 0: not drawn
@@ -148,6 +149,7 @@ struct ScreenFace {
 /// Per chunk of faces: the vertices of local faces (x px, y px, z ndc), their attributes, the
 /// seed-fill coverage, and the chunk's counts.
 struct Chunk {
+    std::vector<ScreenFace> faces;  ///< the chunk's drawn faces, in scene order
     std::vector<glm::dvec3> screen;
     std::vector<double> attr;  ///< `stride` per vertex
     std::vector<RowSpan> spans;
@@ -176,9 +178,12 @@ public:
     FaceShader(const Frame& frame, Image8& image, std::vector<double>& depth)
         : frame_(frame), image_(image), depth_(depth) {}
 
+    /// Starts the band of rows [y0, y1): clears its depth buffer.
     void begin_band(int y0, int y1) {
         y0_ = y0;
         y1_ = y1;
+        depth_.assign(static_cast<std::size_t>(y1 - y0) * static_cast<std::size_t>(frame_.width),
+                      std::numeric_limits<double>::infinity());
     }
     void begin_face(const ScreenFace& face, const glm::dvec3& face_normal) {
         face_ = &face;
@@ -210,7 +215,9 @@ public:
         const double width = xr - xl;
         const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(frame_.width);
         const double gamma = frame_.options->gamma;
-        double* depth = depth_.data() + row;
+        // The depth buffer holds the band's rows only (it stays in cache).
+        double* depth = depth_.data() + static_cast<std::size_t>(y - y0_) *
+                                            static_cast<std::size_t>(frame_.width);
         std::uint8_t* rgb = image_.rgb.data() + row * 3;
         const Shading shading = frame_.options->shading;
         for (int i = x0; i < x1; ++i) {
@@ -402,7 +409,6 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
     const glm::dmat4 clip_from_world =
         clip_from_view(scene.camera, scene.width, scene.height) * view_from_world(scene.camera);
     const double width_d = scene.width, height_d = scene.height;
-    std::vector<glm::dvec4> clip(vertex_count);
     std::vector<glm::dvec3> screen(vertex_count);
     std::vector<std::uint8_t> inside(vertex_count);
     const bool gouraud = options.shading == Shading::kGouraud;
@@ -429,7 +435,6 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
         const std::size_t end = std::min(vertex_count, (c + 1) * kChunkVertices);
         for (std::size_t v = c * kChunkVertices; v < end; ++v) {
             const glm::dvec4 cv = clip_from_world * glm::dvec4(world.position[v], 1.0);
-            clip[v] = cv;
             inside[v] = cv.z + cv.w >= 0.0 && cv.w - cv.z >= 0.0;
             if (inside[v]) {
                 const double inv_w = 1.0 / cv.w;
@@ -447,7 +452,6 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
     // ---- Faces: clip, project, cull, flat shading ---------------------------------------
     const std::size_t chunk_count = (face_count + kChunkFaces - 1) / kChunkFaces;
     std::vector<Chunk> chunks(chunk_count);
-    std::vector<ScreenFace> faces(face_count);
     const std::size_t stride = frame.stride;
     std::mutex progress_mutex;
     std::size_t chunks_done = 0;
@@ -461,8 +465,10 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
         std::vector<glm::dvec3> projected;
         Contour outline;
         const std::size_t end = std::min(face_count, (c + 1) * kChunkFaces);
+        chunk.faces.reserve(end - c * kChunkFaces);
         for (std::size_t f = c * kChunkFaces; f < end; ++f) {
-            ScreenFace& out = faces[f];
+            ScreenFace out;
+            out.face = static_cast<std::uint32_t>(f);
             const glm::dvec3& nf = world.face_normal[f];
             if (nf == glm::dvec3(0.0)) {
                 ++chunk.stats.faces_degenerate;
@@ -489,7 +495,8 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
                 for (std::uint32_t k = k_begin; k < k_end; ++k) {
                     const std::uint32_t v = world.indices[k];
                     ClipVertex cv;
-                    cv.clip = clip[v];
+                    // Recomputed here (few faces are cut) rather than stored for every vertex.
+                    cv.clip = clip_from_world * glm::dvec4(world.position[v], 1.0);
                     const bool own = world.normal[v] != glm::dvec3(0.0);
                     if (gouraud) {
                         const glm::dvec3 color =
@@ -591,6 +598,7 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
                     }
                 }
             }
+            chunk.faces.push_back(out);
         }
         std::lock_guard lock(progress_mutex);
         ++chunks_done;
@@ -609,29 +617,29 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
     // ---- Bin faces into bands of rows, in scene order -------------------------------------
     const int band_count = (scene.height + kBandRows - 1) / kBandRows;
     result.stats.bands = band_count;
+    // Drawn faces in scene order: chunk by chunk. A bin lists ordinals into this order.
+    std::vector<const ScreenFace*> drawn;
+    for (const Chunk& c : chunks)
+        for (const ScreenFace& face : c.faces) drawn.push_back(&face);
     std::vector<std::uint32_t> bin_size(static_cast<std::size_t>(band_count) + 1, 0);
-    for (std::size_t f = 0; f < face_count; ++f) {
-        const ScreenFace& face = faces[f];
-        if (face.count == 0 || face.row_lo >= face.row_hi) continue;
-        for (int b = face.row_lo / kBandRows; b <= (face.row_hi - 1) / kBandRows; ++b)
+    for (const ScreenFace* face : drawn) {
+        if (face->row_lo >= face->row_hi) continue;
+        for (int b = face->row_lo / kBandRows; b <= (face->row_hi - 1) / kBandRows; ++b)
             ++bin_size[static_cast<std::size_t>(b) + 1];
     }
     for (std::size_t b = 1; b < bin_size.size(); ++b) bin_size[b] += bin_size[b - 1];
     std::vector<std::uint32_t> bin_faces(bin_size.back());
     {
         std::vector<std::uint32_t> fill_at(bin_size.begin(), bin_size.end() - 1);
-        for (std::size_t f = 0; f < face_count; ++f) {
-            const ScreenFace& face = faces[f];
-            if (face.count == 0 || face.row_lo >= face.row_hi) continue;
-            for (int b = face.row_lo / kBandRows; b <= (face.row_hi - 1) / kBandRows; ++b)
-                bin_faces[fill_at[static_cast<std::size_t>(b)]++] = static_cast<std::uint32_t>(f);
+        for (std::size_t i = 0; i < drawn.size(); ++i) {
+            const ScreenFace* face = drawn[i];
+            if (face->row_lo >= face->row_hi) continue;
+            for (int b = face->row_lo / kBandRows; b <= (face->row_hi - 1) / kBandRows; ++b)
+                bin_faces[fill_at[static_cast<std::size_t>(b)]++] = static_cast<std::uint32_t>(i);
         }
     }
 
     // ---- Fill the bands ------------------------------------------------------------------
-    std::vector<double> depth(static_cast<std::size_t>(scene.width) *
-                                  static_cast<std::size_t>(scene.height),
-                              std::numeric_limits<double>::infinity());
     std::vector<std::int64_t> band_filled(static_cast<std::size_t>(band_count), 0);
     std::vector<std::int64_t> band_shaded(static_cast<std::size_t>(band_count), 0);
     std::size_t bands_done = 0;
@@ -642,14 +650,14 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
         }
         const int y0 = static_cast<int>(b) * kBandRows;
         const int y1 = std::min(scene.height, y0 + kBandRows);
+        std::vector<double> depth;
         FaceShader shader(frame, result.image, depth);
         shader.begin_band(y0, y1);
         std::vector<Contour> contours(1);
         std::vector<EdgeCrossing> crossings;
         for (std::uint32_t i = bin_size[b]; i < bin_size[b + 1]; ++i) {
-            const std::uint32_t f = bin_faces[i];
-            const ScreenFace& face = faces[f];
-            shader.begin_face(face, world.face_normal[f]);
+            const ScreenFace& face = *drawn[bin_faces[i]];
+            shader.begin_face(face, world.face_normal[face.face]);
             // Gather the face's vertices.
             std::vector<glm::dvec3>& fs = shader.screen();
             std::vector<double>& fa = shader.attr();

@@ -164,7 +164,14 @@ struct Frame {
     int width = 0, height = 0;
 };
 
-std::uint8_t q(double v, double gamma) { return quantize(v, gamma); }
+/// core::quantize, inlined for the per-pixel loops: for gamma 1 and v in (0, 1),
+/// floor(255·v + 0.5) is the truncation of the positive 255·v + 0.5 (a test checks the two agree).
+inline std::uint8_t q(double v, double gamma) {
+    if (gamma != 1.0) return quantize(v, gamma);
+    if (!(v > 0.0)) return 0;
+    if (v >= 1.0) return 255;
+    return static_cast<std::uint8_t>(static_cast<int>(255.0 * v + 0.5));
+}
 
 Rgb8 to_rgb8(const glm::dvec3& c, double gamma) {
     return {q(c.r, gamma), q(c.g, gamma), q(c.b, gamma)};

@@ -40,6 +40,23 @@ double attenuation_distance(const Lighting& lighting, const glm::dvec3& p) noexc
 
 namespace {
 
+/// x^n for x in (0, 1]: binary exponentiation for integer n up to 4096 (the common shininess
+/// values; several times faster than std::pow, and as deterministic), std::pow otherwise.
+double power(double x, double n) noexcept {
+    if (n >= 0.0 && n <= 4096.0 && n == std::floor(n)) {
+        auto k = static_cast<unsigned>(n);
+        double result = 1.0;
+        double base = x;
+        while (k != 0) {
+            if (k & 1u) result *= base;
+            base *= base;
+            k >>= 1;
+        }
+        return result;
+    }
+    return std::pow(x, n);
+}
+
 glm::dvec3 safe_normalize(const glm::dvec3& v) noexcept {
     const double len2 = glm::dot(v, v);
     if (!(len2 > 0.0)) return glm::dvec3(0.0);
@@ -77,7 +94,7 @@ glm::dvec3 illuminate(const Lighting& lighting, const Material& material, const 
                              : specular_w(material, std::acos(std::min(1.0, n_dot_l)) *
                                                         (180.0 / std::numbers::pi));
         if (r_dot_v > 0.0) {
-            term_specular = w * std::pow(r_dot_v, material.shininess);
+            term_specular = w * power(r_dot_v, material.shininess);
         } else if (material.shininess == 0.0) {
             term_specular = w;  // max(0, R·V)^0 = 1
         }

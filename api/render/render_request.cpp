@@ -472,8 +472,8 @@ Prepared prepare_render(const json& body, const Limits& limits) {
     core::RenderOptions options;
 
     // ---- Canvas: limits first, so an oversized canvas is a 413 -----------------------------
-    const auto width = r.integer("width", 1, 1'000'000'000);
-    const auto height = r.integer("height", 1, 1'000'000'000);
+    const auto width = r.integer("width", 1, 1'000'000'000'000'000);
+    const auto height = r.integer("height", 1, 1'000'000'000'000'000);
     if (width && *width > limits.max_dimension)
         errors.add_limit(r.ptr("width"), "over the limit of " + std::to_string(limits.max_dimension));
     if (height && *height > limits.max_dimension)

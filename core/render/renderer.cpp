@@ -62,71 +62,113 @@ struct World {
     std::vector<glm::dvec3> face_normal;  ///< unit, or zero for a degenerate face
 };
 
-World build_world(const Scene& scene) {
+/// Builds the World on `threads` threads: vertices and faces in fixed chunks (each writes only
+/// its own slots, so the result is the same for any thread count); derived normals per object.
+World build_world(const Scene& scene, int threads) {
     World w;
-    std::size_t vertices = 0, indices = 0, faces = 0;
-    for (const SceneObject& o : scene.objects) {
-        vertices += o.mesh.positions.size();
-        indices += o.mesh.indices.size();
-        faces += o.mesh.face_count();
+    struct Span {
+        std::size_t vertex, index, face;  // first slots of the object
+    };
+    std::vector<Span> base(scene.objects.size() + 1);
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+        const Mesh& m = scene.objects[i].mesh;
+        base[i + 1] = {base[i].vertex + m.positions.size(), base[i].index + m.indices.size(),
+                       base[i].face + m.face_count()};
     }
-    w.position.reserve(vertices);
-    w.normal.reserve(vertices);
-    w.indices.reserve(indices);
-    w.face_offsets.reserve(faces + 1);
-    w.face_material.reserve(faces);
-    w.face_normal.reserve(faces);
-    std::vector<glm::dvec3> sum;
+    const Span total = base.back();
+    w.position.resize(total.vertex);
+    w.normal.resize(total.vertex);
+    w.indices.resize(total.index);
+    w.face_offsets.resize(total.face + 1);
+    w.face_material.resize(total.face);
+    w.face_normal.resize(total.face);
+    w.face_offsets[0] = 0;
+
+    // Per object: the linear part's cofactor matrix transforms normals (the inverse transpose
+    // times det, defined for singular matrices too; the sign of det keeps its direction).
+    struct ObjectFrame {
+        glm::dmat3 normal_from_model;
+        bool mirrored;
+    };
+    std::vector<ObjectFrame> frames;
     for (const SceneObject& o : scene.objects) {
-        const auto base = static_cast<std::uint32_t>(w.position.size());
-        const std::size_t first_face = w.face_normal.size();
         const glm::dmat4& m = o.world_from_model;
-        // Normals transform by the inverse transpose of the linear part, here its cofactor
-        // matrix (the inverse transpose times det), which exists for singular matrices too; the
-        // sign of det keeps it pointing the same way.
         const glm::dvec3 a0(m[0]), a1(m[1]), a2(m[2]);
         const double det = glm::dot(a0, glm::cross(a1, a2));
         const double sign = det < 0.0 ? -1.0 : 1.0;
-        const glm::dmat3 normal_from_model(sign * glm::cross(a1, a2), sign * glm::cross(a2, a0),
-                                           sign * glm::cross(a0, a1));
-        for (const glm::dvec3& p : o.mesh.positions) w.position.push_back(glm::dvec3(m * glm::dvec4(p, 1.0)));
+        frames.push_back({glm::dmat3(sign * glm::cross(a1, a2), sign * glm::cross(a2, a0),
+                                     sign * glm::cross(a0, a1)),
+                          det < 0.0});
+    }
+
+    // Work items: (object, chunk of its vertices or faces), in a fixed order.
+    struct Item {
+        std::size_t object, begin, end;
+    };
+    std::vector<Item> vertex_items, face_items;
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+        const Mesh& m = scene.objects[i].mesh;
+        for (std::size_t b = 0; b < m.positions.size(); b += kChunkVertices)
+            vertex_items.push_back({i, b, std::min(m.positions.size(), b + kChunkVertices)});
+        for (std::size_t b = 0; b < m.face_count(); b += kChunkFaces)
+            face_items.push_back({i, b, std::min(m.face_count(), b + kChunkFaces)});
+    }
+    parallel_for(vertex_items.size(), threads, [&](std::size_t t) {
+        const Item& it = vertex_items[t];
+        const SceneObject& o = scene.objects[it.object];
+        const std::size_t vb = base[it.object].vertex;
         const bool has_normals = !o.mesh.normals.empty();
-        bool needs_derived = !has_normals;
-        for (std::size_t v = 0; v < o.mesh.positions.size(); ++v) {
-            glm::dvec3 n(0.0);
-            if (has_normals) n = normalized_or_zero(normal_from_model * o.mesh.normals[v]);
-            needs_derived = needs_derived || n == glm::dvec3(0.0);
-            w.normal.push_back(n);
+        for (std::size_t v = it.begin; v < it.end; ++v) {
+            w.position[vb + v] = glm::dvec3(o.world_from_model * glm::dvec4(o.mesh.positions[v], 1.0));
+            w.normal[vb + v] = has_normals ? normalized_or_zero(frames[it.object].normal_from_model *
+                                                                o.mesh.normals[v])
+                                           : glm::dvec3(0.0);
         }
-        // A mirroring transform (det < 0) would turn the faces clockwise seen from outside:
-        // reverse their vertex order so they stay front faces.
-        for (std::size_t f = 0; f < o.mesh.face_count(); ++f) {
+    });
+    parallel_for(face_items.size(), threads, [&](std::size_t t) {
+        const Item& it = face_items[t];
+        const SceneObject& o = scene.objects[it.object];
+        const Span& b = base[it.object];
+        const auto vb = static_cast<std::uint32_t>(b.vertex);
+        for (std::size_t f = it.begin; f < it.end; ++f) {
             const auto face = o.mesh.face(f);
-            const std::size_t start = w.indices.size();
-            for (std::uint32_t idx : face) w.indices.push_back(base + idx);
-            if (det < 0.0) std::reverse(w.indices.begin() + static_cast<std::ptrdiff_t>(start), w.indices.end());
-            w.face_offsets.push_back(static_cast<std::uint32_t>(w.indices.size()));
-            w.face_material.push_back(o.material);
-            const std::span<const std::uint32_t> wf(w.indices.data() + start, face.size());
+            const std::size_t start = b.index + o.mesh.face_offsets[f];
+            for (std::size_t k = 0; k < face.size(); ++k) w.indices[start + k] = vb + face[k];
+            // A mirroring transform (det < 0) would turn the faces clockwise seen from outside:
+            // reverse their vertex order so they stay front faces.
+            if (frames[it.object].mirrored)
+                std::reverse(w.indices.begin() + static_cast<std::ptrdiff_t>(start),
+                             w.indices.begin() + static_cast<std::ptrdiff_t>(start + face.size()));
+            w.face_offsets[b.face + f + 1] = static_cast<std::uint32_t>(start + face.size());
+            w.face_material[b.face + f] = o.material;
             glm::dvec3 n(0.0);
-            const std::size_t count = wf.size();
+            const std::size_t count = face.size();
             for (std::size_t i = 0; i < count; ++i) {
-                const glm::dvec3& a = w.position[wf[i]];
-                const glm::dvec3& b = w.position[wf[(i + 1) % count]];
-                n.x += (a.y - b.y) * (a.z + b.z);
-                n.y += (a.z - b.z) * (a.x + b.x);
-                n.z += (a.x - b.x) * (a.y + b.y);
+                const glm::dvec3& p = w.position[w.indices[start + i]];
+                const glm::dvec3& q = w.position[w.indices[start + (i + 1) % count]];
+                n.x += (p.y - q.y) * (p.z + q.z);
+                n.y += (p.z - q.z) * (p.x + q.x);
+                n.z += (p.x - q.x) * (p.y + q.y);
             }
-            w.face_normal.push_back(normalized_or_zero(n));
+            w.face_normal[b.face + f] = normalized_or_zero(n);
         }
-        if (!needs_derived) continue;
-        // Derived vertex normals: normalized sum of the unit normals of adjacent faces.
-        sum.assign(o.mesh.positions.size(), glm::dvec3(0.0));
-        for (std::size_t f = first_face; f < w.face_normal.size(); ++f)
+    });
+
+    // Derived vertex normals: normalized sum of the unit normals of the adjacent faces.
+    std::vector<glm::dvec3> sum;
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+        const Span& b = base[i];
+        const std::size_t nv = base[i + 1].vertex - b.vertex;
+        bool needs = false;
+        for (std::size_t v = 0; v < nv && !needs; ++v) needs = w.normal[b.vertex + v] == glm::dvec3(0.0);
+        if (!needs) continue;
+        sum.assign(nv, glm::dvec3(0.0));
+        for (std::size_t f = b.face; f < base[i + 1].face; ++f)
             for (std::uint32_t k = w.face_offsets[f]; k < w.face_offsets[f + 1]; ++k)
-                sum[w.indices[k] - base] += w.face_normal[f];
-        for (std::size_t v = 0; v < sum.size(); ++v)
-            if (w.normal[base + v] == glm::dvec3(0.0)) w.normal[base + v] = normalized_or_zero(sum[v]);
+                sum[w.indices[k] - b.vertex] += w.face_normal[f];
+        for (std::size_t v = 0; v < nv; ++v)
+            if (w.normal[b.vertex + v] == glm::dvec3(0.0))
+                w.normal[b.vertex + v] = normalized_or_zero(sum[v]);
     }
     return w;
 }
@@ -382,7 +424,7 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
                           to_rgb8(scene.background, 1.0));
 
     // ---- World space ---------------------------------------------------------------------
-    const World world = build_world(scene);
+    const World world = build_world(scene, threads);
     const std::size_t vertex_count = world.position.size();
     const std::size_t face_count = world.face_normal.size();
     result.stats.vertices = static_cast<std::int64_t>(vertex_count);

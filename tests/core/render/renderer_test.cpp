@@ -4,7 +4,9 @@
 #include "core/render/renderer.h"
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
+#include <string>
 #include <vector>
 
 #include <glm/geometric.hpp>
@@ -226,6 +228,8 @@ TEST(Renderer, PhongMatchesTheTrueSphere) {
     RenderOptions o;
     o.shading = Shading::kPhong;
     const SphereErrors e = sphere_errors(scene, render_ok(scene, o).image);
+    RecordProperty("psnr_db", std::to_string(e.psnr_all));
+    std::printf("Phong vs the true sphere: PSNR %.2f dB\n", e.psnr_all);
     EXPECT_GE(e.psnr_all, 40.0);
 }
 
@@ -238,6 +242,9 @@ TEST(Renderer, GouraudIsWorseThanPhongInTheHighlightAndFlatWorseStill) {
     const SphereErrors gouraud = sphere_errors(scene, render_ok(scene, o).image);
     o.shading = Shading::kFlat;
     const SphereErrors flat = sphere_errors(scene, render_ok(scene, o).image);
+    std::printf("highlight RMSE: phong %.4f gouraud %.4f flat %.4f; PSNR %.1f / %.1f / %.1f dB\n",
+                phong.rmse_highlight, gouraud.rmse_highlight, flat.rmse_highlight, phong.psnr_all,
+                gouraud.psnr_all, flat.psnr_all);
     EXPECT_GT(gouraud.rmse_highlight, 1.5 * phong.rmse_highlight);
     EXPECT_GT(flat.rmse_highlight, 1.2 * gouraud.rmse_highlight);
     EXPECT_GT(phong.psnr_all, gouraud.psnr_all);

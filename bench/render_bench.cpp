@@ -2,7 +2,23 @@
 // 200k triangles, one point light, ambient + diffuse + specular (n = 32), flat / Gouraud / Phong,
 // on 1 and 2 threads; and the PNG encoding of such a frame. Names pair with a reference
 // renderer's as `gouraud_200k_t2/shadelab` (see examples/render/README.md for the figures).
+//
+// When Mesa's OSMesa is found at configure time (optional: libosmesa6-dev), the same mesh is also
+// drawn by Mesa's software OpenGL (llvmpipe) in this binary: fixed-function lighting with
+// GL_FLAT and GL_SMOOTH shading, and a GLSL per-pixel Phong shader, as `*_t2/llvmpipe`
+// (LP_NUM_THREADS=2), so the ratio is measured in one run.
 #include <benchmark/benchmark.h>
+
+#include <cstdlib>
+#include <vector>
+
+#ifdef SHADELAB_HAVE_OSMESA
+#define GL_GLEXT_PROTOTYPES
+#include <GL/osmesa.h>
+#include <GL/gl.h>
+#include <GL/glext.h>
+#include <glm/gtc/type_ptr.hpp>
+#endif
 
 #include <string>
 
@@ -66,6 +82,144 @@ void bm_png(benchmark::State& state) {
     }
 }
 
+#ifdef SHADELAB_HAVE_OSMESA
+
+/// An OSMesa context drawing the benchmark scene with OpenGL 2.1 (compatibility profile).
+class GlRenderer {
+public:
+    explicit GlRenderer(const core::Scene& scene) : scene_(scene) {
+        const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24,
+                               OSMESA_PROFILE, OSMESA_COMPAT_PROFILE, 0};
+        context_ = OSMesaCreateContextAttribs(attribs, nullptr);
+        if (!context_) return;
+        buffer_.resize(static_cast<std::size_t>(scene.width) * scene.height * 4);
+        if (!OSMesaMakeCurrent(context_, buffer_.data(), GL_UNSIGNED_BYTE, scene.width,
+                               scene.height)) {
+            OSMesaDestroyContext(context_);
+            context_ = nullptr;
+            return;
+        }
+        const core::Mesh& mesh = scene.objects[0].mesh;
+        for (const auto& p : mesh.positions)
+            positions_.insert(positions_.end(), {static_cast<float>(p.x), static_cast<float>(p.y),
+                                                 static_cast<float>(p.z)});
+        for (const auto& n : mesh.normals)
+            normals_.insert(normals_.end(), {static_cast<float>(n.x), static_cast<float>(n.y),
+                                             static_cast<float>(n.z)});
+        indices_.assign(mesh.indices.begin(), mesh.indices.end());
+        renderer_ = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+        build_program();
+    }
+    ~GlRenderer() {
+        if (context_) OSMesaDestroyContext(context_);
+    }
+    [[nodiscard]] bool ok() const { return context_ != nullptr; }
+    [[nodiscard]] const std::string& name() const { return renderer_; }
+
+    /// One frame: GL_FLAT / GL_SMOOTH fixed-function lighting, or the per-pixel shader.
+    void draw(core::Shading shading) {
+        const core::Camera& cam = scene_.camera;
+        glViewport(0, 0, scene_.width, scene_.height);
+        glClearColor(0, 0, 0, 1);
+        glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+        glEnable(GL_DEPTH_TEST);
+        glEnable(GL_CULL_FACE);
+        glMatrixMode(GL_PROJECTION);
+        glLoadMatrixd(glm::value_ptr(core::clip_from_view(cam, scene_.width, scene_.height)));
+        glMatrixMode(GL_MODELVIEW);
+        glLoadMatrixd(glm::value_ptr(core::view_from_world(cam)));
+        const core::Light& light = scene_.lights[0];
+        const core::Material& m = scene_.materials[0];
+        const GLfloat pos[] = {static_cast<float>(light.position.x),
+                               static_cast<float>(light.position.y),
+                               static_cast<float>(light.position.z), 1.0f};
+        const GLfloat one[] = {1, 1, 1, 1};
+        const GLfloat ambient[] = {static_cast<float>(scene_.ambient.x),
+                                   static_cast<float>(scene_.ambient.y),
+                                   static_cast<float>(scene_.ambient.z), 1};
+        const GLfloat kd[] = {static_cast<float>(m.kd.x), static_cast<float>(m.kd.y),
+                              static_cast<float>(m.kd.z), 1};
+        const GLfloat ks[] = {static_cast<float>(m.ks), static_cast<float>(m.ks),
+                              static_cast<float>(m.ks), 1};
+        glLightfv(GL_LIGHT0, GL_POSITION, pos);
+        glLightfv(GL_LIGHT0, GL_DIFFUSE, one);
+        glLightfv(GL_LIGHT0, GL_SPECULAR, one);
+        glLightModelfv(GL_LIGHT_MODEL_AMBIENT, ambient);
+        glLightModeli(GL_LIGHT_MODEL_LOCAL_VIEWER, GL_TRUE);
+        glMaterialfv(GL_FRONT_AND_BACK, GL_AMBIENT, one);
+        glMaterialfv(GL_FRONT_AND_BACK, GL_DIFFUSE, kd);
+        glMaterialfv(GL_FRONT_AND_BACK, GL_SPECULAR, ks);
+        glMaterialf(GL_FRONT_AND_BACK, GL_SHININESS, static_cast<float>(m.shininess));
+        glEnable(GL_LIGHT0);
+        if (shading == core::Shading::kPhong) {
+            glDisable(GL_LIGHTING);
+            glUseProgram(program_);
+        } else {
+            glUseProgram(0);
+            glEnable(GL_LIGHTING);
+            glShadeModel(shading == core::Shading::kFlat ? GL_FLAT : GL_SMOOTH);
+        }
+        glEnableClientState(GL_VERTEX_ARRAY);
+        glEnableClientState(GL_NORMAL_ARRAY);
+        glVertexPointer(3, GL_FLOAT, 0, positions_.data());
+        glNormalPointer(GL_FLOAT, 0, normals_.data());
+        glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(indices_.size()), GL_UNSIGNED_INT,
+                       indices_.data());
+        glFinish();
+    }
+
+private:
+    void build_program() {
+        // Per-pixel lighting with the fixed-function light and material (GLSL 1.20).
+        const char* vs = R"(#version 120
+varying vec3 p_eye; varying vec3 n_eye;
+void main() { p_eye = vec3(gl_ModelViewMatrix * gl_Vertex); n_eye = gl_NormalMatrix * gl_Normal;
+              gl_Position = ftransform(); })";
+        const char* fs = R"(#version 120
+varying vec3 p_eye; varying vec3 n_eye;
+void main() {
+  vec3 n = normalize(n_eye); vec3 l = normalize(gl_LightSource[0].position.xyz - p_eye);
+  vec3 v = normalize(-p_eye); float nl = dot(n, l);
+  vec3 c = gl_LightModel.ambient.rgb * gl_FrontMaterial.ambient.rgb;
+  if (nl > 0.0) { vec3 r = 2.0 * nl * n - l;
+    c += gl_FrontMaterial.diffuse.rgb * nl +
+         gl_FrontMaterial.specular.rgb * pow(max(dot(r, v), 0.0), gl_FrontMaterial.shininess); }
+  gl_FragColor = vec4(c, 1.0); })";
+        auto compile = [](GLenum type, const char* src) {
+            const GLuint sh = glCreateShader(type);
+            glShaderSource(sh, 1, &src, nullptr);
+            glCompileShader(sh);
+            return sh;
+        };
+        program_ = glCreateProgram();
+        glAttachShader(program_, compile(GL_VERTEX_SHADER, vs));
+        glAttachShader(program_, compile(GL_FRAGMENT_SHADER, fs));
+        glLinkProgram(program_);
+    }
+
+    const core::Scene& scene_;
+    OSMesaContext context_ = nullptr;
+    std::vector<unsigned char> buffer_;
+    std::vector<float> positions_, normals_;
+    std::vector<unsigned> indices_;
+    std::string renderer_;
+    GLuint program_ = 0;
+};
+
+void bm_llvmpipe(benchmark::State& state, int segments, core::Shading shading) {
+    const core::Scene scene = sphere_scene(segments);
+    GlRenderer gl(scene);
+    if (!gl.ok()) {
+        state.SkipWithError("no OSMesa context");
+        return;
+    }
+    for (auto _ : state) gl.draw(shading);
+    state.SetLabel(gl.name());
+    state.counters["triangles"] = static_cast<double>(scene.objects[0].mesh.face_count());
+}
+
+#endif  // SHADELAB_HAVE_OSMESA
+
 /// Segments giving about 20k and 200k triangles (segments^2 - segments after triangulation).
 constexpr struct {
     const char* name;
@@ -90,6 +244,17 @@ int register_all() {
                     ->Unit(benchmark::kMillisecond)
                     ->UseRealTime();
             }
+#ifdef SHADELAB_HAVE_OSMESA
+    // llvmpipe reads its thread count when the first context is made.
+    setenv("LP_NUM_THREADS", "2", 0);
+    for (const auto& size : kSizes)
+        for (const auto& shading : kShadings) {
+            const std::string name = std::string(shading.name) + "_" + size.name + "_t2/llvmpipe";
+            benchmark::RegisterBenchmark(name.c_str(), bm_llvmpipe, size.segments, shading.shading)
+                ->Unit(benchmark::kMillisecond)
+                ->UseRealTime();
+        }
+#endif
     benchmark::RegisterBenchmark("png_encode_1024/shadelab", bm_png)
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();

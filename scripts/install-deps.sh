@@ -13,6 +13,7 @@ build_pkgs=(
   libcli11-dev
   libgtest-dev libgmock-dev
   libbenchmark-dev
+  libosmesa6-dev          # optional: the render benchmark draws the same mesh with Mesa (llvmpipe)
   python3 curl wrk
 )
 runtime_pkgs=(libopenimageio2.4 ca-certificates curl)

@@ -255,32 +255,48 @@ public:
     }
 
     /// Shades pixels [x0, x1) of row y with depth and attributes interpolated between the
-    /// crossings at xl (zl, al) and xr (zr, ar): s = (i + 0.5 − xl) / (xr − xl), clamped to
+    /// crossings at xl (zl, al) and xr (zr, ar): s = (i + 0.5 − xl) · 1/(xr − xl), clamped to
     /// [0, 1] for pixels beyond them (seed-filled boundary pixels).
     void shade_run(int y, int x0, int x1, double xl, double xr, double zl, double zr,
                    const std::array<double, kMaxAttributes>& al,
                    const std::array<double, kMaxAttributes>& ar) {
         filled_ += x1 - x0;
         const double width = xr - xl;
+        const double inv_width = width > 0.0 ? 1.0 / width : 0.0;
         const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(frame_.width);
         const double gamma = frame_.options->gamma;
         // The depth buffer holds the band's rows only (it stays in cache).
         double* depth = depth_.data() + static_cast<std::size_t>(y - y0_) *
                                             static_cast<std::size_t>(frame_.width);
         std::uint8_t* rgb = image_.rgb.data() + row * 3;
+        const double dz = zr - zl;
         const Shading shading = frame_.options->shading;
+        if (shading == Shading::kFlat) {
+            // One colour: only the depth is interpolated.
+            const Rgb8 c = face_->flat;
+            for (int i = x0; i < x1; ++i) {
+                const double s = std::clamp((i + 0.5 - xl) * inv_width, 0.0, 1.0);
+                const double z = zl + s * dz;
+                double& d = depth[i];
+                if (!(z < d)) continue;
+                d = z;
+                ++shaded_;
+                std::uint8_t* px = rgb + static_cast<std::size_t>(i) * 3;
+                px[0] = c[0];
+                px[1] = c[1];
+                px[2] = c[2];
+            }
+            return;
+        }
         for (int i = x0; i < x1; ++i) {
-            double s = width > 0.0 ? (i + 0.5 - xl) / width : 0.0;
-            s = std::clamp(s, 0.0, 1.0);
-            const double z = zl + s * (zr - zl);
+            const double s = std::clamp((i + 0.5 - xl) * inv_width, 0.0, 1.0);
+            const double z = zl + s * dz;
             double& d = depth[i];
             if (!(z < d)) continue;
             d = z;
             ++shaded_;
             Rgb8 c{};
-            if (shading == Shading::kFlat) {
-                c = face_->flat;
-            } else if (shading == Shading::kGouraud) {
+            if (shading == Shading::kGouraud) {
                 c = {q(al[0] + s * (ar[0] - al[0]), gamma), q(al[1] + s * (ar[1] - al[1]), gamma),
                      q(al[2] + s * (ar[2] - al[2]), gamma)};
             } else {

@@ -532,6 +532,11 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
         const std::size_t end = std::min(face_count, (c + 1) * kChunkFaces);
         chunk.faces.reserve(end - c * kChunkFaces);
         for (std::size_t f = c * kChunkFaces; f < end; ++f) {
+            // Poll often enough that a deadline stops even a scene of huge seed-filled faces.
+            if ((options.fill == FaceFill::kSeed || (f & 255u) == 0) && control.canceled()) {
+                canceled = true;
+                return;
+            }
             ScreenFace out;
             out.face = static_cast<std::uint32_t>(f);
             const glm::dvec3& nf = world.face_normal[f];
@@ -721,6 +726,11 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
         std::vector<Contour> contours(1);
         std::vector<EdgeCrossing> crossings;
         for (std::uint32_t i = bin_size[b]; i < bin_size[b + 1]; ++i) {
+            // A band of a huge scene can hold millions of faces: poll every 256.
+            if ((i & 255u) == 0 && control.canceled()) {
+                canceled = true;
+                return;
+            }
             const ScreenFace& face = *drawn[bin_faces[i]];
             shader.begin_face(face, world.face_normal[face.face]);
             // Gather the face's vertices.

@@ -1,5 +1,6 @@
 // POST /v1/render bodies through api::prepare and Task::run, no sockets: defaults, every bad
 // field named by its JSON pointer, limits (413) before tessellation, degenerate scenes.
+#include <functional>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -206,6 +207,61 @@ TEST(RenderRequest, ParallelCameraDefaultsToThePerspectiveFraming) {
         run_ok(scene(R"([{"type": "sphere"}])", R"("camera": {"eye": [0, 0, 5], "projection": "parallel"})"));
     const double a = persp.stats["pixels_shaded"].get<double>(), b = par.stats["pixels_shaded"].get<double>();
     EXPECT_NEAR(a / b, 1.0, 0.15);
+}
+
+}  // namespace
+}  // namespace shadelab::api
+
+namespace shadelab::api {
+namespace {
+
+/// Every number of a small scene replaced, one at a time, by hostile values: each request is a
+/// 413/422 or renders; none crashes or hangs (run under the asan-ubsan preset too).
+TEST(RenderRequest, HostileNumbersNeverCrash) {
+    const json base = body(R"({"width": 24, "height": 16,
+      "camera": {"projection": "perspective", "eye": [0, 1, 4], "target": [0, 0, 0], "up": [0, 1, 0],
+                 "fov_y_deg": 45, "near": 0.1, "far": 100},
+      "ambient": [0.2, 0.2, 0.2],
+      "lights": [{"type": "point", "position": [3, 3, 3], "intensity": [1, 1, 1]},
+                 {"type": "directional", "direction": [-1, -1, -1]}],
+      "attenuation": {"enabled": true, "k": 1},
+      "materials": {"m": {"ka": [1, 1, 1], "kd": [0.5, 0.5, 0.5], "w_curve": [[0, 0.1], [90, 1]], "shininess": 8}},
+      "objects": [{"type": "sphere", "radius": 1, "segments": 8, "material": "m",
+                   "transform": [{"scale": [1, 2, 1]}, {"rotate": {"axis": [1, 1, 0], "angle_deg": 30}}]},
+                  {"type": "torus", "major_radius": 1, "minor_radius": 0.2, "segments": 6, "rings": 4, "material": "m"},
+                  {"type": "mesh", "vertices": [[0, 0, 0], [1, 0, 0], [0, 1, 0]], "faces": [[0, 1, 2]], "material": "m"}],
+      "gamma": 2.2})");
+    std::vector<json::json_pointer> numbers;
+    std::function<void(const json&, const json::json_pointer&)> collect = [&](const json& j,
+                                                                            const json::json_pointer& p) {
+        if (j.is_number()) numbers.push_back(p);
+        if (j.is_array())
+            for (std::size_t i = 0; i < j.size(); ++i) collect(j[i], p / i);
+        if (j.is_object())
+            for (auto it = j.begin(); it != j.end(); ++it) collect(it.value(), p / it.key());
+    };
+    collect(base, json::json_pointer());
+    ASSERT_GT(numbers.size(), 40u);
+    int rendered = 0, rejected = 0;
+    for (const auto& p : numbers)
+        for (double v : {0.0, -1.0, 1e9, -1e9, 1e-300, 1e300, 0.5, 3.0}) {
+            json b = base;
+            b[p] = v;
+            auto task = prepare(Kind::kRender, b, Limits{});
+            if (!task) {
+                EXPECT_TRUE(task.error().status == 413 || task.error().status == 422)
+                    << p.to_string() << " = " << v << ": " << task.error().status;
+                EXPECT_FALSE(task.error().errors.empty());
+                ++rejected;
+                continue;
+            }
+            core::RunControl control;
+            auto out = (*task)->run(control);
+            EXPECT_TRUE(out.has_value()) << p.to_string() << " = " << v;
+            ++rendered;
+        }
+    EXPECT_GT(rendered, 0);
+    EXPECT_GT(rejected, 0);
 }
 
 }  // namespace

@@ -255,7 +255,7 @@ int register_all() {
                 ->UseRealTime();
         }
 #endif
-    benchmark::RegisterBenchmark("png_encode_1024/shadelab", bm_png)
+    benchmark::RegisterBenchmark("png_encode_render_1024/shadelab", bm_png)
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
     return 0;
@@ -265,4 +265,3 @@ const int kRegistered = register_all();
 
 }  // namespace
 
-BENCHMARK_MAIN();

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <atomic>
+#include <condition_variable>
+#include <functional>
+#include <memory>
 #include <cmath>
 #include <limits>
 #include <mutex>
@@ -25,25 +28,41 @@ constexpr std::size_t kChunkVertices = 8192;
 /// Share of the progress figure for the geometry stages; the bands take the rest.
 constexpr double kGeometryShare = 0.2;
 
-/// Runs fn(i) for i in [0, count) on `threads` threads (the caller included), dynamically
+/// Runs fn(i) for i in [0, count) on up to `threads` threads (the caller included), dynamically
 /// scheduled. The order in which indices run is not fixed, so fn must write only to storage
-/// owned by index i.
+/// owned by index i. Returns as soon as every index is done: a helper thread the scheduler has
+/// not started yet (a busy machine) is not waited for; it finds no work left and exits without
+/// touching fn, which is why the shared state lives in a shared_ptr.
 template <class F>
 void parallel_for(std::size_t count, int threads, F&& fn) {
-    std::atomic<std::size_t> next{0};
-    auto worker = [&] {
+    if (count == 0) return;
+    struct State {
+        std::atomic<std::size_t> next{0};
+        std::atomic<std::size_t> done{0};
+        std::size_t count = 0;
+        std::function<void(std::size_t)> fn;
+        std::mutex mutex;
+        std::condition_variable all_done;
+    };
+    auto state = std::make_shared<State>();
+    state->count = count;
+    state->fn = std::ref(fn);
+    auto work = [](State& s) {
         for (;;) {
-            const std::size_t i = next.fetch_add(1, std::memory_order_relaxed);
-            if (i >= count) return;
-            fn(i);
+            const std::size_t i = s.next.fetch_add(1, std::memory_order_relaxed);
+            if (i >= s.count) return;
+            s.fn(i);
+            if (s.done.fetch_add(1, std::memory_order_acq_rel) + 1 == s.count) {
+                std::lock_guard lock(s.mutex);
+                s.all_done.notify_all();
+            }
         }
     };
-    const std::size_t extra =
-        std::min(count, static_cast<std::size_t>(std::max(1, threads))) - std::min<std::size_t>(count, 1);
-    std::vector<std::jthread> pool;
-    pool.reserve(extra);
-    for (std::size_t t = 0; t < extra; ++t) pool.emplace_back(worker);
-    worker();
+    const std::size_t extra = std::min(count, static_cast<std::size_t>(std::max(1, threads))) - 1;
+    for (std::size_t t = 0; t < extra; ++t) std::thread([state, work] { work(*state); }).detach();
+    work(*state);
+    std::unique_lock lock(state->mutex);
+    state->all_done.wait(lock, [&] { return state->done.load(std::memory_order_acquire) == count; });
 }
 
 glm::dvec3 normalized_or_zero(const glm::dvec3& v) {

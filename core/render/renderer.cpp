@@ -68,7 +68,7 @@ void parallel_for(std::size_t count, int threads, F&& fn) {
 glm::dvec3 normalized_or_zero(const glm::dvec3& v) {
     const double len2 = glm::dot(v, v);
     if (!(len2 > 0.0) || !std::isfinite(len2)) return glm::dvec3(0.0);
-    return v / std::sqrt(len2);
+    return v * (1.0 / std::sqrt(len2));  // one division, not three
 }
 
 /// The scene's meshes in world space, concatenated in object order.

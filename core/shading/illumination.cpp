@@ -60,7 +60,7 @@ double power(double x, double n) noexcept {
 glm::dvec3 safe_normalize(const glm::dvec3& v) noexcept {
     const double len2 = glm::dot(v, v);
     if (!(len2 > 0.0)) return glm::dvec3(0.0);
-    return v / std::sqrt(len2);
+    return v * (1.0 / std::sqrt(len2));  // one division, not three
 }
 
 }  // namespace

@@ -576,3 +576,32 @@ TEST(FaceRows, WalkGivesExactlyTheParityFillSpansAndCrossings) {
 
 }  // namespace
 }  // namespace shadelab::core
+
+namespace shadelab::core {
+namespace {
+
+TEST(Renderer, SeedFilledFacesCoverAtLeastTheParityPixels) {
+    Scene scene = sphere_scene(10);
+    scene.background = {0, 0, 1};  // no lit surface is pure blue here
+    for (int conn : {4, 8}) {
+        RenderOptions parity;
+        RenderOptions seed;
+        seed.fill = FaceFill::kSeed;
+        seed.connectivity = conn;
+        const RenderResult p = render_ok(scene, parity);
+        const RenderResult s = render_ok(scene, seed);
+        int extra = 0;
+        for (int y = 0; y < scene.height; ++y)
+            for (int x = 0; x < scene.width; ++x) {
+                const bool bg_p = p.image.at(x, y) == Rgb8{0, 0, 255};
+                const bool bg_s = s.image.at(x, y) == Rgb8{0, 0, 255};
+                EXPECT_FALSE(!bg_p && bg_s) << x << "," << y;
+                extra += bg_p && !bg_s;
+            }
+        EXPECT_GT(extra, 0);  // the silhouette's outline pixels
+        EXPECT_GE(s.stats.pixels_filled, p.stats.pixels_filled);
+    }
+}
+
+}  // namespace
+}  // namespace shadelab::core

@@ -1,0 +1,820 @@
+#include "core/render/renderer.h"
+
+#include <algorithm>
+#include <atomic>
+#include <condition_variable>
+#include <functional>
+#include <memory>
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include <glm/geometric.hpp>
+#include <glm/mat3x3.hpp>
+
+#include "core/raster/parity_fill.h"
+#include "core/render/clip.h"
+#include "core/render/face_rows.h"
+#include "core/render/face_seed_fill.h"
+
+namespace shadelab::core {
+
+namespace {
+
+constexpr std::size_t kChunkFaces = 2048;
+constexpr std::size_t kChunkVertices = 8192;
+/// Share of the progress figure for the geometry stages; the bands take the rest.
+constexpr double kGeometryShare = 0.2;
+
+/// Runs fn(i) for i in [0, count) on up to `threads` threads (the caller included), dynamically
+/// scheduled. The order in which indices run is not fixed, so fn must write only to storage
+/// owned by index i. Returns as soon as every index is done: a helper thread the scheduler has
+/// not started yet (a busy machine) is not waited for; it finds no work left and exits without
+/// touching fn, which is why the shared state lives in a shared_ptr.
+template <class F>
+void parallel_for(std::size_t count, int threads, F&& fn) {
+    if (count == 0) return;
+    struct State {
+        std::atomic<std::size_t> next{0};
+        std::atomic<std::size_t> done{0};
+        std::size_t count = 0;
+        std::function<void(std::size_t)> fn;
+        std::mutex mutex;
+        std::condition_variable all_done;
+    };
+    auto state = std::make_shared<State>();
+    state->count = count;
+    state->fn = std::ref(fn);
+    auto work = [](State& s) {
+        for (;;) {
+            const std::size_t i = s.next.fetch_add(1, std::memory_order_relaxed);
+            if (i >= s.count) return;
+            s.fn(i);
+            if (s.done.fetch_add(1, std::memory_order_acq_rel) + 1 == s.count) {
+                std::lock_guard lock(s.mutex);
+                s.all_done.notify_all();
+            }
+        }
+    };
+    const std::size_t extra = std::min(count, static_cast<std::size_t>(std::max(1, threads))) - 1;
+    for (std::size_t t = 0; t < extra; ++t) std::thread([state, work] { work(*state); }).detach();
+    work(*state);
+    std::unique_lock lock(state->mutex);
+    state->all_done.wait(lock, [&] { return state->done.load(std::memory_order_acquire) == count; });
+}
+
+glm::dvec3 normalized_or_zero(const glm::dvec3& v) {
+    const double len2 = glm::dot(v, v);
+    if (!(len2 > 0.0) || !std::isfinite(len2)) return glm::dvec3(0.0);
+    return v * (1.0 / std::sqrt(len2));  // one division, not three
+}
+
+/// The scene's meshes in world space, concatenated in object order.
+struct World {
+    std::vector<glm::dvec3> position;
+    std::vector<glm::dvec3> normal;  ///< unit, or zero: use the face normal at each corner
+    std::vector<std::uint32_t> indices;
+    std::vector<std::uint32_t> face_offsets{0};
+    std::vector<std::uint32_t> face_material;
+    std::vector<glm::dvec3> face_normal;  ///< unit, or zero for a degenerate face
+};
+
+/// Builds the World on `threads` threads: vertices and faces in fixed chunks (each writes only
+/// its own slots, so the result is the same for any thread count); derived normals per object.
+World build_world(const Scene& scene, int threads) {
+    World w;
+    struct Span {
+        std::size_t vertex, index, face;  // first slots of the object
+    };
+    std::vector<Span> base(scene.objects.size() + 1);
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+        const Mesh& m = scene.objects[i].mesh;
+        base[i + 1] = {base[i].vertex + m.positions.size(), base[i].index + m.indices.size(),
+                       base[i].face + m.face_count()};
+    }
+    const Span total = base.back();
+    w.position.resize(total.vertex);
+    w.normal.resize(total.vertex);
+    w.indices.resize(total.index);
+    w.face_offsets.resize(total.face + 1);
+    w.face_material.resize(total.face);
+    w.face_normal.resize(total.face);
+    w.face_offsets[0] = 0;
+
+    // Per object: the linear part's cofactor matrix transforms normals (the inverse transpose
+    // times det, defined for singular matrices too; the sign of det keeps its direction).
+    struct ObjectFrame {
+        glm::dmat3 normal_from_model;
+        bool mirrored;
+    };
+    std::vector<ObjectFrame> frames;
+    for (const SceneObject& o : scene.objects) {
+        const glm::dmat4& m = o.world_from_model;
+        const glm::dvec3 a0(m[0]), a1(m[1]), a2(m[2]);
+        const double det = glm::dot(a0, glm::cross(a1, a2));
+        const double sign = det < 0.0 ? -1.0 : 1.0;
+        frames.push_back({glm::dmat3(sign * glm::cross(a1, a2), sign * glm::cross(a2, a0),
+                                     sign * glm::cross(a0, a1)),
+                          det < 0.0});
+    }
+
+    // Work items: (object, chunk of its vertices or faces), in a fixed order.
+    struct Item {
+        std::size_t object, begin, end;
+    };
+    std::vector<Item> vertex_items, face_items;
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+        const Mesh& m = scene.objects[i].mesh;
+        for (std::size_t b = 0; b < m.positions.size(); b += kChunkVertices)
+            vertex_items.push_back({i, b, std::min(m.positions.size(), b + kChunkVertices)});
+        for (std::size_t b = 0; b < m.face_count(); b += kChunkFaces)
+            face_items.push_back({i, b, std::min(m.face_count(), b + kChunkFaces)});
+    }
+    parallel_for(vertex_items.size(), threads, [&](std::size_t t) {
+        const Item& it = vertex_items[t];
+        const SceneObject& o = scene.objects[it.object];
+        const std::size_t vb = base[it.object].vertex;
+        const bool has_normals = !o.mesh.normals.empty();
+        for (std::size_t v = it.begin; v < it.end; ++v) {
+            w.position[vb + v] = glm::dvec3(o.world_from_model * glm::dvec4(o.mesh.positions[v], 1.0));
+            w.normal[vb + v] = has_normals ? normalized_or_zero(frames[it.object].normal_from_model *
+                                                                o.mesh.normals[v])
+                                           : glm::dvec3(0.0);
+        }
+    });
+    parallel_for(face_items.size(), threads, [&](std::size_t t) {
+        const Item& it = face_items[t];
+        const SceneObject& o = scene.objects[it.object];
+        const Span& b = base[it.object];
+        const auto vb = static_cast<std::uint32_t>(b.vertex);
+        for (std::size_t f = it.begin; f < it.end; ++f) {
+            const auto face = o.mesh.face(f);
+            const std::size_t start = b.index + o.mesh.face_offsets[f];
+            for (std::size_t k = 0; k < face.size(); ++k) w.indices[start + k] = vb + face[k];
+            // A mirroring transform (det < 0) would turn the faces clockwise seen from outside:
+            // reverse their vertex order so they stay front faces.
+            if (frames[it.object].mirrored)
+                std::reverse(w.indices.begin() + static_cast<std::ptrdiff_t>(start),
+                             w.indices.begin() + static_cast<std::ptrdiff_t>(start + face.size()));
+            w.face_offsets[b.face + f + 1] = static_cast<std::uint32_t>(start + face.size());
+            w.face_material[b.face + f] = o.material;
+            glm::dvec3 n(0.0);
+            const std::size_t count = face.size();
+            for (std::size_t i = 0; i < count; ++i) {
+                const glm::dvec3& p = w.position[w.indices[start + i]];
+                const glm::dvec3& q = w.position[w.indices[start + (i + 1) % count]];
+                n.x += (p.y - q.y) * (p.z + q.z);
+                n.y += (p.z - q.z) * (p.x + q.x);
+                n.z += (p.x - q.x) * (p.y + q.y);
+            }
+            w.face_normal[b.face + f] = normalized_or_zero(n);
+        }
+    });
+
+    // Derived vertex normals: normalized sum of the unit normals of the adjacent faces.
+    std::vector<glm::dvec3> sum;
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+        const Span& b = base[i];
+        const std::size_t nv = base[i + 1].vertex - b.vertex;
+        bool needs = false;
+        for (std::size_t v = 0; v < nv && !needs; ++v) needs = w.normal[b.vertex + v] == glm::dvec3(0.0);
+        if (!needs) continue;
+        sum.assign(nv, glm::dvec3(0.0));
+        for (std::size_t f = b.face; f < base[i + 1].face; ++f)
+            for (std::uint32_t k = w.face_offsets[f]; k < w.face_offsets[f + 1]; ++k)
+                sum[w.indices[k] - b.vertex] += w.face_normal[f];
+        for (std::size_t v = 0; v < nv; ++v)
+            if (w.normal[b.vertex + v] == glm::dvec3(0.0))
+                w.normal[b.vertex + v] = normalized_or_zero(sum[v]);
+    }
+    return w;
+}
+
+/// A face after clipping and projection, ready to fill. Its vertices are either the scene's
+/// (indexed: `first` is an offset into World::indices, data per vertex) or its own (local: after
+/// clipping, or with corners lit by the face normal; `first` indexes the chunk's arena).
+struct ScreenFace {
+    static constexpr std::uint32_t kIndexed = 0xffffffffu;
+    std::uint32_t face = 0;  ///< index into the World's faces
+    std::uint32_t chunk = kIndexed;
+    std::uint32_t first = 0;
+    std::uint32_t count = 0;  ///< 0: not drawn
+    std::int32_t row_lo = 0, row_hi = 0;  ///< rows [row_lo, row_hi) it may cover
+    std::uint32_t material = 0;
+    Rgb8 flat{};
+    std::uint32_t first_span = 0, span_count = 0;  ///< seed fill coverage in the chunk's arena
+};
+
+/// Per chunk of faces: the vertices of local faces (x px, y px, z ndc), their attributes, the
+/// seed-fill coverage, and the chunk's counts.
+struct Chunk {
+    std::vector<ScreenFace> faces;  ///< the chunk's drawn faces, in scene order
+    std::vector<glm::dvec3> screen;
+    std::vector<double> attr;  ///< `stride` per vertex
+    std::vector<RowSpan> spans;
+    RenderStats stats;
+};
+
+struct Frame {
+    const Scene* scene = nullptr;
+    const RenderOptions* options = nullptr;
+    Lighting lighting;
+    std::size_t stride = 0;  ///< attributes per vertex: flat 0, Gouraud 3 (colour), Phong 6
+    int width = 0, height = 0;
+};
+
+/// core::quantize, inlined for the per-pixel loops: for gamma 1 and v in (0, 1),
+/// floor(255·v + 0.5) is the truncation of the positive 255·v + 0.5 (a test checks the two agree).
+inline std::uint8_t q(double v, double gamma) {
+    if (gamma != 1.0) return quantize(v, gamma);
+    if (!(v > 0.0)) return 0;
+    if (v >= 1.0) return 255;
+    return static_cast<std::uint8_t>(static_cast<int>(255.0 * v + 0.5));
+}
+
+Rgb8 to_rgb8(const glm::dvec3& c, double gamma) {
+    return {q(c.r, gamma), q(c.g, gamma), q(c.b, gamma)};
+}
+
+/// Fills one face's spans within a band, interpolating depth and attributes. The face's vertices
+/// are gathered into `screen_` / `attr_` first (a few per face), so the inner loops see one
+/// layout whether the face was indexed or local.
+class FaceShader final : public CrossingSink {
+public:
+    FaceShader(const Frame& frame, Image8& image, std::vector<double>& depth)
+        : frame_(frame), image_(image), depth_(depth) {}
+
+    /// Starts the band of rows [y0, y1): clears its depth buffer.
+    void begin_band(int y0, int y1) {
+        y0_ = y0;
+        y1_ = y1;
+        depth_.assign(static_cast<std::size_t>(y1 - y0) * static_cast<std::size_t>(frame_.width),
+                      std::numeric_limits<double>::infinity());
+    }
+    void begin_face(const ScreenFace& face, const glm::dvec3& face_normal) {
+        face_ = &face;
+        material_ = &frame_.scene->materials[face.material];
+        face_normal_ = face_normal;
+        n_ = face.count;
+        screen_.resize(n_);
+        attr_.resize(static_cast<std::size_t>(n_) * frame_.stride);
+    }
+    std::vector<glm::dvec3>& screen() { return screen_; }
+    std::vector<double>& attr() { return attr_; }
+
+    void span(int y, int x0, int x1, const EdgeCrossing& left, const EdgeCrossing& right) override {
+        if (y < y0_ || y >= y1_) return;
+        double zl, zr;
+        std::array<double, kMaxAttributes> al{}, ar{};
+        at_crossing(left, zl, al);
+        at_crossing(right, zr, ar);
+        shade_run(y, x0, x1, left.x, right.x, zl, zr, al, ar);
+    }
+
+    /// Shades pixels [x0, x1) of row y with depth and attributes interpolated between the
+    /// crossings at xl (zl, al) and xr (zr, ar): s = (i + 0.5 − xl) · 1/(xr − xl), clamped to
+    /// [0, 1] for pixels beyond them (seed-filled boundary pixels).
+    void shade_run(int y, int x0, int x1, double xl, double xr, double zl, double zr,
+                   const std::array<double, kMaxAttributes>& al,
+                   const std::array<double, kMaxAttributes>& ar) {
+        filled_ += x1 - x0;
+        const double width = xr - xl;
+        const double inv_width = width > 0.0 ? 1.0 / width : 0.0;
+        const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(frame_.width);
+        const double gamma = frame_.options->gamma;
+        // The depth buffer holds the band's rows only (it stays in cache).
+        double* depth = depth_.data() + static_cast<std::size_t>(y - y0_) *
+                                            static_cast<std::size_t>(frame_.width);
+        std::uint8_t* rgb = image_.rgb.data() + row * 3;
+        const double dz = zr - zl;
+        const Shading shading = frame_.options->shading;
+        if (shading == Shading::kFlat) {
+            // One colour: only the depth is interpolated.
+            const Rgb8 c = face_->flat;
+            for (int i = x0; i < x1; ++i) {
+                const double s = std::clamp((i + 0.5 - xl) * inv_width, 0.0, 1.0);
+                const double z = zl + s * dz;
+                double& d = depth[i];
+                if (!(z < d)) continue;
+                d = z;
+                ++shaded_;
+                std::uint8_t* px = rgb + static_cast<std::size_t>(i) * 3;
+                px[0] = c[0];
+                px[1] = c[1];
+                px[2] = c[2];
+            }
+            return;
+        }
+        for (int i = x0; i < x1; ++i) {
+            const double s = std::clamp((i + 0.5 - xl) * inv_width, 0.0, 1.0);
+            const double z = zl + s * dz;
+            double& d = depth[i];
+            if (!(z < d)) continue;
+            d = z;
+            ++shaded_;
+            Rgb8 c{};
+            if (shading == Shading::kGouraud) {
+                c = {q(al[0] + s * (ar[0] - al[0]), gamma), q(al[1] + s * (ar[1] - al[1]), gamma),
+                     q(al[2] + s * (ar[2] - al[2]), gamma)};
+            } else {
+                const glm::dvec3 p(al[0] + s * (ar[0] - al[0]), al[1] + s * (ar[1] - al[1]),
+                                   al[2] + s * (ar[2] - al[2]));
+                glm::dvec3 n = normalized_or_zero(glm::dvec3(al[3] + s * (ar[3] - al[3]),
+                                                             al[4] + s * (ar[4] - al[4]),
+                                                             al[5] + s * (ar[5] - al[5])));
+                if (n == glm::dvec3(0.0)) n = face_normal_;
+                c = to_rgb8(illuminate(frame_.lighting, *material_, p, n), gamma);
+            }
+            std::uint8_t* px = rgb + static_cast<std::size_t>(i) * 3;
+            px[0] = c[0];
+            px[1] = c[1];
+            px[2] = c[2];
+        }
+    }
+
+    /// Depth and attributes where an edge of the current face is crossed.
+    void at_crossing(const EdgeCrossing& e, double& z, std::array<double, kMaxAttributes>& a) const {
+        const std::uint32_t k0 = e.edge;
+        const std::uint32_t k1 = (e.edge + 1) % n_;
+        z = screen_[k0].z + e.t * (screen_[k1].z - screen_[k0].z);
+        const std::size_t stride = frame_.stride;
+        const double* a0 = attr_.data() + k0 * stride;
+        const double* a1 = attr_.data() + k1 * stride;
+        for (std::size_t j = 0; j < stride; ++j) a[j] = a0[j] + e.t * (a1[j] - a0[j]);
+    }
+    /// Depth and attributes at vertex k of the current face.
+    void at_vertex(std::uint32_t k, double& z, std::array<double, kMaxAttributes>& a) const {
+        z = screen_[k].z;
+        for (std::size_t j = 0; j < frame_.stride; ++j) a[j] = attr_[k * frame_.stride + j];
+    }
+    [[nodiscard]] const glm::dvec3* screen_data() const { return screen_.data(); }
+    [[nodiscard]] std::uint32_t vertex_count() const { return n_; }
+
+    std::int64_t filled_ = 0;
+    std::int64_t shaded_ = 0;
+
+private:
+    const Frame& frame_;
+    Image8& image_;
+    std::vector<double>& depth_;
+    int y0_ = 0, y1_ = 0;
+    const ScreenFace* face_ = nullptr;
+    std::vector<glm::dvec3> screen_;
+    std::vector<double> attr_;
+    std::uint32_t n_ = 0;
+    const Material* material_ = nullptr;
+    glm::dvec3 face_normal_{0.0};
+};
+
+/// Shades the seed-fill coverage of the current face on row y (see renderer.h for the rule).
+void shade_seed_row(FaceShader& shader, const RowSpan* spans, std::size_t count, int y,
+                    std::vector<EdgeCrossing>& crossings) {
+    const glm::dvec3* s = shader.screen_data();
+    const std::uint32_t n = shader.vertex_count();
+    // The row's crossings, computed as the parity fill computes them.
+    crossings.clear();
+    const double yc = y + 0.5;
+    for (std::uint32_t k = 0; k < n; ++k) {
+        const glm::dvec3& a = s[k];
+        const glm::dvec3& b = s[(k + 1) % n];
+        if (a.y == b.y) continue;
+        const bool a_low = a.y < b.y;
+        const glm::dvec3& lo = a_low ? a : b;
+        const glm::dvec3& hi = a_low ? b : a;
+        if (!(lo.y <= yc && yc < hi.y)) continue;
+        const double x = lo.x + (yc - lo.y) * (hi.x - lo.x) / (hi.y - lo.y);
+        const double t = (yc - a.y) / (b.y - a.y);
+        crossings.push_back({x, k, t});
+    }
+    std::sort(crossings.begin(), crossings.end(),
+              [](const EdgeCrossing& p, const EdgeCrossing& r) { return p.x < r.x; });
+    std::array<double, kMaxAttributes> al{}, ar{};
+    double zl = 0, zr = 0;
+    for (std::size_t i = 0; i < count; ++i) {
+        const RowSpan& span = spans[i];
+        if (crossings.size() < 2) {
+            // No crossing on this row: every pixel takes the nearest vertex.
+            for (int x = span.x0; x < span.x1; ++x) {
+                std::uint32_t best = 0;
+                double best_d = std::numeric_limits<double>::infinity();
+                for (std::uint32_t k = 0; k < n; ++k) {
+                    const double dx = s[k].x - (x + 0.5), dy = s[k].y - yc;
+                    const double d = dx * dx + dy * dy;
+                    if (d < best_d) {
+                        best_d = d;
+                        best = k;
+                    }
+                }
+                shader.at_vertex(best, zl, al);
+                shader.shade_run(y, x, x + 1, 0.0, 0.0, zl, zl, al, al);
+            }
+            continue;
+        }
+        // Each pixel: the crossing pair (xl, xr) holding its centre, else the pair nearest it.
+        for (int x = span.x0; x < span.x1; ++x) {
+            const double c = x + 0.5;
+            std::size_t best = 0;
+            double best_d = std::numeric_limits<double>::infinity();
+            for (std::size_t p = 0; p + 1 < crossings.size(); p += 2) {
+                const double xl = crossings[p].x, xr = crossings[p + 1].x;
+                const double d = c < xl ? xl - c : (c >= xr ? c - xr : 0.0);
+                if (d < best_d) {
+                    best_d = d;
+                    best = p;
+                }
+            }
+            shader.at_crossing(crossings[best], zl, al);
+            shader.at_crossing(crossings[best + 1], zr, ar);
+            shader.shade_run(y, x, x + 1, crossings[best].x, crossings[best + 1].x, zl, zr, al, ar);
+        }
+    }
+}
+
+}  // namespace
+
+Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
+                            RunControl& control) {
+    if (auto problem = validate(scene.camera))
+        return fail(ErrorCode::kInvalidArgument, "camera: " + problem->message);
+    if (scene.width < 1 || scene.height < 1)
+        return fail(ErrorCode::kInvalidArgument, "canvas must be at least 1x1");
+    for (const SceneObject& o : scene.objects) {
+        if (!o.mesh.positions.empty() || o.mesh.face_count() > 0)
+            if (o.material >= scene.materials.size())
+                return fail(ErrorCode::kInvalidArgument, "material index out of range");
+        for (std::uint32_t idx : o.mesh.indices)
+            if (idx >= o.mesh.positions.size())
+                return fail(ErrorCode::kInvalidArgument, "vertex index out of range");
+        if (!o.mesh.normals.empty() && o.mesh.normals.size() != o.mesh.positions.size())
+            return fail(ErrorCode::kInvalidArgument, "normals must match the vertices");
+    }
+    const int threads = options.threads > 0
+                            ? options.threads
+                            : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+
+    RenderResult result;
+    result.image = Image8(scene.width, scene.height,
+                          to_rgb8(scene.background, 1.0));
+
+    // ---- World space ---------------------------------------------------------------------
+    const World world = build_world(scene, threads);
+    const std::size_t vertex_count = world.position.size();
+    const std::size_t face_count = world.face_normal.size();
+    result.stats.vertices = static_cast<std::int64_t>(vertex_count);
+    result.stats.faces = static_cast<std::int64_t>(face_count);
+
+    Frame frame;
+    frame.scene = &scene;
+    frame.options = &options;
+    frame.width = scene.width;
+    frame.height = scene.height;
+    frame.stride = options.shading == Shading::kFlat ? 0 : (options.shading == Shading::kGouraud ? 3 : 6);
+    Lighting& lighting = frame.lighting;
+    lighting.ambient = scene.ambient;
+    lighting.lights = scene.lights;
+    lighting.perspective = scene.camera.projection == Projection::kPerspective;
+    lighting.eye = scene.camera.eye;
+    lighting.view_to_eye = glm::normalize(scene.camera.eye - scene.camera.target);
+    lighting.attenuation = scene.attenuation;
+    lighting.k = scene.attenuation_k;
+    if (!lighting.perspective && scene.attenuation) {
+        // The object nearest to the viewer: min depth over all vertices, culled or clipped ones
+        // included.
+        double min_depth = std::numeric_limits<double>::infinity();
+        for (const glm::dvec3& p : world.position)
+            min_depth = std::min(min_depth, -glm::dot(p - scene.camera.eye, lighting.view_to_eye));
+        lighting.min_depth = std::isfinite(min_depth) ? min_depth : 0.0;
+    }
+    finish_lighting(lighting);
+
+    // ---- Vertices: clip space, pixels where inside near/far, Gouraud's intensities -------
+    const glm::dmat4 clip_from_world =
+        clip_from_view(scene.camera, scene.width, scene.height) * view_from_world(scene.camera);
+    const double width_d = scene.width, height_d = scene.height;
+    std::vector<glm::dvec3> screen(vertex_count);
+    std::vector<std::uint8_t> inside(vertex_count);
+    const bool gouraud = options.shading == Shading::kGouraud;
+    const bool phong = options.shading == Shading::kPhong;
+    std::vector<glm::dvec3> vertex_color(gouraud ? vertex_count : 0);
+    // Gouraud lights a vertex with its object's material.
+    std::vector<std::uint32_t> material_of_vertex;
+    if (gouraud) {
+        material_of_vertex.assign(vertex_count, 0);
+        std::uint32_t base = 0;
+        for (const SceneObject& o : scene.objects) {
+            for (std::size_t v = 0; v < o.mesh.positions.size(); ++v)
+                material_of_vertex[base + v] = o.material;
+            base += static_cast<std::uint32_t>(o.mesh.positions.size());
+        }
+    }
+    std::atomic<bool> canceled{false};
+    const std::size_t vertex_chunks = (vertex_count + kChunkVertices - 1) / kChunkVertices;
+    parallel_for(vertex_chunks, threads, [&](std::size_t c) {
+        if (control.canceled()) {
+            canceled = true;
+            return;
+        }
+        const std::size_t end = std::min(vertex_count, (c + 1) * kChunkVertices);
+        for (std::size_t v = c * kChunkVertices; v < end; ++v) {
+            const glm::dvec4 cv = clip_from_world * glm::dvec4(world.position[v], 1.0);
+            inside[v] = cv.z + cv.w >= 0.0 && cv.w - cv.z >= 0.0;
+            if (inside[v]) {
+                const double inv_w = 1.0 / cv.w;
+                screen[v] = {(cv.x * inv_w + 1.0) * 0.5 * width_d,
+                             (1.0 - cv.y * inv_w) * 0.5 * height_d, cv.z * inv_w};
+            }
+            if (gouraud && world.normal[v] != glm::dvec3(0.0))
+                vertex_color[v] = illuminate(lighting, scene.materials[material_of_vertex[v]],
+                                             world.position[v], world.normal[v]);
+        }
+    });
+    if (canceled) return fail(ErrorCode::kCanceled, "canceled");
+    control.set_progress(0.05);
+
+    // ---- Faces: clip, project, cull, flat shading ---------------------------------------
+    const std::size_t chunk_count = (face_count + kChunkFaces - 1) / kChunkFaces;
+    std::vector<Chunk> chunks(chunk_count);
+    const std::size_t stride = frame.stride;
+    std::mutex progress_mutex;
+    std::size_t chunks_done = 0;
+    parallel_for(chunk_count, threads, [&](std::size_t c) {
+        if (canceled || control.canceled()) {
+            canceled = true;
+            return;
+        }
+        Chunk& chunk = chunks[c];
+        std::vector<ClipVertex> polygon, scratch;
+        std::vector<glm::dvec3> projected;
+        Contour outline;
+        const std::size_t end = std::min(face_count, (c + 1) * kChunkFaces);
+        chunk.faces.reserve(end - c * kChunkFaces);
+        for (std::size_t f = c * kChunkFaces; f < end; ++f) {
+            // Poll often enough that a deadline stops even a scene of huge seed-filled faces.
+            if ((options.fill == FaceFill::kSeed || (f & 255u) == 0) && control.canceled()) {
+                canceled = true;
+                return;
+            }
+            ScreenFace out;
+            out.face = static_cast<std::uint32_t>(f);
+            const glm::dvec3& nf = world.face_normal[f];
+            if (nf == glm::dvec3(0.0)) {
+                ++chunk.stats.faces_degenerate;
+                continue;
+            }
+            const Material& material = scene.materials[world.face_material[f]];
+            const std::uint32_t k_begin = world.face_offsets[f], k_end = world.face_offsets[f + 1];
+            const std::uint32_t n_in = k_end - k_begin;
+            bool all_inside = true, own_normals = true;
+            glm::dvec3 centroid(0.0);
+            for (std::uint32_t k = k_begin; k < k_end; ++k) {
+                const std::uint32_t v = world.indices[k];
+                all_inside = all_inside && inside[v];
+                own_normals = own_normals && world.normal[v] != glm::dvec3(0.0);
+                centroid += world.position[v];
+            }
+            centroid /= static_cast<double>(n_in);
+            // Local vertices when the face is cut, or when a corner is lit with the face normal.
+            const bool local = !all_inside || (!own_normals && stride > 0);
+            bool clipped = false;
+            projected.clear();
+            polygon.clear();
+            if (local) {
+                for (std::uint32_t k = k_begin; k < k_end; ++k) {
+                    const std::uint32_t v = world.indices[k];
+                    ClipVertex cv;
+                    // Recomputed here (few faces are cut) rather than stored for every vertex.
+                    cv.clip = clip_from_world * glm::dvec4(world.position[v], 1.0);
+                    const bool own = world.normal[v] != glm::dvec3(0.0);
+                    if (gouraud) {
+                        const glm::dvec3 color =
+                            own ? vertex_color[v]
+                                : illuminate(lighting, material, world.position[v], nf);
+                        cv.attr = {color.r, color.g, color.b, 0, 0, 0};
+                    } else if (phong) {
+                        const glm::dvec3& p = world.position[v];
+                        const glm::dvec3 n = own ? world.normal[v] : nf;
+                        cv.attr = {p.x, p.y, p.z, n.x, n.y, n.z};
+                    }
+                    polygon.push_back(cv);
+                }
+                if (!all_inside) {
+                    clip_near_far(polygon, stride, scratch);
+                    clipped = true;
+                    if (polygon.size() < 3) {
+                        ++chunk.stats.faces_outside;
+                        continue;
+                    }
+                    for (const ClipVertex& cv : polygon) {
+                        const double inv_w = 1.0 / cv.clip.w;
+                        projected.push_back({(cv.clip.x * inv_w + 1.0) * 0.5 * width_d,
+                                             (1.0 - cv.clip.y * inv_w) * 0.5 * height_d,
+                                             cv.clip.z * inv_w});
+                    }
+                } else {
+                    for (std::uint32_t k = k_begin; k < k_end; ++k)
+                        projected.push_back(screen[world.indices[k]]);
+                }
+            } else {
+                for (std::uint32_t k = k_begin; k < k_end; ++k)
+                    projected.push_back(screen[world.indices[k]]);
+            }
+            // Winding: the signed area in NDC (y up) is minus the pixel-space (y down) one.
+            const std::size_t n = projected.size();
+            double area2 = 0.0;
+            double y_min = std::numeric_limits<double>::infinity();
+            double y_max = -y_min;
+            for (std::size_t i = 0; i < n; ++i) {
+                const glm::dvec3& a = projected[i];
+                const glm::dvec3& b = projected[(i + 1) % n];
+                area2 -= a.x * b.y - b.x * a.y;
+                y_min = std::min(y_min, a.y);
+                y_max = std::max(y_max, a.y);
+            }
+            if (options.cull_backfaces && area2 < 0.0) {
+                ++chunk.stats.faces_culled;
+                continue;
+            }
+            if (local) {
+                out.chunk = static_cast<std::uint32_t>(c);
+                out.first = static_cast<std::uint32_t>(chunk.screen.size());
+                chunk.screen.insert(chunk.screen.end(), projected.begin(), projected.end());
+                for (const ClipVertex& cv : polygon)
+                    chunk.attr.insert(chunk.attr.end(), cv.attr.begin(),
+                                      cv.attr.begin() + static_cast<std::ptrdiff_t>(stride));
+            } else {
+                out.chunk = ScreenFace::kIndexed;
+                out.first = k_begin;
+            }
+            if (clipped) ++chunk.stats.faces_clipped;
+            ++chunk.stats.faces_drawn;
+            out.count = static_cast<std::uint32_t>(n);
+            out.material = world.face_material[f];
+            if (options.shading == Shading::kFlat)
+                out.flat = to_rgb8(illuminate(lighting, material, centroid, nf), options.gamma);
+            // Rows j whose centre line y = j + 0.5 lies in [y_min, y_max), widened by one row
+            // each way: binning only has to be conservative, the fill decides the exact rows.
+            const double lo = std::clamp(std::ceil(y_min - 0.5) - 1.0, 0.0, height_d);
+            const double hi = std::clamp(std::ceil(y_max - 0.5) + 1.0, 0.0, height_d);
+            out.row_lo = static_cast<std::int32_t>(lo);
+            out.row_hi = static_cast<std::int32_t>(hi);
+            if (options.fill == FaceFill::kSeed) {
+                // Seed fill covers the outline too, which reaches the rows of the vertices.
+                outline.clear();
+                for (const glm::dvec3& p : projected) outline.push_back({p.x, p.y});
+                out.first_span = static_cast<std::uint32_t>(chunk.spans.size());
+                seed_fill_face(outline, scene.width, scene.height, options.connectivity,
+                               chunk.spans);
+                out.span_count = static_cast<std::uint32_t>(chunk.spans.size()) - out.first_span;
+                out.row_lo = out.span_count > 0 ? chunk.spans[out.first_span].y : 0;
+                out.row_hi = out.span_count > 0 ? chunk.spans.back().y + 1 : 0;
+                out.chunk = static_cast<std::uint32_t>(c);  // spans live in this chunk
+                if (!local) {
+                    // Keep the vertices with the spans: copy them into the arena too.
+                    out.first = static_cast<std::uint32_t>(chunk.screen.size());
+                    chunk.screen.insert(chunk.screen.end(), projected.begin(), projected.end());
+                    for (std::uint32_t k = k_begin; k < k_end; ++k) {
+                        const std::uint32_t v = world.indices[k];
+                        if (gouraud) {
+                            chunk.attr.insert(chunk.attr.end(),
+                                              {vertex_color[v].r, vertex_color[v].g, vertex_color[v].b});
+                        } else if (phong) {
+                            const glm::dvec3& p = world.position[v];
+                            const glm::dvec3& nv = world.normal[v];
+                            chunk.attr.insert(chunk.attr.end(), {p.x, p.y, p.z, nv.x, nv.y, nv.z});
+                        }
+                    }
+                }
+            }
+            chunk.faces.push_back(out);
+        }
+        std::lock_guard lock(progress_mutex);
+        ++chunks_done;
+        control.set_progress(0.05 + (kGeometryShare - 0.05) * static_cast<double>(chunks_done) /
+                                        static_cast<double>(chunk_count));
+    });
+    if (canceled) return fail(ErrorCode::kCanceled, "canceled");
+    for (const Chunk& c : chunks) {
+        result.stats.faces_drawn += c.stats.faces_drawn;
+        result.stats.faces_culled += c.stats.faces_culled;
+        result.stats.faces_clipped += c.stats.faces_clipped;
+        result.stats.faces_outside += c.stats.faces_outside;
+        result.stats.faces_degenerate += c.stats.faces_degenerate;
+    }
+
+    // ---- Bin faces into bands of rows, in scene order -------------------------------------
+    const int band_count = (scene.height + kBandRows - 1) / kBandRows;
+    result.stats.bands = band_count;
+    // Drawn faces in scene order: chunk by chunk. A bin lists ordinals into this order.
+    std::vector<const ScreenFace*> drawn;
+    for (const Chunk& c : chunks)
+        for (const ScreenFace& face : c.faces) drawn.push_back(&face);
+    std::vector<std::uint32_t> bin_size(static_cast<std::size_t>(band_count) + 1, 0);
+    for (const ScreenFace* face : drawn) {
+        if (face->row_lo >= face->row_hi) continue;
+        for (int b = face->row_lo / kBandRows; b <= (face->row_hi - 1) / kBandRows; ++b)
+            ++bin_size[static_cast<std::size_t>(b) + 1];
+    }
+    for (std::size_t b = 1; b < bin_size.size(); ++b) bin_size[b] += bin_size[b - 1];
+    std::vector<std::uint32_t> bin_faces(bin_size.back());
+    {
+        std::vector<std::uint32_t> fill_at(bin_size.begin(), bin_size.end() - 1);
+        for (std::size_t i = 0; i < drawn.size(); ++i) {
+            const ScreenFace* face = drawn[i];
+            if (face->row_lo >= face->row_hi) continue;
+            for (int b = face->row_lo / kBandRows; b <= (face->row_hi - 1) / kBandRows; ++b)
+                bin_faces[fill_at[static_cast<std::size_t>(b)]++] = static_cast<std::uint32_t>(i);
+        }
+    }
+
+    // ---- Fill the bands ------------------------------------------------------------------
+    std::vector<std::int64_t> band_filled(static_cast<std::size_t>(band_count), 0);
+    std::vector<std::int64_t> band_shaded(static_cast<std::size_t>(band_count), 0);
+    std::size_t bands_done = 0;
+    parallel_for(static_cast<std::size_t>(band_count), threads, [&](std::size_t b) {
+        if (canceled || control.canceled()) {
+            canceled = true;
+            return;
+        }
+        const int y0 = static_cast<int>(b) * kBandRows;
+        const int y1 = std::min(scene.height, y0 + kBandRows);
+        std::vector<double> depth;
+        FaceShader shader(frame, result.image, depth);
+        shader.begin_band(y0, y1);
+        std::vector<Contour> contours(1);
+        std::vector<EdgeCrossing> crossings;
+        for (std::uint32_t i = bin_size[b]; i < bin_size[b + 1]; ++i) {
+            // A band of a huge scene can hold millions of faces: poll every 256.
+            if ((i & 255u) == 0 && control.canceled()) {
+                canceled = true;
+                return;
+            }
+            const ScreenFace& face = *drawn[bin_faces[i]];
+            shader.begin_face(face, world.face_normal[face.face]);
+            // Gather the face's vertices.
+            std::vector<glm::dvec3>& fs = shader.screen();
+            std::vector<double>& fa = shader.attr();
+            if (face.chunk == ScreenFace::kIndexed) {
+                for (std::uint32_t k = 0; k < face.count; ++k) {
+                    const std::uint32_t v = world.indices[face.first + k];
+                    fs[k] = screen[v];
+                    if (gouraud) {
+                        fa[3 * k] = vertex_color[v].r;
+                        fa[3 * k + 1] = vertex_color[v].g;
+                        fa[3 * k + 2] = vertex_color[v].b;
+                    } else if (phong) {
+                        const glm::dvec3& p = world.position[v];
+                        const glm::dvec3& nv = world.normal[v];
+                        double* a = fa.data() + 6 * k;
+                        a[0] = p.x, a[1] = p.y, a[2] = p.z, a[3] = nv.x, a[4] = nv.y, a[5] = nv.z;
+                    }
+                }
+            } else {
+                const Chunk& chunk = chunks[face.chunk];
+                std::copy_n(chunk.screen.begin() + face.first, face.count, fs.begin());
+                std::copy_n(chunk.attr.begin() + static_cast<std::ptrdiff_t>(face.first * stride),
+                            face.count * stride, fa.begin());
+            }
+            if (options.fill == FaceFill::kParity) {
+                if (face.count <= kMaxFaceRowEdges) {
+                    walk_face_rows(fs, scene.width, scene.height, y0, y1,
+                                   [&](int y, int x0, int x1, const EdgeCrossing& l,
+                                       const EdgeCrossing& r) { shader.span(y, x0, x1, l, r); });
+                } else {
+                    Contour& contour = contours[0];
+                    contour.clear();
+                    for (const glm::dvec3& p : fs) contour.push_back({p.x, p.y});
+                    parity_fill(contours, scene.width, scene.height, shader);
+                }
+            } else {
+                // Spans are sorted by row; take the rows of this band.
+                const RowSpan* spans = chunks[face.chunk].spans.data() + face.first_span;
+                std::size_t s = 0;
+                while (s < face.span_count) {
+                    const int y = spans[s].y;
+                    std::size_t j = s;
+                    while (j < face.span_count && spans[j].y == y) ++j;
+                    if (y >= y0 && y < y1) shade_seed_row(shader, spans + s, j - s, y, crossings);
+                    s = j;
+                }
+            }
+        }
+        band_filled[b] = shader.filled_;
+        band_shaded[b] = shader.shaded_;
+        std::lock_guard lock(progress_mutex);
+        ++bands_done;
+        control.set_progress(kGeometryShare + (1.0 - kGeometryShare) *
+                                                  static_cast<double>(bands_done) /
+                                                  static_cast<double>(band_count));
+    });
+    if (canceled) return fail(ErrorCode::kCanceled, "canceled");
+    for (int b = 0; b < band_count; ++b) {
+        result.stats.pixels_filled += band_filled[static_cast<std::size_t>(b)];
+        result.stats.pixels_shaded += band_shaded[static_cast<std::size_t>(b)];
+    }
+    control.set_progress(1.0);
+    return result;
+}
+
+}  // namespace shadelab::core

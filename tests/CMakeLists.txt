@@ -33,5 +33,6 @@ add_subdirectory(api/fill)
 add_subdirectory(api/render)
 add_subdirectory(api/transform)
 add_subdirectory(api/compare)
+add_subdirectory(golden/fill)
 add_subdirectory(server)           # HTTP service issue
 add_subdirectory(golden/render)    # renderer issue: golden images of examples/render

@@ -1,11 +1,233 @@
-// Placeholder until the compare issue lands: answers 501 so nothing pretends to work.
-#include "api/kinds.h"
+#include "api/compare/compare_request.h"
+
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+
+#include "api/json_reader.h"
+#include "api/png_codec.h"
 
 namespace shadelab::api {
-Prepared prepare_compare(const nlohmann::json&, const Limits&) {
-    Problem p;
-    p.status = 501;
-    p.detail = "not implemented yet";
-    return std::unexpected(p);
+
+namespace {
+
+constexpr const char* kCandidatePointer = "/candidate_png_base64";
+constexpr const char* kRequestPointer = "/request";
+
+/// The inner request's problem, its pointers moved under /request (the client sent the inner
+/// request inside ours, so "/width" is "/request/width" to them).
+Problem under_request(Problem p) {
+    for (auto& e : p.errors) e.pointer = std::string(kRequestPointer) + e.pointer;
+    if (p.detail.starts_with("/")) p.detail = std::string(kRequestPointer) + p.detail;
+    else if (p.detail.starts_with("request:")) p.detail = kRequestPointer + p.detail.substr(7);
+    return p;
 }
+
+/// Adds a 413/422 problem's field errors to `errors` (limits stay limits). A problem without
+/// field errors is added at `fallback_pointer` with its detail.
+void absorb(Errors& errors, const Problem& p, const std::string& fallback_pointer) {
+    auto add = [&](const std::string& pointer, const std::string& message) {
+        if (p.status == 413) errors.add_limit(pointer, message);
+        else errors.add(pointer, message);
+    };
+    if (p.errors.empty()) add(fallback_pointer, p.detail);
+    for (const auto& e : p.errors) add(e.pointer, e.message);
+}
+
+/// Width and height from a PNG's IHDR chunk (the first chunk of every valid PNG), or nullopt.
+std::optional<std::pair<long long, long long>> png_header_size(
+    const std::vector<std::uint8_t>& bytes) {
+    static constexpr unsigned char kMagic[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    if (bytes.size() < 24 || std::memcmp(bytes.data(), kMagic, 8) != 0 ||
+        std::memcmp(bytes.data() + 12, "IHDR", 4) != 0)
+        return std::nullopt;
+    auto be32 = [&](std::size_t off) {
+        return (static_cast<long long>(bytes[off]) << 24) | (static_cast<long long>(bytes[off + 1]) << 16) |
+               (static_cast<long long>(bytes[off + 2]) << 8) | static_cast<long long>(bytes[off + 3]);
+    };
+    return std::pair{be32(16), be32(20)};
+}
+
+/// An integral JSON number, or nullopt.
+std::optional<long long> integral(const json& object, const char* key) {
+    auto it = object.find(key);
+    if (it == object.end() || !it->is_number()) return std::nullopt;
+    const double d = it->get<double>();
+    if (d != static_cast<double>(static_cast<long long>(d))) return std::nullopt;
+    return static_cast<long long>(d);
+}
+
+/// The canvas size a (valid) render or fill request fixes: a fill's uploaded `image` decides
+/// it (API.md: its `width`/`height`, if given, must match), else the request's `width` and
+/// `height`. nullopt when the request leaves it to defaults; the run then checks it.
+std::optional<std::pair<long long, long long>> canvas_size(const json& request) {
+    if (!request.is_object()) return std::nullopt;
+    if (auto it = request.find("image"); it != request.end() && it->is_string()) {
+        if (auto bytes = base64_decode(it->get_ref<const std::string&>()))
+            return png_header_size(*bytes);
+        return std::nullopt;
+    }
+    auto w = integral(request, "width"), h = integral(request, "height");
+    if (w && h) return std::pair{*w, *h};
+    return std::nullopt;
+}
+
+Problem size_mismatch(int cw, int ch, long long rw, long long rh) {
+    return invalid_field(kCandidatePointer, "is a " + std::to_string(cw) + "x" +
+                                                std::to_string(ch) +
+                                                " image but the reference is " +
+                                                std::to_string(rw) + "x" + std::to_string(rh));
+}
+
+class CompareTask final : public Task {
+public:
+    CompareTask(std::unique_ptr<Task> reference, core::Image8 candidate,
+                core::CompareOptions options)
+        : reference_(std::move(reference)),
+          candidate_(std::move(candidate)),
+          options_(options) {}
+
+    std::expected<Output, Problem> run(core::RunControl& control) const override {
+        // Render the reference: the same task POST /v1/render or /v1/fill would run, sharing
+        // our RunControl so that a cancel stops it and its progress shows.
+        auto reference = reference_->run(control);
+        if (!reference) return std::unexpected(reference.error());
+        if (control.canceled()) return std::unexpected(canceled_problem());
+        const auto* image = std::get_if<ImageOutput>(&*reference);
+        if (!image) {
+            Problem p;
+            p.status = 500;
+            p.title = "Internal Server Error";
+            p.detail = "the reference request did not produce an image";
+            return std::unexpected(p);
+        }
+
+        // Compare. The sizes were checked at prepare time where the request fixed them; a
+        // canvas left to defaults is checked here.
+        auto result = core::compare_images(image->image, candidate_, options_, &control);
+        if (!result) {
+            if (result.error().code == core::ErrorCode::kCanceled)
+                return std::unexpected(canceled_problem());
+            return std::unexpected(size_mismatch(candidate_.width, candidate_.height,
+                                                 image->image.width, image->image.height));
+        }
+        control.set_progress(1.0);
+        return compare_result_json(*result, options_);
+    }
+
+    [[nodiscard]] std::int64_t pixels() const override {
+        const std::int64_t p = reference_->pixels();
+        return p > 0 ? p : std::int64_t(candidate_.width) * std::int64_t(candidate_.height);
+    }
+
+private:
+    std::unique_ptr<Task> reference_;
+    core::Image8 candidate_;
+    core::CompareOptions options_;
+};
+
+}  // namespace
+
+nlohmann::json compare_result_json(const core::CompareResult& r,
+                                   const core::CompareOptions& options) {
+    json out = {
+        {"pass", r.pass},
+        {"max_error", r.max_error},
+        {"mean_error", r.mean_error},
+        {"rmse", r.rmse},
+        {"psnr", r.psnr ? json(*r.psnr) : json(nullptr)},
+        {"pixels_failed", r.pixels_failed},
+        {"percent_failed", r.percent_failed},
+        {"pixels_forgiven", r.pixels_forgiven},
+        {"hard_failed", r.hard_failed},
+        {"max_error_pixel", r.max_x >= 0 ? json::array({r.max_x, r.max_y}) : json(nullptr)},
+        {"width", r.width},
+        {"height", r.height},
+        {"threshold", options.threshold},
+        {"fail_percent", options.fail_percent},
+        {"hard_fail", options.hard_fail},
+        {"aliasing_tolerance", options.aliasing_tolerance},
+    };
+    out["diff_png_base64"] = base64_encode(encode_png(r.diff));
+    return out;
+}
+
+Prepared prepare_compare(const nlohmann::json& body, const Limits& limits) {
+    Errors errors;
+    ObjectReader r(body, "", errors);
+    if (!r.valid()) return std::unexpected(errors.problem());
+
+    // Top-level fields.
+    const auto kind_name = r.one_of("kind", {"render", "fill"});
+    const json* request = r.require("request");
+    const json* candidate_text = r.require("candidate_png_base64");
+    core::CompareOptions options;
+    if (auto v = r.number("threshold", 0.0, 1.0, 0.02)) options.threshold = *v;
+    if (auto v = r.number("fail_percent", 0.0, 100.0, 0.5)) options.fail_percent = *v;
+    if (auto v = r.number("hard_fail", 0.0, 1.0, 0.5)) options.hard_fail = *v;
+    if (auto v = r.boolean("aliasing_tolerance", false)) options.aliasing_tolerance = *v;
+    r.finish();
+
+    // The reference request, validated as its own endpoint would validate it.
+    std::unique_ptr<Task> reference;
+    if (kind_name && request) {
+        const Kind kind = *parse_kind(*kind_name);
+        auto prepared = prepare(kind, *request, limits);
+        if (prepared) {
+            reference = std::move(*prepared);
+        } else {
+            Problem p = under_request(prepared.error());
+            // Anything but a field error (a 501 of a kind not built in) is passed on as it is.
+            if (p.status != 413 && p.status != 422) return std::unexpected(p);
+            if (errors.empty()) return std::unexpected(p);
+            absorb(errors, p, kRequestPointer);
+        }
+    }
+
+    // The candidate: base64, then the PNG header against the limits, then the pixels.
+    std::optional<core::Image8> candidate;
+    if (candidate_text) {
+        if (!candidate_text->is_string()) {
+            errors.add(kCandidatePointer,
+                       "must be a string (a PNG as base64), got " + type_phrase(*candidate_text));
+        } else {
+            const auto& text = candidate_text->get_ref<const std::string&>();
+            auto bytes = base64_decode(text);
+            if (!bytes) {
+                errors.add(kCandidatePointer,
+                           text.starts_with("data:")
+                               ? "must be bare base64, without a data: URL prefix"
+                               : "is not valid base64");
+            } else {
+                auto decoded = decode_png(*bytes, limits, kCandidatePointer);
+                if (decoded) candidate = std::move(*decoded);
+                else absorb(errors, decoded.error(), kCandidatePointer);
+            }
+        }
+    }
+    if (!errors.empty()) return std::unexpected(errors.problem());
+
+    // A candidate of another size than the reference is a 422 now, not a failed job later,
+    // whenever the request fixes the canvas (see canvas_size), or its pixel count tells.
+    if (auto size = canvas_size(*request)) {
+        if (size->first != candidate->width || size->second != candidate->height)
+            return std::unexpected(
+                size_mismatch(candidate->width, candidate->height, size->first, size->second));
+    }
+    if (const std::int64_t p = reference->pixels();
+        p > 0 && p != std::int64_t(candidate->width) * std::int64_t(candidate->height)) {
+        Problem mismatch = invalid_field(
+            kCandidatePointer, "is a " + std::to_string(candidate->width) + "x" +
+                                   std::to_string(candidate->height) + " image but the reference has " +
+                                   std::to_string(p) + " pixels");
+        return std::unexpected(mismatch);
+    }
+
+    return std::make_unique<CompareTask>(std::move(reference), std::move(*candidate), options);
+}
+
 }  // namespace shadelab::api

@@ -34,3 +34,4 @@ add_subdirectory(api/render)
 add_subdirectory(api/transform)
 add_subdirectory(api/compare)
 add_subdirectory(server)           # HTTP service issue
+add_subdirectory(grade)            # grading issue: examples/grade.py end to end

@@ -1,0 +1,6 @@
+# examples/grade.py: its client and report wording against a stub service (unit), and the whole
+# sample assignment graded through the real `shadelab serve` (server).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+
+add_test(NAME grade.client COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/grade_client_test.py)
+set_tests_properties(grade.client PROPERTIES LABELS unit TIMEOUT 120)

@@ -326,8 +326,9 @@ def grade_scene(client, scene, student_dir, student_out):
     status, result = compare(scene["request"])
     if status in (413, 422) and blames(result, ("/candidate_png_base64",)):
         lines = [f"Your image {scene['file']} could not be compared with the reference:"]
-        lines += ["  - " + m.replace("/candidate_png_base64", "the image")
-                  for m in problem_messages(result)]
+        for error in result.get("errors") or [{"message": result.get("detail", "")}]:
+            message = str(error.get("message", ""))
+            lines.append("  - it " + message if message.startswith("is ") else "  - " + message)
         return test_entry(name, 0.0, points, "\n".join(lines)), ["unreadable"]
     if status != 200 or not isinstance(result, dict):
         raise AssignmentError(f"POST /v1/compare for scene {scene['id']} answered {status}: "

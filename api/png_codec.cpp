@@ -58,7 +58,11 @@ std::expected<core::Image8, Problem> decode_png(std::span<const std::uint8_t> by
     if (!in) return std::unexpected(invalid_field(pointer, "cannot be decoded (no PNG reader)"));
     in->set_ioproxy(&proxy);
     OIIO::ImageSpec spec;
-    if (!in->open("memory.png", spec)) {
+    // Keep colours as stored: OIIO would otherwise premultiply them by alpha (a pixel of alpha 0
+    // would read black), but alpha is ignored here, so RGB must be the file's own.
+    OIIO::ImageSpec config;
+    config.attribute("oiio:UnassociatedAlpha", 1);
+    if (!in->open("memory.png", spec, config)) {
         (void)OIIO::geterror();
         return std::unexpected(invalid_field(pointer, "is not a valid PNG: " + in->geterror()));
     }

@@ -1,7 +1,29 @@
 # shadelab_server: HTTP (Boost.Beast), routing, limits, job queue, workers. The `shadelab`
 # executable is the server (`shadelab serve`) and the offline CLI (`shadelab fill REQ.json`).
+
+# The OpenAPI document is compiled in (GET /openapi.json serves these exact bytes).
+set(OPENAPI_CPP ${CMAKE_CURRENT_BINARY_DIR}/openapi_document.cpp)
+add_custom_command(
+  OUTPUT ${OPENAPI_CPP}
+  COMMAND ${CMAKE_COMMAND} -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/openapi.json -DOUTPUT=${OPENAPI_CPP}
+          -DHEADER=server/openapi_document.h -DFUNCTION=openapi_document
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/openapi.json ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
+  COMMENT "Embedding server/openapi.json")
+
 add_library(shadelab_server STATIC
   cli.cpp
+  config.cpp
+  execution.cpp
+  http_session.cpp
+  job_store.cpp
+  listener.cpp
+  metrics.cpp
+  responses.cpp
+  router.cpp
+  server.cpp
+  work_queue.cpp
+  ${OPENAPI_CPP}
 )
 add_library(shadelab::server ALIAS shadelab_server)
 target_include_directories(shadelab_server PUBLIC ${PROJECT_SOURCE_DIR})
@@ -13,3 +35,8 @@ target_compile_definitions(shadelab_server PUBLIC BOOST_BEAST_USE_STD_STRING_VIE
 
 add_executable(shadelab main.cpp)
 target_link_libraries(shadelab PRIVATE shadelab::server shadelab_warnings)
+
+# The bare Beast "hello" server: the ceiling the load benchmark compares /healthz with.
+add_executable(beast_hello ${PROJECT_SOURCE_DIR}/bench/load/beast_hello.cpp)
+target_link_libraries(beast_hello PRIVATE Boost::headers Threads::Threads shadelab_warnings)
+target_compile_definitions(beast_hello PRIVATE BOOST_BEAST_USE_STD_STRING_VIEW)

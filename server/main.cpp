@@ -1,9 +1,42 @@
 // The `shadelab` binary: `shadelab serve` runs the HTTP service; `shadelab fill|render|
 // transform|check|compare REQUEST.json` run one request offline.
+#include <cstdio>
+#include <iostream>
+
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "api/operation.h"
 #include "server/cli.h"
+#include "server/config.h"
+#include "server/server.h"
+
+namespace {
+
+int serve(shadelab::server::ServerConfig config) {
+    using shadelab::server::Server;
+    Server::block_shutdown_signals();
+    Server server(std::move(config));
+    try {
+        server.start();
+    } catch (const std::exception& e) {
+        std::cerr << "shadelab: cannot listen on " << server.host() << ": " << e.what() << "\n";
+        return 1;
+    }
+    // One line before any access-log line: scripts read the port from it (`--port 0`).
+    const nlohmann::json line = {{"event", "listening"},
+                                 {"address", server.host()},
+                                 {"port", server.port()},
+                                 {"version", std::string(shadelab::api::renderer_version())}};
+    std::printf("%s\n", line.dump().c_str());
+    std::fflush(stdout);
+    const int code = server.run_until_signal();
+    std::printf("%s\n", nlohmann::json{{"event", "stopped"}}.dump().c_str());
+    std::fflush(stdout);
+    return code;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
     CLI::App app{"shadelab: the lecture's shading, filling and rotation problems as a service"};
@@ -11,6 +44,12 @@ int main(int argc, char** argv) {
     app.require_subcommand(1);
     shadelab::api::Limits limits;
     int exit_code = 0;
+
+    shadelab::server::ServerConfig config;
+    CLI::App* serve_command = app.add_subcommand("serve", "Run the HTTP service");
+    shadelab::server::add_server_options(*serve_command, config);
+    serve_command->callback([&] { exit_code = serve(config); });
+
     shadelab::server::add_offline_commands(app, limits, exit_code);
     CLI11_PARSE(app, argc, argv);
     return exit_code;

@@ -1,0 +1,40 @@
+#pragma once
+/// \file
+/// What every session and route shares: the configuration, the work queue, the jobs, the
+/// metrics, the drain flag. Owned by Server; lives until the last session has ended.
+
+#include <atomic>
+#include <cstdint>
+#include <mutex>
+#include <string_view>
+
+#include "server/config.h"
+#include "server/job_store.h"
+#include "server/metrics.h"
+#include "server/work_queue.h"
+
+namespace shadelab::server {
+
+/// The header every response carries with the service version.
+inline constexpr std::string_view kVersionHeader = "X-Shadelab-Version";
+
+struct AppState {
+    explicit AppState(ServerConfig c)
+        : config(std::move(c)),
+          jobs(config.job_ttl, config.job_memory),
+          queue(config.queue_depth, config.workers) {}
+
+    const ServerConfig config;
+    JobStore jobs;   ///< before `queue`: the workers' closures point into it
+    WorkQueue queue;
+    Metrics metrics;
+    std::atomic<bool> draining{false};
+    /// Requests read and not yet answered (the drain waits for them).
+    std::atomic<std::int64_t> in_flight{0};
+    std::atomic<std::uint64_t> connections_accepted{0};
+    std::atomic<std::int64_t> connections_open{0};
+    /// Serializes the access-log lines on stdout.
+    std::mutex log_mutex;
+};
+
+}  // namespace shadelab::server

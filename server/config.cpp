@@ -1,0 +1,109 @@
+#include "server/config.h"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <thread>
+
+namespace shadelab::server {
+
+namespace {
+
+/// A duration option in seconds (fractions allowed: `--header-timeout 0.2`).
+void add_seconds(CLI::App& command, const std::string& name, const std::string& env,
+                 std::chrono::milliseconds& target, const std::string& help) {
+    auto seconds = std::make_shared<double>(static_cast<double>(target.count()) / 1000.0);
+    command
+        .add_option_function<double>(
+            name,
+            [&target](double value) {
+                target = std::chrono::milliseconds(std::llround(value * 1000.0));
+            },
+            help + " (seconds)")
+        ->envname(env)
+        ->check(CLI::Range(0.001, 86'400.0))
+        ->default_str(CLI::detail::to_string(*seconds));
+}
+
+}  // namespace
+
+void add_server_options(CLI::App& command, ServerConfig& c) {
+    command.add_option("--host", c.host, "listen address")
+        ->envname("SHADELAB_HOST")
+        ->capture_default_str();
+    command.add_option("--port", c.port, "listen port; 0 picks an ephemeral one")
+        ->envname("SHADELAB_PORT")
+        ->capture_default_str();
+    command.add_option("--io-threads", c.io_threads, "I/O threads (0: from the core count)")
+        ->envname("SHADELAB_IO_THREADS")
+        ->check(CLI::Range(0, 256))
+        ->capture_default_str();
+    command.add_option("--workers", c.workers, "worker threads (0: from the core count)")
+        ->envname("SHADELAB_WORKERS")
+        ->check(CLI::Range(0, 256))
+        ->capture_default_str();
+    command.add_option("--queue-depth", c.queue_depth, "work items waiting for a worker")
+        ->envname("SHADELAB_QUEUE_DEPTH")
+        ->check(CLI::Range(1, 1'000'000))
+        ->capture_default_str();
+    command.add_option("--body-limit", c.body_limit, "request body bytes (suffixes KiB, MiB)")
+        ->envname("SHADELAB_BODY_LIMIT")
+        ->transform(CLI::AsSizeValue(false))
+        ->capture_default_str();
+    command.add_option("--header-limit", c.header_limit, "request header bytes, all together")
+        ->envname("SHADELAB_HEADER_LIMIT")
+        ->transform(CLI::AsSizeValue(false))
+        ->capture_default_str();
+    add_seconds(command, "--header-timeout", "SHADELAB_HEADER_TIMEOUT", c.header_timeout,
+                "a request's header must arrive within this time of its first byte");
+    add_seconds(command, "--body-timeout", "SHADELAB_BODY_TIMEOUT", c.body_timeout,
+                "a request's body must arrive within this time of its header");
+    add_seconds(command, "--idle-timeout", "SHADELAB_IDLE_TIMEOUT", c.idle_timeout,
+                "an idle keep-alive connection is closed after this time");
+    add_seconds(command, "--write-timeout", "SHADELAB_WRITE_TIMEOUT", c.write_timeout,
+                "a response must be written within this time");
+    add_seconds(command, "--job-deadline", "SHADELAB_JOB_DEADLINE", c.job_deadline,
+                "work must finish within this time of its submission (504 past it)");
+    add_seconds(command, "--job-ttl", "SHADELAB_JOB_TTL", c.job_ttl,
+                "finished jobs are kept this long");
+    command.add_option("--job-memory", c.job_memory, "bytes of finished job results kept")
+        ->envname("SHADELAB_JOB_MEMORY")
+        ->transform(CLI::AsSizeValue(false))
+        ->capture_default_str();
+    add_seconds(command, "--drain-timeout", "SHADELAB_DRAIN_TIMEOUT", c.drain_timeout,
+                "on SIGTERM/SIGINT, running and queued work may finish within this time");
+    command.add_option("--max-dimension", c.limits.max_dimension, "width and height 1..N")
+        ->envname("SHADELAB_MAX_DIMENSION")
+        ->check(CLI::Range(1, 1 << 20))
+        ->capture_default_str();
+    command.add_option("--max-pixels", c.limits.max_pixels, "width * height")
+        ->envname("SHADELAB_MAX_PIXELS")
+        ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 40))
+        ->capture_default_str();
+    command.add_option("--max-vertices", c.limits.max_vertices, "vertices per request")
+        ->envname("SHADELAB_MAX_VERTICES")
+        ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 40))
+        ->capture_default_str();
+    command.add_option("--max-faces", c.limits.max_faces, "faces per request")
+        ->envname("SHADELAB_MAX_FACES")
+        ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 40))
+        ->capture_default_str();
+    command
+        .add_option("--max-random-problems", c.limits.max_random_problems,
+                    "largest `count` of random problem sets")
+        ->envname("SHADELAB_MAX_RANDOM_PROBLEMS")
+        ->check(CLI::Range(1, 100'000))
+        ->capture_default_str();
+    command.add_flag("!--no-access-log", c.access_log, "do not log requests on stdout")
+        ->envname("SHADELAB_NO_ACCESS_LOG");
+}
+
+void resolve_thread_counts(ServerConfig& c) {
+    const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    // Rendering is CPU-bound: one worker per core. I/O is light (parsing, PNG bytes out): a
+    // quarter of the cores, at least one.
+    if (c.workers <= 0) c.workers = cores;
+    if (c.io_threads <= 0) c.io_threads = std::max(1, cores / 4);
+}
+
+}  // namespace shadelab::server

@@ -1,0 +1,52 @@
+#pragma once
+/// \file
+/// The server's configuration: listen address, threads, queue, the limits of API.md ("Default
+/// limits"). Every field is a flag of `shadelab serve` and the environment variable of the same
+/// name (`--body-limit` / `SHADELAB_BODY_LIMIT`); flags win over the environment.
+
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "api/limits.h"
+#include "api/operation.h"
+
+namespace shadelab::server {
+
+/// How a body becomes a Task; api::prepare in production. Tests substitute a task they control
+/// (one that blocks until released) to hold workers busy deterministically.
+using PrepareFn =
+    std::function<api::Prepared(api::Kind, const nlohmann::json&, const api::Limits&)>;
+
+struct ServerConfig {
+    std::string host = "127.0.0.1";  ///< listen address (the Docker image sets 0.0.0.0)
+    std::uint16_t port = 8080;       ///< 0 picks an ephemeral port
+    int io_threads = 0;              ///< 0: from the core count
+    int workers = 0;                 ///< 0: from the core count
+    std::size_t queue_depth = 64;    ///< waiting work items (running ones not counted)
+    std::uint64_t body_limit = 8ull << 20;   ///< bytes of one request body
+    std::uint32_t header_limit = 16u << 10;  ///< bytes of the request line and all headers
+    std::chrono::milliseconds header_timeout{10'000};  ///< whole header, from its first byte
+    std::chrono::milliseconds body_timeout{30'000};    ///< whole body, after the header
+    std::chrono::milliseconds idle_timeout{30'000};    ///< keep-alive wait for the next request
+    std::chrono::milliseconds write_timeout{30'000};   ///< one response to a slow reader
+    std::chrono::milliseconds job_deadline{30'000};    ///< from submission to the end of a run
+    std::chrono::milliseconds job_ttl{600'000};        ///< finished jobs are kept this long
+    std::uint64_t job_memory = 512ull << 20;  ///< bytes of finished jobs' results kept
+    std::chrono::milliseconds drain_timeout{30'000};   ///< SIGTERM: finish work within this
+    bool access_log = true;          ///< one JSON line per request on stdout
+    api::Limits limits;
+    PrepareFn prepare = api::prepare;
+};
+
+/// Adds the options of ServerConfig (flag and SHADELAB_* environment variable) to `command`.
+void add_server_options(CLI::App& command, ServerConfig& config);
+
+/// Resolves the automatic thread counts (0 -> from std::thread::hardware_concurrency()).
+void resolve_thread_counts(ServerConfig& config);
+
+}  // namespace shadelab::server

@@ -1,0 +1,283 @@
+#include "server/http_session.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include <nlohmann/json.hpp>
+
+#include "server/job_store.h"
+#include "server/responses.h"
+
+namespace shadelab::server {
+
+namespace {
+
+/// Lingering close: at most this long and this many bytes are read and dropped.
+constexpr auto kLingerTime = std::chrono::milliseconds(1000);
+constexpr std::size_t kLingerBytes = 4u << 20;
+
+bool contains_comma(std::string_view s) { return s.find(',') != std::string_view::npos; }
+
+}  // namespace
+
+HttpSession::HttpSession(tcp::socket&& socket, AppState& app, Router& router)
+    : stream_(std::move(socket)), timer_(stream_.get_executor()), app_(app), router_(router) {
+    ++app_.connections_open;
+    ++app_.connections_accepted;
+    beast::error_code ec;
+    const auto ep = stream_.socket().remote_endpoint(ec);
+    if (!ec) remote_ = ep.address().to_string() + ":" + std::to_string(ep.port());
+}
+
+HttpSession::~HttpSession() { --app_.connections_open; }
+
+void HttpSession::start() {
+    net::dispatch(stream_.get_executor(), [self = shared_from_this()] { self->wait_for_request(); });
+}
+
+void HttpSession::arm_timer(std::chrono::milliseconds timeout) {
+    timer_fired_ = false;
+    const std::uint64_t generation = ++timer_generation_;
+    timer_.expires_after(timeout);
+    timer_.async_wait([self = shared_from_this(), generation](beast::error_code ec) {
+        // Canceled (the phase ended in time), or a stale expiry of an earlier phase.
+        if (ec || generation != self->timer_generation_) return;
+        self->timer_fired_ = true;
+        // Cancel the pending read; its handler sees timer_fired_ and answers or closes.
+        beast::error_code ignored;
+        self->stream_.socket().cancel(ignored);
+    });
+}
+
+void HttpSession::wait_for_request() {
+    // A pipelined request may already be buffered.
+    if (buffer_.size() > 0) return read_header();
+    // Idle keep-alive: wait for the first byte of the next request; silence closes quietly.
+    arm_timer(app_.config.idle_timeout);
+    stream_.socket().async_wait(tcp::socket::wait_read,
+                                [self = shared_from_this()](beast::error_code ec) {
+                                    self->timer_.cancel();
+                                    ++self->timer_generation_;
+                                    if (ec || self->timer_fired_) {
+                                        beast::error_code ignored;
+                                        self->stream_.socket().close(ignored);
+                                        return;
+                                    }
+                                    self->read_header();
+                                });
+}
+
+void HttpSession::read_header() {
+    parser_.emplace();
+    parser_->header_limit(app_.config.header_limit);
+    parser_->body_limit(app_.config.body_limit);
+    method_ = "-";
+    path_ = "-";
+    version_ = 11;
+    started_ = std::chrono::steady_clock::now();
+    arm_timer(app_.config.header_timeout);
+    http::async_read_header(stream_, buffer_, *parser_,
+                            [self = shared_from_this()](beast::error_code ec, std::size_t) {
+                                self->on_header(ec);
+                            });
+}
+
+void HttpSession::on_header(beast::error_code ec) {
+    timer_.cancel();
+    ++timer_generation_;
+    if (timer_fired_)
+        return reject(408, "the request header was not received within the header timeout");
+    if (ec == http::error::end_of_stream || ec == net::error::eof) {
+        beast::error_code ignored;
+        stream_.socket().close(ignored);
+        return;
+    }
+    if (ec == http::error::header_limit)
+        return reject(431, "the request line and headers exceed " +
+                               std::to_string(app_.config.header_limit) + " bytes");
+    if (ec == http::error::body_limit)
+        return reject(413, "the body exceeds the limit of " +
+                               std::to_string(app_.config.body_limit) + " bytes");
+    if (ec && ec.category() == http::make_error_code(http::error::bad_method).category()) {
+        // Beast already refuses Content-Length with chunked Transfer-Encoding, and differing
+        // Content-Lengths: both are 400 with the connection closed.
+        return reject(400, "malformed HTTP request: " + ec.message());
+    }
+    if (ec) {
+        beast::error_code ignored;
+        stream_.socket().close(ignored);
+        return;
+    }
+
+    const auto& req = parser_->get();
+    method_ = std::string(req.method_string());
+    path_ = std::string(req.target().substr(0, std::min<std::size_t>(req.target().find('?'), 512)));
+    version_ = req.version();
+
+    // Request smuggling defenses Beast leaves to us: it accepts a repeated Content-Length with
+    // the same value ("5" twice, or "5, 5"), and a Transfer-Encoding whose last coding is not
+    // chunked. API.md: a second Content-Length, or one with Transfer-Encoding, is a 400 and
+    // the connection closes.
+    const auto cl_count = std::distance(req.equal_range(http::field::content_length).first,
+                                        req.equal_range(http::field::content_length).second);
+    const auto te_count = std::distance(req.equal_range(http::field::transfer_encoding).first,
+                                        req.equal_range(http::field::transfer_encoding).second);
+    if (cl_count > 1 ||
+        (cl_count == 1 && contains_comma(req[http::field::content_length])))
+        return reject(400, "more than one Content-Length");
+    if (cl_count > 0 && te_count > 0)
+        return reject(400, "Content-Length together with Transfer-Encoding");
+    if (te_count > 0 && !parser_->chunked())
+        return reject(400, "the only Transfer-Encoding accepted is chunked (last)");
+    if (version_ < 10 || version_ > 11) return reject(505, "only HTTP/1.0 and HTTP/1.1");
+
+    if (parser_->is_done()) return dispatch();
+
+    // curl and others wait for "100 Continue" before a large body.
+    if (beast::iequals(req[http::field::expect], "100-continue")) {
+        auto cont = std::make_shared<http::response<http::empty_body>>(http::status::continue_,
+                                                                       version_);
+        stream_.expires_after(app_.config.write_timeout);
+        http::async_write(stream_, *cont,
+                          [self = shared_from_this(), cont](beast::error_code wec, std::size_t) {
+                              self->stream_.expires_never();
+                              if (wec) {
+                                  beast::error_code ignored;
+                                  self->stream_.socket().close(ignored);
+                                  return;
+                              }
+                              self->read_body();
+                          });
+        return;
+    }
+    read_body();
+}
+
+void HttpSession::read_body() {
+    arm_timer(app_.config.body_timeout);
+    http::async_read(stream_, buffer_, *parser_,
+                     [self = shared_from_this()](beast::error_code ec, std::size_t) {
+                         self->on_body(ec);
+                     });
+}
+
+void HttpSession::on_body(beast::error_code ec) {
+    timer_.cancel();
+    ++timer_generation_;
+    if (timer_fired_)
+        return reject(408, "the request body was not received within the body timeout");
+    if (ec == http::error::body_limit)
+        return reject(413, "the body exceeds the limit of " +
+                               std::to_string(app_.config.body_limit) + " bytes");
+    if (ec == http::error::end_of_stream || ec == http::error::partial_message ||
+        ec == net::error::eof) {
+        beast::error_code ignored;
+        stream_.socket().close(ignored);
+        return;
+    }
+    if (ec && ec.category() == http::make_error_code(http::error::bad_method).category())
+        return reject(400, "malformed HTTP body: " + ec.message());
+    if (ec) {
+        beast::error_code ignored;
+        stream_.socket().close(ignored);
+        return;
+    }
+    dispatch();
+}
+
+void HttpSession::dispatch() {
+    Request req = parser_->release();
+    keep_alive_ = req.keep_alive();
+    ++app_.in_flight;
+    router_.handle(std::move(req), [self = shared_from_this()](Answer answer) {
+        // From the I/O thread (at once) or from a worker (queued work): back to the strand.
+        net::post(self->stream_.get_executor(),
+                  [self, answer = std::move(answer)]() mutable {
+                      self->send(std::move(answer), false);
+                  });
+    });
+}
+
+void HttpSession::reject(int status, std::string detail) {
+    keep_alive_ = false;
+    Answer answer{problem_response(status, std::move(detail)), "unmatched", ""};
+    if (status == 408) answer.response.set(http::field::connection, "close");
+    // send() counts in_flight down for dispatched requests only.
+    ++app_.in_flight;
+    send(std::move(answer), true);
+}
+
+void HttpSession::send(Answer answer, bool close) {
+    close = close || !keep_alive_ || app_.draining;
+    finalize_response(answer.response, version_, !close);
+    out_ = std::make_shared<Response>(std::move(answer.response));
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+    app_.metrics.observe_request(answer.route, method_, static_cast<int>(out_->result_int()),
+                                 seconds);
+    log_access(answer, out_->body().size());
+    stream_.expires_after(app_.config.write_timeout);
+    http::async_write(stream_, *out_,
+                      [self = shared_from_this(), close](beast::error_code ec, std::size_t) {
+                          self->on_write(close, ec);
+                      });
+}
+
+void HttpSession::on_write(bool close, beast::error_code ec) {
+    stream_.expires_never();
+    out_.reset();
+    --app_.in_flight;
+    if (ec) {
+        beast::error_code ignored;
+        stream_.socket().close(ignored);
+        return;
+    }
+    if (close) return linger_close();
+    wait_for_request();
+}
+
+void HttpSession::linger_close() {
+    beast::error_code ignored;
+    stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
+    arm_timer(kLingerTime);
+    linger_read();
+}
+
+void HttpSession::linger_read() {
+    stream_.socket().async_read_some(
+        net::buffer(discard_), [self = shared_from_this()](beast::error_code ec, std::size_t n) {
+            self->discarded_ += n;
+            if (ec || self->timer_fired_ || self->discarded_ >= kLingerBytes) {
+                self->timer_.cancel();
+                ++self->timer_generation_;
+                beast::error_code ignored;
+                self->stream_.socket().close(ignored);
+                return;
+            }
+            self->linger_read();
+        });
+}
+
+void HttpSession::log_access(const Answer& answer, std::size_t bytes) const {
+    if (!app_.config.access_log) return;
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started_)
+            .count();
+    nlohmann::json line = {
+        {"time", rfc3339(std::chrono::system_clock::now())},
+        {"remote", remote_},
+        {"method", method_},
+        {"path", path_},
+        {"status", out_->result_int()},
+        {"duration_ms", std::round(ms * 1000.0) / 1000.0},
+        {"bytes", bytes},
+    };
+    if (!answer.job_id.empty()) line["job_id"] = answer.job_id;
+    const std::string text =
+        line.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+    std::lock_guard lock(app_.log_mutex);
+    std::fwrite(text.data(), 1, text.size(), stdout);
+    std::fflush(stdout);
+}
+
+}  // namespace shadelab::server

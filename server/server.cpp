@@ -1,0 +1,95 @@
+#include "server/server.h"
+
+#include <csignal>
+#include <pthread.h>
+
+#include "server/listener.h"
+
+namespace shadelab::server {
+
+namespace {
+
+ServerConfig resolved(ServerConfig config) {
+    resolve_thread_counts(config);
+    return config;
+}
+
+}  // namespace
+
+Server::Server(ServerConfig config)
+    : app_(std::make_unique<AppState>(resolved(std::move(config)))),
+      router_(*app_),
+      ioc_(app_->config.io_threads) {}
+
+Server::~Server() { stop(); }
+
+std::uint16_t Server::start() {
+    const auto address = net::ip::make_address(app_->config.host);
+    listener_ = std::make_shared<Listener>(ioc_, tcp::endpoint(address, app_->config.port),
+                                           *app_, router_);
+    port_ = listener_->port();
+    listener_->start();
+    sweeper_ = std::make_unique<net::steady_timer>(ioc_);
+    sweep_loop();
+    for (int i = 0; i < app_->config.io_threads; ++i) threads_.emplace_back([this] { ioc_.run(); });
+    return port_;
+}
+
+void Server::sweep_loop() {
+    sweeper_->expires_after(std::chrono::seconds(1));
+    sweeper_->async_wait([this](beast::error_code ec) {
+        if (ec) return;
+        app_->jobs.sweep();
+        sweep_loop();
+    });
+}
+
+void Server::begin_drain() {
+    if (app_->draining.exchange(true)) return;
+    if (listener_) listener_->stop();
+    app_->queue.close();
+}
+
+bool Server::wait_drained() {
+    const auto deadline = std::chrono::steady_clock::now() + app_->config.drain_timeout;
+    while (std::chrono::steady_clock::now() < deadline) {
+        if (app_->in_flight.load() == 0 && app_->queue.idle()) return true;
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return false;
+}
+
+void Server::stop() {
+    if (stopped_) return;
+    stopped_ = true;
+    ioc_.stop();
+    for (auto& t : threads_)
+        if (t.joinable()) t.join();
+    threads_.clear();
+    // Workers finish what they run (a canceled or timed-out task stops at its next poll).
+    app_->queue.join();
+}
+
+void Server::block_shutdown_signals() {
+    sigset_t set;
+    sigemptyset(&set);
+    sigaddset(&set, SIGTERM);
+    sigaddset(&set, SIGINT);
+    pthread_sigmask(SIG_BLOCK, &set, nullptr);
+}
+
+int Server::run_until_signal() {
+    // The signals are blocked in every thread (block_shutdown_signals), so sigwait takes them.
+    sigset_t set;
+    sigemptyset(&set);
+    sigaddset(&set, SIGTERM);
+    sigaddset(&set, SIGINT);
+    int signal_number = 0;
+    sigwait(&set, &signal_number);
+    begin_drain();
+    wait_drained();
+    stop();
+    return 0;
+}
+
+}  // namespace shadelab::server

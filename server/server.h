@@ -1,0 +1,66 @@
+#pragma once
+/// \file
+/// The HTTP service as one object: I/O threads running the listener and sessions, the worker
+/// pool behind the work queue, the job sweeper, and the drain on shutdown. Tests run it
+/// in-process on an ephemeral port; `shadelab serve` runs it until SIGTERM/SIGINT.
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <thread>
+#include <vector>
+
+#include "server/app_state.h"
+#include "server/beast.h"
+#include "server/config.h"
+#include "server/router.h"
+
+namespace shadelab::server {
+
+class Listener;
+
+class Server {
+public:
+    /// Thread counts of 0 are resolved from the core count.
+    explicit Server(ServerConfig config);
+    /// Stops everything (without a drain) if still running.
+    ~Server();
+    Server(const Server&) = delete;
+    Server& operator=(const Server&) = delete;
+
+    /// Binds, listens and starts the threads; returns the bound port. Throws
+    /// boost::system::system_error when the address cannot be bound.
+    std::uint16_t start();
+    /// SIGTERM behaviour: stop accepting, report not ready, refuse new work; queued and running
+    /// work goes on. Thread-safe, idempotent.
+    void begin_drain();
+    /// After begin_drain(): waits until no request is in flight and the queue is idle, or the
+    /// drain timeout passes. True when everything finished.
+    bool wait_drained();
+    /// Stops the I/O threads and the workers, and joins them.
+    void stop();
+
+    /// Blocks SIGTERM and SIGINT in the calling thread and in every thread it starts later; call
+    /// before start() when run_until_signal() is to receive them.
+    static void block_shutdown_signals();
+    /// Blocks until SIGTERM or SIGINT, then drains and stops. Returns the exit code (0).
+    int run_until_signal();
+
+    [[nodiscard]] std::uint16_t port() const noexcept { return port_; }
+    [[nodiscard]] const std::string& host() const noexcept { return app_->config.host; }
+    AppState& state() noexcept { return *app_; }
+
+private:
+    void sweep_loop();
+
+    std::unique_ptr<AppState> app_;
+    Router router_;
+    net::io_context ioc_;
+    std::shared_ptr<Listener> listener_;
+    std::unique_ptr<net::steady_timer> sweeper_;
+    std::vector<std::thread> threads_;
+    std::uint16_t port_ = 0;
+    bool stopped_ = false;
+};
+
+}  // namespace shadelab::server

@@ -1,0 +1,89 @@
+#pragma once
+/// \file
+/// The one bounded queue that feeds the worker threads. Synchronous routes and jobs both submit
+/// here; a full queue refuses at once (the route answers 503 + Retry-After), it never waits.
+/// A watchdog cancels work past its deadline cooperatively (through its RunControl).
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstddef>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "core/common/run_control.h"
+
+namespace shadelab::server {
+
+/// One unit of work. `run` executes on a worker thread; it must poll `control` (the Task does)
+/// and read `timed_out()` to tell a deadline from a cancel.
+class WorkItem {
+public:
+    using Clock = std::chrono::steady_clock;
+    WorkItem(Clock::time_point deadline, std::function<void(WorkItem&)> run)
+        : deadline_(deadline), run_(std::move(run)) {}
+
+    core::RunControl& control() noexcept { return control_; }
+    [[nodiscard]] Clock::time_point deadline() const noexcept { return deadline_; }
+    /// True once the watchdog (or the worker, for an item dequeued late) hit the deadline.
+    [[nodiscard]] bool timed_out() const noexcept { return timed_out_.load(); }
+    void mark_timed_out() noexcept {
+        timed_out_.store(true);
+        control_.request_cancel();
+    }
+    void run() { run_(*this); }
+
+private:
+    core::RunControl control_;
+    Clock::time_point deadline_;
+    std::atomic<bool> timed_out_{false};
+    std::function<void(WorkItem&)> run_;
+};
+
+class WorkQueue {
+public:
+    /// Starts `workers` threads and the deadline watchdog. `capacity` bounds the waiting items.
+    WorkQueue(std::size_t capacity, int workers);
+    /// Runs close() and join().
+    ~WorkQueue();
+    WorkQueue(const WorkQueue&) = delete;
+    WorkQueue& operator=(const WorkQueue&) = delete;
+
+    /// Queues `item`; false (and nothing queued) when the queue is full or closed.
+    [[nodiscard]] bool try_submit(std::shared_ptr<WorkItem> item);
+    /// Takes a waiting item out of the queue (a canceled job); false when it is not waiting.
+    bool remove(const std::shared_ptr<WorkItem>& item);
+    /// Items waiting for a worker.
+    [[nodiscard]] std::size_t depth() const;
+    [[nodiscard]] std::size_t capacity() const noexcept { return capacity_; }
+    [[nodiscard]] bool full() const { return depth() >= capacity_; }
+    /// Items being run now.
+    [[nodiscard]] std::size_t running() const;
+    /// Nothing waiting and nothing running.
+    [[nodiscard]] bool idle() const;
+    /// Refuses new items; queued ones still run.
+    void close();
+    /// close(), lets the queued items run, then stops and joins the threads.
+    void join();
+
+private:
+    void worker_loop();
+    void watchdog_loop();
+
+    const std::size_t capacity_;
+    mutable std::mutex mutex_;
+    std::condition_variable work_ready_;
+    std::condition_variable watchdog_wake_;
+    std::deque<std::shared_ptr<WorkItem>> queue_;
+    std::vector<std::shared_ptr<WorkItem>> running_;
+    bool closed_ = false;
+    bool stopping_ = false;
+    std::vector<std::thread> workers_;
+    std::thread watchdog_;
+};
+
+}  // namespace shadelab::server

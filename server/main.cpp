@@ -24,7 +24,7 @@ int serve(shadelab::server::ServerConfig config) {
         return 1;
     }
     // One line before any access-log line: scripts read the port from it (`--port 0`).
-    const nlohmann::json line = {{"event", "listening"},
+    const nlohmann::ordered_json line = {{"event", "listening"},
                                  {"address", server.host()},
                                  {"port", server.port()},
                                  {"version", std::string(shadelab::api::renderer_version())}};

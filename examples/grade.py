@@ -168,11 +168,16 @@ DIAGNOSIS_WORDS = {
 }
 
 
-def fmt_number(value):
+def fmt_number(value, digits=4):
     if isinstance(value, (int, float)):
-        text = f"{value:.4f}".rstrip("0").rstrip(".")
+        text = f"{value:.{digits}f}".rstrip("0").rstrip(".")
         return "0" if text in ("-0", "") else text
     return json.dumps(value)
+
+
+def short_name(test_name):
+    """'Problem 1.1: Rotate ...' -> 'Problem 1.1'."""
+    return test_name.split(":")[0]
 
 
 def describe_pointer(pointer):
@@ -338,13 +343,13 @@ def grade_scene(client, scene, student_dir, student_out):
         return test_entry(name, points, points,
                           f"Matches the reference (largest difference "
                           f"{fmt_number(result.get('max_error'))}, "
-                          f"{fmt_number(result.get('percent_failed'))}% of the pixels over "
+                          f"{fmt_number(result.get('percent_failed'), 2)}% of the pixels over "
                           f"the threshold)."), []
 
     threshold = result.get("threshold", options.get("threshold", 0.02))
     allowed = result.get("fail_percent", options.get("fail_percent", 0.5))
     lines = [f"Your image does not match the reference: "
-             f"{fmt_number(result.get('percent_failed'))}% of the pixels differ by more than "
+             f"{fmt_number(result.get('percent_failed'), 2)}% of the pixels differ by more than "
              f"{fmt_number(threshold)} (at most {fmt_number(allowed)}% may)."]
     where = result.get("max_error_pixel")
     if where:
@@ -421,7 +426,7 @@ def grade_student(client, assignment, items, student_dir, student_out):
     lost = [t for t in tests if t["score"] < t["max_score"]]
     summary = f"{fmt_number(score)} of {fmt_number(max_score)} points."
     if lost:
-        summary += " Points were lost on: " + ", ".join(t["name"] for t in lost) + "."
+        summary += " Points were lost on: " + ", ".join(short_name(t["name"]) for t in lost) + "."
     results = {
         "score": score,
         "output": summary,
@@ -438,7 +443,8 @@ def grade_student(client, assignment, items, student_dir, student_out):
 def write_summary(out_dir, rows, test_names):
     with open(os.path.join(out_dir, "summary.csv"), "w", newline="", encoding="utf-8") as f:
         writer = csv.writer(f)
-        writer.writerow(["student"] + test_names + ["score", "max_score"])
+        writer.writerow(["student"] + [short_name(n) for n in test_names] +
+                        ["score", "max_score"])
         for student, results in rows:
             by_name = {t["name"]: t["score"] for t in results["tests"]}
             max_score = sum(t["max_score"] for t in results["tests"])
@@ -446,21 +452,22 @@ def write_summary(out_dir, rows, test_names):
                             [fmt_number(results["score"]), fmt_number(max_score)])
 
     # The same table for people, on stdout.
-    short = [n.split(":")[0] for n in test_names]
-    width = max([len("student")] + [len(s) for s, _ in rows])
-    header = f"{'student':<{width}}  " + "  ".join(f"{s:>11}" for s in short) + "   total"
-    print(header)
-    print("-" * len(header))
+    table = [["student"] + [short_name(n) for n in test_names] + ["total"]]
     for student, results in rows:
         by_name = {t["name"]: t for t in results["tests"]}
-        cells = []
+        cells = [student]
         for n in test_names:
             t = by_name.get(n)
-            cells.append(f"{fmt_number(t['score']) + '/' + fmt_number(t['max_score']):>11}"
-                         if t else f"{'-':>11}")
+            cells.append(f"{fmt_number(t['score'])}/{fmt_number(t['max_score'])}" if t else "-")
         max_score = sum(t["max_score"] for t in results["tests"])
-        print(f"{student:<{width}}  " + "  ".join(cells) +
-              f"   {fmt_number(results['score'])}/{fmt_number(max_score)}")
+        cells.append(f"{fmt_number(results['score'])}/{fmt_number(max_score)}")
+        table.append(cells)
+    widths = [max(len(r[i]) for r in table) for i in range(len(table[0]))]
+    for k, r in enumerate(table):
+        print("  ".join(c.ljust(widths[0]) if i == 0 else c.rjust(widths[i])
+                        for i, c in enumerate(r)))
+        if k == 0:
+            print("-" * (sum(widths) + 2 * (len(widths) - 1)))
 
 
 def main(argv=None):

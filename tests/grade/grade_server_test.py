@@ -119,7 +119,7 @@ class GradeSample(unittest.TestCase):
             f.write(b"this is a JPEG, honest")
 
         cls.out = os.path.join(cls.tmp, "out")
-        cls.run = subprocess.run(
+        cls.grading = subprocess.run(
             [sys.executable, cls.grade_py, "--url", cls.server.url, "--assignment",
              cls.assignment_path, "--submissions", subs, "--out", cls.out],
             capture_output=True, text=True, timeout=300)
@@ -133,12 +133,12 @@ class GradeSample(unittest.TestCase):
         with open(os.path.join(self.out, student, "results.json"), encoding="utf-8") as f:
             return json.load(f)
 
-    def tests_by_id(self, student):
+    def scores_by_id(self, student):
         return {t["name"].split(":")[0]: t for t in self.results(student)["tests"]}
 
     def test_grading_succeeded(self):
-        self.assertEqual(self.run.returncode, 0, self.run.stderr)
-        self.assertIn("perfect", self.run.stdout)  # the summary table
+        self.assertEqual(self.grading.returncode, 0, self.grading.stderr)
+        self.assertIn("perfect", self.grading.stdout)  # the summary table
         with open(os.path.join(self.out, "summary.csv"), encoding="utf-8") as f:
             rows = f.read().splitlines()
         self.assertEqual(len(rows), 4)  # header + three students
@@ -155,7 +155,7 @@ class GradeSample(unittest.TestCase):
     def test_typical_mistakes_lose_exactly_their_points(self):
         results = self.results("typical_mistakes")
         self.assertEqual(results["score"], 4)
-        tests = self.tests_by_id("typical_mistakes")
+        tests = self.scores_by_id("typical_mistakes")
         lost = {k for k, t in tests.items() if t["score"] < t["max_score"]}
         self.assertEqual(lost, {"Problem 1.1", "Problem 1.2", "Image phong_sphere"})
         self.assertEqual(tests["Problem 1.3"]["score"], 2)
@@ -180,7 +180,7 @@ class GradeSample(unittest.TestCase):
                                                     "phong_sphere_diff.png")))
 
     def test_broken_work_gets_zero_with_the_reason(self):
-        tests = self.tests_by_id("careless")
+        tests = self.scores_by_id("careless")
         self.assertEqual(tests["Problem 1.1"]["score"], 0)
         self.assertIn("could not be read", tests["Problem 1.1"]["output"])
         self.assertIn("row 2, column 3 of the matrix", tests["Problem 1.1"]["output"])

@@ -202,6 +202,18 @@ def describe_pointer(pointer):
     return pointer
 
 
+def resolve_pointer(document, pointer):
+    """The value at a JSON pointer (RFC 6901) in `document`, or None."""
+    value = document
+    for token in pointer.strip("/").split("/") if pointer else []:
+        token = token.replace("~1", "/").replace("~0", "~")
+        try:
+            value = value[int(token)] if isinstance(value, list) else value[token]
+        except (KeyError, IndexError, ValueError, TypeError):
+            return None
+    return value
+
+
 def problem_messages(problem):
     """The field errors of a problem+json body as readable lines."""
     if not isinstance(problem, dict):
@@ -267,7 +279,12 @@ def grade_problem(client, assignment, item, answers, answers_error):
     status, result = client.call("POST", "/v1/check", body)
     if status in (400, 413, 422) and blames(result, ("/answer",)):
         lines = [f"Your answer to problem {item['id']} could not be read:"]
-        lines += ["  - " + m for m in problem_messages(result)]
+        for error in result.get("errors") or []:
+            pointer = str(error.get("pointer", ""))
+            wrote = resolve_pointer(body, pointer)
+            lines.append(f"  - {describe_pointer(pointer)}"
+                         + (f" (you wrote {json.dumps(wrote)})" if wrote is not None else "")
+                         + f": {error.get('message', '')}")
         lines.append("Write each entry as a number or an expression such as \"sqrt(3)/2\", "
                      "the matrix as 4 rows of 4 entries and the point as [x, y, z].")
         return test_entry(name, 0.0, points, "\n".join(lines)), ["unreadable"]

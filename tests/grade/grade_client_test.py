@@ -201,7 +201,8 @@ class ReportTest(unittest.TestCase):
         test = results["tests"][0]
         self.assertEqual(test["score"], 0)
         self.assertIn("could not be read", test["output"])
-        self.assertIn("row 1, column 1 of the matrix: cannot parse", test["output"])
+        self.assertIn('row 1, column 1 of the matrix (you wrote "sqr(3)"): cannot parse',
+                      test["output"])
 
     def test_missing_and_broken_answers(self):
         results, seen, _ = self.grade_one({"/v1/check": [(200, {}, OK_CHECK)]}, None)

@@ -183,7 +183,8 @@ class GradeSample(unittest.TestCase):
         tests = self.scores_by_id("careless")
         self.assertEqual(tests["Problem 1.1"]["score"], 0)
         self.assertIn("could not be read", tests["Problem 1.1"]["output"])
-        self.assertIn("row 2, column 3 of the matrix", tests["Problem 1.1"]["output"])
+        self.assertIn('row 2, column 3 of the matrix (you wrote "-sqr(3)/2")',
+                      tests["Problem 1.1"]["output"])
         self.assertEqual(tests["Problem 1.2"]["score"], 2)
         self.assertEqual(tests["Problem 1.3"]["score"], 0)
         self.assertIn("No answer to problem 1.3", tests["Problem 1.3"]["output"])

@@ -2,7 +2,6 @@
 
 #include <cstdint>
 #include <cstring>
-#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -76,11 +75,17 @@ std::optional<std::pair<long long, long long>> canvas_size(const json& request) 
     return std::nullopt;
 }
 
+/// A 422 at the candidate, with the pointer in the detail as Errors::problem() writes it.
+Problem candidate_problem(const std::string& message) {
+    Errors errors;
+    errors.add(kCandidatePointer, message);
+    return errors.problem();
+}
+
 Problem size_mismatch(int cw, int ch, long long rw, long long rh) {
-    return invalid_field(kCandidatePointer, "is a " + std::to_string(cw) + "x" +
-                                                std::to_string(ch) +
-                                                " image but the reference is " +
-                                                std::to_string(rw) + "x" + std::to_string(rh));
+    return candidate_problem("is a " + std::to_string(cw) + "x" + std::to_string(ch) +
+                             " image but the reference is " + std::to_string(rw) + "x" +
+                             std::to_string(rh));
 }
 
 class CompareTask final : public Task {
@@ -220,11 +225,9 @@ Prepared prepare_compare(const nlohmann::json& body, const Limits& limits) {
     }
     if (const std::int64_t p = reference->pixels();
         p > 0 && p != std::int64_t(candidate->width) * std::int64_t(candidate->height)) {
-        Problem mismatch = invalid_field(
-            kCandidatePointer, "is a " + std::to_string(candidate->width) + "x" +
-                                   std::to_string(candidate->height) + " image but the reference has " +
-                                   std::to_string(p) + " pixels");
-        return std::unexpected(mismatch);
+        return std::unexpected(candidate_problem(
+            "is a " + std::to_string(candidate->width) + "x" + std::to_string(candidate->height) +
+            " image but the reference has " + std::to_string(p) + " pixels"));
     }
 
     return std::make_unique<CompareTask>(std::move(reference), std::move(*candidate), options);

@@ -235,6 +235,7 @@ TEST(CompareRequest, WrongSizeIs422BeforeRunning) {
     EXPECT_TRUE(names(p, "/candidate_png_base64")) << p.to_json().dump();
     EXPECT_NE(p.detail.find("31x24"), std::string::npos) << p.detail;
     EXPECT_NE(p.detail.find("32x24"), std::string::npos) << p.detail;
+    EXPECT_EQ(p.detail.rfind("/candidate_png_base64: ", 0), 0u) << p.detail;
     // Same pixel count, other shape.
     const Problem t = refused(compare_body(rectangle_fill(8), png64(core::Image8(kH, kW))));
     EXPECT_EQ(t.status, 422);

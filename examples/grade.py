@@ -9,6 +9,16 @@ The submissions folder holds one sub-folder per student. Each may contain
                 (entries are numbers or strings such as "sqrt(3)/2")
   <scene>.png   one PNG per scene the assignment lists (its "file")
 
+The assignment (see examples/assignment.json) lists
+  "tolerance"       per-entry tolerance of /v1/check (default 0.001);
+  "partial_credit"  false: a problem scores all or nothing; true: points x the check's score;
+  "problems"        [{"id", "name", "points", "request": <a /v1/transform body>}], and/or
+  "problem_set"     {"variant": 1, "points": 2} to fetch GET /v1/problems/rotation?variant=1;
+  "scenes"          [{"id", "name", "points", "file", "kind": "render"|"fill", "request",
+                      optional "threshold", "fail_percent", "hard_fail", "aliasing_tolerance"
+                      (passed to /v1/compare), and "mistakes": [{"code", "request_patch"
+                      (a JSON merge patch of the request), "message"}]}].
+
 Every problem is checked with POST /v1/check and every image with POST /v1/compare. For each
 student the script writes <out>/<student>/results.json in Gradescope's format (a top-level
 "score" and "tests" with name, score, max_score, status and output), a diff image for every

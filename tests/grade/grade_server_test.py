@@ -24,6 +24,7 @@ import subprocess
 import sys
 import tempfile
 import threading
+import time
 import unittest
 import urllib.request
 import zlib
@@ -205,11 +206,26 @@ class GradeSample(unittest.TestCase):
             self.assertEqual(mine["request"], theirs["request"], mine["id"])
 
     def test_server_logged_every_grading_request(self):
-        # The access log lines after "listening": one JSON object per request.
-        records = [json.loads(line) for line in self.server.log[1:] if line.strip()]
-        paths = [str(r.get("target") or r.get("path") or r.get("route") or "") for r in records]
-        self.assertGreaterEqual(sum("/v1/compare" in p for p in paths), 6)
-        self.assertGreaterEqual(sum("/v1/check" in p for p in paths), 5)
+        # One JSON access-log line per request after "listening". grade.py made exactly 7
+        # compares (2 per student, plus the Gouraud guess for typical_mistakes; careless's two
+        # were 422s) and 8 checks (careless left 1.3 out; its 1.1 was a 422).
+        def counts():
+            records = [json.loads(line) for line in list(self.server.log)[1:] if line.strip()]
+            out = {}
+            for r in records:
+                key = (r.get("path"), r.get("status"))
+                out[key] = out.get(key, 0) + 1
+            return out
+        expected = {("/v1/compare", 200): 5, ("/v1/compare", 422): 2,
+                    ("/v1/check", 200): 7, ("/v1/check", 422): 1}
+        deadline = time.monotonic() + 10
+        while time.monotonic() < deadline:  # the last lines may still be on their way
+            if all(counts().get(k, 0) >= v for k, v in expected.items()):
+                break
+            time.sleep(0.1)
+        got = counts()
+        for key, value in expected.items():
+            self.assertEqual(got.get(key, 0), value, f"{key}: {got}")
 
 
 def main():

@@ -53,6 +53,26 @@ std::expected<core::Image8, Problem> decode_png(std::span<const std::uint8_t> by
                                          pointer));
     }
 
+    // Walk the chunks to IEND (length, type, data, CRC each). A file cut short is refused here:
+    // libpng reports a read past the end by longjmp through OIIO's reader, which skips
+    // destructors and leaks the error message, once per request.
+    {
+        std::size_t off = 8;
+        bool complete = false;
+        while (bytes.size() - off >= 12) {
+            const std::uint32_t len = be32(off);
+            if (len > 0x7FFFFFFFu || bytes.size() - off - 12 < len) break;
+            const bool is_iend = std::memcmp(bytes.data() + off + 4, "IEND", 4) == 0;
+            off += 12 + std::size_t(len);
+            if (is_iend) {
+                complete = true;
+                break;
+            }
+        }
+        if (!complete)
+            return std::unexpected(invalid_field(pointer, "is a truncated PNG (no IEND chunk)"));
+    }
+
     OIIO::Filesystem::IOMemReader proxy(const_cast<std::uint8_t*>(bytes.data()), bytes.size());
     auto in = OIIO::ImageInput::create("png");
     if (!in) return std::unexpected(invalid_field(pointer, "cannot be decoded (no PNG reader)"));

@@ -261,6 +261,33 @@ TEST(CompareRequest, BrokenCandidatesAre422) {
     EXPECT_TRUE(names(refused(body), "/candidate_png_base64"));
 }
 
+TEST(CompareRequest, MangledCandidatesAreRefusedOrCompared) {
+    // Random truncations and byte flips of a valid candidate: each is a 422 naming the
+    // candidate, or (when the damage is in an ancillary spot) a PNG that compares; never a
+    // crash, a hang, or a leak (run under ASan).
+    const auto png = encode_png(rectangle_image(8));
+    std::mt19937 rng(11);
+    for (int trial = 0; trial < 300; ++trial) {
+        std::vector<std::uint8_t> bytes = png;
+        if (trial % 3 == 0) {
+            bytes.resize(rng() % bytes.size());
+        } else {
+            for (int k = 0; k < 1 + trial % 4; ++k)
+                bytes[rng() % bytes.size()] ^= static_cast<std::uint8_t>(1 + rng() % 255);
+        }
+        auto task = prepare(Kind::kCompare, compare_body(rectangle_fill(8), base64_encode(bytes)),
+                            Limits{});
+        if (!task) {
+            EXPECT_TRUE(task.error().status == 422 || task.error().status == 413)
+                << task.error().to_json().dump();
+            EXPECT_TRUE(names(task.error(), "/candidate_png_base64"));
+            continue;
+        }
+        core::RunControl control;
+        EXPECT_TRUE((*task)->run(control).has_value());
+    }
+}
+
 TEST(CompareRequest, DecompressionBombIsRefusedFromItsHeader) {
     // An 8x8 PNG whose IHDR claims 100000 x 100000: refused (413) before any pixel is inflated.
     auto png = encode_png(core::Image8(8, 8));
@@ -288,6 +315,11 @@ TEST(CompareRequest, InnerRequestErrorsPointUnderRequest) {
     EXPECT_TRUE(names(p, "/request/width")) << p.to_json().dump();
     EXPECT_TRUE(names(p, "/request/shadng")) << p.to_json().dump();
     EXPECT_EQ(p.detail.rfind("/request/", 0), 0u) << p.detail;
+    json huge = rectangle_fill(8);
+    huge["width"] = 100000;  // over the limits: the inner 413 stays a 413
+    const Problem big = refused(compare_body(huge, png64(rectangle_image(8))));
+    EXPECT_EQ(big.status, 413) << big.to_json().dump();
+    EXPECT_TRUE(names(big, "/request/width")) << big.to_json().dump();
     const Problem q = refused(compare_body(json::array(), png64(rectangle_image(8))));
     EXPECT_TRUE(names(q, "/request")) << q.to_json().dump();
 }

@@ -35,3 +35,4 @@ add_subdirectory(api/transform)
 add_subdirectory(api/compare)
 add_subdirectory(server)           # HTTP service issue
 add_subdirectory(grade)            # grading issue: examples/grade.py end to end
+add_subdirectory(golden/render)    # renderer issue: golden images of examples/render

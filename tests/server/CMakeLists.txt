@@ -1,1 +1,17 @@
-# Tests of server: shadelab_test(NAME ... LABEL ... SOURCES ...)
+# Tests of server: in-process servers on ephemeral loopback ports, a real HTTP client, and the
+# binary as a child process for signals.
+add_library(shadelab_server_test_support STATIC test_client.cpp)
+target_link_libraries(shadelab_server_test_support PUBLIC shadelab::server PRIVATE shadelab_warnings)
+
+shadelab_test(NAME server_test LABEL server SOURCES
+  router_test.cpp
+  server_test.cpp
+  jobs_test.cpp
+  openapi_test.cpp
+  hostile_test.cpp
+  LIBS shadelab_server_test_support OpenImageIO::OpenImageIO)
+
+shadelab_test(NAME server_process_test LABEL server SOURCES process_test.cpp
+  LIBS shadelab_server_test_support)
+target_compile_definitions(server_process_test PRIVATE SHADELAB_EXE="$<TARGET_FILE:shadelab>")
+add_dependencies(server_process_test shadelab)

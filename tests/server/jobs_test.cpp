@@ -1,0 +1,311 @@
+// Jobs (POST /v1/jobs and /v1/jobs/{id}...) against the real server: the status body, progress,
+// Retry-After, result, 409s, cancel of queued and running work, DELETE, TTL and memory-cap
+// eviction, Idempotency-Key, and async result == synchronous answer.
+#include "server/server.h"
+
+#include <regex>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "tests/server/test_client.h"
+
+namespace shadelab::server {
+namespace {
+
+using testing::Client;
+using testing::Gate;
+using testing::Reply;
+using testing::RunningServer;
+
+ServerConfig config_with(std::shared_ptr<Gate> gate) {
+    ServerConfig c = testing::test_config();
+    c.prepare = testing::test_prepare(std::move(gate));
+    return c;
+}
+
+std::string job_body(const std::string& kind, const std::string& request) {
+    return R"({"kind":")" + kind + R"(","request":)" + request + "}";
+}
+
+bool is_rfc3339_utc(const nlohmann::json& v) {
+    static const std::regex kPattern(R"(\d{4}-\d{2}-\d{2}T\d{2}:\d{2}:\d{2}(\.\d+)?Z)");
+    return v.is_string() && std::regex_match(v.get<std::string>(), kPattern);
+}
+
+class JobsTest : public ::testing::Test {
+protected:
+    std::shared_ptr<Gate> gate_ = std::make_shared<Gate>();
+    RunningServer server_{config_with(gate_)};
+    Client client_{server_.port()};
+
+    std::string submit(const std::string& kind, const std::string& request,
+                       const testing::Headers& headers = {}) {
+        const Reply r = client_.post("/v1/jobs", job_body(kind, request), headers);
+        EXPECT_EQ(r.status, 202) << r.body;
+        return r.json().value("id", "");
+    }
+    void TearDown() override { gate_->open(); }
+};
+
+TEST_F(JobsTest, SubmitAnswers202WithLocationAndTheStatusBody) {
+    const Reply r = client_.post("/v1/jobs", job_body("fill", R"({"test":"gate"})"));
+    ASSERT_EQ(r.status, 202) << r.body;
+    const auto j = r.json();
+    const std::string id = j["id"];
+    EXPECT_EQ(r.header("location"), "/v1/jobs/" + id);
+    EXPECT_EQ(j["kind"], "fill");
+    EXPECT_TRUE(j["status"] == "queued" || j["status"] == "running");
+    for (const char* key : {"id", "kind", "status", "progress", "created_at", "started_at",
+                            "finished_at", "error", "result_url"})
+        EXPECT_TRUE(j.contains(key)) << key;
+    EXPECT_TRUE(is_rfc3339_utc(j["created_at"])) << j;
+    EXPECT_TRUE(j["finished_at"].is_null());
+    EXPECT_TRUE(j["error"].is_null());
+    EXPECT_TRUE(j["result_url"].is_null());
+    EXPECT_EQ(r.header("retry-after"), "1");
+}
+
+TEST_F(JobsTest, RunningJobReportsProgressAndRetryAfterThenSucceeds) {
+    const std::string id = submit("fill", R"({"test":"gate"})");
+    ASSERT_TRUE(gate_->wait_for_waiters(1));
+    Reply r = client_.get("/v1/jobs/" + id);
+    ASSERT_EQ(r.status, 200);
+    EXPECT_EQ(r.json()["status"], "running");
+    EXPECT_DOUBLE_EQ(r.json()["progress"].get<double>(), 0.5);
+    EXPECT_TRUE(is_rfc3339_utc(r.json()["started_at"]));
+    EXPECT_EQ(r.header("retry-after"), "1");
+    // Result before it is done: 409.
+    const Reply early = client_.get("/v1/jobs/" + id + "/result");
+    EXPECT_EQ(early.status, 409);
+    EXPECT_EQ(early.header("content-type"), "application/problem+json");
+
+    gate_->open();
+    const auto done = testing::wait_for_job(client_, id, {"succeeded", "failed"});
+    ASSERT_EQ(done["status"], "succeeded") << done;
+    EXPECT_EQ(done["progress"], 1.0);
+    EXPECT_EQ(done["result_url"], "/v1/jobs/" + id + "/result");
+    EXPECT_TRUE(is_rfc3339_utc(done["finished_at"]));
+    EXPECT_LE(done["created_at"].get<std::string>(), done["started_at"].get<std::string>());
+    EXPECT_LE(done["started_at"].get<std::string>(), done["finished_at"].get<std::string>());
+    r = client_.get("/v1/jobs/" + id);
+    EXPECT_FALSE(r.has("retry-after"));
+    const Reply result = client_.get("/v1/jobs/" + id + "/result");
+    EXPECT_EQ(result.status, 200);
+    EXPECT_EQ(result.header("content-type"), "image/png");
+}
+
+TEST_F(JobsTest, AsyncResultEqualsTheSyncAnswerByteForByteWithTheSameEtag) {
+    for (const std::string kind : {"fill", "render"}) {
+        const std::string request = R"({"test":"image","width":17,"height":9})";
+        const Reply sync = client_.post("/v1/" + kind, request);
+        ASSERT_EQ(sync.status, 200);
+        const std::string id = submit(kind, R"({ "height": 9, "width": 17, "test": "image" })");
+        ASSERT_EQ(testing::wait_for_job(client_, id, {"succeeded", "failed"})["status"],
+                  "succeeded");
+        const Reply result = client_.get("/v1/jobs/" + id + "/result");
+        ASSERT_EQ(result.status, 200);
+        EXPECT_EQ(result.body, sync.body);
+        EXPECT_EQ(result.header("etag"), sync.header("etag"));
+        // If-None-Match: 304 without a body, with the tag; weak form and lists match too.
+        for (const std::string inm : {sync.header("etag"), "W/" + sync.header("etag"),
+                                      "\"other\", " + sync.header("etag"), std::string("*")}) {
+            const Reply cached =
+                client_.get("/v1/jobs/" + id + "/result", {{"If-None-Match", inm}});
+            EXPECT_EQ(cached.status, 304) << inm;
+            EXPECT_TRUE(cached.body.empty());
+            EXPECT_EQ(cached.header("etag"), sync.header("etag"));
+        }
+        EXPECT_EQ(client_.get("/v1/jobs/" + id + "/result", {{"If-None-Match", "\"nope\""}}).status,
+                  200);
+        // The JSON envelope of the job equals the synchronous envelope's image.
+        const Reply env = client_.get("/v1/jobs/" + id + "/result", {{"Accept", "application/json"}});
+        const Reply sync_env = client_.post("/v1/" + kind, request, {{"Accept", "application/json"}});
+        EXPECT_EQ(env.json()["png_base64"], sync_env.json()["png_base64"]);
+        EXPECT_EQ(env.header("etag"), sync_env.header("etag"));
+    }
+}
+
+TEST_F(JobsTest, JsonJobResultIsTheDocument) {
+    const std::string id = submit("check", R"({"test":"doc"})");
+    ASSERT_EQ(testing::wait_for_job(client_, id, {"succeeded"})["status"], "succeeded");
+    const Reply result = client_.get("/v1/jobs/" + id + "/result");
+    EXPECT_EQ(result.status, 200);
+    EXPECT_EQ(result.json(), client_.post("/v1/check", R"({"test":"doc"})").json());
+}
+
+TEST_F(JobsTest, InvalidJobIs422AtOnceNotAFailedJob) {
+    Reply r = client_.post("/v1/jobs", job_body("fill", R"({"test":"image","width":0})"));
+    EXPECT_EQ(r.status, 422);
+    ASSERT_FALSE(r.json()["errors"].empty());
+    EXPECT_EQ(r.json()["errors"][0]["pointer"], "/request/width");
+    r = client_.post("/v1/jobs", R"({"kind":"paint","request":{}})");
+    EXPECT_EQ(r.status, 422);
+    EXPECT_EQ(r.json()["errors"][0]["pointer"], "/kind");
+    r = client_.post("/v1/jobs", R"({"kind":"fill"})");
+    EXPECT_EQ(r.status, 422);
+    EXPECT_EQ(r.json()["errors"][0]["pointer"], "/request");
+    r = client_.post("/v1/jobs", R"({"kind":"fill","request":{"test":"doc"},"priority":1})");
+    EXPECT_EQ(r.status, 422);
+    EXPECT_EQ(r.json()["errors"][0]["pointer"], "/priority");
+    EXPECT_EQ(client_.post("/v1/jobs", "[1,2]").status, 422);
+    EXPECT_EQ(client_.post("/v1/jobs", "{").status, 400);
+    EXPECT_EQ(client_.post("/v1/jobs", "{}", {{"Content-Type", "text/plain"}}).status, 415);
+    // Nothing was created.
+    const std::string metrics = client_.get("/metrics").body;
+    EXPECT_NE(metrics.find("shadelab_jobs{state=\"failed\"} 0"), std::string::npos);
+}
+
+TEST_F(JobsTest, UnknownJobIs404Everywhere) {
+    for (const Reply& r :
+         {client_.get("/v1/jobs/deadbeef"), client_.get("/v1/jobs/deadbeef/result"),
+          client_.post("/v1/jobs/deadbeef/cancel", ""),
+          client_.request(http::verb::delete_, "/v1/jobs/deadbeef")}) {
+        EXPECT_EQ(r.status, 404);
+        EXPECT_EQ(r.header("content-type"), "application/problem+json");
+    }
+}
+
+TEST_F(JobsTest, CancelRunningJobStopsItAndFreesTheWorker) {
+    ServerConfig c = config_with(gate_);
+    c.workers = 1;
+    RunningServer one(std::move(c));
+    Client k(one.port());
+    const std::string id = k.post("/v1/jobs", job_body("render", R"({"test":"gate"})")).json()["id"];
+    ASSERT_TRUE(gate_->wait_for_waiters(1));
+    const Reply canceled = k.post("/v1/jobs/" + id + "/cancel", "");
+    ASSERT_EQ(canceled.status, 200) << canceled.body;
+    EXPECT_EQ(canceled.json()["status"], "canceled");
+    EXPECT_TRUE(is_rfc3339_utc(canceled.json()["finished_at"]));
+    // The task saw the cancel (the gate is still closed) and the worker is free.
+    ASSERT_TRUE(gate_->wait_for_no_waiters());
+    EXPECT_EQ(k.post("/v1/transform", R"({"test":"doc"})").status, 200);
+    EXPECT_EQ(k.get("/v1/jobs/" + id).json()["status"], "canceled");
+    EXPECT_EQ(k.get("/v1/jobs/" + id + "/result").status, 409);
+    // Cancel of a finished job: 409, the status resource tells what happened.
+    EXPECT_EQ(k.post("/v1/jobs/" + id + "/cancel", "").status, 409);
+}
+
+TEST_F(JobsTest, CancelQueuedJobFreesItsQueueSlot) {
+    ServerConfig c = config_with(gate_);
+    c.workers = 1;
+    c.queue_depth = 1;
+    RunningServer one(std::move(c));
+    Client k(one.port());
+    const std::string running =
+        k.post("/v1/jobs", job_body("render", R"({"test":"gate"})")).json()["id"];
+    ASSERT_TRUE(gate_->wait_for_waiters(1));
+    const std::string queued =
+        k.post("/v1/jobs", job_body("render", R"({"test":"gate"})")).json()["id"];
+    EXPECT_EQ(k.get("/v1/jobs/" + queued).json()["status"], "queued");
+    EXPECT_EQ(k.get("/v1/jobs/" + queued).json()["progress"], 0.0);
+    EXPECT_EQ(k.post("/v1/jobs", job_body("render", R"({"test":"gate"})")).status, 503);
+    EXPECT_EQ(k.post("/v1/jobs/" + queued + "/cancel", "").json()["status"], "canceled");
+    // The slot is free at once.
+    const Reply next = k.post("/v1/jobs", job_body("check", R"({"test":"doc"})"));
+    EXPECT_EQ(next.status, 202);
+    gate_->open();
+    EXPECT_EQ(testing::wait_for_job(k, running, {"succeeded"})["status"], "succeeded");
+    EXPECT_EQ(testing::wait_for_job(k, next.json()["id"], {"succeeded"})["status"], "succeeded");
+    EXPECT_EQ(gate_->started(), 1);  // the canceled queued job never ran
+}
+
+TEST_F(JobsTest, DeleteForgetsAFinishedJobAnd409sARunningOne) {
+    const std::string id = submit("fill", R"({"test":"gate"})");
+    ASSERT_TRUE(gate_->wait_for_waiters(1));
+    EXPECT_EQ(client_.request(http::verb::delete_, "/v1/jobs/" + id).status, 409);
+    gate_->open();
+    ASSERT_EQ(testing::wait_for_job(client_, id, {"succeeded"})["status"], "succeeded");
+    EXPECT_EQ(client_.request(http::verb::delete_, "/v1/jobs/" + id).status, 204);
+    EXPECT_EQ(client_.get("/v1/jobs/" + id).status, 404);
+    EXPECT_EQ(client_.get("/v1/jobs/" + id + "/result").status, 404);
+    EXPECT_EQ(client_.request(http::verb::delete_, "/v1/jobs/" + id).status, 404);
+}
+
+TEST_F(JobsTest, JobPastItsDeadlineFailsWith504Problem) {
+    ServerConfig c = config_with(gate_);
+    c.job_deadline = std::chrono::milliseconds(150);
+    RunningServer strict(std::move(c));
+    Client k(strict.port());
+    const std::string id = k.post("/v1/jobs", job_body("render", R"({"test":"gate"})")).json()["id"];
+    const auto j = testing::wait_for_job(k, id, {"failed", "succeeded", "canceled"});
+    EXPECT_EQ(j["status"], "failed");
+    EXPECT_EQ(j["error"]["status"], 504);
+    EXPECT_EQ(k.get("/v1/jobs/" + id + "/result").status, 409);
+}
+
+TEST_F(JobsTest, FinishedJobsExpireAfterTheTtl) {
+    ServerConfig c = config_with(gate_);
+    c.job_ttl = std::chrono::milliseconds(300);
+    RunningServer brief(std::move(c));
+    Client k(brief.port());
+    const std::string id = k.post("/v1/jobs", job_body("check", R"({"test":"doc"})")).json()["id"];
+    ASSERT_EQ(testing::wait_for_job(k, id, {"succeeded"})["status"], "succeeded");
+    EXPECT_EQ(k.get("/v1/jobs/" + id + "/result").status, 200);
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    EXPECT_EQ(k.get("/v1/jobs/" + id).status, 404);
+    EXPECT_EQ(k.get("/v1/jobs/" + id + "/result").status, 404);
+}
+
+TEST_F(JobsTest, MemoryCapEvictsTheOldestFinishedFirst) {
+    ServerConfig c = config_with(gate_);
+    c.workers = 1;  // jobs finish in submission order
+    // Each 64x64 gradient PNG is a few KiB; the cap holds about two of them.
+    const std::string request = R"({"test":"image","width":64,"height":64})";
+    {
+        RunningServer probe(config_with(gate_));
+        Client p(probe.port());
+        const std::size_t one = p.post("/v1/fill?png_compression=0", request).body.size();
+        c.job_memory = 2 * (one + 1024) + 100;
+    }
+    RunningServer capped(std::move(c));
+    Client k(capped.port());
+    std::vector<std::string> ids;
+    for (int i = 0; i < 4; ++i) {
+        const std::string body =
+            R"({"kind":"fill","request":{"test":"image","width":64,"height":)" +
+            std::to_string(64 - i) + "}}";
+        ids.push_back(k.post("/v1/jobs?png_compression=0", body).json()["id"]);
+        ASSERT_EQ(testing::wait_for_job(k, ids.back(), {"succeeded"})["status"], "succeeded");
+    }
+    EXPECT_EQ(k.get("/v1/jobs/" + ids[0]).status, 404);
+    EXPECT_EQ(k.get("/v1/jobs/" + ids[1]).status, 404);
+    EXPECT_EQ(k.get("/v1/jobs/" + ids[2]).status, 200);
+    EXPECT_EQ(k.get("/v1/jobs/" + ids[3] + "/result").status, 200);
+}
+
+TEST_F(JobsTest, IdempotencyKeyReturnsTheSameJobForTheSameBody) {
+    const testing::Headers key = {{"Idempotency-Key", "lab-3-student-17"}};
+    const Reply first = client_.post("/v1/jobs", job_body("check", R"({"test":"doc"})"), key);
+    ASSERT_EQ(first.status, 202);
+    // Same request, other spelling: the same job.
+    const Reply again =
+        client_.post("/v1/jobs", R"({ "request": {"test": "doc"}, "kind": "check" })", key);
+    EXPECT_EQ(again.status, 202);
+    EXPECT_EQ(again.json()["id"], first.json()["id"]);
+    EXPECT_EQ(again.header("location"), first.header("location"));
+    // Same key, other body: 422.
+    const Reply other = client_.post("/v1/jobs", job_body("check", R"({"test":"gate"})"), key);
+    EXPECT_EQ(other.status, 422);
+    EXPECT_EQ(other.header("content-type"), "application/problem+json");
+    // Another key: another job.
+    const Reply fresh = client_.post("/v1/jobs", job_body("check", R"({"test":"doc"})"),
+                                     {{"Idempotency-Key", "other"}});
+    EXPECT_NE(fresh.json()["id"], first.json()["id"]);
+    // A bad key is refused.
+    EXPECT_EQ(client_.post("/v1/jobs", job_body("check", R"({"test":"doc"})"),
+                           {{"Idempotency-Key", std::string(300, 'k')}})
+                  .status,
+              400);
+}
+
+TEST_F(JobsTest, JobIdsAreUnguessable) {
+    const std::string a = submit("check", R"({"test":"doc"})");
+    const std::string b = submit("check", R"({"test":"doc"})");
+    EXPECT_EQ(a.size(), 32u);
+    EXPECT_NE(a, b);
+    EXPECT_TRUE(std::all_of(a.begin(), a.end(), [](char c) { return std::isxdigit(c); }));
+}
+
+}  // namespace
+}  // namespace shadelab::server

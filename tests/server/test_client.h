@@ -1,0 +1,121 @@
+#pragma once
+/// \file
+/// A small synchronous HTTP/1.1 client (Boost.Beast) for the server tests, and a fake Task the
+/// tests control (it blocks until released), so that workers can be held busy deterministically.
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "server/beast.h"
+#include "server/config.h"
+#include "server/server.h"
+
+namespace shadelab::server::testing {
+
+struct Reply {
+    int status = 0;
+    std::map<std::string, std::string> headers;  ///< names lower-case
+    std::string body;
+
+    [[nodiscard]] std::string header(const std::string& lower_name) const {
+        auto it = headers.find(lower_name);
+        return it == headers.end() ? std::string() : it->second;
+    }
+    [[nodiscard]] bool has(const std::string& lower_name) const {
+        return headers.contains(lower_name);
+    }
+    [[nodiscard]] nlohmann::json json() const { return nlohmann::json::parse(body); }
+};
+
+using Headers = std::vector<std::pair<std::string, std::string>>;
+
+/// One keep-alive connection to 127.0.0.1:port.
+class Client {
+public:
+    explicit Client(std::uint16_t port);
+    /// Sends one request and reads its response. A JSON Content-Type is added to a non-empty
+    /// body unless `headers` sets one.
+    Reply request(http::verb method, const std::string& target, const std::string& body = "",
+                  const Headers& headers = {});
+    Reply get(const std::string& target, const Headers& headers = {}) {
+        return request(http::verb::get, target, "", headers);
+    }
+    Reply post(const std::string& target, const std::string& body, const Headers& headers = {}) {
+        return request(http::verb::post, target, body, headers);
+    }
+    /// True when the server closed this connection (a read sees EOF).
+    bool closed_by_server(std::chrono::milliseconds wait);
+
+private:
+    net::io_context ioc_;
+    beast::tcp_stream stream_;
+    beast::flat_buffer buffer_;
+};
+
+/// Writes `bytes` on a fresh connection and reads until the server closes or `wait` passes.
+/// Returns what was read and, in `closed`, whether the server closed the connection.
+std::string raw_exchange(std::uint16_t port, const std::string& bytes,
+                         std::chrono::milliseconds wait, bool* closed = nullptr);
+
+/// Parses the first response in raw bytes (status code; 0 if none).
+int raw_status(const std::string& bytes);
+
+/// Releases every GatedTask waiting on it.
+class Gate {
+public:
+    void open();
+    /// Blocks (bounded) until `n` tasks are waiting on the gate; false on timeout.
+    bool wait_for_waiters(int n, std::chrono::milliseconds timeout = std::chrono::seconds(10));
+    /// Blocks (bounded) until no task is waiting on the gate; false on timeout.
+    bool wait_for_no_waiters(std::chrono::milliseconds timeout = std::chrono::seconds(10));
+    /// Called by the tasks.
+    void wait(core::RunControl& control, bool& canceled);
+    [[nodiscard]] int started() const;
+
+private:
+    mutable std::mutex mutex_;
+    std::condition_variable cv_;
+    bool open_ = false;
+    int waiting_ = 0;
+    int started_ = 0;
+};
+
+/// A prepare function for the tests. A body `{"test": "gate", ...}` prepares a task that blocks
+/// on `gate` (polling cancellation; progress 0.5 while blocked); `{"test": "image", "width": w,
+/// "height": h}` an image task with a deterministic gradient; `{"test":"doc"}` a JSON document.
+/// Any other body goes to api::prepare (the real kinds).
+PrepareFn test_prepare(std::shared_ptr<Gate> gate);
+
+/// The configuration of in-process tests: 127.0.0.1, ephemeral port, no access log, short
+/// timeouts.
+ServerConfig test_config();
+
+/// A Server started in the constructor, stopped in the destructor.
+class RunningServer {
+public:
+    explicit RunningServer(ServerConfig config);
+    ~RunningServer();
+    [[nodiscard]] std::uint16_t port() const { return port_; }
+    Server& server() { return *server_; }
+
+private:
+    std::unique_ptr<Server> server_;
+    std::uint16_t port_ = 0;
+};
+
+/// Polls GET /v1/jobs/{id} until its status is one of `states` (bounded); the last status body.
+nlohmann::json wait_for_job(Client& client, const std::string& id,
+                            const std::vector<std::string>& states,
+                            std::chrono::milliseconds timeout = std::chrono::seconds(10));
+
+}  // namespace shadelab::server::testing

@@ -94,8 +94,10 @@ void add_server_options(CLI::App& command, ServerConfig& c) {
         ->envname("SHADELAB_MAX_RANDOM_PROBLEMS")
         ->check(CLI::Range(1, 100'000))
         ->capture_default_str();
-    command.add_flag("!--no-access-log", c.access_log, "do not log requests on stdout")
-        ->envname("SHADELAB_NO_ACCESS_LOG");
+    command
+        .add_flag("--access-log,!--no-access-log", c.access_log,
+                  "one JSON line per request on stdout (default on)")
+        ->envname("SHADELAB_ACCESS_LOG");
 }
 
 void resolve_thread_counts(ServerConfig& c) {

@@ -96,7 +96,7 @@ TEST_F(JobsTest, RunningJobReportsProgressAndRetryAfterThenSucceeds) {
 }
 
 TEST_F(JobsTest, AsyncResultEqualsTheSyncAnswerByteForByteWithTheSameEtag) {
-    for (const std::string kind : {"fill", "render"}) {
+    for (const std::string& kind : std::vector<std::string>{"fill", "render"}) {
         const std::string request = R"({"test":"image","width":17,"height":9})";
         const Reply sync = client_.post("/v1/" + kind, request);
         ASSERT_EQ(sync.status, 200);
@@ -108,7 +108,7 @@ TEST_F(JobsTest, AsyncResultEqualsTheSyncAnswerByteForByteWithTheSameEtag) {
         EXPECT_EQ(result.body, sync.body);
         EXPECT_EQ(result.header("etag"), sync.header("etag"));
         // If-None-Match: 304 without a body, with the tag; weak form and lists match too.
-        for (const std::string inm : {sync.header("etag"), "W/" + sync.header("etag"),
+        for (const std::string& inm : {sync.header("etag"), "W/" + sync.header("etag"),
                                       "\"other\", " + sync.header("etag"), std::string("*")}) {
             const Reply cached =
                 client_.get("/v1/jobs/" + id + "/result", {{"If-None-Match", inm}});

@@ -105,7 +105,7 @@ TEST(ServeProcess, PrintsTheListeningLineThenOneJsonLogLinePerRequest) {
 
 TEST(ServeProcess, ReadsItsConfigurationFromTheEnvironment) {
     Child child({"serve"}, {"SHADELAB_PORT=0", "SHADELAB_BODY_LIMIT=100",
-                            "SHADELAB_NO_ACCESS_LOG=1"});
+                            "SHADELAB_ACCESS_LOG=0"});
     const std::uint16_t port = listening_port(child);
     testing::Client client(port);
     const auto r = client.post("/v1/transform", "{\"point\": [" + std::string(200, ' ') + "]}");

@@ -458,9 +458,13 @@ TEST_F(ServerTest, MetricsArePrometheusText) {
 }
 
 TEST_F(ServerTest, DrainRefusesNewWorkAndReportsNotReady) {
+    // While draining every answer closes its connection, and no new connection is accepted:
+    // connect both clients first.
+    Client again(server_.port());
+    ASSERT_EQ(again.get("/healthz").status, 200);
     server_.server().begin_drain();
     expect_problem(client_.get("/readyz"), 503);
-    const Reply r = client_.post("/v1/transform", R"({"test":"doc"})");
+    const Reply r = again.post("/v1/transform", R"({"test":"doc"})");
     expect_problem(r, 503);
     EXPECT_FALSE(r.header("retry-after").empty());
     EXPECT_EQ(r.header("connection"), "close");

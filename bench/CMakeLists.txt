@@ -6,6 +6,7 @@ find_package(benchmark REQUIRED)
 add_executable(bench
   fill_bench.cpp
   png_bench.cpp
+  render_bench.cpp
   transform_bench.cpp
 )
 target_link_libraries(bench PRIVATE shadelab::api benchmark::benchmark benchmark::benchmark_main

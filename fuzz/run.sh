@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer target with clang (AddressSanitizer + UBSan) and runs it for a bounded
+# time on a seed corpus made from the example requests. Usage: fuzz/run.sh [SECONDS]   (default 60)
+#
+# Compiler: clang 16 (Debian's clang-16 + libclang-rt-16-dev). libstdc++ 12 declares
+# std::expected only when __cpp_concepts >= 202002; clang 16 implements what <expected> needs
+# (P0848, conditionally trivial special members) but still reports 201907, so the macro is
+# raised for this build. Clang 14 cannot compile <expected> at all.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+seconds=${1:-60}
+cxx=${SHADELAB_FUZZ_CXX:-clang++-16}
+if ! command -v "$cxx" >/dev/null; then
+  echo "fuzz/run.sh: $cxx not found (apt-get install clang-16 libclang-rt-16-dev)" >&2
+  exit 2
+fi
+build=build/fuzz
+cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER="$cxx" \
+  -DSHADELAB_BUILD_FUZZ=ON -DSHADELAB_BUILD_TESTS=OFF -DSHADELAB_SANITIZE=address,undefined \
+  "-DCMAKE_CXX_FLAGS=-D__cpp_concepts=202002L -Wno-macro-redefined" >/dev/null
+cmake --build "$build" --target request_fuzz --parallel "${SHADELAB_JOBS:-$(nproc)}"
+
+# Seed corpus: each example request, prefixed with the byte of its kind (render 0, fill 1,
+# transform 2, check 3, compare 4).
+corpus="$build/corpus"
+mkdir -p "$corpus"
+i=0
+for f in examples/*/*.json; do
+  case "$f" in
+    *render*) k='\x00' ;; *fill*) k='\x01' ;; *transform*|*problem*) k='\x02' ;;
+    *check*) k='\x03' ;; *compare*) k='\x04' ;; *) k='\x01' ;;
+  esac
+  { printf "$k"; cat "$f"; } > "$corpus/seed_$i"
+  i=$((i + 1))
+done
+printf '\x02{"point":[10,0,10],"rotation":{"axis":"x","angle_deg":60,"through":[5,5,5]}}' > "$corpus/transform"
+printf '\x00{"width":16,"height":16,"camera":{"eye":[0,0,5],"target":[0,0,0],"up":[0,1,0]},"objects":[{"type":"sphere","segments":8}],"shading":"phong"}' > "$corpus/render"
+
+UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+  "$build/fuzz/request_fuzz" -max_total_time="$seconds" -max_len=4096 -timeout=10 \
+  -rss_limit_mb=2048 -print_final_stats=1 "$corpus"

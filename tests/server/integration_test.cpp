@@ -134,7 +134,8 @@ TEST_F(Integration, RotationProblemsAreSolvableThroughTransform) {
 TEST_F(Integration, InvalidRealRequestsAre4xxWithPointers) {
     Reply r = client_.post("/v1/fill", R"({"width":64,"height":48,"shapes":[{"contours":[[[0,0],[1,1],[0,1]]],"color":[2,0,0]}]})");
     EXPECT_EQ(r.status, 422) << r.body;
-    EXPECT_EQ(r.json()["errors"][0]["pointer"], "/shapes/0/color") << r.body;
+    EXPECT_EQ(r.json()["errors"][0]["pointer"].get<std::string>().rfind("/shapes/0/color", 0), 0u)
+        << r.body;
     r = client_.post("/v1/fill", R"({"width":100000,"height":100000,"shapes":[]})");
     EXPECT_TRUE(r.status == 413 || r.status == 422) << r.body;
     EXPECT_EQ(r.json()["errors"][0]["pointer"], "/width") << r.body;

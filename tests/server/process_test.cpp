@@ -131,5 +131,36 @@ TEST(ServeProcess, SigtermWithIdleKeepAliveConnectionsExitsPromptly) {
     EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(3));
 }
 
+TEST(ServeProcess, SigtermLetsWorkInFlightFinishThenExitsZero) {
+    Child child({"serve", "--port", "0", "--workers", "1", "--no-access-log"});
+    const std::uint16_t port = listening_port(child);
+    // A render of a second or so, synchronous, on its own connection; and a queued job.
+    const std::string render =
+        R"({"width":2048,"height":2048,"camera":{"eye":[0,0,5],"target":[0,0,0],"up":[0,1,0]},)"
+        R"("lights":[{"type":"point","position":[5,5,5],"intensity":[1,1,1]}],)"
+        R"("objects":[{"type":"sphere","radius":1.5,"segments":128}],"shading":"phong"})";
+    int sync_status = 0;
+    std::size_t sync_bytes = 0;
+    std::thread sync([&] {
+        testing::Client k(port);
+        const auto r = k.post("/v1/render", render);
+        sync_status = r.status;
+        sync_bytes = r.body.size();
+    });
+    testing::Client probe(port);
+    for (int i = 0; i < 1000; ++i) {
+        if (probe.get("/metrics").body.find("shadelab_workers_busy 1") != std::string::npos) break;
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    const auto job = probe.post("/v1/jobs", R"({"kind":"transform","request":{"point":[1,0,0],)"
+                                            R"("rotation":{"axis":"z","angle_deg":90}}})");
+    ASSERT_EQ(job.status, 202);
+    child.signal(SIGTERM);
+    sync.join();
+    EXPECT_EQ(sync_status, 200);  // the render in flight completed
+    EXPECT_GT(sync_bytes, 1000u);
+    EXPECT_EQ(child.wait_exit(std::chrono::seconds(30)), 0);
+}
+
 }  // namespace
 }  // namespace shadelab::server

@@ -4,6 +4,7 @@
 find_package(benchmark REQUIRED)
 
 add_executable(bench
+  compare_bench.cpp
   fill_bench.cpp
   png_bench.cpp
   render_bench.cpp

@@ -40,3 +40,14 @@ if(OpenCV_FOUND)
 else()
   message(STATUS "bench: OpenCV not found, comparisons skipped")
 endif()
+
+# Mesa's OSMesa is optional: when libosmesa6-dev is present, render_bench.cpp also draws its mesh
+# with llvmpipe (fixed-function GL_FLAT / GL_SMOOTH and a per-pixel GLSL shader) in this binary.
+pkg_check_modules(OSMESA QUIET IMPORTED_TARGET osmesa)
+if(OSMESA_FOUND)
+  target_compile_definitions(bench PRIVATE SHADELAB_HAVE_OSMESA)
+  target_link_libraries(bench PRIVATE PkgConfig::OSMESA)
+  message(STATUS "bench: OSMesa (llvmpipe) comparisons enabled")
+else()
+  message(STATUS "bench: OSMesa not found, llvmpipe comparisons skipped")
+endif()

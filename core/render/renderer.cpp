@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <atomic>
+#include <condition_variable>
+#include <functional>
+#include <memory>
 #include <cmath>
 #include <limits>
 #include <mutex>
@@ -25,31 +28,47 @@ constexpr std::size_t kChunkVertices = 8192;
 /// Share of the progress figure for the geometry stages; the bands take the rest.
 constexpr double kGeometryShare = 0.2;
 
-/// Runs fn(i) for i in [0, count) on `threads` threads (the caller included), dynamically
+/// Runs fn(i) for i in [0, count) on up to `threads` threads (the caller included), dynamically
 /// scheduled. The order in which indices run is not fixed, so fn must write only to storage
-/// owned by index i.
+/// owned by index i. Returns as soon as every index is done: a helper thread the scheduler has
+/// not started yet (a busy machine) is not waited for; it finds no work left and exits without
+/// touching fn, which is why the shared state lives in a shared_ptr.
 template <class F>
 void parallel_for(std::size_t count, int threads, F&& fn) {
-    std::atomic<std::size_t> next{0};
-    auto worker = [&] {
+    if (count == 0) return;
+    struct State {
+        std::atomic<std::size_t> next{0};
+        std::atomic<std::size_t> done{0};
+        std::size_t count = 0;
+        std::function<void(std::size_t)> fn;
+        std::mutex mutex;
+        std::condition_variable all_done;
+    };
+    auto state = std::make_shared<State>();
+    state->count = count;
+    state->fn = std::ref(fn);
+    auto work = [](State& s) {
         for (;;) {
-            const std::size_t i = next.fetch_add(1, std::memory_order_relaxed);
-            if (i >= count) return;
-            fn(i);
+            const std::size_t i = s.next.fetch_add(1, std::memory_order_relaxed);
+            if (i >= s.count) return;
+            s.fn(i);
+            if (s.done.fetch_add(1, std::memory_order_acq_rel) + 1 == s.count) {
+                std::lock_guard lock(s.mutex);
+                s.all_done.notify_all();
+            }
         }
     };
-    const std::size_t extra =
-        std::min(count, static_cast<std::size_t>(std::max(1, threads))) - std::min<std::size_t>(count, 1);
-    std::vector<std::jthread> pool;
-    pool.reserve(extra);
-    for (std::size_t t = 0; t < extra; ++t) pool.emplace_back(worker);
-    worker();
+    const std::size_t extra = std::min(count, static_cast<std::size_t>(std::max(1, threads))) - 1;
+    for (std::size_t t = 0; t < extra; ++t) std::thread([state, work] { work(*state); }).detach();
+    work(*state);
+    std::unique_lock lock(state->mutex);
+    state->all_done.wait(lock, [&] { return state->done.load(std::memory_order_acquire) == count; });
 }
 
 glm::dvec3 normalized_or_zero(const glm::dvec3& v) {
     const double len2 = glm::dot(v, v);
     if (!(len2 > 0.0) || !std::isfinite(len2)) return glm::dvec3(0.0);
-    return v / std::sqrt(len2);
+    return v * (1.0 / std::sqrt(len2));  // one division, not three
 }
 
 /// The scene's meshes in world space, concatenated in object order.
@@ -62,71 +81,113 @@ struct World {
     std::vector<glm::dvec3> face_normal;  ///< unit, or zero for a degenerate face
 };
 
-World build_world(const Scene& scene) {
+/// Builds the World on `threads` threads: vertices and faces in fixed chunks (each writes only
+/// its own slots, so the result is the same for any thread count); derived normals per object.
+World build_world(const Scene& scene, int threads) {
     World w;
-    std::size_t vertices = 0, indices = 0, faces = 0;
-    for (const SceneObject& o : scene.objects) {
-        vertices += o.mesh.positions.size();
-        indices += o.mesh.indices.size();
-        faces += o.mesh.face_count();
+    struct Span {
+        std::size_t vertex, index, face;  // first slots of the object
+    };
+    std::vector<Span> base(scene.objects.size() + 1);
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+        const Mesh& m = scene.objects[i].mesh;
+        base[i + 1] = {base[i].vertex + m.positions.size(), base[i].index + m.indices.size(),
+                       base[i].face + m.face_count()};
     }
-    w.position.reserve(vertices);
-    w.normal.reserve(vertices);
-    w.indices.reserve(indices);
-    w.face_offsets.reserve(faces + 1);
-    w.face_material.reserve(faces);
-    w.face_normal.reserve(faces);
-    std::vector<glm::dvec3> sum;
+    const Span total = base.back();
+    w.position.resize(total.vertex);
+    w.normal.resize(total.vertex);
+    w.indices.resize(total.index);
+    w.face_offsets.resize(total.face + 1);
+    w.face_material.resize(total.face);
+    w.face_normal.resize(total.face);
+    w.face_offsets[0] = 0;
+
+    // Per object: the linear part's cofactor matrix transforms normals (the inverse transpose
+    // times det, defined for singular matrices too; the sign of det keeps its direction).
+    struct ObjectFrame {
+        glm::dmat3 normal_from_model;
+        bool mirrored;
+    };
+    std::vector<ObjectFrame> frames;
     for (const SceneObject& o : scene.objects) {
-        const auto base = static_cast<std::uint32_t>(w.position.size());
-        const std::size_t first_face = w.face_normal.size();
         const glm::dmat4& m = o.world_from_model;
-        // Normals transform by the inverse transpose of the linear part, here its cofactor
-        // matrix (the inverse transpose times det), which exists for singular matrices too; the
-        // sign of det keeps it pointing the same way.
         const glm::dvec3 a0(m[0]), a1(m[1]), a2(m[2]);
         const double det = glm::dot(a0, glm::cross(a1, a2));
         const double sign = det < 0.0 ? -1.0 : 1.0;
-        const glm::dmat3 normal_from_model(sign * glm::cross(a1, a2), sign * glm::cross(a2, a0),
-                                           sign * glm::cross(a0, a1));
-        for (const glm::dvec3& p : o.mesh.positions) w.position.push_back(glm::dvec3(m * glm::dvec4(p, 1.0)));
+        frames.push_back({glm::dmat3(sign * glm::cross(a1, a2), sign * glm::cross(a2, a0),
+                                     sign * glm::cross(a0, a1)),
+                          det < 0.0});
+    }
+
+    // Work items: (object, chunk of its vertices or faces), in a fixed order.
+    struct Item {
+        std::size_t object, begin, end;
+    };
+    std::vector<Item> vertex_items, face_items;
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+        const Mesh& m = scene.objects[i].mesh;
+        for (std::size_t b = 0; b < m.positions.size(); b += kChunkVertices)
+            vertex_items.push_back({i, b, std::min(m.positions.size(), b + kChunkVertices)});
+        for (std::size_t b = 0; b < m.face_count(); b += kChunkFaces)
+            face_items.push_back({i, b, std::min(m.face_count(), b + kChunkFaces)});
+    }
+    parallel_for(vertex_items.size(), threads, [&](std::size_t t) {
+        const Item& it = vertex_items[t];
+        const SceneObject& o = scene.objects[it.object];
+        const std::size_t vb = base[it.object].vertex;
         const bool has_normals = !o.mesh.normals.empty();
-        bool needs_derived = !has_normals;
-        for (std::size_t v = 0; v < o.mesh.positions.size(); ++v) {
-            glm::dvec3 n(0.0);
-            if (has_normals) n = normalized_or_zero(normal_from_model * o.mesh.normals[v]);
-            needs_derived = needs_derived || n == glm::dvec3(0.0);
-            w.normal.push_back(n);
+        for (std::size_t v = it.begin; v < it.end; ++v) {
+            w.position[vb + v] = glm::dvec3(o.world_from_model * glm::dvec4(o.mesh.positions[v], 1.0));
+            w.normal[vb + v] = has_normals ? normalized_or_zero(frames[it.object].normal_from_model *
+                                                                o.mesh.normals[v])
+                                           : glm::dvec3(0.0);
         }
-        // A mirroring transform (det < 0) would turn the faces clockwise seen from outside:
-        // reverse their vertex order so they stay front faces.
-        for (std::size_t f = 0; f < o.mesh.face_count(); ++f) {
+    });
+    parallel_for(face_items.size(), threads, [&](std::size_t t) {
+        const Item& it = face_items[t];
+        const SceneObject& o = scene.objects[it.object];
+        const Span& b = base[it.object];
+        const auto vb = static_cast<std::uint32_t>(b.vertex);
+        for (std::size_t f = it.begin; f < it.end; ++f) {
             const auto face = o.mesh.face(f);
-            const std::size_t start = w.indices.size();
-            for (std::uint32_t idx : face) w.indices.push_back(base + idx);
-            if (det < 0.0) std::reverse(w.indices.begin() + static_cast<std::ptrdiff_t>(start), w.indices.end());
-            w.face_offsets.push_back(static_cast<std::uint32_t>(w.indices.size()));
-            w.face_material.push_back(o.material);
-            const std::span<const std::uint32_t> wf(w.indices.data() + start, face.size());
+            const std::size_t start = b.index + o.mesh.face_offsets[f];
+            for (std::size_t k = 0; k < face.size(); ++k) w.indices[start + k] = vb + face[k];
+            // A mirroring transform (det < 0) would turn the faces clockwise seen from outside:
+            // reverse their vertex order so they stay front faces.
+            if (frames[it.object].mirrored)
+                std::reverse(w.indices.begin() + static_cast<std::ptrdiff_t>(start),
+                             w.indices.begin() + static_cast<std::ptrdiff_t>(start + face.size()));
+            w.face_offsets[b.face + f + 1] = static_cast<std::uint32_t>(start + face.size());
+            w.face_material[b.face + f] = o.material;
             glm::dvec3 n(0.0);
-            const std::size_t count = wf.size();
+            const std::size_t count = face.size();
             for (std::size_t i = 0; i < count; ++i) {
-                const glm::dvec3& a = w.position[wf[i]];
-                const glm::dvec3& b = w.position[wf[(i + 1) % count]];
-                n.x += (a.y - b.y) * (a.z + b.z);
-                n.y += (a.z - b.z) * (a.x + b.x);
-                n.z += (a.x - b.x) * (a.y + b.y);
+                const glm::dvec3& p = w.position[w.indices[start + i]];
+                const glm::dvec3& q = w.position[w.indices[start + (i + 1) % count]];
+                n.x += (p.y - q.y) * (p.z + q.z);
+                n.y += (p.z - q.z) * (p.x + q.x);
+                n.z += (p.x - q.x) * (p.y + q.y);
             }
-            w.face_normal.push_back(normalized_or_zero(n));
+            w.face_normal[b.face + f] = normalized_or_zero(n);
         }
-        if (!needs_derived) continue;
-        // Derived vertex normals: normalized sum of the unit normals of adjacent faces.
-        sum.assign(o.mesh.positions.size(), glm::dvec3(0.0));
-        for (std::size_t f = first_face; f < w.face_normal.size(); ++f)
+    });
+
+    // Derived vertex normals: normalized sum of the unit normals of the adjacent faces.
+    std::vector<glm::dvec3> sum;
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+        const Span& b = base[i];
+        const std::size_t nv = base[i + 1].vertex - b.vertex;
+        bool needs = false;
+        for (std::size_t v = 0; v < nv && !needs; ++v) needs = w.normal[b.vertex + v] == glm::dvec3(0.0);
+        if (!needs) continue;
+        sum.assign(nv, glm::dvec3(0.0));
+        for (std::size_t f = b.face; f < base[i + 1].face; ++f)
             for (std::uint32_t k = w.face_offsets[f]; k < w.face_offsets[f + 1]; ++k)
-                sum[w.indices[k] - base] += w.face_normal[f];
-        for (std::size_t v = 0; v < sum.size(); ++v)
-            if (w.normal[base + v] == glm::dvec3(0.0)) w.normal[base + v] = normalized_or_zero(sum[v]);
+                sum[w.indices[k] - b.vertex] += w.face_normal[f];
+        for (std::size_t v = 0; v < nv; ++v)
+            if (w.normal[b.vertex + v] == glm::dvec3(0.0))
+                w.normal[b.vertex + v] = normalized_or_zero(sum[v]);
     }
     return w;
 }
@@ -213,32 +274,48 @@ public:
     }
 
     /// Shades pixels [x0, x1) of row y with depth and attributes interpolated between the
-    /// crossings at xl (zl, al) and xr (zr, ar): s = (i + 0.5 − xl) / (xr − xl), clamped to
+    /// crossings at xl (zl, al) and xr (zr, ar): s = (i + 0.5 − xl) · 1/(xr − xl), clamped to
     /// [0, 1] for pixels beyond them (seed-filled boundary pixels).
     void shade_run(int y, int x0, int x1, double xl, double xr, double zl, double zr,
                    const std::array<double, kMaxAttributes>& al,
                    const std::array<double, kMaxAttributes>& ar) {
         filled_ += x1 - x0;
         const double width = xr - xl;
+        const double inv_width = width > 0.0 ? 1.0 / width : 0.0;
         const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(frame_.width);
         const double gamma = frame_.options->gamma;
         // The depth buffer holds the band's rows only (it stays in cache).
         double* depth = depth_.data() + static_cast<std::size_t>(y - y0_) *
                                             static_cast<std::size_t>(frame_.width);
         std::uint8_t* rgb = image_.rgb.data() + row * 3;
+        const double dz = zr - zl;
         const Shading shading = frame_.options->shading;
+        if (shading == Shading::kFlat) {
+            // One colour: only the depth is interpolated.
+            const Rgb8 c = face_->flat;
+            for (int i = x0; i < x1; ++i) {
+                const double s = std::clamp((i + 0.5 - xl) * inv_width, 0.0, 1.0);
+                const double z = zl + s * dz;
+                double& d = depth[i];
+                if (!(z < d)) continue;
+                d = z;
+                ++shaded_;
+                std::uint8_t* px = rgb + static_cast<std::size_t>(i) * 3;
+                px[0] = c[0];
+                px[1] = c[1];
+                px[2] = c[2];
+            }
+            return;
+        }
         for (int i = x0; i < x1; ++i) {
-            double s = width > 0.0 ? (i + 0.5 - xl) / width : 0.0;
-            s = std::clamp(s, 0.0, 1.0);
-            const double z = zl + s * (zr - zl);
+            const double s = std::clamp((i + 0.5 - xl) * inv_width, 0.0, 1.0);
+            const double z = zl + s * dz;
             double& d = depth[i];
             if (!(z < d)) continue;
             d = z;
             ++shaded_;
             Rgb8 c{};
-            if (shading == Shading::kFlat) {
-                c = face_->flat;
-            } else if (shading == Shading::kGouraud) {
+            if (shading == Shading::kGouraud) {
                 c = {q(al[0] + s * (ar[0] - al[0]), gamma), q(al[1] + s * (ar[1] - al[1]), gamma),
                      q(al[2] + s * (ar[2] - al[2]), gamma)};
             } else {
@@ -382,7 +459,7 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
                           to_rgb8(scene.background, 1.0));
 
     // ---- World space ---------------------------------------------------------------------
-    const World world = build_world(scene);
+    const World world = build_world(scene, threads);
     const std::size_t vertex_count = world.position.size();
     const std::size_t face_count = world.face_normal.size();
     result.stats.vertices = static_cast<std::int64_t>(vertex_count);
@@ -474,6 +551,11 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
         const std::size_t end = std::min(face_count, (c + 1) * kChunkFaces);
         chunk.faces.reserve(end - c * kChunkFaces);
         for (std::size_t f = c * kChunkFaces; f < end; ++f) {
+            // Poll often enough that a deadline stops even a scene of huge seed-filled faces.
+            if ((options.fill == FaceFill::kSeed || (f & 255u) == 0) && control.canceled()) {
+                canceled = true;
+                return;
+            }
             ScreenFace out;
             out.face = static_cast<std::uint32_t>(f);
             const glm::dvec3& nf = world.face_normal[f];
@@ -663,6 +745,11 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
         std::vector<Contour> contours(1);
         std::vector<EdgeCrossing> crossings;
         for (std::uint32_t i = bin_size[b]; i < bin_size[b + 1]; ++i) {
+            // A band of a huge scene can hold millions of faces: poll every 256.
+            if ((i & 255u) == 0 && control.canceled()) {
+                canceled = true;
+                return;
+            }
             const ScreenFace& face = *drawn[bin_faces[i]];
             shader.begin_face(face, world.face_normal[face.face]);
             // Gather the face's vertices.

@@ -4,7 +4,9 @@
 #include "core/render/renderer.h"
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
+#include <string>
 #include <vector>
 
 #include <glm/geometric.hpp>
@@ -226,6 +228,8 @@ TEST(Renderer, PhongMatchesTheTrueSphere) {
     RenderOptions o;
     o.shading = Shading::kPhong;
     const SphereErrors e = sphere_errors(scene, render_ok(scene, o).image);
+    RecordProperty("psnr_db", std::to_string(e.psnr_all));
+    std::printf("Phong vs the true sphere: PSNR %.2f dB\n", e.psnr_all);
     EXPECT_GE(e.psnr_all, 40.0);
 }
 
@@ -238,6 +242,9 @@ TEST(Renderer, GouraudIsWorseThanPhongInTheHighlightAndFlatWorseStill) {
     const SphereErrors gouraud = sphere_errors(scene, render_ok(scene, o).image);
     o.shading = Shading::kFlat;
     const SphereErrors flat = sphere_errors(scene, render_ok(scene, o).image);
+    std::printf("highlight RMSE: phong %.4f gouraud %.4f flat %.4f; PSNR %.1f / %.1f / %.1f dB\n",
+                phong.rmse_highlight, gouraud.rmse_highlight, flat.rmse_highlight, phong.psnr_all,
+                gouraud.psnr_all, flat.psnr_all);
     EXPECT_GT(gouraud.rmse_highlight, 1.5 * phong.rmse_highlight);
     EXPECT_GT(flat.rmse_highlight, 1.2 * gouraud.rmse_highlight);
     EXPECT_GT(phong.psnr_all, gouraud.psnr_all);
@@ -564,6 +571,35 @@ TEST(FaceRows, WalkGivesExactlyTheParityFillSpansAndCrossings) {
                                banded.span(y, x0, x1, l, r);
                            });
         ASSERT_EQ(reference.spans, banded.spans) << "trial " << trial;
+    }
+}
+
+}  // namespace
+}  // namespace shadelab::core
+
+namespace shadelab::core {
+namespace {
+
+TEST(Renderer, SeedFilledFacesCoverAtLeastTheParityPixels) {
+    Scene scene = sphere_scene(10);
+    scene.background = {0, 0, 1};  // no lit surface is pure blue here
+    for (int conn : {4, 8}) {
+        RenderOptions parity;
+        RenderOptions seed;
+        seed.fill = FaceFill::kSeed;
+        seed.connectivity = conn;
+        const RenderResult p = render_ok(scene, parity);
+        const RenderResult s = render_ok(scene, seed);
+        int extra = 0;
+        for (int y = 0; y < scene.height; ++y)
+            for (int x = 0; x < scene.width; ++x) {
+                const bool bg_p = p.image.at(x, y) == Rgb8{0, 0, 255};
+                const bool bg_s = s.image.at(x, y) == Rgb8{0, 0, 255};
+                EXPECT_FALSE(!bg_p && bg_s) << x << "," << y;
+                extra += bg_p && !bg_s;
+            }
+        EXPECT_GT(extra, 0);  // the silhouette's outline pixels
+        EXPECT_GE(s.stats.pixels_filled, p.stats.pixels_filled);
     }
 }
 

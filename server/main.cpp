@@ -17,19 +17,22 @@ int serve(shadelab::server::ServerConfig config) {
     using shadelab::server::Server;
     Server::block_shutdown_signals();
     Server server(std::move(config));
+    // One line before any access-log line: scripts read the port from it (`--port 0`).
+    auto announce = [&server](std::uint16_t port) {
+        const nlohmann::ordered_json line = {
+            {"event", "listening"},
+            {"address", server.host()},
+            {"port", port},
+            {"version", std::string(shadelab::api::renderer_version())}};
+        std::printf("%s\n", line.dump().c_str());
+        std::fflush(stdout);
+    };
     try {
-        server.start();
+        server.start(announce);
     } catch (const std::exception& e) {
         std::cerr << "shadelab: cannot listen on " << server.host() << ": " << e.what() << "\n";
         return 1;
     }
-    // One line before any access-log line: scripts read the port from it (`--port 0`).
-    const nlohmann::ordered_json line = {{"event", "listening"},
-                                 {"address", server.host()},
-                                 {"port", server.port()},
-                                 {"version", std::string(shadelab::api::renderer_version())}};
-    std::printf("%s\n", line.dump().c_str());
-    std::fflush(stdout);
     const int code = server.run_until_signal();
     std::printf("%s\n", nlohmann::json{{"event", "stopped"}}.dump().c_str());
     std::fflush(stdout);

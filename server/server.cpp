@@ -23,11 +23,12 @@ Server::Server(ServerConfig config)
 
 Server::~Server() { stop(); }
 
-std::uint16_t Server::start() {
+std::uint16_t Server::start(const std::function<void(std::uint16_t)>& on_bound) {
     const auto address = net::ip::make_address(app_->config.host);
     listener_ = std::make_shared<Listener>(ioc_, tcp::endpoint(address, app_->config.port),
                                            *app_, router_);
     port_ = listener_->port();
+    if (on_bound) on_bound(port_);
     listener_->start();
     sweeper_ = std::make_unique<net::steady_timer>(ioc_);
     sweep_loop();

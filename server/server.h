@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <thread>
 #include <vector>
@@ -28,9 +29,10 @@ public:
     Server(const Server&) = delete;
     Server& operator=(const Server&) = delete;
 
-    /// Binds, listens and starts the threads; returns the bound port. Throws
+    /// Binds, listens and starts the threads; returns the bound port. `on_bound` runs after the
+    /// bind and before any request can be served (the listening line goes out first). Throws
     /// boost::system::system_error when the address cannot be bound.
-    std::uint16_t start();
+    std::uint16_t start(const std::function<void(std::uint16_t)>& on_bound = {});
     /// SIGTERM behaviour: stop accepting, report not ready, refuse new work; queued and running
     /// work goes on. Thread-safe, idempotent.
     void begin_drain();

@@ -295,6 +295,19 @@ TEST_F(ServerTest, TricklingHeaderIsCutWithin408) {
     EXPECT_EQ(client_.get("/healthz").status, 200);
 }
 
+TEST_F(ServerTest, BodyThatNeverCompletesIs408WithinTheBodyTimeout) {
+    const auto start = std::chrono::steady_clock::now();
+    bool closed = false;
+    const std::string raw = testing::raw_exchange(
+        server_.port(),
+        "POST /v1/transform HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+        "Content-Length: 100\r\n\r\n{\"point\"",
+        std::chrono::milliseconds(3000), &closed);
+    EXPECT_EQ(testing::raw_status(raw), 408) << raw;
+    EXPECT_TRUE(closed);
+    EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::milliseconds(2500));
+}
+
 TEST_F(ServerTest, SilentConnectionIsClosedAfterIdleTimeout) {
     ServerConfig c = config_with(gate_);
     c.idle_timeout = std::chrono::milliseconds(200);

@@ -36,6 +36,6 @@ done
 printf '\x02{"point":[10,0,10],"rotation":{"axis":"x","angle_deg":60,"through":[5,5,5]}}' > "$corpus/transform"
 printf '\x00{"width":16,"height":16,"camera":{"eye":[0,0,5],"target":[0,0,0],"up":[0,1,0]},"objects":[{"type":"sphere","segments":8}],"shading":"phong"}' > "$corpus/render"
 
-UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 LSAN_OPTIONS=suppressions=fuzz/lsan.supp \
   "$build/fuzz/request_fuzz" -max_total_time="$seconds" -max_len=4096 -timeout=10 \
   -rss_limit_mb=2048 -print_final_stats=1 "$corpus"

@@ -12,6 +12,7 @@ add_custom_command(
   COMMENT "Embedding server/openapi.json")
 
 add_library(shadelab_server STATIC
+  access_log.cpp
   cli.cpp
   config.cpp
   execution.cpp

@@ -5,9 +5,10 @@
 
 #include <atomic>
 #include <cstdint>
-#include <mutex>
+#include <cstdio>
 #include <string_view>
 
+#include "server/access_log.h"
 #include "server/config.h"
 #include "server/job_store.h"
 #include "server/metrics.h"
@@ -33,8 +34,8 @@ struct AppState {
     std::atomic<std::int64_t> in_flight{0};
     std::atomic<std::uint64_t> connections_accepted{0};
     std::atomic<std::int64_t> connections_open{0};
-    /// Serializes the access-log lines on stdout.
-    std::mutex log_mutex;
+    /// The access-log lines on stdout.
+    AccessLog access_log{stdout};
 };
 
 }  // namespace shadelab::server

@@ -273,11 +273,7 @@ void HttpSession::log_access(const Answer& answer, std::size_t bytes) const {
         {"bytes", bytes},
     };
     if (!answer.job_id.empty()) line["job_id"] = answer.job_id;
-    const std::string text =
-        line.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
-    std::lock_guard lock(app_.log_mutex);
-    std::fwrite(text.data(), 1, text.size(), stdout);
-    std::fflush(stdout);
+    app_.access_log.write(line.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
 }
 
 }  // namespace shadelab::server

@@ -69,6 +69,8 @@ void Server::stop() {
     threads_.clear();
     // Workers finish what they run (a canceled or timed-out task stops at its next poll).
     app_->queue.join();
+    // Every access-log line is out before the caller prints anything after the server.
+    app_->access_log.flush();
 }
 
 void Server::block_shutdown_signals() {

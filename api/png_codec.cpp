@@ -53,9 +53,9 @@ std::expected<core::Image8, Problem> decode_png(std::span<const std::uint8_t> by
                                          pointer));
     }
 
-    // Walk the chunks to IEND (length, type, data, CRC each). A file cut short is refused here:
-    // libpng reports a read past the end by longjmp through OIIO's reader, which skips
-    // destructors and leaks the error message, once per request.
+    // Walk the chunks to IEND (length, type, data, CRC each). A file cut short is refused here
+    // with a clear message, before libpng's read-past-the-end path (a longjmp through OIIO's
+    // reader, after which LeakSanitizer reports OIIO's error string as leaked).
     {
         std::size_t off = 8;
         bool complete = false;

@@ -25,13 +25,17 @@ port_of() {  # waits for the {"event":"listening",...,"port":N} line in file $1
 kb() { awk -v k="$1" '$1 == k":" { print $2 }' "/proc/$2/status"; }
 
 tmp=$(mktemp -d)
-trap 'kill $spid $hpid 2>/dev/null || true; rm -rf "$tmp"' EXIT
+trap 'kill $spid $hpid $lpid 2>/dev/null || true; rm -rf "$tmp"' EXIT
 $bin/shadelab serve --port 0 --no-access-log --io-threads "$io_threads" \
   > "$tmp/server.out" & spid=$!
 $bin/beast_hello 0 "$io_threads" > "$tmp/hello.out" & hpid=$!
+# The same server with its access log on (the default), the log going to a file.
+$bin/shadelab serve --port 0 --io-threads "$io_threads" > "$tmp/logged.out" & lpid=$!
 sport=$(port_of "$tmp/server.out")
 hport=$(port_of "$tmp/hello.out")
+lport=$(port_of "$tmp/logged.out")
 
+echo "Access log off unless the row says so (--no-access-log)."
 echo "wrk -t$wthreads -c$conns -d${secs}s --latency; server: shadelab serve --io-threads $io_threads" \
      "--workers $(nproc) (default), $(nproc) cores; $(date -u +%FT%TZ)"
 echo
@@ -60,6 +64,7 @@ run() {  # name pid url [body-file]
 }
 run "bare Beast hello (ceiling)" "$hpid" "http://127.0.0.1:$hport/"
 run "GET /healthz" "$spid" "http://127.0.0.1:$sport/healthz"
+run "GET /healthz, access log on (to a file)" "$lpid" "http://127.0.0.1:$lport/healthz"
 run "POST /v1/transform (lecture problem)" "$spid" "http://127.0.0.1:$sport/v1/transform" \
   bench/load/transform_lecture.json
 run "POST /v1/fill 64x64" "$spid" "http://127.0.0.1:$sport/v1/fill" bench/load/fill_64.json

@@ -111,16 +111,25 @@ const std::vector<RouteEntry>& table() {
     return kTable;
 }
 
-/// Matches `path` against `pattern`; `{id}` matches one non-empty segment.
-bool match(std::string_view pattern, std::string_view path, std::string& id) {
-    const auto ps = split(pattern, '/');
-    const auto xs = split(path, '/');
-    if (ps.size() != xs.size()) return false;
-    for (std::size_t i = 0; i < ps.size(); ++i) {
-        if (ps[i] == "{id}") {
-            if (xs[i].empty()) return false;
-            id = std::string(xs[i]);
-        } else if (ps[i] != xs[i]) {
+/// The route patterns split into segments once (matching runs on every request).
+const std::vector<std::vector<std::string_view>>& table_segments() {
+    static const std::vector<std::vector<std::string_view>> kSegments = [] {
+        std::vector<std::vector<std::string_view>> out;
+        for (const auto& e : table()) out.push_back(split(e.pattern, '/'));
+        return out;
+    }();
+    return kSegments;
+}
+
+/// Matches the segments of a path against a pattern's; `{id}` matches one non-empty segment.
+bool match(const std::vector<std::string_view>& pattern,
+           const std::vector<std::string_view>& path, std::string& id) {
+    if (pattern.size() != path.size()) return false;
+    for (std::size_t i = 0; i < pattern.size(); ++i) {
+        if (pattern[i] == "{id}") {
+            if (path[i].empty()) return false;
+            id = std::string(path[i]);
+        } else if (pattern[i] != path[i]) {
             return false;
         }
     }
@@ -567,10 +576,13 @@ void Router::handle(Request&& req, Reply reply) {
     const std::string path(target.substr(0, q));
     const std::string query(q == std::string_view::npos ? std::string_view{} : target.substr(q + 1));
 
+    const auto segments = split(path, '/');
+    const auto& patterns = table_segments();
     std::string allow;
-    for (const auto& e : table()) {
+    for (std::size_t r = 0; r < table().size(); ++r) {
+        const RouteEntry& e = table()[r];
         std::string id;
-        if (!match(e.pattern, path, id)) continue;
+        if (!match(patterns[r], segments, id)) continue;
         if (e.method != req.method()) {
             if (!allow.empty()) allow += ", ";
             allow += std::string(http::to_string(e.method));
@@ -583,9 +595,9 @@ void Router::handle(Request&& req, Reply reply) {
     if (!allow.empty()) {
         // The pattern of the path, for the metrics label.
         std::string route = "unmatched";
-        for (const auto& e : table()) {
+        for (std::size_t r = 0; r < table().size(); ++r) {
             std::string id;
-            if (match(e.pattern, path, id)) route = std::string(e.pattern);
+            if (match(patterns[r], segments, id)) route = std::string(table()[r].pattern);
         }
         Response res = problem_response(405, "this path does not take " +
                                                  std::string(req.method_string()));

@@ -10,6 +10,7 @@ shadelab_test(NAME server_test LABEL server SOURCES
   openapi_test.cpp
   hostile_test.cpp
   integration_test.cpp
+  openapi_fields_test.cpp
   LIBS shadelab_server_test_support OpenImageIO::OpenImageIO)
 
 shadelab_test(NAME server_process_test LABEL server SOURCES process_test.cpp

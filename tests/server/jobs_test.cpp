@@ -17,12 +17,7 @@ using testing::Client;
 using testing::Gate;
 using testing::Reply;
 using testing::RunningServer;
-
-ServerConfig config_with(std::shared_ptr<Gate> gate) {
-    ServerConfig c = testing::test_config();
-    c.prepare = testing::test_prepare(std::move(gate));
-    return c;
-}
+using testing::gated_config;
 
 std::string job_body(const std::string& kind, const std::string& request) {
     return R"({"kind":")" + kind + R"(","request":)" + request + "}";
@@ -36,7 +31,7 @@ bool is_rfc3339_utc(const nlohmann::json& v) {
 class JobsTest : public ::testing::Test {
 protected:
     std::shared_ptr<Gate> gate_ = std::make_shared<Gate>();
-    RunningServer server_{config_with(gate_)};
+    RunningServer server_{gated_config(gate_)};
     Client client_{server_.port()};
 
     std::string submit(const std::string& kind, const std::string& request,
@@ -167,7 +162,7 @@ TEST_F(JobsTest, UnknownJobIs404Everywhere) {
 }
 
 TEST_F(JobsTest, CancelRunningJobStopsItAndFreesTheWorker) {
-    ServerConfig c = config_with(gate_);
+    ServerConfig c = gated_config(gate_);
     c.workers = 1;
     RunningServer one(std::move(c));
     Client k(one.port());
@@ -187,7 +182,7 @@ TEST_F(JobsTest, CancelRunningJobStopsItAndFreesTheWorker) {
 }
 
 TEST_F(JobsTest, CancelQueuedJobFreesItsQueueSlot) {
-    ServerConfig c = config_with(gate_);
+    ServerConfig c = gated_config(gate_);
     c.workers = 1;
     c.queue_depth = 1;
     RunningServer one(std::move(c));
@@ -223,7 +218,7 @@ TEST_F(JobsTest, DeleteForgetsAFinishedJobAnd409sARunningOne) {
 }
 
 TEST_F(JobsTest, JobPastItsDeadlineFailsWith504Problem) {
-    ServerConfig c = config_with(gate_);
+    ServerConfig c = gated_config(gate_);
     c.job_deadline = std::chrono::milliseconds(150);
     RunningServer strict(std::move(c));
     Client k(strict.port());
@@ -235,7 +230,7 @@ TEST_F(JobsTest, JobPastItsDeadlineFailsWith504Problem) {
 }
 
 TEST_F(JobsTest, FinishedJobsExpireAfterTheTtl) {
-    ServerConfig c = config_with(gate_);
+    ServerConfig c = gated_config(gate_);
     c.job_ttl = std::chrono::milliseconds(300);
     RunningServer brief(std::move(c));
     Client k(brief.port());
@@ -248,12 +243,12 @@ TEST_F(JobsTest, FinishedJobsExpireAfterTheTtl) {
 }
 
 TEST_F(JobsTest, MemoryCapEvictsTheOldestFinishedFirst) {
-    ServerConfig c = config_with(gate_);
+    ServerConfig c = gated_config(gate_);
     c.workers = 1;  // jobs finish in submission order
     // Each 64x64 gradient PNG is a few KiB; the cap holds about two of them.
     const std::string request = R"({"test":"image","width":64,"height":64})";
     {
-        RunningServer probe(config_with(gate_));
+        RunningServer probe(gated_config(gate_));
         Client p(probe.port());
         const std::size_t one = p.post("/v1/fill?png_compression=0", request).body.size();
         c.job_memory = 2 * (one + 1024) + 100;

@@ -18,12 +18,7 @@ using testing::Client;
 using testing::Gate;
 using testing::Reply;
 using testing::RunningServer;
-
-ServerConfig config_with(std::shared_ptr<Gate> gate) {
-    ServerConfig c = testing::test_config();
-    c.prepare = testing::test_prepare(std::move(gate));
-    return c;
-}
+using testing::gated_config;
 
 void expect_problem(const Reply& r, int status) {
     EXPECT_EQ(r.status, status) << r.body;
@@ -38,7 +33,7 @@ void expect_problem(const Reply& r, int status) {
 class ServerTest : public ::testing::Test {
 protected:
     std::shared_ptr<Gate> gate_ = std::make_shared<Gate>();
-    RunningServer server_{config_with(gate_)};
+    RunningServer server_{gated_config(gate_)};
     Client client_{server_.port()};
 };
 
@@ -233,7 +228,7 @@ TEST_F(ServerTest, InvalidFieldsAre422WithPointers) {
 }
 
 TEST_F(ServerTest, OversizedBodyIs413BeforeItIsRead) {
-    ServerConfig c = config_with(gate_);
+    ServerConfig c = gated_config(gate_);
     c.body_limit = 1024;
     RunningServer small(std::move(c));
     // Content-Length over the limit: the answer comes without the body ever being sent.
@@ -309,7 +304,7 @@ TEST_F(ServerTest, BodyThatNeverCompletesIs408WithinTheBodyTimeout) {
 }
 
 TEST_F(ServerTest, SilentConnectionIsClosedAfterIdleTimeout) {
-    ServerConfig c = config_with(gate_);
+    ServerConfig c = gated_config(gate_);
     c.idle_timeout = std::chrono::milliseconds(200);
     RunningServer quick(std::move(c));
     Client idle(quick.port());
@@ -388,7 +383,7 @@ TEST_F(ServerTest, Expect100ContinueGetsContinueThenTheAnswer) {
 }
 
 TEST_F(ServerTest, FullQueueIs503WithRetryAfterAndReadyzSaysSo) {
-    ServerConfig c = config_with(gate_);
+    ServerConfig c = gated_config(gate_);
     c.workers = 1;
     c.queue_depth = 1;
     RunningServer busy(std::move(c));
@@ -427,7 +422,7 @@ TEST_F(ServerTest, FullQueueIs503WithRetryAfterAndReadyzSaysSo) {
 }
 
 TEST_F(ServerTest, SyncRequestPastTheDeadlineIs504AndTheWorkerIsFreed) {
-    ServerConfig c = config_with(gate_);
+    ServerConfig c = gated_config(gate_);
     c.workers = 1;
     c.job_deadline = std::chrono::milliseconds(200);
     RunningServer strict(std::move(c));
@@ -491,7 +486,7 @@ namespace {
 
 TEST(ServerDrain, WorkInFlightCompletesBeforeTheDrainEnds) {
     auto gate = std::make_shared<Gate>();
-    ServerConfig c = config_with(gate);
+    ServerConfig c = gated_config(gate);
     RunningServer server(std::move(c));
     int status = 0;
     std::thread request([&] {

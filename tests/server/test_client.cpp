@@ -176,6 +176,12 @@ PrepareFn test_prepare(std::shared_ptr<Gate> gate) {
     };
 }
 
+ServerConfig gated_config(std::shared_ptr<Gate> gate) {
+    ServerConfig c = test_config();
+    c.prepare = test_prepare(std::move(gate));
+    return c;
+}
+
 ServerConfig test_config() {
     ServerConfig c;
     c.host = "127.0.0.1";

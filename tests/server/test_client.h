@@ -100,6 +100,9 @@ PrepareFn test_prepare(std::shared_ptr<Gate> gate);
 /// timeouts.
 ServerConfig test_config();
 
+/// test_config() whose prepare step is test_prepare(gate): test tasks held by `gate`.
+ServerConfig gated_config(std::shared_ptr<Gate> gate);
+
 /// A Server started in the constructor, stopped in the destructor.
 class RunningServer {
 public:

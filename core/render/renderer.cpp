@@ -83,8 +83,7 @@ struct World {
 
 /// Builds the World on `threads` threads: vertices and faces in fixed chunks (each writes only
 /// its own slots, so the result is the same for any thread count); derived normals per object.
-World build_world(const Scene& scene, int threads) {
-    World w;
+void build_world(const Scene& scene, int threads, World& w) {
     struct Span {
         std::size_t vertex, index, face;  // first slots of the object
     };
@@ -189,7 +188,6 @@ World build_world(const Scene& scene, int threads) {
             if (w.normal[b.vertex + v] == glm::dvec3(0.0))
                 w.normal[b.vertex + v] = normalized_or_zero(sum[v]);
     }
-    return w;
 }
 
 /// A face after clipping and projection, ready to fill. Its vertices are either the scene's
@@ -217,10 +215,51 @@ struct Chunk {
     RenderStats stats;
 };
 
+/// The per-render arrays, kept per calling thread from one render to the next: a 200k-face
+/// scene needs ~30 MB of them, and fresh pages cost a page fault each on first touch (a fifth of
+/// a render's time). Every slot a render reads is written by that render first; the contents
+/// left over from the previous render are never read. Released when they grow past
+/// kKeptScratchBytes, so a huge scene does not pin its memory.
+struct Scratch {
+    World world;
+    std::vector<glm::dvec3> screen;
+    std::vector<std::uint8_t> inside;
+    std::vector<glm::dvec3> vertex_color;
+    std::vector<std::uint32_t> material_of_vertex;
+    std::vector<Chunk> chunks;
+    std::vector<const ScreenFace*> drawn;
+    std::vector<std::uint32_t> bin_faces;
+
+    [[nodiscard]] std::size_t bytes() const {
+        std::size_t n = world.position.capacity() * sizeof(glm::dvec3) +
+                        world.normal.capacity() * sizeof(glm::dvec3) +
+                        world.face_normal.capacity() * sizeof(glm::dvec3) +
+                        (world.indices.capacity() + world.face_offsets.capacity() +
+                         world.face_material.capacity() + material_of_vertex.capacity() +
+                         bin_faces.capacity()) * sizeof(std::uint32_t) +
+                        (screen.capacity() + vertex_color.capacity()) * sizeof(glm::dvec3) +
+                        inside.capacity() + drawn.capacity() * sizeof(void*);
+        for (const Chunk& c : chunks)
+            n += c.faces.capacity() * sizeof(ScreenFace) + c.screen.capacity() * sizeof(glm::dvec3) +
+                 c.attr.capacity() * sizeof(double) + c.spans.capacity() * sizeof(RowSpan);
+        return n;
+    }
+};
+constexpr std::size_t kKeptScratchBytes = std::size_t{96} << 20;
+
+/// Releases the scratch arrays on scope exit when they are too big to keep.
+struct ScratchTrim {
+    Scratch& scratch;
+    ~ScratchTrim() {
+        if (scratch.bytes() > kKeptScratchBytes) scratch = Scratch{};
+    }
+};
+
 struct Frame {
     const Scene* scene = nullptr;
     const RenderOptions* options = nullptr;
     Lighting lighting;
+    std::vector<IlluminationKernel> kernels;  ///< per material: illuminate(), inlined
     std::size_t stride = 0;  ///< attributes per vertex: flat 0, Gouraud 3 (colour), Phong 6
     int width = 0, height = 0;
 };
@@ -234,7 +273,7 @@ inline std::uint8_t q(double v, double gamma) {
     return static_cast<std::uint8_t>(static_cast<int>(255.0 * v + 0.5));
 }
 
-Rgb8 to_rgb8(const glm::dvec3& c, double gamma) {
+inline Rgb8 to_rgb8(const glm::dvec3& c, double gamma) {
     return {q(c.r, gamma), q(c.g, gamma), q(c.b, gamma)};
 }
 
@@ -255,7 +294,7 @@ public:
     }
     void begin_face(const ScreenFace& face, const glm::dvec3& face_normal) {
         face_ = &face;
-        material_ = &frame_.scene->materials[face.material];
+        kernel_ = &frame_.kernels[face.material];
         face_normal_ = face_normal;
         n_ = face.count;
         screen_.resize(n_);
@@ -325,7 +364,7 @@ public:
                                                              al[4] + s * (ar[4] - al[4]),
                                                              al[5] + s * (ar[5] - al[5])));
                 if (n == glm::dvec3(0.0)) n = face_normal_;
-                c = to_rgb8(illuminate(frame_.lighting, *material_, p, n), gamma);
+                c = to_rgb8((*kernel_)(p, n), gamma);
             }
             std::uint8_t* px = rgb + static_cast<std::size_t>(i) * 3;
             px[0] = c[0];
@@ -364,7 +403,7 @@ private:
     std::vector<glm::dvec3> screen_;
     std::vector<double> attr_;
     std::uint32_t n_ = 0;
-    const Material* material_ = nullptr;
+    const IlluminationKernel* kernel_ = nullptr;
     glm::dvec3 face_normal_{0.0};
 };
 
@@ -459,7 +498,10 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
                           to_rgb8(scene.background, 1.0));
 
     // ---- World space ---------------------------------------------------------------------
-    const World world = build_world(scene, threads);
+    thread_local Scratch kept;
+    const ScratchTrim trim{kept};
+    World& world = kept.world;
+    build_world(scene, threads, world);
     const std::size_t vertex_count = world.position.size();
     const std::size_t face_count = world.face_normal.size();
     result.stats.vertices = static_cast<std::int64_t>(vertex_count);
@@ -488,20 +530,27 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
         lighting.min_depth = std::isfinite(min_depth) ? min_depth : 0.0;
     }
     finish_lighting(lighting);
+    frame.kernels.reserve(scene.materials.size());
+    for (const Material& m : scene.materials) frame.kernels.emplace_back(lighting, m);
 
     // ---- Vertices: clip space, pixels where inside near/far, Gouraud's intensities -------
     const glm::dmat4 clip_from_world =
         clip_from_view(scene.camera, scene.width, scene.height) * view_from_world(scene.camera);
     const double width_d = scene.width, height_d = scene.height;
-    std::vector<glm::dvec3> screen(vertex_count);
-    std::vector<std::uint8_t> inside(vertex_count);
+    // Slots of vertices outside near/far are never read: resize, not assign.
+    std::vector<glm::dvec3>& screen = kept.screen;
+    screen.resize(vertex_count);
+    std::vector<std::uint8_t>& inside = kept.inside;
+    inside.resize(vertex_count);
     const bool gouraud = options.shading == Shading::kGouraud;
     const bool phong = options.shading == Shading::kPhong;
-    std::vector<glm::dvec3> vertex_color(gouraud ? vertex_count : 0);
+    // Read only for vertices with their own normal, which are all written.
+    std::vector<glm::dvec3>& vertex_color = kept.vertex_color;
+    vertex_color.resize(gouraud ? vertex_count : 0);
     // Gouraud lights a vertex with its object's material.
-    std::vector<std::uint32_t> material_of_vertex;
+    std::vector<std::uint32_t>& material_of_vertex = kept.material_of_vertex;
     if (gouraud) {
-        material_of_vertex.assign(vertex_count, 0);
+        material_of_vertex.resize(vertex_count);
         std::uint32_t base = 0;
         for (const SceneObject& o : scene.objects) {
             for (std::size_t v = 0; v < o.mesh.positions.size(); ++v)
@@ -526,8 +575,8 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
                              (1.0 - cv.y * inv_w) * 0.5 * height_d, cv.z * inv_w};
             }
             if (gouraud && world.normal[v] != glm::dvec3(0.0))
-                vertex_color[v] = illuminate(lighting, scene.materials[material_of_vertex[v]],
-                                             world.position[v], world.normal[v]);
+                vertex_color[v] =
+                    frame.kernels[material_of_vertex[v]](world.position[v], world.normal[v]);
         }
     });
     if (canceled) return fail(ErrorCode::kCanceled, "canceled");
@@ -535,7 +584,8 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
 
     // ---- Faces: clip, project, cull, flat shading ---------------------------------------
     const std::size_t chunk_count = (face_count + kChunkFaces - 1) / kChunkFaces;
-    std::vector<Chunk> chunks(chunk_count);
+    std::vector<Chunk>& chunks = kept.chunks;
+    chunks.resize(chunk_count);
     const std::size_t stride = frame.stride;
     std::mutex progress_mutex;
     std::size_t chunks_done = 0;
@@ -545,6 +595,11 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
             return;
         }
         Chunk& chunk = chunks[c];
+        chunk.faces.clear();
+        chunk.screen.clear();
+        chunk.attr.clear();
+        chunk.spans.clear();
+        chunk.stats = {};
         std::vector<ClipVertex> polygon, scratch;
         std::vector<glm::dvec3> projected;
         Contour outline;
@@ -563,7 +618,7 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
                 ++chunk.stats.faces_degenerate;
                 continue;
             }
-            const Material& material = scene.materials[world.face_material[f]];
+            const IlluminationKernel& kernel = frame.kernels[world.face_material[f]];
             const std::uint32_t k_begin = world.face_offsets[f], k_end = world.face_offsets[f + 1];
             const std::uint32_t n_in = k_end - k_begin;
             bool all_inside = true, own_normals = true;
@@ -590,7 +645,7 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
                     if (gouraud) {
                         const glm::dvec3 color =
                             own ? vertex_color[v]
-                                : illuminate(lighting, material, world.position[v], nf);
+                                : kernel(world.position[v], nf);
                         cv.attr = {color.r, color.g, color.b, 0, 0, 0};
                     } else if (phong) {
                         const glm::dvec3& p = world.position[v];
@@ -652,7 +707,7 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
             out.count = static_cast<std::uint32_t>(n);
             out.material = world.face_material[f];
             if (options.shading == Shading::kFlat)
-                out.flat = to_rgb8(illuminate(lighting, material, centroid, nf), options.gamma);
+                out.flat = to_rgb8(kernel(centroid, nf), options.gamma);
             // Rows j whose centre line y = j + 0.5 lies in [y_min, y_max), widened by one row
             // each way: binning only has to be conservative, the fill decides the exact rows.
             const double lo = std::clamp(std::ceil(y_min - 0.5) - 1.0, 0.0, height_d);
@@ -707,7 +762,9 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
     const int band_count = (scene.height + kBandRows - 1) / kBandRows;
     result.stats.bands = band_count;
     // Drawn faces in scene order: chunk by chunk. A bin lists ordinals into this order.
-    std::vector<const ScreenFace*> drawn;
+    std::vector<const ScreenFace*>& drawn = kept.drawn;
+    drawn.clear();
+    drawn.reserve(static_cast<std::size_t>(result.stats.faces_drawn));
     for (const Chunk& c : chunks)
         for (const ScreenFace& face : c.faces) drawn.push_back(&face);
     std::vector<std::uint32_t> bin_size(static_cast<std::size_t>(band_count) + 1, 0);
@@ -717,7 +774,8 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
             ++bin_size[static_cast<std::size_t>(b) + 1];
     }
     for (std::size_t b = 1; b < bin_size.size(); ++b) bin_size[b] += bin_size[b - 1];
-    std::vector<std::uint32_t> bin_faces(bin_size.back());
+    std::vector<std::uint32_t>& bin_faces = kept.bin_faces;
+    bin_faces.resize(bin_size.back());
     {
         std::vector<std::uint32_t> fill_at(bin_size.begin(), bin_size.end() - 1);
         for (std::size_t i = 0; i < drawn.size(); ++i) {

@@ -103,4 +103,30 @@ glm::dvec3 illuminate(const Lighting& lighting, const Material& material, const 
     return intensity;
 }
 
+IlluminationKernel::IlluminationKernel(const Lighting& lighting, const Material& material)
+    : ambient_(lighting.ambient * material.ka),
+      eye_(lighting.eye),
+      view_to_eye_(lighting.view_to_eye),
+      kd_(material.kd),
+      perspective_(lighting.perspective),
+      attenuation_(lighting.attenuation),
+      constant_w_(material.w_curve.empty()),
+      k_(lighting.k),
+      min_depth_(lighting.min_depth),
+      ks_(material.ks),
+      shininess_(material.shininess),
+      integer_power_(material.shininess >= 0.0 && material.shininess <= 4096.0 &&
+                             material.shininess == std::floor(material.shininess)
+                         ? static_cast<int>(material.shininess)
+                         : -1),
+      material_(&material) {
+    for (std::size_t i = 0; i < lighting.lights.size(); ++i) {
+        const Light& light = lighting.lights[i];
+        const bool point = light.type == LightType::kPoint;
+        // 1 · Ip: the product illuminate() forms with factor = 1 is Ip exactly.
+        lights_.push_back({point, light.position, point ? glm::dvec3(0.0) : lighting.directional_l[i],
+                           light.intensity});
+    }
+}
+
 }  // namespace shadelab::core

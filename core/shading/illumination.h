@@ -15,8 +15,12 @@
 /// projection (perspective) or from the object nearest to the viewer (parallel).
 /// Reference: Foley et al., 16.1-16.2; Phong, "Illumination for computer generated pictures", 1975.
 
+#include <cmath>
+#include <cstddef>
+#include <numbers>
 #include <vector>
 
+#include <glm/geometric.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
@@ -72,5 +76,88 @@ double attenuation_distance(const Lighting& lighting, const glm::dvec3& p) noexc
 /// I at world point `p` with unit normal `n` (a zero `n` gives the ambient term only).
 glm::dvec3 illuminate(const Lighting& lighting, const Material& material, const glm::dvec3& p,
                       const glm::dvec3& n) noexcept;
+
+/// illuminate() for one material, with the constants of the material and the lights computed
+/// once (Ia·Ka, which lights are directional, whether n is a small integer) and the whole model
+/// inlined into the caller's pixel loop. It performs the same floating-point operations in the
+/// same order as illuminate(), so its results are bit-identical (render_core_test compares the
+/// two on random points, normals, lights and materials): it is only faster.
+class IlluminationKernel {
+public:
+    IlluminationKernel(const Lighting& lighting, const Material& material);
+
+    /// illuminate(lighting, material, p, n), bit for bit.
+    glm::dvec3 operator()(const glm::dvec3& p, const glm::dvec3& n) const noexcept {
+        glm::dvec3 intensity = ambient_;
+        if (lights_.empty()) return intensity;
+        glm::dvec3 v = view_to_eye_;
+        double eye_len2 = 0.0;
+        if (perspective_) {
+            const glm::dvec3 d = eye_ - p;
+            eye_len2 = glm::dot(d, d);
+            v = eye_len2 > 0.0 ? d * (1.0 / std::sqrt(eye_len2)) : glm::dvec3(0.0);
+        }
+        double point_factor = 1.0;
+        if (attenuation_) {
+            // attenuation_distance(): |eye − P| is sqrt of the same dot product.
+            const double d = perspective_
+                                 ? std::sqrt(eye_len2)
+                                 : std::max(0.0, -glm::dot(p - eye_, view_to_eye_) - min_depth_);
+            point_factor = 1.0 / (d + k_);
+        }
+        for (const KernelLight& light : lights_) {
+            glm::dvec3 l = light.l;
+            if (light.point) {
+                const glm::dvec3 d = light.position - p;
+                const double len2 = glm::dot(d, d);
+                l = len2 > 0.0 ? d * (1.0 / std::sqrt(len2)) : glm::dvec3(0.0);
+            }
+            const double n_dot_l = glm::dot(n, l);
+            if (!(n_dot_l > 0.0)) continue;
+            double term_specular = 0.0;
+            const glm::dvec3 r = 2.0 * n_dot_l * n - l;
+            const double r_dot_v = glm::dot(r, v);
+            const double w = constant_w_ ? ks_
+                                         : specular_w(*material_, std::acos(std::min(1.0, n_dot_l)) *
+                                                                      (180.0 / std::numbers::pi));
+            if (r_dot_v > 0.0) {
+                term_specular = w * power(r_dot_v);
+            } else if (shininess_ == 0.0) {
+                term_specular = w;
+            }
+            // factor · Ip: a constant for directional lights and without attenuation (1 · Ip).
+            const glm::dvec3 ip =
+                light.point && attenuation_ ? point_factor * light.intensity : light.intensity;
+            intensity += ip * (kd_ * n_dot_l + term_specular);
+        }
+        return intensity;
+    }
+
+private:
+    struct KernelLight {
+        bool point;
+        glm::dvec3 position, l, intensity;
+    };
+    /// illumination.cpp's power(): the same binary exponentiation, or std::pow.
+    double power(double x) const noexcept {
+        if (integer_power_ < 0) return std::pow(x, shininess_);
+        auto k = static_cast<unsigned>(integer_power_);
+        double result = 1.0;
+        double base = x;
+        while (k != 0) {
+            if (k & 1u) result *= base;
+            base *= base;
+            k >>= 1;
+        }
+        return result;
+    }
+
+    glm::dvec3 ambient_, eye_, view_to_eye_, kd_;
+    bool perspective_, attenuation_, constant_w_;
+    double k_, min_depth_, ks_, shininess_;
+    int integer_power_;  ///< n when an integer in [0, 4096], else −1
+    const Material* material_;
+    std::vector<KernelLight> lights_;
+};
 
 }  // namespace shadelab::core

@@ -1,7 +1,10 @@
 // The illumination model against the lecture's formula evaluated by hand.
 #include "core/shading/illumination.h"
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <random>
 
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
@@ -98,6 +101,65 @@ TEST(Illumination, WCurveUsesTheIncidenceAngle) {
     m.w_curve = {{0, 0.1}, {60, 0.3}, {90, 1.0}};
     m.shininess = 50;
     EXPECT_NEAR(illuminate(lighting, m, {0, 0, 0}, {0, 0, 1}).r, 0.3, 1e-9);
+}
+
+
+// The renderer's inlined kernel must give illuminate()'s bits exactly (the images are compared
+// byte for byte across versions): random points, normals, lights, materials and views.
+TEST(Illumination, KernelIsBitIdenticalToTheModel) {
+    std::mt19937_64 rng(20261215);
+    std::uniform_real_distribution<double> u(-3.0, 3.0), c(0.0, 1.0);
+    const double shininess[] = {0.0, 1.0, 7.0, 32.0, 200.0, 7.5, 5000.0};
+    for (int trial = 0; trial < 400; ++trial) {
+        Lighting lighting;
+        lighting.ambient = {c(rng), c(rng), c(rng)};
+        lighting.perspective = trial % 2 == 0;
+        lighting.eye = {u(rng), u(rng), u(rng) + 4.0};
+        lighting.view_to_eye = glm::normalize(glm::dvec3(u(rng), u(rng), 2.0));
+        lighting.attenuation = trial % 3 != 0;
+        lighting.k = 0.1 + c(rng);
+        lighting.min_depth = c(rng);
+        const int light_count = trial % 4;
+        for (int i = 0; i < light_count; ++i) {
+            Light light;
+            light.type = (trial + i) % 2 == 0 ? LightType::kPoint : LightType::kDirectional;
+            light.position = {u(rng), u(rng), u(rng)};
+            light.direction = {u(rng), u(rng), u(rng) - 4.0};
+            light.intensity = {c(rng), c(rng), c(rng)};
+            lighting.lights.push_back(light);
+        }
+        finish_lighting(lighting);
+        Material m;
+        m.ka = {c(rng), c(rng), c(rng)};
+        m.kd = {c(rng), c(rng), c(rng)};
+        m.ks = c(rng);
+        m.shininess = shininess[trial % 7];
+        if (trial % 5 == 1) m.w_curve = {{0.0, 0.1}, {45.0, 0.3}, {90.0, 0.9}};
+        const IlluminationKernel kernel(lighting, m);
+        for (int k = 0; k < 50; ++k) {
+            const glm::dvec3 p{u(rng), u(rng), u(rng)};
+            glm::dvec3 n{u(rng), u(rng), u(rng)};
+            n = k % 10 == 0 ? glm::dvec3(0.0) : glm::normalize(n);
+            const glm::dvec3 expected = illuminate(lighting, m, p, n);
+            const glm::dvec3 got = kernel(p, n);
+            for (int ch = 0; ch < 3; ++ch)
+                ASSERT_EQ(std::bit_cast<std::uint64_t>(got[ch]), std::bit_cast<std::uint64_t>(expected[ch]))
+                    << "trial " << trial << " point " << k << " channel " << ch;
+        }
+    }
+    // The eye at the point itself (|eye − P| = 0) and a light at the point.
+    Lighting lighting;
+    lighting.attenuation = true;
+    lighting.lights = {Light{LightType::kPoint, {1, 2, 3}, {}, {1, 1, 1}}};
+    finish_lighting(lighting);
+    const Material m;
+    const IlluminationKernel kernel(lighting, m);
+    for (const glm::dvec3& p : {glm::dvec3(0.0), glm::dvec3(1, 2, 3)}) {
+        const glm::dvec3 expected = illuminate(lighting, m, p, {0, 0, 1});
+        const glm::dvec3 got = kernel(p, {0, 0, 1});
+        for (int ch = 0; ch < 3; ++ch)
+            EXPECT_EQ(std::bit_cast<std::uint64_t>(got[ch]), std::bit_cast<std::uint64_t>(expected[ch]));
+    }
 }
 
 }  // namespace

@@ -56,7 +56,7 @@ void walk_face_rows(std::span<const glm::dvec3> screen, int width, int height, i
     const std::size_t n = screen.size();
     for (std::size_t k = 0; k < n; ++k) {
         const glm::dvec3& a = screen[k];
-        const glm::dvec3& b = screen[(k + 1) % n];
+        const glm::dvec3& b = screen[k + 1 == n ? 0 : k + 1];
         if (a.y == b.y || !std::isfinite(a.x) || !std::isfinite(a.y) || !std::isfinite(b.x) ||
             !std::isfinite(b.y))
             continue;

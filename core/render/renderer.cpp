@@ -163,7 +163,7 @@ void build_world(const Scene& scene, int threads, World& w) {
             const std::size_t count = face.size();
             for (std::size_t i = 0; i < count; ++i) {
                 const glm::dvec3& p = w.position[w.indices[start + i]];
-                const glm::dvec3& q = w.position[w.indices[start + (i + 1) % count]];
+                const glm::dvec3& q = w.position[w.indices[start + (i + 1 == count ? 0 : i + 1)]];
                 n.x += (p.y - q.y) * (p.z + q.z);
                 n.y += (p.z - q.z) * (p.x + q.x);
                 n.z += (p.x - q.x) * (p.y + q.y);
@@ -376,7 +376,7 @@ public:
     /// Depth and attributes where an edge of the current face is crossed.
     void at_crossing(const EdgeCrossing& e, double& z, std::array<double, kMaxAttributes>& a) const {
         const std::uint32_t k0 = e.edge;
-        const std::uint32_t k1 = (e.edge + 1) % n_;
+        const std::uint32_t k1 = e.edge + 1 == n_ ? 0 : e.edge + 1;  // no division per crossing
         z = screen_[k0].z + e.t * (screen_[k1].z - screen_[k0].z);
         const std::size_t stride = frame_.stride;
         const double* a0 = attr_.data() + k0 * stride;
@@ -417,7 +417,7 @@ void shade_seed_row(FaceShader& shader, const RowSpan* spans, std::size_t count,
     const double yc = y + 0.5;
     for (std::uint32_t k = 0; k < n; ++k) {
         const glm::dvec3& a = s[k];
-        const glm::dvec3& b = s[(k + 1) % n];
+        const glm::dvec3& b = s[k + 1 == n ? 0 : k + 1];
         if (a.y == b.y) continue;
         const bool a_low = a.y < b.y;
         const glm::dvec3& lo = a_low ? a : b;
@@ -544,6 +544,7 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
     inside.resize(vertex_count);
     const bool gouraud = options.shading == Shading::kGouraud;
     const bool phong = options.shading == Shading::kPhong;
+    const bool flat = options.shading == Shading::kFlat;
     // Read only for vertices with their own normal, which are all written.
     std::vector<glm::dvec3>& vertex_color = kept.vertex_color;
     vertex_color.resize(gouraud ? vertex_count : 0);
@@ -627,7 +628,7 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
                 const std::uint32_t v = world.indices[k];
                 all_inside = all_inside && inside[v];
                 own_normals = own_normals && world.normal[v] != glm::dvec3(0.0);
-                centroid += world.position[v];
+                if (flat) centroid += world.position[v];  // only flat shading lights it
             }
             centroid /= static_cast<double>(n_in);
             // Local vertices when the face is cut, or when a corner is lit with the face normal.
@@ -682,7 +683,7 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
             double y_max = -y_min;
             for (std::size_t i = 0; i < n; ++i) {
                 const glm::dvec3& a = projected[i];
-                const glm::dvec3& b = projected[(i + 1) % n];
+                const glm::dvec3& b = projected[i + 1 == n ? 0 : i + 1];
                 area2 -= a.x * b.y - b.x * a.y;
                 y_min = std::min(y_min, a.y);
                 y_max = std::max(y_max, a.y);

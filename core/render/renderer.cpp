@@ -245,7 +245,7 @@ struct Scratch {
         return n;
     }
 };
-constexpr std::size_t kKeptScratchBytes = std::size_t{96} << 20;
+constexpr std::size_t kKeptScratchBytes = std::size_t{64} << 20;  // a 200k-face scene needs ~30 MB
 
 /// Releases the scratch arrays on scope exit when they are too big to keep.
 struct ScratchTrim {

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <numbers>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <glm/geometric.hpp>
@@ -437,6 +438,32 @@ TEST(Renderer, BytesDoNotDependOnTheThreadCount) {
                 EXPECT_EQ(render_ok(scene, o).image.rgb, many.image.rgb);
             }
         }
+}
+
+// The renderer keeps its per-render arrays per thread from one render to the next: what a
+// previous render (bigger, smaller, clipped, canceled) left in them must never show.
+TEST(Renderer, BytesDoNotDependOnThePreviousRenderOfTheThread) {
+    const Scene scene = busy_scene();
+    Scene other = sphere_scene(90);
+    other.camera.eye = {0.2, 0.1, 1.2};  // inside the near plane's reach: faces are clipped
+    for (Shading shading : {Shading::kFlat, Shading::kGouraud, Shading::kPhong}) {
+        RenderOptions o;
+        o.shading = shading;
+        o.threads = 2;
+        RenderResult fresh;
+        std::thread([&] { fresh = render_ok(scene, o); }).join();  // a thread's first render
+        render_ok(other, o);
+        EXPECT_EQ(render_ok(scene, o).image.rgb, fresh.image.rgb);
+        {
+            RunControl control;
+            control.request_cancel();
+            EXPECT_FALSE(render(other, o, control).has_value());
+        }
+        const RenderResult after = render_ok(scene, o);
+        EXPECT_EQ(after.image.rgb, fresh.image.rgb);
+        EXPECT_EQ(after.stats.pixels_shaded, fresh.stats.pixels_shaded);
+        EXPECT_EQ(after.stats.faces_drawn, fresh.stats.faces_drawn);
+    }
 }
 
 TEST(Renderer, CancelStopsAndProgressReachesOne) {

@@ -4,4 +4,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
 scripts/build.sh ci
+# The request fuzzer (libFuzzer, ASan + UBSan), bounded: SHADELAB_FUZZ_SECONDS (default 60; 0 skips).
+if [[ "${SHADELAB_FUZZ_SECONDS:-60}" != 0 ]]; then
+  fuzz/run.sh "${SHADELAB_FUZZ_SECONDS:-60}" 2>&1 | tail -n 60
+fi
 ctest --preset ci "$@"

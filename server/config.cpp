@@ -10,6 +10,15 @@ namespace shadelab::server {
 namespace {
 
 /// A duration option in seconds (fractions allowed: `--header-timeout 0.2`).
+template <class Bytes>
+void add_size(CLI::App& command, const std::string& name, const std::string& env, Bytes& target,
+              const std::string& help) {
+    command.add_option(name, target, help)
+        ->envname(env)
+        ->transform(CLI::AsSizeValue(false))
+        ->capture_default_str();
+}
+
 void add_seconds(CLI::App& command, const std::string& name, const std::string& env,
                  std::chrono::milliseconds& target, const std::string& help) {
     auto seconds = std::make_shared<double>(static_cast<double>(target.count()) / 1000.0);
@@ -46,14 +55,8 @@ void add_server_options(CLI::App& command, ServerConfig& c) {
         ->envname("SHADELAB_QUEUE_DEPTH")
         ->check(CLI::Range(1, 1'000'000))
         ->capture_default_str();
-    command.add_option("--body-limit", c.body_limit, "request body bytes (suffixes KiB, MiB)")
-        ->envname("SHADELAB_BODY_LIMIT")
-        ->transform(CLI::AsSizeValue(false))
-        ->capture_default_str();
-    command.add_option("--header-limit", c.header_limit, "request header bytes, all together")
-        ->envname("SHADELAB_HEADER_LIMIT")
-        ->transform(CLI::AsSizeValue(false))
-        ->capture_default_str();
+    add_size(command, "--body-limit", "SHADELAB_BODY_LIMIT", c.body_limit, "request body bytes (suffixes KiB, MiB)");
+    add_size(command, "--header-limit", "SHADELAB_HEADER_LIMIT", c.header_limit, "request header bytes, all together");
     add_seconds(command, "--header-timeout", "SHADELAB_HEADER_TIMEOUT", c.header_timeout,
                 "a request's header must arrive within this time of its first byte");
     add_seconds(command, "--body-timeout", "SHADELAB_BODY_TIMEOUT", c.body_timeout,
@@ -66,10 +69,7 @@ void add_server_options(CLI::App& command, ServerConfig& c) {
                 "work must finish within this time of its submission (504 past it)");
     add_seconds(command, "--job-ttl", "SHADELAB_JOB_TTL", c.job_ttl,
                 "finished jobs are kept this long");
-    command.add_option("--job-memory", c.job_memory, "bytes of finished job results kept")
-        ->envname("SHADELAB_JOB_MEMORY")
-        ->transform(CLI::AsSizeValue(false))
-        ->capture_default_str();
+    add_size(command, "--job-memory", "SHADELAB_JOB_MEMORY", c.job_memory, "bytes of finished job results kept");
     add_seconds(command, "--drain-timeout", "SHADELAB_DRAIN_TIMEOUT", c.drain_timeout,
                 "on SIGTERM/SIGINT, running and queued work may finish within this time");
     command.add_option("--max-dimension", c.limits.max_dimension, "width and height 1..N")

@@ -43,17 +43,8 @@ namespace {
 /// x^n for x in (0, 1]: binary exponentiation for integer n up to 4096 (the common shininess
 /// values; several times faster than std::pow, and as deterministic), std::pow otherwise.
 double power(double x, double n) noexcept {
-    if (n >= 0.0 && n <= 4096.0 && n == std::floor(n)) {
-        auto k = static_cast<unsigned>(n);
-        double result = 1.0;
-        double base = x;
-        while (k != 0) {
-            if (k & 1u) result *= base;
-            base *= base;
-            k >>= 1;
-        }
-        return result;
-    }
+    if (n >= 0.0 && n <= 4096.0 && n == std::floor(n))
+        return integer_power(x, static_cast<unsigned>(n));
     return std::pow(x, n);
 }
 

@@ -26,6 +26,20 @@
 
 namespace shadelab::core {
 
+/// x^k by binary exponentiation: the shininess power of the specular term for integer n (several
+/// times faster than std::pow and as deterministic). illuminate() and IlluminationKernel both use
+/// it, so their results stay bit-identical.
+inline double integer_power(double x, unsigned k) noexcept {
+    double result = 1.0;
+    double base = x;
+    while (k != 0) {
+        if (k & 1u) result *= base;
+        base *= base;
+        k >>= 1;
+    }
+    return result;
+}
+
 /// Surface reflection coefficients, each channel in 0..1 (W may be any non-negative value).
 struct Material {
     glm::dvec3 ka{1.0};  ///< ambient
@@ -138,18 +152,10 @@ private:
         bool point;
         glm::dvec3 position, l, intensity;
     };
-    /// illumination.cpp's power(): the same binary exponentiation, or std::pow.
+    /// illumination.cpp's power(): integer_power, or std::pow for non-integer n.
     double power(double x) const noexcept {
         if (integer_power_ < 0) return std::pow(x, shininess_);
-        auto k = static_cast<unsigned>(integer_power_);
-        double result = 1.0;
-        double base = x;
-        while (k != 0) {
-            if (k & 1u) result *= base;
-            base *= base;
-            k >>= 1;
-        }
-        return result;
+        return integer_power(x, static_cast<unsigned>(integer_power_));
     }
 
     glm::dvec3 ambient_, eye_, view_to_eye_, kd_;

@@ -23,7 +23,7 @@ cmake --build "$build" --target request_fuzz --parallel "${SHADELAB_JOBS:-$(npro
 # Seed corpus: each example request, prefixed with the byte of its kind (render 0, fill 1,
 # transform 2, check 3, compare 4).
 corpus="$build/corpus"
-mkdir -p "$corpus"
+mkdir -p "$corpus" "$build/artifacts"
 i=0
 for f in examples/*/*.json; do
   case "$f" in
@@ -37,5 +37,5 @@ printf '\x02{"point":[10,0,10],"rotation":{"axis":"x","angle_deg":60,"through":[
 printf '\x00{"width":16,"height":16,"camera":{"eye":[0,0,5],"target":[0,0,0],"up":[0,1,0]},"objects":[{"type":"sphere","segments":8}],"shading":"phong"}' > "$corpus/render"
 
 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 LSAN_OPTIONS=suppressions=fuzz/lsan.supp \
-  "$build/fuzz/request_fuzz" -max_total_time="$seconds" -max_len=4096 -timeout=10 \
+  "$build/fuzz/request_fuzz" -artifact_prefix="$build/artifacts/" -max_total_time="$seconds" -max_len=4096 -timeout=10 \
   -rss_limit_mb=2048 -print_final_stats=1 "$corpus"

@@ -13,13 +13,17 @@ WorkQueue::WorkQueue(std::size_t capacity, int workers) : capacity_(capacity) {
 WorkQueue::~WorkQueue() { join(); }
 
 bool WorkQueue::try_submit(std::shared_ptr<WorkItem> item) {
+    bool wake_watchdog = false;
     {
         std::lock_guard lock(mutex_);
         if (closed_ || queue_.size() >= capacity_) return false;
+        // The watchdog watches running items only; this one's deadline matters once it starts,
+        // and is checked again then. Waking it now is needed only if it sleeps past that.
+        wake_watchdog = item->deadline() < watchdog_next_;
         queue_.push_back(std::move(item));
     }
     work_ready_.notify_one();
-    watchdog_wake_.notify_one();
+    if (wake_watchdog) watchdog_wake_.notify_one();
     return true;
 }
 
@@ -67,6 +71,7 @@ void WorkQueue::join() {
 void WorkQueue::worker_loop() {
     for (;;) {
         std::shared_ptr<WorkItem> item;
+        bool wake_watchdog = false;
         {
             std::unique_lock lock(mutex_);
             // Stopping still drains the queue: queued work finishes (SIGTERM contract).
@@ -75,8 +80,9 @@ void WorkQueue::worker_loop() {
             item = std::move(queue_.front());
             queue_.pop_front();
             running_.push_back(item);
+            wake_watchdog = item->deadline() < watchdog_next_;
         }
-        watchdog_wake_.notify_one();
+        if (wake_watchdog) watchdog_wake_.notify_one();
         // An item that waited past its deadline is not started: run() sees it canceled.
         if (WorkItem::Clock::now() >= item->deadline()) item->mark_timed_out();
         // run() is the closure of the route or the job store; both catch everything, but a
@@ -85,11 +91,14 @@ void WorkQueue::worker_loop() {
             item->run();
         } catch (...) {
         }
+        bool last = false;
         {
             std::lock_guard lock(mutex_);
             running_.erase(std::find(running_.begin(), running_.end(), item));
+            last = stopping_ && queue_.empty() && running_.empty();
         }
-        watchdog_wake_.notify_one();
+        // A finished item needs no watching; the watchdog is woken only to let it exit.
+        if (last) watchdog_wake_.notify_one();
     }
 }
 
@@ -102,7 +111,9 @@ void WorkQueue::watchdog_loop() {
             if (item->timed_out()) continue;
             next = std::min(next, item->deadline());
         }
+        watchdog_next_ = next;
         watchdog_wake_.wait_until(lock, next);
+        watchdog_next_ = WorkItem::Clock::time_point::min();
         const auto now = WorkItem::Clock::now();
         for (const auto& item : running_)
             if (!item->timed_out() && now >= item->deadline()) item->mark_timed_out();

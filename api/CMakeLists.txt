@@ -5,6 +5,7 @@ add_library(shadelab_api STATIC
   json_reader.cpp
   png_codec.cpp
   operation.cpp
+  json_writer.cpp
 )
 add_library(shadelab::api ALIAS shadelab_api)
 target_include_directories(shadelab_api PUBLIC ${PROJECT_SOURCE_DIR})

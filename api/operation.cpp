@@ -77,4 +77,15 @@ std::string etag_for(Kind kind, const nlohmann::json& body) {
     return buf;
 }
 
+nlohmann::json output_json(const Output& output) {
+    if (const auto* text = std::get_if<JsonText>(&output)) return nlohmann::json::parse(text->text);
+    return std::get<nlohmann::json>(output);
+}
+
+std::string output_text(const Output& output) {
+    if (const auto* text = std::get_if<JsonText>(&output)) return text->text;
+    return std::get<nlohmann::json>(output).dump(-1, ' ', false,
+                                                 nlohmann::json::error_handler_t::replace);
+}
+
 }  // namespace shadelab::api

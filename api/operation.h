@@ -37,8 +37,19 @@ struct ImageOutput {
     nlohmann::json stats = nlohmann::json::object();  ///< counts: pixels filled, spans, faces ...
 };
 
-/// What a run produced: an image or a JSON document.
-using Output = std::variant<ImageOutput, nlohmann::json>;
+/// A JSON document already written as compact text (JsonWriter): the same bytes dump() would
+/// give, without building the tree first.
+struct JsonText {
+    std::string text;
+};
+
+/// What a run produced: an image or a JSON document (as a tree or as text).
+using Output = std::variant<ImageOutput, nlohmann::json, JsonText>;
+
+/// A JSON output as a tree (JsonText parsed); for callers that inspect the document.
+nlohmann::json output_json(const Output& output);
+/// A JSON output as compact text, the bytes the server sends.
+std::string output_text(const Output& output);
 
 /// A validated request, ready to run. Immutable once prepared; run() may be called from any
 /// thread, and more than once (each run gives the same result).

@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "api/kinds.h"
+#include "api/transform/problem_json.h"
 #include "core/transform/check.h"
 #include "core/transform/solution.h"
 
@@ -51,7 +52,7 @@ void BM_TransformRequestLecture12(benchmark::State& state) {
         auto task = api::prepare_transform(body, limits);
         core::RunControl control;
         auto out = (*task)->run(control);
-        std::string text = std::get<nlohmann::json>(*out).dump();
+        std::string text = api::output_text(*out);
         benchmark::DoNotOptimize(text);
     }
 }
@@ -73,5 +74,33 @@ void BM_TransformCheckLecture12(benchmark::State& state) {
     }
 }
 BENCHMARK(BM_TransformCheckLecture12);
+
+}  // namespace
+
+namespace {
+
+/// Writing the answer to lecture 1.2 without solving it (exact strings, LaTeX, labels, text).
+void BM_TransformAnswerWriteLecture12(benchmark::State& state) {
+    const core::TransformProblem p = lecture(2);
+    const core::Solution s = core::solve(p);
+    for (auto _ : state) {
+        api::JsonWriter w;
+        api::write_solution(w, p, s);
+        benchmark::DoNotOptimize(w.text());
+    }
+}
+BENCHMARK(BM_TransformAnswerWriteLecture12);
+
+/// Validation alone (the part the I/O thread runs before queueing).
+void BM_TransformPrepareLecture12(benchmark::State& state) {
+    const nlohmann::json body = nlohmann::json::parse(
+        R"({"point": [10, 0, 10], "rotation": {"axis": "x", "angle_deg": 60, "through": [5, 5, 5]}})");
+    const api::Limits limits;
+    for (auto _ : state) {
+        auto task = api::prepare_transform(body, limits);
+        benchmark::DoNotOptimize(task);
+    }
+}
+BENCHMARK(BM_TransformPrepareLecture12);
 
 }  // namespace

@@ -88,7 +88,7 @@ int run_offline(api::Kind kind, const OfflineOptions& opt, const api::Limits& li
             out.assign(png.begin(), png.end());
         }
     } else {
-        out = std::get<nlohmann::json>(*result).dump(2) + "\n";
+        out = api::output_json(*result).dump(2) + "\n";
     }
     if (!write_all(opt.output_path, out)) {
         std::cerr << "shadelab: cannot write " << opt.output_path << "\n";

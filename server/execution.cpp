@@ -63,8 +63,7 @@ WorkOutcome execute(const api::Task& task, WorkItem& item, const api::PngOptions
             }
             result->etag = etag;
         } else {
-            result->body = std::get<nlohmann::json>(*output).dump(
-                -1, ' ', false, nlohmann::json::error_handler_t::replace);
+            result->body = api::output_text(*output);
         }
         return result;
     } catch (const std::bad_alloc&) {

@@ -22,6 +22,7 @@ shadelab_test(NAME foundation_test LABEL unit SOURCES
   core/image/image_test.cpp
   api/json_parse_test.cpp
   api/json_reader_test.cpp
+  api/json_writer_test.cpp
   api/png_codec_test.cpp
   LIBS OpenImageIO::OpenImageIO)
 

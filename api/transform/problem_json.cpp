@@ -15,25 +15,28 @@ namespace {
 /// -0 becomes 0 so that answers never show "-0.0".
 double clean(double x) { return x == 0.0 ? 0.0 : x; }
 
-json rows_json(const glm::dmat4& m) {
-    json rows = json::array();
+void write_rows(JsonWriter& w, const glm::dmat4& m) {
+    w.begin_array();
     for (int r = 0; r < 4; ++r) {
-        json row = json::array();
-        for (int c = 0; c < 4; ++c) row.push_back(clean(core::entry(m, r, c)));
-        rows.push_back(std::move(row));
+        w.begin_array();
+        for (int c = 0; c < 4; ++c) w.value(clean(core::entry(m, r, c)));
+        w.end_array();
     }
-    return rows;
+    w.end_array();
 }
 
-json exact_rows_json(const std::optional<core::ExactMatrix>& m) {
-    if (!m) return nullptr;
-    json rows = json::array();
-    for (std::size_t r = 0; r < 4; ++r) {
-        json row = json::array();
-        for (std::size_t c = 0; c < 4; ++c) row.push_back(core::to_python((*m)[r * 4 + c]));
-        rows.push_back(std::move(row));
+void write_exact_rows(JsonWriter& w, const std::optional<core::ExactMatrix>& m) {
+    if (!m) {
+        w.null();
+        return;
     }
-    return rows;
+    w.begin_array();
+    for (std::size_t r = 0; r < 4; ++r) {
+        w.begin_array();
+        for (std::size_t c = 0; c < 4; ++c) w.value(core::to_python((*m)[r * 4 + c]));
+        w.end_array();
+    }
+    w.end_array();
 }
 
 /// A pmatrix of the exact entries, or of the numbers (10 significant digits) when there are none.
@@ -59,11 +62,16 @@ std::string vec_text(glm::dvec3 v) {
     return format_number(v.x) + "," + format_number(v.y) + "," + format_number(v.z);
 }
 
-json step_json(const core::SolvedStep& s) {
-    return {{"label", step_label(s.step)},
-            {"matrix", rows_json(s.matrix)},
-            {"exact", exact_rows_json(s.exact)},
-            {"latex", latex_matrix(s.matrix, s.exact)}};
+// Keys in sorted order: the text is what nlohmann's dump() of the same object writes.
+void write_step(JsonWriter& w, const core::SolvedStep& s) {
+    w.begin_object();
+    w.key("exact");
+    write_exact_rows(w, s.exact);
+    w.key("label").value(step_label(s.step));
+    w.key("latex").value(latex_matrix(s.matrix, s.exact));
+    w.key("matrix");
+    write_rows(w, s.matrix);
+    w.end_object();
 }
 
 }  // namespace
@@ -171,33 +179,42 @@ std::optional<core::TransformProblem> read_transform_problem(
     return p;
 }
 
-json solution_json(const core::TransformProblem& problem, const core::Solution& s) {
-    json out;
-    out["convention"] = problem.convention == core::Convention::kRow ? "row" : "column";
-    out["handedness"] = problem.handedness == core::Handedness::kLeft ? "left" : "right";
-    json steps = json::array();
-    for (const auto& st : s.steps) steps.push_back(step_json(st));
-    out["steps"] = std::move(steps);
-    out["matrix"] = rows_json(s.matrix);
-    out["exact"] = exact_rows_json(s.exact);
-    out["latex"] = latex_matrix(s.matrix, s.exact);
-    json column_major = json::array();
+void write_solution(JsonWriter& w, const core::TransformProblem& problem,
+                    const core::Solution& s) {
+    // Keys in sorted order (see json_writer.h).
+    w.begin_object();
+    w.key("column_major").begin_array();
     const double* v = glm::value_ptr(s.column_composite);
-    for (int i = 0; i < 16; ++i) column_major.push_back(clean(v[i]));
-    out["column_major"] = std::move(column_major);
-    if (s.point) {
-        out["point"] = {clean(s.point->x), clean(s.point->y), clean(s.point->z)};
-    } else {
-        out["point"] = nullptr;
-    }
+    for (int i = 0; i < 16; ++i) w.value(clean(v[i]));
+    w.end_array();
+    w.key("convention").value(problem.convention == core::Convention::kRow ? "row" : "column");
+    w.key("exact");
+    write_exact_rows(w, s.exact);
+    w.key("handedness").value(problem.handedness == core::Handedness::kLeft ? "left" : "right");
+    w.key("latex").value(latex_matrix(s.matrix, s.exact));
+    w.key("matrix");
+    write_rows(w, s.matrix);
+    w.key("point");
+    if (s.point)
+        w.begin_array()
+            .value(clean(s.point->x))
+            .value(clean(s.point->y))
+            .value(clean(s.point->z))
+            .end_array();
+    else
+        w.null();
+    w.key("point_exact");
     if (s.point_exact) {
-        json pe = json::array();
-        for (const auto& e : *s.point_exact) pe.push_back(core::to_python(e));
-        out["point_exact"] = std::move(pe);
+        w.begin_array();
+        for (const auto& e : *s.point_exact) w.value(core::to_python(e));
+        w.end_array();
     } else {
-        out["point_exact"] = nullptr;
+        w.null();
     }
-    return out;
+    w.key("steps").begin_array();
+    for (const auto& st : s.steps) write_step(w, st);
+    w.end_array();
+    w.end_object();
 }
 
 }  // namespace shadelab::api

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "api/json_reader.h"
+#include "api/json_writer.h"
 #include "core/transform/solution.h"
 
 namespace shadelab::api {
@@ -33,7 +34,9 @@ std::optional<core::TransformProblem> read_transform_problem(
 /// `{"convention","handedness","steps":[{"label","matrix","exact","latex"}],"matrix","exact",
 /// "latex","column_major","point","point_exact"}`; `exact`/`point_exact` are null where no exact
 /// form exists, `point`/`point_exact` null when the problem has no point.
-json solution_json(const core::TransformProblem& problem, const core::Solution& solution);
+/// Written straight as text (see json_writer.h): this answer is the bulk of /v1/transform.
+void write_solution(JsonWriter& writer, const core::TransformProblem& problem,
+                    const core::Solution& solution);
 
 /// The label of an elementary step: "T(-5,-5,-5)", "R_x(60)", "R_(0,3,4)(60)", "S(2,2,2)".
 std::string step_label(const core::TransformStep& step);

@@ -21,15 +21,16 @@ class TransformTask final : public Task {
         : problems_(std::move(problems)), batch_(batch) {}
 
     std::expected<Output, Problem> run(core::RunControl& control) const override {
-        json results = json::array();
+        JsonWriter w;
+        if (batch_) w.begin_object().key("results").begin_array();
         for (std::size_t i = 0; i < problems_.size(); ++i) {
             if (control.canceled()) return std::unexpected(canceled_problem());
-            results.push_back(solution_json(problems_[i], core::solve(problems_[i])));
+            write_solution(w, problems_[i], core::solve(problems_[i]));
             control.set_progress(static_cast<double>(i + 1) /
                                  static_cast<double>(problems_.size()));
         }
-        if (!batch_) return Output{std::move(results[0])};
-        return Output{json{{"results", std::move(results)}}};
+        if (batch_) w.end_array().end_object();
+        return Output{JsonText{std::move(w).take()}};
     }
 
   private:
@@ -134,7 +135,7 @@ const json* fixed_array(const json& v, const std::string& pointer, std::size_t n
     return &v;
 }
 
-json pointer_of_entry(int index) {
+std::string pointer_of_entry(int index) {
     if (index < 16)
         return "/answer/matrix/" + std::to_string(index / 4) + "/" + std::to_string(index % 4);
     return "/answer/point/" + std::to_string(index - 16);
@@ -150,22 +151,37 @@ class CheckTask final : public Task {
         const core::Solution solution = core::solve(problem_);
         const core::NumericAnswer reference{solution.matrix, solution.point};
         const core::CheckResult r = core::check_answer(problem_, reference, answer_, tolerance_);
-        json wrong = json::array();
-        for (const auto& e : r.wrong)
-            wrong.push_back({{"pointer", pointer_of_entry(e.index)},
-                             {"expected", e.expected == 0.0 ? 0.0 : e.expected},
-                             {"got", e.got == 0.0 ? 0.0 : e.got}});
-        json diagnosis = json::array();
+        // Keys in sorted order (see json_writer.h).
+        JsonWriter w;
+        w.begin_object();
+        w.key("correct").value(r.correct);
+        w.key("diagnosis").begin_array();
         for (auto m : r.diagnosis)
-            diagnosis.push_back({{"code", std::string(core::mistake_code(m))},
-                                 {"message", std::string(core::mistake_message(m))}});
+            w.begin_object()
+                .key("code")
+                .value(core::mistake_code(m))
+                .key("message")
+                .value(core::mistake_message(m))
+                .end_object();
+        w.end_array();
+        w.key("entries_wrong").begin_array();
+        for (const auto& e : r.wrong)
+            w.begin_object()
+                .key("expected")
+                .value(e.expected == 0.0 ? 0.0 : e.expected)
+                .key("got")
+                .value(e.got == 0.0 ? 0.0 : e.got)
+                .key("pointer")
+                .value(pointer_of_entry(e.index))
+                .end_object();
+        w.end_array();
+        w.key("expected");
+        write_solution(w, problem_, solution);
+        w.key("max_abs_error").value(r.max_abs_error);
+        w.key("score").value(r.score);
+        w.end_object();
         control.set_progress(1.0);
-        return Output{json{{"correct", r.correct},
-                           {"score", r.score},
-                           {"expected", solution_json(problem_, solution)},
-                           {"max_abs_error", r.max_abs_error},
-                           {"entries_wrong", std::move(wrong)},
-                           {"diagnosis", std::move(diagnosis)}}};
+        return Output{JsonText{std::move(w).take()}};
     }
 
   private:

@@ -252,21 +252,49 @@ std::optional<Surd> inverse_sqrt(const Rational& r) {
 
 namespace {
 
-/// |coef|·√k in Python syntax (coef != 0).
-std::string python_term(std::int64_t p, std::int64_t q, int k) {
-    const std::string ps = std::to_string(p), qs = std::to_string(q);
-    if (k == 1) return q == 1 ? ps : ps + "/" + qs;
-    const std::string root = "sqrt(" + std::to_string(k) + ")";
-    if (q == 1) return p == 1 ? root : ps + "*" + root;
-    return p == 1 ? root + "/" + qs : "(" + ps + "*" + root + ")/" + qs;
+void append_int(std::string& out, std::int64_t v) {
+    char buf[24];
+    const auto res = std::to_chars(buf, buf + sizeof buf, v);
+    out.append(buf, res.ptr);
 }
 
-std::string latex_term(std::int64_t p, std::int64_t q, int k) {
-    const std::string ps = std::to_string(p), qs = std::to_string(q);
-    const std::string root = k == 1 ? "" : "\\sqrt{" + std::to_string(k) + "}";
-    const std::string top = k == 1 ? ps : (p == 1 ? root : ps + root);
-    if (q == 1) return top;
-    return "\\frac{" + top + "}{" + qs + "}";
+/// Appends |coef|·√k = (p/q)·√k in Python syntax (p > 0): "3", "3/4", "sqrt(2)", "3*sqrt(2)",
+/// "sqrt(2)/4", "(3*sqrt(2))/4".
+void python_term(std::string& out, std::int64_t p, std::int64_t q, int k) {
+    if (k == 1) {
+        append_int(out, p);
+    } else {
+        const bool parens = q != 1 && p != 1;
+        if (parens) out += '(';
+        if (p != 1) {
+            append_int(out, p);
+            out += '*';
+        }
+        out += "sqrt(";
+        append_int(out, k);
+        out += ')';
+        if (parens) out += ')';
+    }
+    if (q != 1) {
+        out += '/';
+        append_int(out, q);
+    }
+}
+
+/// Appends the same in LaTeX: "3", "\frac{3}{4}", "\sqrt{2}", "3\sqrt{2}", "\frac{\sqrt{2}}{4}".
+void latex_term(std::string& out, std::int64_t p, std::int64_t q, int k) {
+    if (q != 1) out += "\\frac{";
+    if (k == 1 || p != 1) append_int(out, p);
+    if (k != 1) {
+        out += "\\sqrt{";
+        append_int(out, k);
+        out += '}';
+    }
+    if (q != 1) {
+        out += "}{";
+        append_int(out, q);
+        out += '}';
+    }
 }
 
 template <class Term>
@@ -276,12 +304,13 @@ std::string join_terms(const Surd& x, Term term) {
         const Rational& c = x.coef(i);
         if (c.is_zero()) continue;
         const bool negative = c.num() < 0;
-        const std::string t = term(negative ? -c.num() : c.num(), c.den(),
-                                   Surd::kRadicands[static_cast<std::size_t>(i)]);
-        if (out.empty())
-            out = (negative ? "-" : "") + t;
-        else
-            out += (negative ? " - " : " + ") + t;
+        if (out.empty()) {
+            if (negative) out += '-';
+        } else {
+            out += negative ? " - " : " + ";
+        }
+        term(out, negative ? -c.num() : c.num(), c.den(),
+             Surd::kRadicands[static_cast<std::size_t>(i)]);
     }
     return out.empty() ? "0" : out;
 }

@@ -35,7 +35,7 @@ json solve(const json& request) {
     if (!task) return nullptr;
     core::RunControl control;
     auto out = (*task)->run(control);
-    return out ? std::get<json>(*out) : json();
+    return out ? output_json(*out) : json();
 }
 
 TEST(RotationProblems, LectureVariantsAreTheLecturesProblems) {

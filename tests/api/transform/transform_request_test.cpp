@@ -24,7 +24,7 @@ json run_ok(Kind kind, const std::string& body) {
     auto out = (*task)->run(control);
     EXPECT_TRUE(out);
     if (!out) return nullptr;
-    return std::get<json>(*out);
+    return output_json(*out);
 }
 
 /// The status and the pointers of the problem `body` is rejected with.
@@ -401,7 +401,7 @@ TEST(TransformRequest, MutatedRequestsGiveAnswersOr4xx) {
         core::RunControl control;
         auto out = (*task)->run(control);
         ASSERT_TRUE(out) << body.dump();
-        ASSERT_FALSE(std::get<nlohmann::json>(*out).dump().empty());
+        ASSERT_FALSE(output_text(*out).empty());
     }
 }
 
@@ -421,8 +421,94 @@ TEST(TransformRequest, CanceledRunIs409AndRunsRepeat) {
     EXPECT_EQ(out.error().status, 409);
     // The same task runs again to the same bytes.
     core::RunControl a, b;
-    EXPECT_EQ(std::get<nlohmann::json>(*(*task)->run(a)).dump(),
-              std::get<nlohmann::json>(*(*task)->run(b)).dump());
+    EXPECT_EQ(output_text(*(*task)->run(a)),
+              output_text(*(*task)->run(b)));
+}
+
+}  // namespace
+}  // namespace shadelab::api
+
+namespace shadelab::api {
+namespace {
+
+/// A random problem body: rotations about named or arbitrary axes (through a point or not), at
+/// multiples of 15° (exact forms) or arbitrary angles, translations, scales, both conventions.
+nlohmann::json random_problem(std::mt19937_64& rng) {
+    auto coord = [&] {
+        return rng() % 3 == 0 ? static_cast<double>(static_cast<int>(rng() % 2001) - 1000) / 10.0
+                              : static_cast<double>(static_cast<int>(rng() % 21) - 10);
+    };
+    auto vec = [&] { return nlohmann::json::array({coord(), coord(), coord()}); };
+    auto rotation = [&] {
+        nlohmann::json r;
+        const auto a = rng() % 4;
+        r["axis"] = a == 3 ? nlohmann::json(nlohmann::json::array({1.0 + static_cast<double>(rng() % 4), coord(), coord()}))
+                           : nlohmann::json(std::string(1, "xyz"[a]));
+        r["angle_deg"] = rng() % 2 ? static_cast<double>(static_cast<int>(rng() % 49) - 24) * 15.0
+                                   : coord();
+        if (rng() % 2) r["through"] = vec();
+        return r;
+    };
+    nlohmann::json p;
+    if (rng() % 4) p["point"] = vec();
+    if (rng() % 2) {
+        p["rotation"] = rotation();
+    } else {
+        nlohmann::json steps = nlohmann::json::array();
+        const auto n = 1 + rng() % 4;
+        for (std::size_t i = 0; i < n; ++i) {
+            switch (rng() % 3) {
+                case 0: steps.push_back({{"translate", vec()}}); break;
+                case 1: steps.push_back({{"scale", 1.0 + static_cast<double>(rng() % 8) / 4.0}}); break;
+                default: steps.push_back({{"rotate", rotation()}}); break;
+            }
+        }
+        p["transforms"] = steps;
+    }
+    if (rng() % 2) p["convention"] = rng() % 2 ? "row" : "column";
+    if (rng() % 2) p["handedness"] = rng() % 2 ? "left" : "right";
+    return p;
+}
+
+std::string run_text(Kind kind, const nlohmann::json& body) {
+    auto task = prepare(kind, body, Limits{});
+    EXPECT_TRUE(task) << body.dump() << (task ? "" : task.error().to_json().dump());
+    if (!task) return {};
+    core::RunControl control;
+    auto out = (*task)->run(control);
+    EXPECT_TRUE(out) << body.dump();
+    return out ? output_text(*out) : std::string();
+}
+
+// The answers are written straight as text; they must be exactly the compact dump() of the
+// document they describe (keys sorted, nlohmann's number format), as they were when built as
+// trees: reading the text and dumping it again gives the same bytes.
+TEST(TransformRequest, WrittenAnswersAreTheirOwnCanonicalDump) {
+    std::mt19937_64 rng(23);
+    for (int i = 0; i < 1500; ++i) {
+        const nlohmann::json problem = random_problem(rng);
+        const std::string one = run_text(Kind::kTransform, problem);
+        ASSERT_EQ(nlohmann::json::parse(one).dump(), one) << problem.dump();
+        const auto doc = nlohmann::json::parse(one);
+        for (const char* key : {"column_major", "convention", "exact", "handedness", "latex",
+                                "matrix", "point", "point_exact", "steps"})
+            ASSERT_TRUE(doc.contains(key)) << key << " in " << one;
+
+        nlohmann::json batch = {{"problems", {problem, random_problem(rng)}}};
+        const std::string many = run_text(Kind::kTransform, batch);
+        ASSERT_EQ(nlohmann::json::parse(many).dump(), many) << batch.dump();
+        EXPECT_EQ(nlohmann::json::parse(many)["results"][0], doc);
+
+        // A check of the right answer or of a transposed one (entries_wrong and diagnosis fill).
+        nlohmann::json matrix = doc["matrix"];
+        if (rng() % 2)
+            for (int r = 0; r < 4; ++r)
+                for (int c = 0; c < 4; ++c) matrix[r][c] = doc["matrix"][c][r];
+        const nlohmann::json check_body = {{"problem", problem}, {"answer", {{"matrix", matrix}}}};
+        const std::string checked = run_text(Kind::kCheck, check_body);
+        ASSERT_EQ(nlohmann::json::parse(checked).dump(), checked) << check_body.dump();
+        EXPECT_EQ(nlohmann::json::parse(checked)["expected"], doc);
+    }
 }
 
 }  // namespace

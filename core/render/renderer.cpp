@@ -346,7 +346,45 @@ public:
             }
             return;
         }
-        for (int i = x0; i < x1; ++i) {
+        int i = x0;
+        if (shading == Shading::kPhong) {
+            // Pixel pairs, one per lane: the scalar loop's operations in its order on each lane
+            // (see Double2), so the bytes are the scalar loop's.
+            const Double2 zero = splat2(0.0), one = splat2(1.0);
+            const Double2 infinity = splat2(std::numeric_limits<double>::infinity());
+            std::array<double, 6> da{};
+            for (std::size_t j = 0; j < 6; ++j) da[j] = ar[j] - al[j];
+            for (; i + 1 < x1; i += 2) {
+                const Double2 centre = Double2{static_cast<double>(i), static_cast<double>(i + 1)} + 0.5;
+                const Double2 t = (centre - xl) * inv_width;
+                // std::clamp(t, 0.0, 1.0)
+                const Double2 s = select2(less2(t, zero), zero, select2(less2(one, t), one, t));
+                const Double2 z = zl + s * dz;
+                const int nearer = bits2(less2(z, Double2{depth[i], depth[i + 1]}));
+                if (nearer == 0) continue;
+                const Vec3x2 p{al[0] + s * da[0], al[1] + s * da[1], al[2] + s * da[2]};
+                Vec3x2 n{al[3] + s * da[3], al[4] + s * da[4], al[5] + s * da[5]};
+                // normalized_or_zero(n), then the face normal where that is zero.
+                const Double2 len2 = dot2(n, n);
+                const Mask2 usable = and2(less2(zero, len2), less2(len2, infinity));
+                const Double2 inv = 1.0 / sqrt2(len2);
+                for (int j = 0; j < 3; ++j) n[j] = select2(usable, n[j] * inv, zero);
+                const Mask2 null =
+                    and2(and2(equal2(n[0], zero), equal2(n[1], zero)), equal2(n[2], zero));
+                for (int j = 0; j < 3; ++j) n[j] = select2(null, splat2(face_normal_[j]), n[j]);
+                const Vec3x2 c = (*kernel_)(p, n);
+                for (int k = 0; k < 2; ++k) {
+                    if ((nearer & (1 << k)) == 0) continue;
+                    depth[i + k] = z[k];
+                    ++shaded_;
+                    std::uint8_t* px = rgb + static_cast<std::size_t>(i + k) * 3;
+                    px[0] = q(c[0][k], gamma);
+                    px[1] = q(c[1][k], gamma);
+                    px[2] = q(c[2][k], gamma);
+                }
+            }
+        }
+        for (; i < x1; ++i) {
             const double s = std::clamp((i + 0.5 - xl) * inv_width, 0.0, 1.0);
             const double z = zl + s * dz;
             double& d = depth[i];

@@ -15,10 +15,19 @@
 /// projection (perspective) or from the object nearest to the viewer (parallel).
 /// Reference: Foley et al., 16.1-16.2; Phong, "Illumination for computer generated pictures", 1975.
 
+#include <algorithm>
+#include <array>
+#include <bit>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <limits>
 #include <numbers>
 #include <vector>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include <glm/geometric.hpp>
 #include <glm/vec2.hpp>
@@ -38,6 +47,50 @@ inline double integer_power(double x, unsigned k) noexcept {
         k >>= 1;
     }
     return result;
+}
+
+/// Two doubles as one value (a GCC/Clang vector: one SSE2 register on x86-64, the baseline). Each
+/// lane's +, −, ×, ÷ and square root is the IEEE operation on that lane alone, so a lane computes
+/// bit for bit what scalar code with the same operations in the same order computes (the code is
+/// compiled without floating-point contraction).
+using Double2 = double __attribute__((vector_size(16)));
+/// Three coordinates (x, y, z) of two points, one point per lane.
+using Vec3x2 = std::array<Double2, 3>;
+
+inline Double2 splat2(double v) noexcept { return Double2{v, v}; }
+#if defined(__SSE2__)
+/// Per-lane truth of a comparison: all bits of the lane set, or none (SSE2's compare masks).
+using Mask2 = Double2;
+inline Mask2 less2(Double2 a, Double2 b) noexcept { return _mm_cmplt_pd(a, b); }
+inline Mask2 equal2(Double2 a, Double2 b) noexcept { return _mm_cmpeq_pd(a, b); }
+inline Mask2 and2(Mask2 a, Mask2 b) noexcept { return _mm_and_pd(a, b); }
+/// Lane k of a where m is set, else lane k of b.
+inline Double2 select2(Mask2 m, Double2 a, Double2 b) noexcept {
+    return _mm_or_pd(_mm_and_pd(m, a), _mm_andnot_pd(m, b));
+}
+/// Bit k set when lane k of m is.
+inline int bits2(Mask2 m) noexcept { return _mm_movemask_pd(m); }
+#else
+using Mask2 = std::int64_t __attribute__((vector_size(16)));
+inline Mask2 less2(Double2 a, Double2 b) noexcept { return std::bit_cast<Mask2>(a < b); }
+inline Mask2 equal2(Double2 a, Double2 b) noexcept { return std::bit_cast<Mask2>(a == b); }
+inline Mask2 and2(Mask2 a, Mask2 b) noexcept { return a & b; }
+inline Double2 select2(Mask2 m, Double2 a, Double2 b) noexcept {
+    return std::bit_cast<Double2>((std::bit_cast<Mask2>(a) & m) | (std::bit_cast<Mask2>(b) & ~m));
+}
+inline int bits2(Mask2 m) noexcept { return (m[0] != 0 ? 1 : 0) | (m[1] != 0 ? 2 : 0); }
+#endif
+/// std::sqrt per lane.
+inline Double2 sqrt2(Double2 x) noexcept {
+#if defined(__SSE2__)
+    return _mm_sqrt_pd(x);
+#else
+    return Double2{std::sqrt(x[0]), std::sqrt(x[1])};
+#endif
+}
+/// glm::dot per lane: (a.x·b.x + a.y·b.y) + a.z·b.z, GLM's order.
+inline Double2 dot2(const Vec3x2& a, const Vec3x2& b) noexcept {
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
 /// Surface reflection coefficients, each channel in 0..1 (W may be any non-negative value).
@@ -147,6 +200,71 @@ public:
         return intensity;
     }
 
+    /// operator() on two points at once: lane k of the result is operator()(p_k, n_k), bit for
+    /// bit (the same operations in the same order on each lane; a branch of the scalar code
+    /// becomes a per-lane select). The renderer's Phong span loop shades pixel pairs with it.
+    [[gnu::always_inline]] Vec3x2 operator()(const Vec3x2& p, const Vec3x2& n) const noexcept {
+        const Double2 zero = splat2(0.0);
+        Vec3x2 intensity{splat2(ambient_.x), splat2(ambient_.y), splat2(ambient_.z)};
+        if (lights_.empty()) return intensity;
+        Vec3x2 v{splat2(view_to_eye_.x), splat2(view_to_eye_.y), splat2(view_to_eye_.z)};
+        Double2 eye_len2 = zero;
+        if (perspective_) {
+            const Vec3x2 d{eye_.x - p[0], eye_.y - p[1], eye_.z - p[2]};
+            eye_len2 = dot2(d, d);
+            const Double2 inv = 1.0 / sqrt2(eye_len2);
+            const Mask2 positive = less2(zero, eye_len2);
+            for (int j = 0; j < 3; ++j) v[j] = select2(positive, d[j] * inv, zero);
+        }
+        Double2 point_factor = splat2(1.0);
+        if (attenuation_) {
+            Double2 d;
+            if (perspective_) {
+                d = sqrt2(eye_len2);
+            } else {
+                const Vec3x2 pe{p[0] - eye_.x, p[1] - eye_.y, p[2] - eye_.z};
+                const Vec3x2 ve{splat2(view_to_eye_.x), splat2(view_to_eye_.y),
+                                splat2(view_to_eye_.z)};
+                const Double2 depth = -dot2(pe, ve) - min_depth_;
+                d = select2(less2(zero, depth), depth, zero);  // std::max(0.0, depth)
+            }
+            point_factor = 1.0 / (d + k_);
+        }
+        for (const KernelLight& light : lights_) {
+            Vec3x2 l{splat2(light.l.x), splat2(light.l.y), splat2(light.l.z)};
+            if (light.point) {
+                const Vec3x2 d{light.position.x - p[0], light.position.y - p[1],
+                               light.position.z - p[2]};
+                const Double2 len2 = dot2(d, d);
+                const Double2 inv = 1.0 / sqrt2(len2);
+                const Mask2 positive = less2(zero, len2);
+                for (int j = 0; j < 3; ++j) l[j] = select2(positive, d[j] * inv, zero);
+            }
+            const Double2 n_dot_l = dot2(n, l);
+            const Mask2 lit = less2(zero, n_dot_l);
+            if (bits2(lit) == 0) continue;
+            const Double2 twice = 2.0 * n_dot_l;
+            const Vec3x2 r{twice * n[0] - l[0], twice * n[1] - l[1], twice * n[2] - l[2]};
+            const Double2 r_dot_v = dot2(r, v);
+            Double2 w = splat2(ks_);
+            if (!constant_w_) {
+                for (int k = 0; k < 2; ++k)
+                    w[k] = specular_w(*material_, std::acos(std::min(1.0, n_dot_l[k])) *
+                                                      (180.0 / std::numbers::pi));
+            }
+            const Double2 term_specular = select2(less2(zero, r_dot_v), w * power(r_dot_v),
+                                                  shininess_ == 0.0 ? w : zero);
+            const bool attenuated = light.point && attenuation_;
+            for (int j = 0; j < 3; ++j) {
+                const Double2 ip =
+                    attenuated ? point_factor * light.intensity[j] : splat2(light.intensity[j]);
+                intensity[j] =
+                    select2(lit, intensity[j] + ip * (kd_[j] * n_dot_l + term_specular), intensity[j]);
+            }
+        }
+        return intensity;
+    }
+
 private:
     struct KernelLight {
         bool point;
@@ -156,6 +274,17 @@ private:
     double power(double x) const noexcept {
         if (integer_power_ < 0) return std::pow(x, shininess_);
         return integer_power(x, static_cast<unsigned>(integer_power_));
+    }
+    /// power() per lane.
+    Double2 power(Double2 x) const noexcept {
+        if (integer_power_ < 0) return Double2{std::pow(x[0], shininess_), std::pow(x[1], shininess_)};
+        Double2 result = splat2(1.0);
+        Double2 base = x;
+        for (auto k = static_cast<unsigned>(integer_power_); k != 0; k >>= 1) {
+            if (k & 1u) result *= base;
+            base *= base;
+        }
+        return result;
     }
 
     glm::dvec3 ambient_, eye_, view_to_eye_, kd_;

@@ -136,15 +136,30 @@ TEST(Illumination, KernelIsBitIdenticalToTheModel) {
         m.shininess = shininess[trial % 7];
         if (trial % 5 == 1) m.w_curve = {{0.0, 0.1}, {45.0, 0.3}, {90.0, 0.9}};
         const IlluminationKernel kernel(lighting, m);
+        glm::dvec3 previous_p(0.0), previous_n(0.0), previous_expected = illuminate(lighting, m, previous_p, previous_n);
         for (int k = 0; k < 50; ++k) {
             const glm::dvec3 p{u(rng), u(rng), u(rng)};
             glm::dvec3 n{u(rng), u(rng), u(rng)};
             n = k % 10 == 0 ? glm::dvec3(0.0) : glm::normalize(n);
             const glm::dvec3 expected = illuminate(lighting, m, p, n);
             const glm::dvec3 got = kernel(p, n);
-            for (int ch = 0; ch < 3; ++ch)
+            // The two-lane kernel of the Phong span loop: this point and the previous one.
+            const Vec3x2 pair = kernel(Vec3x2{Double2{p.x, previous_p.x}, Double2{p.y, previous_p.y},
+                                              Double2{p.z, previous_p.z}},
+                                       Vec3x2{Double2{n.x, previous_n.x}, Double2{n.y, previous_n.y},
+                                              Double2{n.z, previous_n.z}});
+            for (int ch = 0; ch < 3; ++ch) {
                 ASSERT_EQ(std::bit_cast<std::uint64_t>(got[ch]), std::bit_cast<std::uint64_t>(expected[ch]))
                     << "trial " << trial << " point " << k << " channel " << ch;
+                ASSERT_EQ(std::bit_cast<std::uint64_t>(pair[ch][0]), std::bit_cast<std::uint64_t>(expected[ch]))
+                    << "trial " << trial << " point " << k << " channel " << ch << " lane 0";
+                ASSERT_EQ(std::bit_cast<std::uint64_t>(pair[ch][1]),
+                          std::bit_cast<std::uint64_t>(previous_expected[ch]))
+                    << "trial " << trial << " point " << k << " channel " << ch << " lane 1";
+            }
+            previous_p = p;
+            previous_n = n;
+            previous_expected = expected;
         }
     }
     // The eye at the point itself (|eye − P| = 0) and a light at the point.
@@ -157,8 +172,12 @@ TEST(Illumination, KernelIsBitIdenticalToTheModel) {
     for (const glm::dvec3& p : {glm::dvec3(0.0), glm::dvec3(1, 2, 3)}) {
         const glm::dvec3 expected = illuminate(lighting, m, p, {0, 0, 1});
         const glm::dvec3 got = kernel(p, {0, 0, 1});
-        for (int ch = 0; ch < 3; ++ch)
+        const Vec3x2 pair = kernel(Vec3x2{splat2(p.x), splat2(p.y), splat2(p.z)},
+                                   Vec3x2{splat2(0.0), splat2(0.0), splat2(1.0)});
+        for (int ch = 0; ch < 3; ++ch) {
             EXPECT_EQ(std::bit_cast<std::uint64_t>(got[ch]), std::bit_cast<std::uint64_t>(expected[ch]));
+            EXPECT_EQ(std::bit_cast<std::uint64_t>(pair[ch][1]), std::bit_cast<std::uint64_t>(expected[ch]));
+        }
     }
 }
 

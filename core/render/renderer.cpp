@@ -28,15 +28,50 @@ constexpr std::size_t kChunkVertices = 8192;
 /// Share of the progress figure for the geometry stages; the bands take the rest.
 constexpr double kGeometryShare = 0.2;
 
-/// Runs fn(i) for i in [0, count) on up to `threads` threads (the caller included), dynamically
-/// scheduled. The order in which indices run is not fixed, so fn must write only to storage
-/// owned by index i. Returns as soon as every index is done: a helper thread the scheduler has
-/// not started yet (a busy machine) is not waited for; it finds no work left and exits without
-/// touching fn, which is why the shared state lives in a shared_ptr.
-template <class F>
-void parallel_for(std::size_t count, int threads, F&& fn) {
-    if (count == 0) return;
-    struct State {
+/// The helper threads of one render: started once when the render begins and reused by each of
+/// its parallel stages (five of them), instead of starting new threads for every stage. The
+/// helpers are detached and hold the shared state by shared_ptr: the render never waits for a
+/// helper the scheduler has not started yet (a busy machine); such a helper finds no work left.
+class Team {
+public:
+    explicit Team(int threads) : shared_(std::make_shared<Shared>()) {
+        for (int t = 1; t < threads; ++t)
+            std::thread([shared = shared_] { work(*shared); }).detach();
+    }
+    ~Team() {
+        {
+            std::lock_guard lock(shared_->mutex);
+            shared_->stop = true;
+        }
+        shared_->wake.notify_all();
+    }
+    Team(const Team&) = delete;
+    Team& operator=(const Team&) = delete;
+
+    /// Runs fn(i) for i in [0, count) on the helpers and the caller, dynamically scheduled. The
+    /// order in which indices run is not fixed, so fn must write only to storage owned by index
+    /// i. Returns when every index is done.
+    template <class F>
+    void parallel_for(std::size_t count, F&& fn) {
+        if (count == 0) return;
+        auto job = std::make_shared<Job>();
+        job->count = count;
+        job->fn = std::ref(fn);
+        {
+            std::lock_guard lock(shared_->mutex);
+            shared_->job = job;
+            ++shared_->generation;
+        }
+        shared_->wake.notify_all();
+        run(*job);
+        std::unique_lock lock(job->mutex);
+        job->all_done.wait(lock, [&] { return job->done.load(std::memory_order_acquire) == count; });
+    }
+
+private:
+    /// One parallel stage. A helper that wakes late keeps its own reference: it finds every index
+    /// taken and never calls fn, whose lambda may be gone by then.
+    struct Job {
         std::atomic<std::size_t> next{0};
         std::atomic<std::size_t> done{0};
         std::size_t count = 0;
@@ -44,26 +79,42 @@ void parallel_for(std::size_t count, int threads, F&& fn) {
         std::mutex mutex;
         std::condition_variable all_done;
     };
-    auto state = std::make_shared<State>();
-    state->count = count;
-    state->fn = std::ref(fn);
-    auto work = [](State& s) {
+    struct Shared {
+        std::mutex mutex;
+        std::condition_variable wake;
+        std::shared_ptr<Job> job;
+        std::uint64_t generation = 0;
+        bool stop = false;
+    };
+
+    static void run(Job& job) {
         for (;;) {
-            const std::size_t i = s.next.fetch_add(1, std::memory_order_relaxed);
-            if (i >= s.count) return;
-            s.fn(i);
-            if (s.done.fetch_add(1, std::memory_order_acq_rel) + 1 == s.count) {
-                std::lock_guard lock(s.mutex);
-                s.all_done.notify_all();
+            const std::size_t i = job.next.fetch_add(1, std::memory_order_relaxed);
+            if (i >= job.count) return;
+            job.fn(i);
+            if (job.done.fetch_add(1, std::memory_order_acq_rel) + 1 == job.count) {
+                std::lock_guard lock(job.mutex);
+                job.all_done.notify_all();
             }
         }
-    };
-    const std::size_t extra = std::min(count, static_cast<std::size_t>(std::max(1, threads))) - 1;
-    for (std::size_t t = 0; t < extra; ++t) std::thread([state, work] { work(*state); }).detach();
-    work(*state);
-    std::unique_lock lock(state->mutex);
-    state->all_done.wait(lock, [&] { return state->done.load(std::memory_order_acquire) == count; });
-}
+    }
+    static void work(Shared& shared) {
+        std::uint64_t seen = 0;
+        for (;;) {
+            std::shared_ptr<Job> job;
+            {
+                std::unique_lock lock(shared.mutex);
+                shared.wake.wait(lock, [&] { return shared.stop || shared.generation != seen; });
+                if (shared.stop) return;
+                seen = shared.generation;
+                job = shared.job;
+            }
+            run(*job);
+        }
+    }
+
+    std::shared_ptr<Shared> shared_;
+};
 
 glm::dvec3 normalized_or_zero(const glm::dvec3& v) {
     const double len2 = glm::dot(v, v);
@@ -81,9 +132,9 @@ struct World {
     std::vector<glm::dvec3> face_normal;  ///< unit, or zero for a degenerate face
 };
 
-/// Builds the World on `threads` threads: vertices and faces in fixed chunks (each writes only
+/// Builds the World on the team's threads: vertices and faces in fixed chunks (each writes only
 /// its own slots, so the result is the same for any thread count); derived normals per object.
-void build_world(const Scene& scene, int threads, World& w) {
+void build_world(const Scene& scene, Team& team, World& w) {
     struct Span {
         std::size_t vertex, index, face;  // first slots of the object
     };
@@ -131,7 +182,7 @@ void build_world(const Scene& scene, int threads, World& w) {
         for (std::size_t b = 0; b < m.face_count(); b += kChunkFaces)
             face_items.push_back({i, b, std::min(m.face_count(), b + kChunkFaces)});
     }
-    parallel_for(vertex_items.size(), threads, [&](std::size_t t) {
+    team.parallel_for(vertex_items.size(), [&](std::size_t t) {
         const Item& it = vertex_items[t];
         const SceneObject& o = scene.objects[it.object];
         const std::size_t vb = base[it.object].vertex;
@@ -143,7 +194,7 @@ void build_world(const Scene& scene, int threads, World& w) {
                                            : glm::dvec3(0.0);
         }
     });
-    parallel_for(face_items.size(), threads, [&](std::size_t t) {
+    team.parallel_for(face_items.size(), [&](std::size_t t) {
         const Item& it = face_items[t];
         const SceneObject& o = scene.objects[it.object];
         const Span& b = base[it.object];
@@ -539,7 +590,8 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
     thread_local Scratch kept;
     const ScratchTrim trim{kept};
     World& world = kept.world;
-    build_world(scene, threads, world);
+    Team team(threads);
+    build_world(scene, team, world);
     const std::size_t vertex_count = world.position.size();
     const std::size_t face_count = world.face_normal.size();
     result.stats.vertices = static_cast<std::int64_t>(vertex_count);
@@ -599,7 +651,7 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
     }
     std::atomic<bool> canceled{false};
     const std::size_t vertex_chunks = (vertex_count + kChunkVertices - 1) / kChunkVertices;
-    parallel_for(vertex_chunks, threads, [&](std::size_t c) {
+    team.parallel_for(vertex_chunks, [&](std::size_t c) {
         if (control.canceled()) {
             canceled = true;
             return;
@@ -628,7 +680,7 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
     const std::size_t stride = frame.stride;
     std::mutex progress_mutex;
     std::size_t chunks_done = 0;
-    parallel_for(chunk_count, threads, [&](std::size_t c) {
+    team.parallel_for(chunk_count, [&](std::size_t c) {
         if (canceled || control.canceled()) {
             canceled = true;
             return;
@@ -829,7 +881,7 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
     std::vector<std::int64_t> band_filled(static_cast<std::size_t>(band_count), 0);
     std::vector<std::int64_t> band_shaded(static_cast<std::size_t>(band_count), 0);
     std::size_t bands_done = 0;
-    parallel_for(static_cast<std::size_t>(band_count), threads, [&](std::size_t b) {
+    team.parallel_for(static_cast<std::size_t>(band_count), [&](std::size_t b) {
         if (canceled || control.canceled()) {
             canceled = true;
             return;

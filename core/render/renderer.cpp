@@ -324,6 +324,22 @@ inline std::uint8_t q(double v, double gamma) {
     return static_cast<std::uint8_t>(static_cast<int>(255.0 * v + 0.5));
 }
 
+/// q(v, 1.0) on both lanes: 0 where !(v > 0), 255 where v >= 1, else the truncation of
+/// 255·v + 0.5 (the same product and sum per lane).
+inline std::array<int, 2> quantize_unit2(Double2 v) {
+    const Double2 scaled = 255.0 * v + 0.5;
+#if defined(__SSE2__)
+    const Double2 top = select2(_mm_cmpge_pd(v, splat2(1.0)), splat2(255.0), scaled);
+    const __m128i t = _mm_cvttpd_epi32(select2(less2(splat2(0.0), v), top, splat2(0.0)));
+    return {_mm_cvtsi128_si32(t), _mm_cvtsi128_si32(_mm_srli_si128(t, 4))};
+#else
+    std::array<int, 2> out{};
+    for (int k = 0; k < 2; ++k)
+        out[k] = !(v[k] > 0.0) ? 0 : (v[k] >= 1.0 ? 255 : static_cast<int>(scaled[k]));
+    return out;
+#endif
+}
+
 inline Rgb8 to_rgb8(const glm::dvec3& c, double gamma) {
     return {q(c.r, gamma), q(c.g, gamma), q(c.b, gamma)};
 }
@@ -398,20 +414,33 @@ public:
             return;
         }
         int i = x0;
+#if defined(SHADELAB_HAVE_AVX2_KERNEL)
+        if (shading == Shading::kPhong && has_avx2()) {
+            std::array<double, 6> da{};
+            for (std::size_t j = 0; j < 6; ++j) da[j] = ar[j] - al[j];
+            phong_quads(x0, x1, xl, inv_width, zl, dz, al, da, depth, rgb, gamma);
+            return;
+        }
+#endif
         if (shading == Shading::kPhong) {
             // Pixel pairs, one per lane: the scalar loop's operations in its order on each lane
-            // (see Double2), so the bytes are the scalar loop's.
+            // (see Double2), so the bytes are the scalar loop's. The scalar loop below then has
+            // nothing left to do.
             const Double2 zero = splat2(0.0), one = splat2(1.0);
             const Double2 infinity = splat2(std::numeric_limits<double>::infinity());
             std::array<double, 6> da{};
             for (std::size_t j = 0; j < 6; ++j) da[j] = ar[j] - al[j];
-            for (; i + 1 < x1; i += 2) {
+            // An odd last pixel runs as a pair too, its second lane masked off (a lane costs
+            // as much as a pair).
+            for (; i < x1; i += 2) {
                 const Double2 centre = Double2{static_cast<double>(i), static_cast<double>(i + 1)} + 0.5;
                 const Double2 t = (centre - xl) * inv_width;
                 // std::clamp(t, 0.0, 1.0)
                 const Double2 s = select2(less2(t, zero), zero, select2(less2(one, t), one, t));
                 const Double2 z = zl + s * dz;
-                const int nearer = bits2(less2(z, Double2{depth[i], depth[i + 1]}));
+                const double next_depth =
+                    i + 1 < x1 ? depth[i + 1] : -std::numeric_limits<double>::infinity();
+                const int nearer = bits2(less2(z, Double2{depth[i], next_depth}));
                 if (nearer == 0) continue;
                 const Vec3x2 p{al[0] + s * da[0], al[1] + s * da[1], al[2] + s * da[2]};
                 Vec3x2 n{al[3] + s * da[3], al[4] + s * da[4], al[5] + s * da[5]};
@@ -419,19 +448,35 @@ public:
                 const Double2 len2 = dot2(n, n);
                 const Mask2 usable = and2(less2(zero, len2), less2(len2, infinity));
                 const Double2 inv = 1.0 / sqrt2(len2);
-                for (int j = 0; j < 3; ++j) n[j] = select2(usable, n[j] * inv, zero);
+                for (int j = 0; j < 3; ++j) n[j] = n[j] * inv;
+                // The selects only where a lane is not a plain unit normal (rare).
+                if (bits2(usable) != 3)
+                    for (int j = 0; j < 3; ++j) n[j] = select2(usable, n[j], zero);
                 const Mask2 null =
                     and2(and2(equal2(n[0], zero), equal2(n[1], zero)), equal2(n[2], zero));
-                for (int j = 0; j < 3; ++j) n[j] = select2(null, splat2(face_normal_[j]), n[j]);
+                if (bits2(null) != 0)
+                    for (int j = 0; j < 3; ++j) n[j] = select2(null, splat2(face_normal_[j]), n[j]);
                 const Vec3x2 c = (*kernel_)(p, n);
+                std::array<std::array<std::uint8_t, 3>, 2> out;
+                if (gamma == 1.0) {
+                    for (int j = 0; j < 3; ++j) {
+                        const std::array<int, 2> v = quantize_unit2(c[static_cast<std::size_t>(j)]);
+                        out[0][static_cast<std::size_t>(j)] = static_cast<std::uint8_t>(v[0]);
+                        out[1][static_cast<std::size_t>(j)] = static_cast<std::uint8_t>(v[1]);
+                    }
+                } else {
+                    for (std::size_t k = 0; k < 2; ++k)
+                        for (std::size_t j = 0; j < 3; ++j) out[k][j] = quantize(c[j][k], gamma);
+                }
                 for (int k = 0; k < 2; ++k) {
                     if ((nearer & (1 << k)) == 0) continue;
                     depth[i + k] = z[k];
                     ++shaded_;
                     std::uint8_t* px = rgb + static_cast<std::size_t>(i + k) * 3;
-                    px[0] = q(c[0][k], gamma);
-                    px[1] = q(c[1][k], gamma);
-                    px[2] = q(c[2][k], gamma);
+                    const auto& o = out[static_cast<std::size_t>(k)];
+                    px[0] = o[0];
+                    px[1] = o[1];
+                    px[2] = o[2];
                 }
             }
         }
@@ -461,6 +506,93 @@ public:
             px[2] = c[2];
         }
     }
+
+#if defined(SHADELAB_HAVE_AVX2_KERNEL)
+    static bool has_avx2() {
+        static const bool has = __builtin_cpu_supports("avx2");
+        return has;
+    }
+
+    /// shade_run's Phong pixels four at a time (AVX2), the pair loop's operations on each lane;
+    /// lanes past x1 are masked off. da[j] = ar[j] − al[j].
+    __attribute__((target("avx2"))) void phong_quads(int x0, int x1, double xl, double inv_width,
+                                                     double zl, double dz,
+                                                     const std::array<double, kMaxAttributes>& al,
+                                                     const std::array<double, 6>& da, double* depth,
+                                                     std::uint8_t* rgb, double gamma) {
+        const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+        const __m256d infinity = _mm256_set1_pd(std::numeric_limits<double>::infinity());
+        const double beyond = -std::numeric_limits<double>::infinity();  // never nearer
+        for (int i = x0; i < x1; i += 4) {
+            const __m256d centre =
+                _mm256_set_pd(static_cast<double>(i + 3), static_cast<double>(i + 2),
+                              static_cast<double>(i + 1), static_cast<double>(i)) +
+                0.5;
+            const __m256d t = (centre - xl) * inv_width;
+            // std::clamp(t, 0.0, 1.0)
+            const __m256d s = IlluminationKernel::select4(
+                _mm256_cmp_pd(t, zero, _CMP_LT_OQ), zero,
+                IlluminationKernel::select4(_mm256_cmp_pd(one, t, _CMP_LT_OQ), one, t));
+            const __m256d z = zl + s * dz;
+            const __m256d old = i + 3 < x1 ? _mm256_loadu_pd(depth + i)
+                                           : _mm256_set_pd(i + 3 < x1 ? depth[i + 3] : beyond,
+                                                           i + 2 < x1 ? depth[i + 2] : beyond,
+                                                           i + 1 < x1 ? depth[i + 1] : beyond,
+                                                           depth[i]);
+            const int nearer = _mm256_movemask_pd(_mm256_cmp_pd(z, old, _CMP_LT_OQ));
+            if (nearer == 0) continue;
+            __m256d p[3], n[3], c[3];
+            for (std::size_t j = 0; j < 3; ++j) {
+                p[j] = al[j] + s * da[j];
+                n[j] = al[j + 3] + s * da[j + 3];
+            }
+            // normalized_or_zero(n), then the face normal where that is zero.
+            const __m256d len2 = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
+            const __m256d usable = _mm256_and_pd(_mm256_cmp_pd(zero, len2, _CMP_LT_OQ),
+                                                 _mm256_cmp_pd(len2, infinity, _CMP_LT_OQ));
+            const __m256d inv = 1.0 / _mm256_sqrt_pd(len2);
+            for (int j = 0; j < 3; ++j) n[j] = n[j] * inv;
+            if (_mm256_movemask_pd(usable) != 15)
+                for (int j = 0; j < 3; ++j) n[j] = IlluminationKernel::select4(usable, n[j], zero);
+            const __m256d null = _mm256_and_pd(
+                _mm256_and_pd(_mm256_cmp_pd(n[0], zero, _CMP_EQ_OQ), _mm256_cmp_pd(n[1], zero, _CMP_EQ_OQ)),
+                _mm256_cmp_pd(n[2], zero, _CMP_EQ_OQ));
+            if (_mm256_movemask_pd(null) != 0)
+                for (int j = 0; j < 3; ++j)
+                    n[j] = IlluminationKernel::select4(null, _mm256_set1_pd(face_normal_[j]), n[j]);
+            kernel_->shade4(p, n, c);
+            alignas(16) std::int32_t quantized[3][4];
+            if (gamma == 1.0) {
+                // q(v, 1.0): 0 where !(v > 0), 255 where v >= 1, else trunc(255·v + 0.5).
+                for (int j = 0; j < 3; ++j) {
+                    const __m256d scaled = 255.0 * c[j] + 0.5;
+                    const __m256d top = IlluminationKernel::select4(
+                        _mm256_cmp_pd(c[j], one, _CMP_GE_OQ), _mm256_set1_pd(255.0), scaled);
+                    const __m256d v = IlluminationKernel::select4(
+                        _mm256_cmp_pd(zero, c[j], _CMP_LT_OQ), top, zero);
+                    _mm_store_si128(reinterpret_cast<__m128i*>(quantized[j]), _mm256_cvttpd_epi32(v));
+                }
+            } else {
+                for (int j = 0; j < 3; ++j) {
+                    alignas(32) double lanes[4];
+                    _mm256_store_pd(lanes, c[j]);
+                    for (int k = 0; k < 4; ++k) quantized[j][k] = quantize(lanes[k], gamma);
+                }
+            }
+            alignas(32) double zs[4];
+            _mm256_store_pd(zs, z);
+            for (int k = 0; k < 4; ++k) {
+                if ((nearer & (1 << k)) == 0) continue;
+                depth[i + k] = zs[k];
+                ++shaded_;
+                std::uint8_t* px = rgb + static_cast<std::size_t>(i + k) * 3;
+                px[0] = static_cast<std::uint8_t>(quantized[0][k]);
+                px[1] = static_cast<std::uint8_t>(quantized[1][k]);
+                px[2] = static_cast<std::uint8_t>(quantized[2][k]);
+            }
+        }
+    }
+#endif
 
     /// Depth and attributes where an edge of the current face is crossed.
     void at_crossing(const EdgeCrossing& e, double& z, std::array<double, kMaxAttributes>& a) const {

@@ -28,6 +28,11 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+#if defined(__x86_64__) && defined(__GNUC__)
+/// The four-lane kernel (AVX2, compiled per function and chosen at run time by the renderer).
+#define SHADELAB_HAVE_AVX2_KERNEL 1
+#include <immintrin.h>
+#endif
 
 #include <glm/geometric.hpp>
 #include <glm/vec2.hpp>
@@ -214,7 +219,9 @@ public:
             eye_len2 = dot2(d, d);
             const Double2 inv = 1.0 / sqrt2(eye_len2);
             const Mask2 positive = less2(zero, eye_len2);
-            for (int j = 0; j < 3; ++j) v[j] = select2(positive, d[j] * inv, zero);
+            for (int j = 0; j < 3; ++j) v[j] = d[j] * inv;
+            if (bits2(positive) != 3)  // the eye at a point: rare, so the select is skipped
+                for (int j = 0; j < 3; ++j) v[j] = select2(positive, v[j], zero);
         }
         Double2 point_factor = splat2(1.0);
         if (attenuation_) {
@@ -238,11 +245,14 @@ public:
                 const Double2 len2 = dot2(d, d);
                 const Double2 inv = 1.0 / sqrt2(len2);
                 const Mask2 positive = less2(zero, len2);
-                for (int j = 0; j < 3; ++j) l[j] = select2(positive, d[j] * inv, zero);
+                for (int j = 0; j < 3; ++j) l[j] = d[j] * inv;
+                if (bits2(positive) != 3)
+                    for (int j = 0; j < 3; ++j) l[j] = select2(positive, l[j], zero);
             }
             const Double2 n_dot_l = dot2(n, l);
             const Mask2 lit = less2(zero, n_dot_l);
-            if (bits2(lit) == 0) continue;
+            const int lit_bits = bits2(lit);
+            if (lit_bits == 0) continue;
             const Double2 twice = 2.0 * n_dot_l;
             const Vec3x2 r{twice * n[0] - l[0], twice * n[1] - l[1], twice * n[2] - l[2]};
             const Double2 r_dot_v = dot2(r, v);
@@ -258,12 +268,112 @@ public:
             for (int j = 0; j < 3; ++j) {
                 const Double2 ip =
                     attenuated ? point_factor * light.intensity[j] : splat2(light.intensity[j]);
-                intensity[j] =
-                    select2(lit, intensity[j] + ip * (kd_[j] * n_dot_l + term_specular), intensity[j]);
+                const Double2 sum = intensity[j] + ip * (kd_[j] * n_dot_l + term_specular);
+                intensity[j] = lit_bits == 3 ? sum : select2(lit, sum, intensity[j]);
             }
         }
         return intensity;
     }
+
+#if defined(SHADELAB_HAVE_AVX2_KERNEL)
+    /// operator() on four points at once, lane k of p[j] / n[j] / out[j] being coordinate j of
+    /// point k; bit for bit operator()'s on each lane, like the two-lane form. Only for CPUs with
+    /// AVX2 (`__builtin_cpu_supports("avx2")`); no FMA, so no operation is fused.
+    __attribute__((target("avx2"), always_inline)) inline void shade4(
+        const __m256d* p, const __m256d* n, __m256d* out) const noexcept {
+        const __m256d zero = _mm256_setzero_pd();
+        for (int j = 0; j < 3; ++j) out[j] = _mm256_set1_pd(ambient_[j]);
+        if (lights_.empty()) return;
+        __m256d v[3];
+        for (int j = 0; j < 3; ++j) v[j] = _mm256_set1_pd(view_to_eye_[j]);
+        __m256d eye_len2 = zero;
+        if (perspective_) {
+            __m256d d[3];
+            for (int j = 0; j < 3; ++j) d[j] = _mm256_set1_pd(eye_[j]) - p[j];
+            eye_len2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+            const __m256d inv = 1.0 / _mm256_sqrt_pd(eye_len2);
+            const __m256d positive = _mm256_cmp_pd(zero, eye_len2, _CMP_LT_OQ);
+            for (int j = 0; j < 3; ++j) v[j] = d[j] * inv;
+            if (_mm256_movemask_pd(positive) != 15)
+                for (int j = 0; j < 3; ++j) v[j] = select4(positive, v[j], zero);
+        }
+        __m256d point_factor = _mm256_set1_pd(1.0);
+        if (attenuation_) {
+            __m256d d;
+            if (perspective_) {
+                d = _mm256_sqrt_pd(eye_len2);
+            } else {
+                __m256d pe[3];
+                for (int j = 0; j < 3; ++j) pe[j] = p[j] - _mm256_set1_pd(eye_[j]);
+                const __m256d dot = pe[0] * _mm256_set1_pd(view_to_eye_.x) +
+                                    pe[1] * _mm256_set1_pd(view_to_eye_.y) +
+                                    pe[2] * _mm256_set1_pd(view_to_eye_.z);
+                const __m256d depth = -dot - _mm256_set1_pd(min_depth_);
+                d = select4(_mm256_cmp_pd(zero, depth, _CMP_LT_OQ), depth, zero);
+            }
+            point_factor = 1.0 / (d + _mm256_set1_pd(k_));
+        }
+        for (const KernelLight& light : lights_) {
+            __m256d l[3];
+            for (int j = 0; j < 3; ++j) l[j] = _mm256_set1_pd(light.l[j]);
+            if (light.point) {
+                __m256d d[3];
+                for (int j = 0; j < 3; ++j) d[j] = _mm256_set1_pd(light.position[j]) - p[j];
+                const __m256d len2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                const __m256d inv = 1.0 / _mm256_sqrt_pd(len2);
+                const __m256d positive = _mm256_cmp_pd(zero, len2, _CMP_LT_OQ);
+                for (int j = 0; j < 3; ++j) l[j] = d[j] * inv;
+                if (_mm256_movemask_pd(positive) != 15)
+                    for (int j = 0; j < 3; ++j) l[j] = select4(positive, l[j], zero);
+            }
+            const __m256d n_dot_l = n[0] * l[0] + n[1] * l[1] + n[2] * l[2];
+            const __m256d lit = _mm256_cmp_pd(zero, n_dot_l, _CMP_LT_OQ);
+            const int lit_bits = _mm256_movemask_pd(lit);
+            if (lit_bits == 0) continue;
+            const __m256d twice = 2.0 * n_dot_l;
+            __m256d r[3];
+            for (int j = 0; j < 3; ++j) r[j] = twice * n[j] - l[j];
+            const __m256d r_dot_v = r[0] * v[0] + r[1] * v[1] + r[2] * v[2];
+            __m256d w = _mm256_set1_pd(ks_);
+            if (!constant_w_) {
+                alignas(32) double lanes[4];
+                _mm256_store_pd(lanes, n_dot_l);
+                for (double& x : lanes)
+                    x = specular_w(*material_, std::acos(std::min(1.0, x)) * (180.0 / std::numbers::pi));
+                w = _mm256_load_pd(lanes);
+            }
+            __m256d powered;
+            if (integer_power_ < 0) {
+                alignas(32) double lanes[4];
+                _mm256_store_pd(lanes, r_dot_v);
+                for (double& x : lanes) x = std::pow(x, shininess_);
+                powered = _mm256_load_pd(lanes);
+            } else {
+                __m256d result = _mm256_set1_pd(1.0);
+                __m256d base = r_dot_v;
+                for (auto k = static_cast<unsigned>(integer_power_); k != 0; k >>= 1) {
+                    if (k & 1u) result = result * base;
+                    base = base * base;
+                }
+                powered = result;
+            }
+            const __m256d term_specular = select4(_mm256_cmp_pd(zero, r_dot_v, _CMP_LT_OQ), w * powered,
+                                                 shininess_ == 0.0 ? w : zero);
+            const bool attenuated = light.point && attenuation_;
+            for (int j = 0; j < 3; ++j) {
+                const __m256d ip = attenuated ? point_factor * light.intensity[j]
+                                              : _mm256_set1_pd(light.intensity[j]);
+                const __m256d sum = out[j] + ip * (kd_[j] * n_dot_l + term_specular);
+                out[j] = lit_bits == 15 ? sum : select4(lit, sum, out[j]);
+            }
+        }
+    }
+    /// Lane k of a where m is set, else lane k of b.
+    __attribute__((target("avx2"), always_inline)) static inline __m256d select4(
+        __m256d m, __m256d a, __m256d b) noexcept {
+        return _mm256_blendv_pd(b, a, m);
+    }
+#endif
 
 private:
     struct KernelLight {

@@ -4,6 +4,10 @@
 
 Usage: bench --benchmark_repetitions=5 --benchmark_out=out.json --benchmark_out_format=json
        bench/pair_ratios.py out.json [baseline=opencv]
+
+Benchmarks registered with UseRealTime() (the renderer's: llvmpipe draws on threads of its own,
+so the main thread's CPU time says little) carry a `/real_time` suffix: it is dropped for the
+pairing and their ratio is taken on wall time (marked "wall"); the others on CPU time.
 """
 import json
 import sys
@@ -18,7 +22,10 @@ def main() -> None:
         if b.get("aggregate_name", "median") != "median":
             continue
         name = b.get("run_name", b["name"])
-        medians[name] = (b["cpu_time"], b["real_time"], b.get("time_unit", "ns"))
+        wall = name.endswith("/real_time")
+        if wall:
+            name = name[: -len("/real_time")]
+        medians[name] = (b["cpu_time"], b["real_time"], b.get("time_unit", "ns"), wall)
     groups = defaultdict(dict)
     for name, t in medians.items():
         head, _, last = name.rpartition("/")
@@ -27,8 +34,10 @@ def main() -> None:
     for head in sorted(groups):
         g = groups[head]
         base = g.get(baseline)
-        for last, (cpu, real, unit) in sorted(g.items()):
-            ratio = f"{cpu / base[0]:.2f}x" if base and last != baseline else ""
+        for last, (cpu, real, unit, wall) in sorted(g.items()):
+            ratio = ""
+            if base and last != baseline:
+                ratio = f"{real / base[1]:.2f}x wall" if wall else f"{cpu / base[0]:.2f}x"
             print(f"{head:32} {last:10} {cpu:9.2f} {unit:2} {real:9.2f} {unit:2} {ratio:>10}")
 
 

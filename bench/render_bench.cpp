@@ -245,11 +245,14 @@ int register_all() {
                     ->UseRealTime();
             }
 #ifdef SHADELAB_HAVE_OSMESA
-    // llvmpipe reads its thread count when the first context is made.
+    // llvmpipe reads its thread count when the first context is made: 2 unless LP_NUM_THREADS
+    // is set (LP_NUM_THREADS=1 gives the pairs of the one-thread renders), named after it.
     setenv("LP_NUM_THREADS", "2", 0);
+    const std::string lp_threads = std::to_string(std::atoi(std::getenv("LP_NUM_THREADS")));
     for (const auto& size : kSizes)
         for (const auto& shading : kShadings) {
-            const std::string name = std::string(shading.name) + "_" + size.name + "_t2/llvmpipe";
+            const std::string name =
+                std::string(shading.name) + "_" + size.name + "_t" + lp_threads + "/llvmpipe";
             benchmark::RegisterBenchmark(name.c_str(), bm_llvmpipe, size.segments, shading.shading)
                 ->Unit(benchmark::kMillisecond)
                 ->UseRealTime();

@@ -29,9 +29,24 @@ namespace face_rows_detail {
 inline int first_centre_at_or_after(double v, int lo, int hi) {
     if (!(v > static_cast<double>(lo) - 0.5)) return lo;
     if (v > static_cast<double>(hi) + 0.5) return hi;
-    int n = static_cast<int>(std::ceil(v - 0.5));
-    while (n > lo && static_cast<double>(n - 1) + 0.5 >= v) --n;
-    while (n < hi && static_cast<double>(n) + 0.5 < v) ++n;
+    // A first guess at ceil(v − 0.5) by truncation (std::ceil is a library sequence without
+    // SSE4.1), kept as a double too (n is exact in it); the exact tests then settle n, as in
+    // parity_fill.cpp, so the result does not depend on the guess.
+    const double t = v - 0.5;
+    int n = static_cast<int>(t);  // t is in (lo − 1, hi]
+    double c = static_cast<double>(n);
+    if (c < t) {
+        ++n;
+        c += 1.0;
+    }
+    while (n > lo && (c - 1.0) + 0.5 >= v) {
+        --n;
+        c -= 1.0;
+    }
+    while (n < hi && c + 0.5 < v) {
+        ++n;
+        c += 1.0;
+    }
     return std::clamp(n, lo, hi);
 }
 

@@ -931,12 +931,11 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
             out.material = world.face_material[f];
             if (options.shading == Shading::kFlat)
                 out.flat = to_rgb8(kernel(centroid, nf), options.gamma);
-            // Rows j whose centre line y = j + 0.5 lies in [y_min, y_max), widened by one row
-            // each way: binning only has to be conservative, the fill decides the exact rows.
-            const double lo = std::clamp(std::ceil(y_min - 0.5) - 1.0, 0.0, height_d);
-            const double hi = std::clamp(std::ceil(y_max - 0.5) + 1.0, 0.0, height_d);
-            out.row_lo = static_cast<std::int32_t>(lo);
-            out.row_hi = static_cast<std::int32_t>(hi);
+            // Rows j whose centre j + 0.5 lies in [y_min, y_max), by the fill's own rule: every
+            // edge's rows are among them (binning only has to be conservative; the fill decides
+            // the exact rows), and a face is not binned into a band its rows do not reach.
+            out.row_lo = face_rows_detail::first_centre_at_or_after(y_min, 0, scene.height);
+            out.row_hi = face_rows_detail::first_centre_at_or_after(y_max, 0, scene.height);
             if (options.fill == FaceFill::kSeed) {
                 // Seed fill covers the outline too, which reaches the rows of the vertices.
                 outline.clear();

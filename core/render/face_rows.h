@@ -69,16 +69,21 @@ void walk_face_rows(std::span<const glm::dvec3> screen, int width, int height, i
     std::size_t count = 0;
     int row_lo = height, row_hi = 0;
     const std::size_t n = screen.size();
+    // First row at or below each vertex, once per vertex rather than once per edge end.
+    int vertex_row[kMaxFaceRowEdges];
+    for (std::size_t k = 0; k < n; ++k) vertex_row[k] = first_centre_at_or_after(screen[k].y, 0, height);
     for (std::size_t k = 0; k < n; ++k) {
+        const std::size_t k1 = k + 1 == n ? 0 : k + 1;
         const glm::dvec3& a = screen[k];
-        const glm::dvec3& b = screen[k + 1 == n ? 0 : k + 1];
+        const glm::dvec3& b = screen[k1];
         if (a.y == b.y || !std::isfinite(a.x) || !std::isfinite(a.y) || !std::isfinite(b.x) ||
             !std::isfinite(b.y))
             continue;
-        const glm::dvec3& top = a.y < b.y ? a : b;
-        const glm::dvec3& bottom = a.y < b.y ? b : a;
-        const int first = first_centre_at_or_after(top.y, 0, height);
-        const int end = first_centre_at_or_after(bottom.y, 0, height);
+        const bool down = a.y < b.y;
+        const glm::dvec3& top = down ? a : b;
+        const glm::dvec3& bottom = down ? b : a;
+        const int first = vertex_row[down ? k : k1];
+        const int end = vertex_row[down ? k1 : k];
         if (first >= end) continue;
         edges[count++] = Edge{top.x, top.y, bottom.x - top.x, bottom.y - top.y, a.y, b.y - a.y,
                               first, end, static_cast<std::uint32_t>(k)};

@@ -460,13 +460,15 @@ public:
                 std::array<std::array<std::uint8_t, 3>, 2> out;
                 if (gamma == 1.0) {
                     for (int j = 0; j < 3; ++j) {
-                        const std::array<int, 2> v = quantize_unit2(c[static_cast<std::size_t>(j)]);
+                        const std::array<int, 2> v = quantize_unit2(c[j]);
                         out[0][static_cast<std::size_t>(j)] = static_cast<std::uint8_t>(v[0]);
                         out[1][static_cast<std::size_t>(j)] = static_cast<std::uint8_t>(v[1]);
                     }
                 } else {
-                    for (std::size_t k = 0; k < 2; ++k)
-                        for (std::size_t j = 0; j < 3; ++j) out[k][j] = quantize(c[j][k], gamma);
+                    for (int k = 0; k < 2; ++k)
+                        for (int j = 0; j < 3; ++j)
+                            out[static_cast<std::size_t>(k)][static_cast<std::size_t>(j)] =
+                                quantize(c[j][k], gamma);
                 }
                 for (int k = 0; k < 2; ++k) {
                     if ((nearer & (1 << k)) == 0) continue;

@@ -60,7 +60,11 @@ inline double integer_power(double x, unsigned k) noexcept {
 /// compiled without floating-point contraction).
 using Double2 = double __attribute__((vector_size(16)));
 /// Three coordinates (x, y, z) of two points, one point per lane.
-using Vec3x2 = std::array<Double2, 3>;
+struct Vec3x2 {
+    Double2 c[3];
+    Double2& operator[](int j) noexcept { return c[j]; }
+    const Double2& operator[](int j) const noexcept { return c[j]; }
+};
 
 inline Double2 splat2(double v) noexcept { return Double2{v, v}; }
 #if defined(__SSE2__)

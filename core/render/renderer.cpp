@@ -415,6 +415,13 @@ public:
         }
         int i = x0;
 #if defined(SHADELAB_HAVE_AVX2_KERNEL)
+        // Quads for Gouraud only where a span fills one: on shorter spans (tiny faces) the
+        // masked lanes cost more than the scalar loop.
+        if (shading == Shading::kGouraud && x1 - x0 >= 4 && has_avx2()) {
+            const std::array<double, 3> da{ar[0] - al[0], ar[1] - al[1], ar[2] - al[2]};
+            gouraud_quads(x0, x1, xl, inv_width, zl, dz, al, da, depth, rgb, gamma);
+            return;
+        }
         if (shading == Shading::kPhong && has_avx2()) {
             std::array<double, 6> da{};
             for (std::size_t j = 0; j < 6; ++j) da[j] = ar[j] - al[j];
@@ -563,35 +570,78 @@ public:
                 for (int j = 0; j < 3; ++j)
                     n[j] = IlluminationKernel::select4(null, _mm256_set1_pd(face_normal_[j]), n[j]);
             kernel_->shade4(p, n, c);
-            alignas(16) std::int32_t quantized[3][4];
-            if (gamma == 1.0) {
-                // q(v, 1.0): 0 where !(v > 0), 255 where v >= 1, else trunc(255·v + 0.5).
-                for (int j = 0; j < 3; ++j) {
-                    const __m256d scaled = 255.0 * c[j] + 0.5;
-                    const __m256d top = IlluminationKernel::select4(
-                        _mm256_cmp_pd(c[j], one, _CMP_GE_OQ), _mm256_set1_pd(255.0), scaled);
-                    const __m256d v = IlluminationKernel::select4(
-                        _mm256_cmp_pd(zero, c[j], _CMP_LT_OQ), top, zero);
-                    _mm_store_si128(reinterpret_cast<__m128i*>(quantized[j]), _mm256_cvttpd_epi32(v));
-                }
-            } else {
-                for (int j = 0; j < 3; ++j) {
-                    alignas(32) double lanes[4];
-                    _mm256_store_pd(lanes, c[j]);
-                    for (int k = 0; k < 4; ++k) quantized[j][k] = quantize(lanes[k], gamma);
-                }
+            store_quad(i, x1 - i, nearer, z, c, depth, rgb, gamma);
+        }
+    }
+
+    /// shade_run's Gouraud pixels four at a time (AVX2): the scalar loop's s, z and intensities
+    /// on each lane; lanes past x1 are masked off. da[j] = ar[j] − al[j].
+    __attribute__((target("avx2"))) void gouraud_quads(int x0, int x1, double xl,
+                                                       double inv_width, double zl, double dz,
+                                                       const std::array<double, kMaxAttributes>& al,
+                                                       const std::array<double, 3>& da,
+                                                       double* depth, std::uint8_t* rgb,
+                                                       double gamma) {
+        const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+        const double beyond = -std::numeric_limits<double>::infinity();  // never nearer
+        for (int i = x0; i < x1; i += 4) {
+            const __m256d centre =
+                _mm256_set_pd(static_cast<double>(i + 3), static_cast<double>(i + 2),
+                              static_cast<double>(i + 1), static_cast<double>(i)) +
+                0.5;
+            const __m256d t = (centre - xl) * inv_width;
+            // std::clamp(t, 0.0, 1.0)
+            const __m256d s = IlluminationKernel::select4(
+                _mm256_cmp_pd(t, zero, _CMP_LT_OQ), zero,
+                IlluminationKernel::select4(_mm256_cmp_pd(one, t, _CMP_LT_OQ), one, t));
+            const __m256d z = zl + s * dz;
+            const __m256d old = i + 3 < x1 ? _mm256_loadu_pd(depth + i)
+                                           : _mm256_set_pd(i + 3 < x1 ? depth[i + 3] : beyond,
+                                                           i + 2 < x1 ? depth[i + 2] : beyond,
+                                                           i + 1 < x1 ? depth[i + 1] : beyond,
+                                                           depth[i]);
+            const int nearer = _mm256_movemask_pd(_mm256_cmp_pd(z, old, _CMP_LT_OQ));
+            if (nearer == 0) continue;
+            __m256d c[3];
+            for (std::size_t j = 0; j < 3; ++j) c[j] = al[j] + s * da[j];
+            store_quad(i, x1 - i, nearer, z, c, depth, rgb, gamma);
+        }
+    }
+
+    /// Writes the lanes k < count set in `nearer` of a quad starting at pixel i: depth z and the
+    /// colour c quantized as q() does.
+    __attribute__((target("avx2"))) void store_quad(int i, int count, int nearer, __m256d z,
+                                                    const __m256d* c, double* depth,
+                                                    std::uint8_t* rgb, double gamma) {
+        alignas(16) std::int32_t quantized[3][4];
+        if (gamma == 1.0) {
+            // q(v, 1.0): 0 where !(v > 0), 255 where v >= 1, else trunc(255·v + 0.5).
+            const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+            for (int j = 0; j < 3; ++j) {
+                const __m256d scaled = 255.0 * c[j] + 0.5;
+                const __m256d top = IlluminationKernel::select4(
+                    _mm256_cmp_pd(c[j], one, _CMP_GE_OQ), _mm256_set1_pd(255.0), scaled);
+                const __m256d v =
+                    IlluminationKernel::select4(_mm256_cmp_pd(zero, c[j], _CMP_LT_OQ), top, zero);
+                _mm_store_si128(reinterpret_cast<__m128i*>(quantized[j]), _mm256_cvttpd_epi32(v));
             }
-            alignas(32) double zs[4];
-            _mm256_store_pd(zs, z);
-            for (int k = 0; k < 4; ++k) {
-                if ((nearer & (1 << k)) == 0) continue;
-                depth[i + k] = zs[k];
-                ++shaded_;
-                std::uint8_t* px = rgb + static_cast<std::size_t>(i + k) * 3;
-                px[0] = static_cast<std::uint8_t>(quantized[0][k]);
-                px[1] = static_cast<std::uint8_t>(quantized[1][k]);
-                px[2] = static_cast<std::uint8_t>(quantized[2][k]);
+        } else {
+            for (int j = 0; j < 3; ++j) {
+                alignas(32) double lanes[4];
+                _mm256_store_pd(lanes, c[j]);
+                for (int k = 0; k < 4; ++k) quantized[j][k] = quantize(lanes[k], gamma);
             }
+        }
+        alignas(32) double zs[4];
+        _mm256_store_pd(zs, z);
+        for (int k = 0; k < 4 && k < count; ++k) {
+            if ((nearer & (1 << k)) == 0) continue;
+            depth[i + k] = zs[k];
+            ++shaded_;
+            std::uint8_t* px = rgb + static_cast<std::size_t>(i + k) * 3;
+            px[0] = static_cast<std::uint8_t>(quantized[0][k]);
+            px[1] = static_cast<std::uint8_t>(quantized[1][k]);
+            px[2] = static_cast<std::uint8_t>(quantized[2][k]);
         }
     }
 #endif

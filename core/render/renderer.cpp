@@ -315,6 +315,32 @@ struct Frame {
     int width = 0, height = 0;
 };
 
+#if defined(SHADELAB_HAVE_AVX2_KERNEL)
+/// Whether the four-lane (AVX2) loops may run on this CPU.
+bool has_avx2_cpu() {
+    static const bool has = __builtin_cpu_supports("avx2");
+    return has;
+}
+
+/// color[k] = kernel(position[k], normal[k]) for k < 4, one lane each (IlluminationKernel::shade4,
+/// bit for bit the scalar kernel).
+__attribute__((target("avx2"))) void light_four(const IlluminationKernel& kernel,
+                                                const glm::dvec3* position,
+                                                const glm::dvec3* normal, glm::dvec3* color) {
+    __m256d p[3], n[3], c[3];
+    for (int j = 0; j < 3; ++j) {
+        p[j] = _mm256_set_pd(position[3][j], position[2][j], position[1][j], position[0][j]);
+        n[j] = _mm256_set_pd(normal[3][j], normal[2][j], normal[1][j], normal[0][j]);
+    }
+    kernel.shade4(p, n, c);
+    for (int j = 0; j < 3; ++j) {
+        alignas(32) double lanes[4];
+        _mm256_store_pd(lanes, c[j]);
+        for (int k = 0; k < 4; ++k) color[k][j] = lanes[k];
+    }
+}
+#endif
+
 /// core::quantize, inlined for the per-pixel loops: for gamma 1 and v in (0, 1),
 /// floor(255·v + 0.5) is the truncation of the positive 255·v + 0.5 (a test checks the two agree).
 inline std::uint8_t q(double v, double gamma) {
@@ -517,10 +543,7 @@ public:
     }
 
 #if defined(SHADELAB_HAVE_AVX2_KERNEL)
-    static bool has_avx2() {
-        static const bool has = __builtin_cpu_supports("avx2");
-        return has;
-    }
+    static bool has_avx2() { return has_avx2_cpu(); }
 
     /// shade_run's Phong pixels four at a time (AVX2), the pair loop's operations on each lane;
     /// lanes past x1 are masked off. da[j] = ar[j] − al[j].
@@ -849,9 +872,30 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
                 screen[v] = {(cv.x * inv_w + 1.0) * 0.5 * width_d,
                              (1.0 - cv.y * inv_w) * 0.5 * height_d, cv.z * inv_w};
             }
-            if (gouraud && world.normal[v] != glm::dvec3(0.0))
+        }
+        // Gouraud's vertex intensities (vertices without a normal of their own are lit per
+        // face): four at a time where four neighbours share a material (AVX2), else one by one.
+        if (!gouraud) return;
+        const glm::dvec3 zero(0.0);
+        for (std::size_t v = c * kChunkVertices; v < end;) {
+#if defined(SHADELAB_HAVE_AVX2_KERNEL)
+            if (v + 4 <= end && has_avx2_cpu()) {
+                const std::uint32_t m = material_of_vertex[v];
+                bool quad = true;
+                for (std::size_t k = 0; k < 4; ++k)
+                    quad = quad && material_of_vertex[v + k] == m && world.normal[v + k] != zero;
+                if (quad) {
+                    light_four(frame.kernels[m], &world.position[v], &world.normal[v],
+                               &vertex_color[v]);
+                    v += 4;
+                    continue;
+                }
+            }
+#endif
+            if (world.normal[v] != zero)
                 vertex_color[v] =
                     frame.kernels[material_of_vertex[v]](world.position[v], world.normal[v]);
+            ++v;
         }
     });
     if (canceled) return fail(ErrorCode::kCanceled, "canceled");

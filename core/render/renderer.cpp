@@ -28,15 +28,50 @@ constexpr std::size_t kChunkVertices = 8192;
 /// Share of the progress figure for the geometry stages; the bands take the rest.
 constexpr double kGeometryShare = 0.2;
 
-/// Runs fn(i) for i in [0, count) on up to `threads` threads (the caller included), dynamically
-/// scheduled. The order in which indices run is not fixed, so fn must write only to storage
-/// owned by index i. Returns as soon as every index is done: a helper thread the scheduler has
-/// not started yet (a busy machine) is not waited for; it finds no work left and exits without
-/// touching fn, which is why the shared state lives in a shared_ptr.
-template <class F>
-void parallel_for(std::size_t count, int threads, F&& fn) {
-    if (count == 0) return;
-    struct State {
+/// The helper threads of one render: started once when the render begins and reused by each of
+/// its parallel stages (five of them), instead of starting new threads for every stage. The
+/// helpers are detached and hold the shared state by shared_ptr: the render never waits for a
+/// helper the scheduler has not started yet (a busy machine); such a helper finds no work left.
+class Team {
+public:
+    explicit Team(int threads) : shared_(std::make_shared<Shared>()) {
+        for (int t = 1; t < threads; ++t)
+            std::thread([shared = shared_] { work(*shared); }).detach();
+    }
+    ~Team() {
+        {
+            std::lock_guard lock(shared_->mutex);
+            shared_->stop = true;
+        }
+        shared_->wake.notify_all();
+    }
+    Team(const Team&) = delete;
+    Team& operator=(const Team&) = delete;
+
+    /// Runs fn(i) for i in [0, count) on the helpers and the caller, dynamically scheduled. The
+    /// order in which indices run is not fixed, so fn must write only to storage owned by index
+    /// i. Returns when every index is done.
+    template <class F>
+    void parallel_for(std::size_t count, F&& fn) {
+        if (count == 0) return;
+        auto job = std::make_shared<Job>();
+        job->count = count;
+        job->fn = std::ref(fn);
+        {
+            std::lock_guard lock(shared_->mutex);
+            shared_->job = job;
+            ++shared_->generation;
+        }
+        shared_->wake.notify_all();
+        run(*job);
+        std::unique_lock lock(job->mutex);
+        job->all_done.wait(lock, [&] { return job->done.load(std::memory_order_acquire) == count; });
+    }
+
+private:
+    /// One parallel stage. A helper that wakes late keeps its own reference: it finds every index
+    /// taken and never calls fn, whose lambda may be gone by then.
+    struct Job {
         std::atomic<std::size_t> next{0};
         std::atomic<std::size_t> done{0};
         std::size_t count = 0;
@@ -44,26 +79,42 @@ void parallel_for(std::size_t count, int threads, F&& fn) {
         std::mutex mutex;
         std::condition_variable all_done;
     };
-    auto state = std::make_shared<State>();
-    state->count = count;
-    state->fn = std::ref(fn);
-    auto work = [](State& s) {
+    struct Shared {
+        std::mutex mutex;
+        std::condition_variable wake;
+        std::shared_ptr<Job> job;
+        std::uint64_t generation = 0;
+        bool stop = false;
+    };
+
+    static void run(Job& job) {
         for (;;) {
-            const std::size_t i = s.next.fetch_add(1, std::memory_order_relaxed);
-            if (i >= s.count) return;
-            s.fn(i);
-            if (s.done.fetch_add(1, std::memory_order_acq_rel) + 1 == s.count) {
-                std::lock_guard lock(s.mutex);
-                s.all_done.notify_all();
+            const std::size_t i = job.next.fetch_add(1, std::memory_order_relaxed);
+            if (i >= job.count) return;
+            job.fn(i);
+            if (job.done.fetch_add(1, std::memory_order_acq_rel) + 1 == job.count) {
+                std::lock_guard lock(job.mutex);
+                job.all_done.notify_all();
             }
         }
-    };
-    const std::size_t extra = std::min(count, static_cast<std::size_t>(std::max(1, threads))) - 1;
-    for (std::size_t t = 0; t < extra; ++t) std::thread([state, work] { work(*state); }).detach();
-    work(*state);
-    std::unique_lock lock(state->mutex);
-    state->all_done.wait(lock, [&] { return state->done.load(std::memory_order_acquire) == count; });
-}
+    }
+    static void work(Shared& shared) {
+        std::uint64_t seen = 0;
+        for (;;) {
+            std::shared_ptr<Job> job;
+            {
+                std::unique_lock lock(shared.mutex);
+                shared.wake.wait(lock, [&] { return shared.stop || shared.generation != seen; });
+                if (shared.stop) return;
+                seen = shared.generation;
+                job = shared.job;
+            }
+            run(*job);
+        }
+    }
+
+    std::shared_ptr<Shared> shared_;
+};
 
 glm::dvec3 normalized_or_zero(const glm::dvec3& v) {
     const double len2 = glm::dot(v, v);
@@ -81,9 +132,9 @@ struct World {
     std::vector<glm::dvec3> face_normal;  ///< unit, or zero for a degenerate face
 };
 
-/// Builds the World on `threads` threads: vertices and faces in fixed chunks (each writes only
+/// Builds the World on the team's threads: vertices and faces in fixed chunks (each writes only
 /// its own slots, so the result is the same for any thread count); derived normals per object.
-void build_world(const Scene& scene, int threads, World& w) {
+void build_world(const Scene& scene, Team& team, World& w) {
     struct Span {
         std::size_t vertex, index, face;  // first slots of the object
     };
@@ -131,7 +182,7 @@ void build_world(const Scene& scene, int threads, World& w) {
         for (std::size_t b = 0; b < m.face_count(); b += kChunkFaces)
             face_items.push_back({i, b, std::min(m.face_count(), b + kChunkFaces)});
     }
-    parallel_for(vertex_items.size(), threads, [&](std::size_t t) {
+    team.parallel_for(vertex_items.size(), [&](std::size_t t) {
         const Item& it = vertex_items[t];
         const SceneObject& o = scene.objects[it.object];
         const std::size_t vb = base[it.object].vertex;
@@ -143,7 +194,7 @@ void build_world(const Scene& scene, int threads, World& w) {
                                            : glm::dvec3(0.0);
         }
     });
-    parallel_for(face_items.size(), threads, [&](std::size_t t) {
+    team.parallel_for(face_items.size(), [&](std::size_t t) {
         const Item& it = face_items[t];
         const SceneObject& o = scene.objects[it.object];
         const Span& b = base[it.object];
@@ -264,6 +315,32 @@ struct Frame {
     int width = 0, height = 0;
 };
 
+#if defined(SHADELAB_HAVE_AVX2_KERNEL)
+/// Whether the four-lane (AVX2) loops may run on this CPU.
+bool has_avx2_cpu() {
+    static const bool has = __builtin_cpu_supports("avx2");
+    return has;
+}
+
+/// color[k] = kernel(position[k], normal[k]) for k < 4, one lane each (IlluminationKernel::shade4,
+/// bit for bit the scalar kernel).
+__attribute__((target("avx2"))) void light_four(const IlluminationKernel& kernel,
+                                                const glm::dvec3* position,
+                                                const glm::dvec3* normal, glm::dvec3* color) {
+    __m256d p[3], n[3], c[3];
+    for (int j = 0; j < 3; ++j) {
+        p[j] = _mm256_set_pd(position[3][j], position[2][j], position[1][j], position[0][j]);
+        n[j] = _mm256_set_pd(normal[3][j], normal[2][j], normal[1][j], normal[0][j]);
+    }
+    kernel.shade4(p, n, c);
+    for (int j = 0; j < 3; ++j) {
+        alignas(32) double lanes[4];
+        _mm256_store_pd(lanes, c[j]);
+        for (int k = 0; k < 4; ++k) color[k][j] = lanes[k];
+    }
+}
+#endif
+
 /// core::quantize, inlined for the per-pixel loops: for gamma 1 and v in (0, 1),
 /// floor(255·v + 0.5) is the truncation of the positive 255·v + 0.5 (a test checks the two agree).
 inline std::uint8_t q(double v, double gamma) {
@@ -271,6 +348,22 @@ inline std::uint8_t q(double v, double gamma) {
     if (!(v > 0.0)) return 0;
     if (v >= 1.0) return 255;
     return static_cast<std::uint8_t>(static_cast<int>(255.0 * v + 0.5));
+}
+
+/// q(v, 1.0) on both lanes: 0 where !(v > 0), 255 where v >= 1, else the truncation of
+/// 255·v + 0.5 (the same product and sum per lane).
+inline std::array<int, 2> quantize_unit2(Double2 v) {
+    const Double2 scaled = 255.0 * v + 0.5;
+#if defined(__SSE2__)
+    const Double2 top = select2(_mm_cmpge_pd(v, splat2(1.0)), splat2(255.0), scaled);
+    const __m128i t = _mm_cvttpd_epi32(select2(less2(splat2(0.0), v), top, splat2(0.0)));
+    return {_mm_cvtsi128_si32(t), _mm_cvtsi128_si32(_mm_srli_si128(t, 4))};
+#else
+    std::array<int, 2> out{};
+    for (int k = 0; k < 2; ++k)
+        out[k] = !(v[k] > 0.0) ? 0 : (v[k] >= 1.0 ? 255 : static_cast<int>(scaled[k]));
+    return out;
+#endif
 }
 
 inline Rgb8 to_rgb8(const glm::dvec3& c, double gamma) {
@@ -346,7 +439,83 @@ public:
             }
             return;
         }
-        for (int i = x0; i < x1; ++i) {
+        int i = x0;
+#if defined(SHADELAB_HAVE_AVX2_KERNEL)
+        // Quads for Gouraud only where a span fills one: on shorter spans (tiny faces) the
+        // masked lanes cost more than the scalar loop.
+        if (shading == Shading::kGouraud && x1 - x0 >= 4 && has_avx2()) {
+            const std::array<double, 3> da{ar[0] - al[0], ar[1] - al[1], ar[2] - al[2]};
+            gouraud_quads(x0, x1, xl, inv_width, zl, dz, al, da, depth, rgb, gamma);
+            return;
+        }
+        if (shading == Shading::kPhong && has_avx2()) {
+            std::array<double, 6> da{};
+            for (std::size_t j = 0; j < 6; ++j) da[j] = ar[j] - al[j];
+            phong_quads(x0, x1, xl, inv_width, zl, dz, al, da, depth, rgb, gamma);
+            return;
+        }
+#endif
+        if (shading == Shading::kPhong) {
+            // Pixel pairs, one per lane: the scalar loop's operations in its order on each lane
+            // (see Double2), so the bytes are the scalar loop's. The scalar loop below then has
+            // nothing left to do.
+            const Double2 zero = splat2(0.0), one = splat2(1.0);
+            const Double2 infinity = splat2(std::numeric_limits<double>::infinity());
+            std::array<double, 6> da{};
+            for (std::size_t j = 0; j < 6; ++j) da[j] = ar[j] - al[j];
+            // An odd last pixel runs as a pair too, its second lane masked off (a lane costs
+            // as much as a pair).
+            for (; i < x1; i += 2) {
+                const Double2 centre = Double2{static_cast<double>(i), static_cast<double>(i + 1)} + 0.5;
+                const Double2 t = (centre - xl) * inv_width;
+                // std::clamp(t, 0.0, 1.0)
+                const Double2 s = select2(less2(t, zero), zero, select2(less2(one, t), one, t));
+                const Double2 z = zl + s * dz;
+                const double next_depth =
+                    i + 1 < x1 ? depth[i + 1] : -std::numeric_limits<double>::infinity();
+                const int nearer = bits2(less2(z, Double2{depth[i], next_depth}));
+                if (nearer == 0) continue;
+                const Vec3x2 p{al[0] + s * da[0], al[1] + s * da[1], al[2] + s * da[2]};
+                Vec3x2 n{al[3] + s * da[3], al[4] + s * da[4], al[5] + s * da[5]};
+                // normalized_or_zero(n), then the face normal where that is zero.
+                const Double2 len2 = dot2(n, n);
+                const Mask2 usable = and2(less2(zero, len2), less2(len2, infinity));
+                const Double2 inv = 1.0 / sqrt2(len2);
+                for (int j = 0; j < 3; ++j) n[j] = n[j] * inv;
+                // The selects only where a lane is not a plain unit normal (rare).
+                if (bits2(usable) != 3)
+                    for (int j = 0; j < 3; ++j) n[j] = select2(usable, n[j], zero);
+                const Mask2 null =
+                    and2(and2(equal2(n[0], zero), equal2(n[1], zero)), equal2(n[2], zero));
+                if (bits2(null) != 0)
+                    for (int j = 0; j < 3; ++j) n[j] = select2(null, splat2(face_normal_[j]), n[j]);
+                const Vec3x2 c = (*kernel_)(p, n);
+                std::array<std::array<std::uint8_t, 3>, 2> out;
+                if (gamma == 1.0) {
+                    for (int j = 0; j < 3; ++j) {
+                        const std::array<int, 2> v = quantize_unit2(c[j]);
+                        out[0][static_cast<std::size_t>(j)] = static_cast<std::uint8_t>(v[0]);
+                        out[1][static_cast<std::size_t>(j)] = static_cast<std::uint8_t>(v[1]);
+                    }
+                } else {
+                    for (int k = 0; k < 2; ++k)
+                        for (int j = 0; j < 3; ++j)
+                            out[static_cast<std::size_t>(k)][static_cast<std::size_t>(j)] =
+                                quantize(c[j][k], gamma);
+                }
+                for (int k = 0; k < 2; ++k) {
+                    if ((nearer & (1 << k)) == 0) continue;
+                    depth[i + k] = z[k];
+                    ++shaded_;
+                    std::uint8_t* px = rgb + static_cast<std::size_t>(i + k) * 3;
+                    const auto& o = out[static_cast<std::size_t>(k)];
+                    px[0] = o[0];
+                    px[1] = o[1];
+                    px[2] = o[2];
+                }
+            }
+        }
+        for (; i < x1; ++i) {
             const double s = std::clamp((i + 0.5 - xl) * inv_width, 0.0, 1.0);
             const double z = zl + s * dz;
             double& d = depth[i];
@@ -372,6 +541,133 @@ public:
             px[2] = c[2];
         }
     }
+
+#if defined(SHADELAB_HAVE_AVX2_KERNEL)
+    static bool has_avx2() { return has_avx2_cpu(); }
+
+    /// shade_run's Phong pixels four at a time (AVX2), the pair loop's operations on each lane;
+    /// lanes past x1 are masked off. da[j] = ar[j] − al[j].
+    __attribute__((target("avx2"))) void phong_quads(int x0, int x1, double xl, double inv_width,
+                                                     double zl, double dz,
+                                                     const std::array<double, kMaxAttributes>& al,
+                                                     const std::array<double, 6>& da, double* depth,
+                                                     std::uint8_t* rgb, double gamma) {
+        const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+        const __m256d infinity = _mm256_set1_pd(std::numeric_limits<double>::infinity());
+        const double beyond = -std::numeric_limits<double>::infinity();  // never nearer
+        for (int i = x0; i < x1; i += 4) {
+            const __m256d centre =
+                _mm256_set_pd(static_cast<double>(i + 3), static_cast<double>(i + 2),
+                              static_cast<double>(i + 1), static_cast<double>(i)) +
+                0.5;
+            const __m256d t = (centre - xl) * inv_width;
+            // std::clamp(t, 0.0, 1.0)
+            const __m256d s = IlluminationKernel::select4(
+                _mm256_cmp_pd(t, zero, _CMP_LT_OQ), zero,
+                IlluminationKernel::select4(_mm256_cmp_pd(one, t, _CMP_LT_OQ), one, t));
+            const __m256d z = zl + s * dz;
+            const __m256d old = i + 3 < x1 ? _mm256_loadu_pd(depth + i)
+                                           : _mm256_set_pd(i + 3 < x1 ? depth[i + 3] : beyond,
+                                                           i + 2 < x1 ? depth[i + 2] : beyond,
+                                                           i + 1 < x1 ? depth[i + 1] : beyond,
+                                                           depth[i]);
+            const int nearer = _mm256_movemask_pd(_mm256_cmp_pd(z, old, _CMP_LT_OQ));
+            if (nearer == 0) continue;
+            __m256d p[3], n[3], c[3];
+            for (std::size_t j = 0; j < 3; ++j) {
+                p[j] = al[j] + s * da[j];
+                n[j] = al[j + 3] + s * da[j + 3];
+            }
+            // normalized_or_zero(n), then the face normal where that is zero.
+            const __m256d len2 = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
+            const __m256d usable = _mm256_and_pd(_mm256_cmp_pd(zero, len2, _CMP_LT_OQ),
+                                                 _mm256_cmp_pd(len2, infinity, _CMP_LT_OQ));
+            const __m256d inv = 1.0 / _mm256_sqrt_pd(len2);
+            for (int j = 0; j < 3; ++j) n[j] = n[j] * inv;
+            if (_mm256_movemask_pd(usable) != 15)
+                for (int j = 0; j < 3; ++j) n[j] = IlluminationKernel::select4(usable, n[j], zero);
+            const __m256d null = _mm256_and_pd(
+                _mm256_and_pd(_mm256_cmp_pd(n[0], zero, _CMP_EQ_OQ), _mm256_cmp_pd(n[1], zero, _CMP_EQ_OQ)),
+                _mm256_cmp_pd(n[2], zero, _CMP_EQ_OQ));
+            if (_mm256_movemask_pd(null) != 0)
+                for (int j = 0; j < 3; ++j)
+                    n[j] = IlluminationKernel::select4(null, _mm256_set1_pd(face_normal_[j]), n[j]);
+            kernel_->shade4(p, n, c);
+            store_quad(i, x1 - i, nearer, z, c, depth, rgb, gamma);
+        }
+    }
+
+    /// shade_run's Gouraud pixels four at a time (AVX2): the scalar loop's s, z and intensities
+    /// on each lane; lanes past x1 are masked off. da[j] = ar[j] − al[j].
+    __attribute__((target("avx2"))) void gouraud_quads(int x0, int x1, double xl,
+                                                       double inv_width, double zl, double dz,
+                                                       const std::array<double, kMaxAttributes>& al,
+                                                       const std::array<double, 3>& da,
+                                                       double* depth, std::uint8_t* rgb,
+                                                       double gamma) {
+        const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+        const double beyond = -std::numeric_limits<double>::infinity();  // never nearer
+        for (int i = x0; i < x1; i += 4) {
+            const __m256d centre =
+                _mm256_set_pd(static_cast<double>(i + 3), static_cast<double>(i + 2),
+                              static_cast<double>(i + 1), static_cast<double>(i)) +
+                0.5;
+            const __m256d t = (centre - xl) * inv_width;
+            // std::clamp(t, 0.0, 1.0)
+            const __m256d s = IlluminationKernel::select4(
+                _mm256_cmp_pd(t, zero, _CMP_LT_OQ), zero,
+                IlluminationKernel::select4(_mm256_cmp_pd(one, t, _CMP_LT_OQ), one, t));
+            const __m256d z = zl + s * dz;
+            const __m256d old = i + 3 < x1 ? _mm256_loadu_pd(depth + i)
+                                           : _mm256_set_pd(i + 3 < x1 ? depth[i + 3] : beyond,
+                                                           i + 2 < x1 ? depth[i + 2] : beyond,
+                                                           i + 1 < x1 ? depth[i + 1] : beyond,
+                                                           depth[i]);
+            const int nearer = _mm256_movemask_pd(_mm256_cmp_pd(z, old, _CMP_LT_OQ));
+            if (nearer == 0) continue;
+            __m256d c[3];
+            for (std::size_t j = 0; j < 3; ++j) c[j] = al[j] + s * da[j];
+            store_quad(i, x1 - i, nearer, z, c, depth, rgb, gamma);
+        }
+    }
+
+    /// Writes the lanes k < count set in `nearer` of a quad starting at pixel i: depth z and the
+    /// colour c quantized as q() does.
+    __attribute__((target("avx2"))) void store_quad(int i, int count, int nearer, __m256d z,
+                                                    const __m256d* c, double* depth,
+                                                    std::uint8_t* rgb, double gamma) {
+        alignas(16) std::int32_t quantized[3][4];
+        if (gamma == 1.0) {
+            // q(v, 1.0): 0 where !(v > 0), 255 where v >= 1, else trunc(255·v + 0.5).
+            const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+            for (int j = 0; j < 3; ++j) {
+                const __m256d scaled = 255.0 * c[j] + 0.5;
+                const __m256d top = IlluminationKernel::select4(
+                    _mm256_cmp_pd(c[j], one, _CMP_GE_OQ), _mm256_set1_pd(255.0), scaled);
+                const __m256d v =
+                    IlluminationKernel::select4(_mm256_cmp_pd(zero, c[j], _CMP_LT_OQ), top, zero);
+                _mm_store_si128(reinterpret_cast<__m128i*>(quantized[j]), _mm256_cvttpd_epi32(v));
+            }
+        } else {
+            for (int j = 0; j < 3; ++j) {
+                alignas(32) double lanes[4];
+                _mm256_store_pd(lanes, c[j]);
+                for (int k = 0; k < 4; ++k) quantized[j][k] = quantize(lanes[k], gamma);
+            }
+        }
+        alignas(32) double zs[4];
+        _mm256_store_pd(zs, z);
+        for (int k = 0; k < 4 && k < count; ++k) {
+            if ((nearer & (1 << k)) == 0) continue;
+            depth[i + k] = zs[k];
+            ++shaded_;
+            std::uint8_t* px = rgb + static_cast<std::size_t>(i + k) * 3;
+            px[0] = static_cast<std::uint8_t>(quantized[0][k]);
+            px[1] = static_cast<std::uint8_t>(quantized[1][k]);
+            px[2] = static_cast<std::uint8_t>(quantized[2][k]);
+        }
+    }
+#endif
 
     /// Depth and attributes where an edge of the current face is crossed.
     void at_crossing(const EdgeCrossing& e, double& z, std::array<double, kMaxAttributes>& a) const {
@@ -501,7 +797,8 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
     thread_local Scratch kept;
     const ScratchTrim trim{kept};
     World& world = kept.world;
-    build_world(scene, threads, world);
+    Team team(threads);
+    build_world(scene, team, world);
     const std::size_t vertex_count = world.position.size();
     const std::size_t face_count = world.face_normal.size();
     result.stats.vertices = static_cast<std::int64_t>(vertex_count);
@@ -561,7 +858,7 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
     }
     std::atomic<bool> canceled{false};
     const std::size_t vertex_chunks = (vertex_count + kChunkVertices - 1) / kChunkVertices;
-    parallel_for(vertex_chunks, threads, [&](std::size_t c) {
+    team.parallel_for(vertex_chunks, [&](std::size_t c) {
         if (control.canceled()) {
             canceled = true;
             return;
@@ -575,9 +872,30 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
                 screen[v] = {(cv.x * inv_w + 1.0) * 0.5 * width_d,
                              (1.0 - cv.y * inv_w) * 0.5 * height_d, cv.z * inv_w};
             }
-            if (gouraud && world.normal[v] != glm::dvec3(0.0))
+        }
+        // Gouraud's vertex intensities (vertices without a normal of their own are lit per
+        // face): four at a time where four neighbours share a material (AVX2), else one by one.
+        if (!gouraud) return;
+        const glm::dvec3 zero(0.0);
+        for (std::size_t v = c * kChunkVertices; v < end;) {
+#if defined(SHADELAB_HAVE_AVX2_KERNEL)
+            if (v + 4 <= end && has_avx2_cpu()) {
+                const std::uint32_t m = material_of_vertex[v];
+                bool quad = true;
+                for (std::size_t k = 0; k < 4; ++k)
+                    quad = quad && material_of_vertex[v + k] == m && world.normal[v + k] != zero;
+                if (quad) {
+                    light_four(frame.kernels[m], &world.position[v], &world.normal[v],
+                               &vertex_color[v]);
+                    v += 4;
+                    continue;
+                }
+            }
+#endif
+            if (world.normal[v] != zero)
                 vertex_color[v] =
                     frame.kernels[material_of_vertex[v]](world.position[v], world.normal[v]);
+            ++v;
         }
     });
     if (canceled) return fail(ErrorCode::kCanceled, "canceled");
@@ -590,7 +908,7 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
     const std::size_t stride = frame.stride;
     std::mutex progress_mutex;
     std::size_t chunks_done = 0;
-    parallel_for(chunk_count, threads, [&](std::size_t c) {
+    team.parallel_for(chunk_count, [&](std::size_t c) {
         if (canceled || control.canceled()) {
             canceled = true;
             return;
@@ -709,12 +1027,11 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
             out.material = world.face_material[f];
             if (options.shading == Shading::kFlat)
                 out.flat = to_rgb8(kernel(centroid, nf), options.gamma);
-            // Rows j whose centre line y = j + 0.5 lies in [y_min, y_max), widened by one row
-            // each way: binning only has to be conservative, the fill decides the exact rows.
-            const double lo = std::clamp(std::ceil(y_min - 0.5) - 1.0, 0.0, height_d);
-            const double hi = std::clamp(std::ceil(y_max - 0.5) + 1.0, 0.0, height_d);
-            out.row_lo = static_cast<std::int32_t>(lo);
-            out.row_hi = static_cast<std::int32_t>(hi);
+            // Rows j whose centre j + 0.5 lies in [y_min, y_max), by the fill's own rule: every
+            // edge's rows are among them (binning only has to be conservative; the fill decides
+            // the exact rows), and a face is not binned into a band its rows do not reach.
+            out.row_lo = face_rows_detail::first_centre_at_or_after(y_min, 0, scene.height);
+            out.row_hi = face_rows_detail::first_centre_at_or_after(y_max, 0, scene.height);
             if (options.fill == FaceFill::kSeed) {
                 // Seed fill covers the outline too, which reaches the rows of the vertices.
                 outline.clear();
@@ -791,7 +1108,7 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
     std::vector<std::int64_t> band_filled(static_cast<std::size_t>(band_count), 0);
     std::vector<std::int64_t> band_shaded(static_cast<std::size_t>(band_count), 0);
     std::size_t bands_done = 0;
-    parallel_for(static_cast<std::size_t>(band_count), threads, [&](std::size_t b) {
+    team.parallel_for(static_cast<std::size_t>(band_count), [&](std::size_t b) {
         if (canceled || control.canceled()) {
             canceled = true;
             return;

@@ -35,15 +35,35 @@ void HttpSession::start() {
     net::dispatch(stream_.get_executor(), [self = shared_from_this()] { self->wait_for_request(); });
 }
 
+// One timer per session, armed lazily: a phase sets its deadline, and the timer is moved only
+// when it would wake later than that deadline. A timer that wakes early (for an earlier phase)
+// re-arms itself for the current one. In steady keep-alive traffic no timer is touched per
+// request; moving it each phase cost a cancel, an allocation and a strand hand-off each time.
 void HttpSession::arm_timer(std::chrono::milliseconds timeout) {
     timer_fired_ = false;
+    phase_armed_ = true;
+    phase_deadline_ = net::steady_timer::clock_type::now() + timeout;
+    if (timer_waiting_ && timer_.expiry() <= phase_deadline_) return;
+    start_timer(phase_deadline_);
+}
+
+void HttpSession::disarm_timer() { phase_armed_ = false; }
+
+void HttpSession::start_timer(net::steady_timer::time_point at) {
+    timer_.expires_at(at);  // a wait already pending completes as aborted, with an old generation
+    timer_waiting_ = true;
     const std::uint64_t generation = ++timer_generation_;
-    timer_.expires_after(timeout);
-    timer_.async_wait([self = shared_from_this(), generation](beast::error_code ec) {
-        // Canceled (the phase ended in time), or a stale expiry of an earlier phase.
-        if (ec || generation != self->timer_generation_) return;
+    // A weak reference: a waiting timer must not keep a closed connection alive.
+    timer_.async_wait([weak = weak_from_this(), generation](beast::error_code ec) {
+        auto self = weak.lock();
+        if (!self || generation != self->timer_generation_) return;  // superseded
+        self->timer_waiting_ = false;
+        if (ec || !self->phase_armed_) return;
+        if (net::steady_timer::clock_type::now() < self->phase_deadline_)
+            return self->start_timer(self->phase_deadline_);
         self->timer_fired_ = true;
-        // Cancel the pending read; its handler sees timer_fired_ and answers or closes.
+        self->phase_armed_ = false;
+        // Cancel the pending operation; its handler sees timer_fired_ and answers or closes.
         beast::error_code ignored;
         self->stream_.socket().cancel(ignored);
     });
@@ -56,8 +76,7 @@ void HttpSession::wait_for_request() {
     arm_timer(app_.config.idle_timeout);
     stream_.socket().async_wait(tcp::socket::wait_read,
                                 [self = shared_from_this()](beast::error_code ec) {
-                                    self->timer_.cancel();
-                                    ++self->timer_generation_;
+                                    self->disarm_timer();
                                     if (ec || self->timer_fired_) {
                                         beast::error_code ignored;
                                         self->stream_.socket().close(ignored);
@@ -83,8 +102,7 @@ void HttpSession::read_header() {
 }
 
 void HttpSession::on_header(beast::error_code ec) {
-    timer_.cancel();
-    ++timer_generation_;
+    disarm_timer();
     if (timer_fired_)
         return reject(408, "the request header was not received within the header timeout");
     if (ec == http::error::end_of_stream || ec == net::error::eof) {
@@ -162,8 +180,7 @@ void HttpSession::read_body() {
 }
 
 void HttpSession::on_body(beast::error_code ec) {
-    timer_.cancel();
-    ++timer_generation_;
+    disarm_timer();
     if (timer_fired_)
         return reject(408, "the request body was not received within the body timeout");
     if (ec == http::error::body_limit)
@@ -216,7 +233,8 @@ void HttpSession::send(Answer answer, bool close) {
     app_.metrics.observe_request(answer.route, method_, static_cast<int>(out_->result_int()),
                                  seconds);
     log_access(answer, out_->body().size());
-    stream_.expires_after(app_.config.write_timeout);
+    // The write phase: a client that does not read its answer is cut by the session timer.
+    arm_timer(app_.config.write_timeout);
     http::async_write(stream_, *out_,
                       [self = shared_from_this(), close](beast::error_code ec, std::size_t) {
                           self->on_write(close, ec);
@@ -224,7 +242,7 @@ void HttpSession::send(Answer answer, bool close) {
 }
 
 void HttpSession::on_write(bool close, beast::error_code ec) {
-    stream_.expires_never();
+    disarm_timer();
     out_.reset();
     --app_.in_flight;
     if (ec) {
@@ -248,8 +266,7 @@ void HttpSession::linger_read() {
         net::buffer(discard_), [self = shared_from_this()](beast::error_code ec, std::size_t n) {
             self->discarded_ += n;
             if (ec || self->timer_fired_ || self->discarded_ >= kLingerBytes) {
-                self->timer_.cancel();
-                ++self->timer_generation_;
+                self->disarm_timer();
                 beast::error_code ignored;
                 self->stream_.socket().close(ignored);
                 return;

@@ -42,7 +42,11 @@ private:
     /// answer instead of a connection reset, then closes.
     void linger_close();
     void linger_read();
+    /// Starts a timed phase: past `timeout` from now, the pending operation is canceled and
+    /// timer_fired_ is set. disarm_timer() ends the phase (the timer itself may keep waiting).
     void arm_timer(std::chrono::milliseconds timeout);
+    void disarm_timer();
+    void start_timer(net::steady_timer::time_point at);
     void log_access(const Answer& answer, std::size_t bytes) const;
 
     beast::tcp_stream stream_;
@@ -50,7 +54,10 @@ private:
     std::optional<http::request_parser<http::string_body>> parser_;
     net::steady_timer timer_;
     bool timer_fired_ = false;
-    std::uint64_t timer_generation_ = 0;  ///< a timer's expiry acts only on its own phase
+    bool phase_armed_ = false;    ///< a timed phase is running
+    bool timer_waiting_ = false;  ///< an async_wait of timer_ is pending
+    net::steady_timer::time_point phase_deadline_{};
+    std::uint64_t timer_generation_ = 0;  ///< only the latest wait of timer_ acts
     AppState& app_;
     Router& router_;
     std::string remote_;

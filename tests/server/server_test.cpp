@@ -312,6 +312,26 @@ TEST_F(ServerTest, SilentConnectionIsClosedAfterIdleTimeout) {
     EXPECT_TRUE(idle.closed_by_server(std::chrono::milliseconds(2000)));
 }
 
+// The session's one timer is moved only when a phase needs an earlier deadline: after a request
+// (header phase, 300 ms) the timer still wakes at the old header deadline, and must then wait on
+// for the idle timeout instead of closing the connection early.
+TEST_F(ServerTest, IdleTimeoutCountsFromTheLastAnswerNotFromAnEarlierPhase) {
+    ServerConfig c = gated_config(gate_);
+    c.header_timeout = std::chrono::milliseconds(100);
+    c.idle_timeout = std::chrono::milliseconds(1200);
+    RunningServer quick(std::move(c));
+    Client idle(quick.port());
+    for (int i = 0; i < 2; ++i) {
+        EXPECT_EQ(idle.get("/healthz").status, 200);
+        std::this_thread::sleep_for(std::chrono::milliseconds(400));  // past the header deadline
+    }
+    const auto answered = std::chrono::steady_clock::now() - std::chrono::milliseconds(400);
+    EXPECT_TRUE(idle.closed_by_server(std::chrono::milliseconds(5000)));
+    const auto idle_for = std::chrono::steady_clock::now() - answered;
+    EXPECT_GT(idle_for, std::chrono::milliseconds(1100));
+    EXPECT_LT(idle_for, std::chrono::milliseconds(3000));
+}
+
 TEST_F(ServerTest, KeepAliveServesManyRequestsOnOneConnection) {
     for (int i = 0; i < 50; ++i) ASSERT_EQ(client_.get("/healthz").status, 200);
 }

@@ -15,6 +15,8 @@ namespace {
 /// Lingering close: at most this long and this many bytes are read and dropped.
 constexpr auto kLingerTime = std::chrono::milliseconds(1000);
 constexpr std::size_t kLingerBytes = 4u << 20;
+/// The first read of a request (the header parser reads on from there as it needs).
+constexpr std::size_t kFirstReadBytes = 4096;
 
 bool contains_comma(std::string_view s) { return s.find(',') != std::string_view::npos; }
 
@@ -72,18 +74,22 @@ void HttpSession::start_timer(net::steady_timer::time_point at) {
 void HttpSession::wait_for_request() {
     // A pipelined request may already be buffered.
     if (buffer_.size() > 0) return read_header();
-    // Idle keep-alive: wait for the first byte of the next request; silence closes quietly.
+    // Idle keep-alive: read the first bytes of the next request; silence closes quietly. A read,
+    // not an async_wait for readability: asio re-registers the socket with epoll (a syscall) for
+    // every wait, while a read after a drained socket simply waits for the next edge.
     arm_timer(app_.config.idle_timeout);
-    stream_.socket().async_wait(tcp::socket::wait_read,
-                                [self = shared_from_this()](beast::error_code ec) {
-                                    self->disarm_timer();
-                                    if (ec || self->timer_fired_) {
-                                        beast::error_code ignored;
-                                        self->stream_.socket().close(ignored);
-                                        return;
-                                    }
-                                    self->read_header();
-                                });
+    stream_.socket().async_read_some(
+        buffer_.prepare(kFirstReadBytes),
+        [self = shared_from_this()](beast::error_code ec, std::size_t n) {
+            self->disarm_timer();
+            self->buffer_.commit(n);
+            if (ec || self->timer_fired_) {
+                beast::error_code ignored;
+                self->stream_.socket().close(ignored);
+                return;
+            }
+            self->read_header();
+        });
 }
 
 void HttpSession::read_header() {

@@ -1,7 +1,13 @@
 // The `shadelab` binary: `shadelab serve` runs the HTTP service; `shadelab fill|render|
 // transform|check|compare REQUEST.json` run one request offline.
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
+#include <string_view>
+
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -13,8 +19,26 @@
 
 namespace {
 
+/// Keeps freed memory of up to request size in the allocator instead of returning it to the
+/// kernel after every request. glibc's defaults map each block over 128 KiB (zlib's deflate
+/// state, an image) anew and trim the workers' arenas after each free: per request that was an
+/// mmap, a munmap with a TLB shootdown across threads, and page faults to zero the pages again,
+/// over half of a 64x64 fill's server time (perf). Blocks over 16 MiB (large images) are still
+/// mapped and unmapped, so a burst of large renders does not stay resident. An operator's
+/// GLIBC_TUNABLES for malloc wins.
+void tune_allocator() {
+#if defined(__GLIBC__)
+    const char* tunables = std::getenv("GLIBC_TUNABLES");
+    if (tunables != nullptr && std::string_view(tunables).find("glibc.malloc.") != std::string_view::npos)
+        return;
+    mallopt(M_MMAP_THRESHOLD, 16 << 20);
+    mallopt(M_TRIM_THRESHOLD, 64 << 20);
+#endif
+}
+
 int serve(shadelab::server::ServerConfig config) {
     using shadelab::server::Server;
+    tune_allocator();
     Server::block_shutdown_signals();
     Server server(std::move(config));
     // One line before any access-log line: scripts read the port from it (`--port 0`).

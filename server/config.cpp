@@ -103,9 +103,11 @@ void add_server_options(CLI::App& command, ServerConfig& c) {
 void resolve_thread_counts(ServerConfig& c) {
     const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     // Rendering is CPU-bound: one worker per core. I/O is light (parsing, PNG bytes out): a
-    // quarter of the cores, at least one.
+    // quarter of the cores, but at least two: with one, small requests (/v1/transform) queue
+    // behind the I/O thread (on 2 cores under wrk -c64, 2 I/O threads gave 23,300-25,300 req/s
+    // and p99 4.8-5.2 ms against 19,200-23,000 and 4.5-7.2 ms; idle I/O threads cost nothing).
     if (c.workers <= 0) c.workers = cores;
-    if (c.io_threads <= 0) c.io_threads = std::max(1, cores / 4);
+    if (c.io_threads <= 0) c.io_threads = std::max(2, cores / 4);
 }
 
 }  // namespace shadelab::server

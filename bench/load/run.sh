@@ -13,7 +13,8 @@ conns=${2:-64}
 wthreads=${3:-2}
 bin=build/release/server
 [[ -x $bin/shadelab && -x $bin/beast_hello ]] || scripts/build.sh release shadelab beast_hello
-io_threads=${SHADELAB_IO_THREADS:-1}
+# The server's default on up to 8 cores (max(2, cores / 4)); the bare server gets as many.
+io_threads=${SHADELAB_IO_THREADS:-2}
 
 port_of() {  # waits for the {"event":"listening",...,"port":N} line in file $1
   for _ in $(seq 100); do

@@ -12,6 +12,11 @@
 #include <cmath>
 #include <cstdint>
 #include <span>
+#include <utility>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include <glm/vec3.hpp>
 
@@ -34,11 +39,11 @@ inline int first_centre_at_or_after(double v, int lo, int hi) {
     // parity_fill.cpp, so the result does not depend on the guess.
     const double t = v - 0.5;
     int n = static_cast<int>(t);  // t is in (lo − 1, hi]
+    // Round the truncation up where it fell below t, without a branch: whether a crossing's x
+    // has a fraction above or below .5 is a coin toss, and a mispredicted branch per crossing
+    // cost more than the rest of this function. n is exact as a double, so c is too.
+    n += static_cast<int>(static_cast<double>(n) < t);
     double c = static_cast<double>(n);
-    if (c < t) {
-        ++n;
-        c += 1.0;
-    }
     while (n > lo && (c - 1.0) + 0.5 >= v) {
         --n;
         c -= 1.0;
@@ -58,20 +63,23 @@ struct Edge {
 
 }  // namespace face_rows_detail
 
-/// Calls emit(y, x0, x1, left, right) for each span of the parity fill of the polygon `screen`
-/// (x, y in pixels; z ignored) on a width x height canvas, for rows y in [y0, y1) only.
-/// Precondition: screen.size() <= kMaxFaceRowEdges.
+/// first_centre_at_or_after(p.y, 0, height): the first row at or below a vertex, the only row
+/// figure walk_face_rows needs per vertex (a renderer computes it once per scene vertex).
+inline int vertex_first_row(const glm::dvec3& p, int height) {
+    return face_rows_detail::first_centre_at_or_after(p.y, 0, height);
+}
+
+/// walk_face_rows with each vertex's first row given: vertex_row[k] == vertex_first_row(screen[k],
+/// height) (precondition), so a vertex shared by many faces, or a face walked in several bands,
+/// does not recompute it.
 template <class Emit>
-void walk_face_rows(std::span<const glm::dvec3> screen, int width, int height, int y0, int y1,
-                    Emit&& emit) {
+void walk_face_rows(std::span<const glm::dvec3> screen, const int* vertex_row, int width,
+                    int height, int y0, int y1, Emit&& emit) {
     using namespace face_rows_detail;
     Edge edges[kMaxFaceRowEdges];
     std::size_t count = 0;
     int row_lo = height, row_hi = 0;
     const std::size_t n = screen.size();
-    // First row at or below each vertex, once per vertex rather than once per edge end.
-    int vertex_row[kMaxFaceRowEdges];
-    for (std::size_t k = 0; k < n; ++k) vertex_row[k] = first_centre_at_or_after(screen[k].y, 0, height);
     for (std::size_t k = 0; k < n; ++k) {
         const std::size_t k1 = k + 1 == n ? 0 : k + 1;
         const glm::dvec3& a = screen[k];
@@ -99,7 +107,45 @@ void walk_face_rows(std::span<const glm::dvec3> screen, int width, int height, i
     Active active[kMaxFaceRowEdges];
     for (int row = row_lo; row < row_hi; ++row) {
         const double y = static_cast<double>(row) + 0.5;
+#if defined(__SSE2__)
+        // Two active edges (every row of a triangle): both crossings and both edge parameters in
+        // two two-lane divisions, each lane the scalar expression below (same operations, same
+        // order), then the pair ordered as the sort below orders it.
+        const Edge* pair[2];
         std::size_t m = 0;
+        for (std::size_t i = 0; i < count && m <= 2; ++i) {
+            const Edge& e = edges[i];
+            if (e.first <= row && row < e.end) {
+                if (m < 2) pair[m] = &e;
+                ++m;
+            }
+        }
+        if (m == 2) {
+            const Edge& a = *pair[0];
+            const Edge& b = *pair[1];
+            const __m128d yy = _mm_set1_pd(y);
+            const __m128d xs = _mm_add_pd(
+                _mm_set_pd(b.x0, a.x0),
+                _mm_div_pd(_mm_mul_pd(_mm_sub_pd(yy, _mm_set_pd(b.y0, a.y0)), _mm_set_pd(b.dx, a.dx)),
+                           _mm_set_pd(b.dy, a.dy)));
+            const __m128d ts =
+                _mm_div_pd(_mm_sub_pd(yy, _mm_set_pd(b.yk, a.yk)), _mm_set_pd(b.dyk, a.dyk));
+            alignas(16) double x[2], t[2];
+            _mm_store_pd(x, xs);
+            _mm_store_pd(t, ts);
+            const bool swap = x[0] > x[1] || (x[0] == x[1] && a.id > b.id);
+            const int l = swap ? 1 : 0;
+            const int x0 = first_centre_at_or_after(x[l], 0, width);
+            const int x1 = first_centre_at_or_after(x[1 - l], 0, width);
+            if (x0 < x1)
+                emit(row, x0, x1, EdgeCrossing{x[l], pair[l]->id, t[l]},
+                     EdgeCrossing{x[1 - l], pair[1 - l]->id, t[1 - l]});
+            continue;
+        }
+        m = 0;
+#else
+        std::size_t m = 0;
+#endif
         for (std::size_t i = 0; i < count; ++i) {
             const Edge& e = edges[i];
             if (e.first <= row && row < e.end) active[m++] = Active{e.x0 + (y - e.y0) * e.dx / e.dy, &e};
@@ -125,6 +171,21 @@ void walk_face_rows(std::span<const glm::dvec3> screen, int width, int height, i
             }
         }
     }
+}
+
+}  // namespace shadelab::core
+
+namespace shadelab::core {
+
+/// Calls emit(y, x0, x1, left, right) for each span of the parity fill of the polygon `screen`
+/// (x, y in pixels; z ignored) on a width x height canvas, for rows y in [y0, y1) only.
+/// Precondition: screen.size() <= kMaxFaceRowEdges.
+template <class Emit>
+void walk_face_rows(std::span<const glm::dvec3> screen, int width, int height, int y0, int y1,
+                    Emit&& emit) {
+    int vertex_row[kMaxFaceRowEdges];
+    for (std::size_t k = 0; k < screen.size(); ++k) vertex_row[k] = vertex_first_row(screen[k], height);
+    walk_face_rows(screen, vertex_row, width, height, y0, y1, std::forward<Emit>(emit));
 }
 
 }  // namespace shadelab::core

@@ -24,6 +24,9 @@ namespace shadelab::core {
 namespace {
 
 constexpr std::size_t kChunkFaces = 2048;
+/// Bits of the per-vertex flags byte of the vertex stage.
+constexpr std::uint8_t kInside = 1;     ///< inside the near and far planes
+constexpr std::uint8_t kOwnNormal = 2;  ///< has a normal of its own (not zero)
 constexpr std::size_t kChunkVertices = 8192;
 /// Share of the progress figure for the geometry stages; the bands take the rest.
 constexpr double kGeometryShare = 0.2;
@@ -274,6 +277,7 @@ struct Chunk {
 struct Scratch {
     World world;
     std::vector<glm::dvec3> screen;
+    std::vector<int> vertex_row;  ///< vertex_first_row of each screen vertex
     std::vector<std::uint8_t> inside;
     std::vector<glm::dvec3> vertex_color;
     std::vector<std::uint32_t> material_of_vertex;
@@ -286,6 +290,7 @@ struct Scratch {
                         world.normal.capacity() * sizeof(glm::dvec3) +
                         world.face_normal.capacity() * sizeof(glm::dvec3) +
                         (world.indices.capacity() + world.face_offsets.capacity() +
+                         vertex_row.capacity() +
                          world.face_material.capacity() + material_of_vertex.capacity() +
                          bin_faces.capacity()) * sizeof(std::uint32_t) +
                         (screen.capacity() + vertex_color.capacity()) * sizeof(glm::dvec3) +
@@ -391,9 +396,12 @@ public:
         face_normal_ = face_normal;
         n_ = face.count;
         screen_.resize(n_);
+        rows_.resize(n_);
         attr_.resize(static_cast<std::size_t>(n_) * frame_.stride);
     }
     std::vector<glm::dvec3>& screen() { return screen_; }
+    /// vertex_first_row of each gathered vertex.
+    std::vector<int>& rows() { return rows_; }
     std::vector<double>& attr() { return attr_; }
 
     void span(int y, int x0, int x1, const EdgeCrossing& left, const EdgeCrossing& right) override {
@@ -697,6 +705,7 @@ private:
     int y0_ = 0, y1_ = 0;
     const ScreenFace* face_ = nullptr;
     std::vector<glm::dvec3> screen_;
+    std::vector<int> rows_;
     std::vector<double> attr_;
     std::uint32_t n_ = 0;
     const IlluminationKernel* kernel_ = nullptr;
@@ -837,6 +846,8 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
     // Slots of vertices outside near/far are never read: resize, not assign.
     std::vector<glm::dvec3>& screen = kept.screen;
     screen.resize(vertex_count);
+    std::vector<int>& vertex_row = kept.vertex_row;
+    vertex_row.resize(vertex_count);
     std::vector<std::uint8_t>& inside = kept.inside;
     inside.resize(vertex_count);
     const bool gouraud = options.shading == Shading::kGouraud;
@@ -866,11 +877,17 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
         const std::size_t end = std::min(vertex_count, (c + 1) * kChunkVertices);
         for (std::size_t v = c * kChunkVertices; v < end; ++v) {
             const glm::dvec4 cv = clip_from_world * glm::dvec4(world.position[v], 1.0);
-            inside[v] = cv.z + cv.w >= 0.0 && cv.w - cv.z >= 0.0;
-            if (inside[v]) {
+            const bool in = cv.z + cv.w >= 0.0 && cv.w - cv.z >= 0.0;
+            // Bit 0: inside near/far; bit 1: a normal of its own (the face stage reads this
+            // byte instead of the vertex's normal).
+            inside[v] = static_cast<std::uint8_t>((in ? kInside : 0) |
+                                                  (world.normal[v] != glm::dvec3(0.0) ? kOwnNormal : 0));
+            if (in) {
                 const double inv_w = 1.0 / cv.w;
                 screen[v] = {(cv.x * inv_w + 1.0) * 0.5 * width_d,
                              (1.0 - cv.y * inv_w) * 0.5 * height_d, cv.z * inv_w};
+                // Once per vertex, not once per face and band that uses it.
+                vertex_row[v] = vertex_first_row(screen[v], scene.height);
             }
         }
         // Gouraud's vertex intensities (vertices without a normal of their own are lit per
@@ -921,6 +938,7 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
         chunk.stats = {};
         std::vector<ClipVertex> polygon, scratch;
         std::vector<glm::dvec3> projected;
+        std::vector<glm::dvec3> flat_point, flat_normal, flat_color;  // per drawn face, flat only
         Contour outline;
         const std::size_t end = std::min(face_count, (c + 1) * kChunkFaces);
         chunk.faces.reserve(end - c * kChunkFaces);
@@ -942,13 +960,15 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
             const std::uint32_t n_in = k_end - k_begin;
             bool all_inside = true, own_normals = true;
             glm::dvec3 centroid(0.0);
+            std::uint8_t all_flags = kInside | kOwnNormal;
             for (std::uint32_t k = k_begin; k < k_end; ++k) {
                 const std::uint32_t v = world.indices[k];
-                all_inside = all_inside && inside[v];
-                own_normals = own_normals && world.normal[v] != glm::dvec3(0.0);
+                all_flags &= inside[v];
                 if (flat) centroid += world.position[v];  // only flat shading lights it
             }
-            centroid /= static_cast<double>(n_in);
+            all_inside = (all_flags & kInside) != 0;
+            own_normals = (all_flags & kOwnNormal) != 0;
+            if (flat) centroid /= static_cast<double>(n_in);
             // Local vertices when the face is cut, or when a corner is lit with the face normal.
             const bool local = !all_inside || (!own_normals && stride > 0);
             bool clipped = false;
@@ -991,20 +1011,23 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
                         projected.push_back(screen[world.indices[k]]);
                 }
             } else {
-                for (std::uint32_t k = k_begin; k < k_end; ++k)
-                    projected.push_back(screen[world.indices[k]]);
+                projected.resize(n_in);
+                for (std::uint32_t k = 0; k < n_in; ++k)
+                    projected[k] = screen[world.indices[k_begin + k]];
             }
             // Winding: the signed area in NDC (y up) is minus the pixel-space (y down) one.
             const std::size_t n = projected.size();
             double area2 = 0.0;
             double y_min = std::numeric_limits<double>::infinity();
             double y_max = -y_min;
+            bool nan_y = false;
             for (std::size_t i = 0; i < n; ++i) {
                 const glm::dvec3& a = projected[i];
                 const glm::dvec3& b = projected[i + 1 == n ? 0 : i + 1];
                 area2 -= a.x * b.y - b.x * a.y;
                 y_min = std::min(y_min, a.y);
                 y_max = std::max(y_max, a.y);
+                nan_y = nan_y || a.y != a.y;
             }
             if (options.cull_backfaces && area2 < 0.0) {
                 ++chunk.stats.faces_culled;
@@ -1025,13 +1048,30 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
             ++chunk.stats.faces_drawn;
             out.count = static_cast<std::uint32_t>(n);
             out.material = world.face_material[f];
-            if (options.shading == Shading::kFlat)
-                out.flat = to_rgb8(kernel(centroid, nf), options.gamma);
+            if (flat) {
+                // Lit after the loop, four faces at a time where the CPU allows.
+                flat_point.push_back(centroid);
+                flat_normal.push_back(nf);
+            }
             // Rows j whose centre j + 0.5 lies in [y_min, y_max), by the fill's own rule: every
             // edge's rows are among them (binning only has to be conservative; the fill decides
             // the exact rows), and a face is not binned into a band its rows do not reach.
-            out.row_lo = face_rows_detail::first_centre_at_or_after(y_min, 0, scene.height);
-            out.row_hi = face_rows_detail::first_centre_at_or_after(y_max, 0, scene.height);
+            if (all_inside && !nan_y) {
+                // The rule is monotonic in y, so the rows of the extreme vertices are the least
+                // and greatest of the vertices' rows, already known (a NaN y, skipped by
+                // min/max above, would not be).
+                int lo = scene.height, hi = 0;
+                for (std::uint32_t k = k_begin; k < k_end; ++k) {
+                    const int r = vertex_row[world.indices[k]];
+                    lo = std::min(lo, r);
+                    hi = std::max(hi, r);
+                }
+                out.row_lo = lo;
+                out.row_hi = hi;
+            } else {
+                out.row_lo = face_rows_detail::first_centre_at_or_after(y_min, 0, scene.height);
+                out.row_hi = face_rows_detail::first_centre_at_or_after(y_max, 0, scene.height);
+            }
             if (options.fill == FaceFill::kSeed) {
                 // Seed fill covers the outline too, which reaches the rows of the vertices.
                 outline.clear();
@@ -1060,7 +1100,42 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
                     }
                 }
             }
-            chunk.faces.push_back(out);
+            // Field by field: a whole-struct copy of `out` reloads its just-stored 4-byte
+            // fields in 16-byte pieces (a store-forwarding stall per face), and it keeps `out`
+            // in memory rather than in registers.
+            ScreenFace& kept_face = chunk.faces.emplace_back();
+            kept_face.face = out.face;
+            kept_face.chunk = out.chunk;
+            kept_face.first = out.first;
+            kept_face.count = out.count;
+            kept_face.row_lo = out.row_lo;
+            kept_face.row_hi = out.row_hi;
+            kept_face.material = out.material;
+            kept_face.first_span = out.first_span;
+            kept_face.span_count = out.span_count;
+        }
+        if (flat) {
+            // Flat colours: the kernel at each drawn face's centroid, four faces of one material
+            // at a time with AVX2 (bit for bit the scalar kernel), else one by one.
+            const std::size_t drawn_count = chunk.faces.size();
+            flat_color.resize(drawn_count);
+            for (std::size_t i = 0; i < drawn_count;) {
+#if defined(SHADELAB_HAVE_AVX2_KERNEL)
+                if (i + 4 <= drawn_count && has_avx2_cpu()) {
+                    const std::uint32_t m = chunk.faces[i].material;
+                    if (chunk.faces[i + 1].material == m && chunk.faces[i + 2].material == m &&
+                        chunk.faces[i + 3].material == m) {
+                        light_four(frame.kernels[m], &flat_point[i], &flat_normal[i], &flat_color[i]);
+                        i += 4;
+                        continue;
+                    }
+                }
+#endif
+                flat_color[i] = frame.kernels[chunk.faces[i].material](flat_point[i], flat_normal[i]);
+                ++i;
+            }
+            for (std::size_t i = 0; i < drawn_count; ++i)
+                chunk.faces[i].flat = to_rgb8(flat_color[i], options.gamma);
         }
         std::lock_guard lock(progress_mutex);
         ++chunks_done;
@@ -1130,11 +1205,13 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
             shader.begin_face(face, world.face_normal[face.face]);
             // Gather the face's vertices.
             std::vector<glm::dvec3>& fs = shader.screen();
+            std::vector<int>& fr = shader.rows();
             std::vector<double>& fa = shader.attr();
             if (face.chunk == ScreenFace::kIndexed) {
                 for (std::uint32_t k = 0; k < face.count; ++k) {
                     const std::uint32_t v = world.indices[face.first + k];
                     fs[k] = screen[v];
+                    fr[k] = vertex_row[v];
                     if (gouraud) {
                         fa[3 * k] = vertex_color[v].r;
                         fa[3 * k + 1] = vertex_color[v].g;
@@ -1149,12 +1226,15 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
             } else {
                 const Chunk& chunk = chunks[face.chunk];
                 std::copy_n(chunk.screen.begin() + face.first, face.count, fs.begin());
+                if (options.fill == FaceFill::kParity)
+                    for (std::uint32_t k = 0; k < face.count; ++k)
+                        fr[k] = vertex_first_row(fs[k], scene.height);
                 std::copy_n(chunk.attr.begin() + static_cast<std::ptrdiff_t>(face.first * stride),
                             face.count * stride, fa.begin());
             }
             if (options.fill == FaceFill::kParity) {
                 if (face.count <= kMaxFaceRowEdges) {
-                    walk_face_rows(fs, scene.width, scene.height, y0, y1,
+                    walk_face_rows(fs, fr.data(), scene.width, scene.height, y0, y1,
                                    [&](int y, int x0, int x1, const EdgeCrossing& l,
                                        const EdgeCrossing& r) { shader.span(y, x0, x1, l, r); });
                 } else {

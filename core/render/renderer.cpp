@@ -6,6 +6,7 @@
 #include <functional>
 #include <memory>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <mutex>
 #include <thread>
@@ -321,9 +322,11 @@ struct Frame {
 };
 
 #if defined(SHADELAB_HAVE_AVX2_KERNEL)
-/// Whether the four-lane (AVX2) loops may run on this CPU.
+/// Whether the four-lane (AVX2) loops may run on this CPU. SHADELAB_DISABLE_AVX2 (any value)
+/// forces the SSE2 pairs, so that the tests can hold both paths to the same bytes on one machine.
 bool has_avx2_cpu() {
-    static const bool has = __builtin_cpu_supports("avx2");
+    static const bool has =
+        __builtin_cpu_supports("avx2") && std::getenv("SHADELAB_DISABLE_AVX2") == nullptr;
     return has;
 }
 

@@ -32,6 +32,12 @@ core::TransformProblem lecture(int which) {
     return p;
 }
 
+/// The body of POST /v1/transform for lecture 1.2.
+nlohmann::json lecture12_body() {
+    return nlohmann::json::parse(
+        R"({"point": [10, 0, 10], "rotation": {"axis": "x", "angle_deg": 60, "through": [5, 5, 5]}})");
+}
+
 /// core::solve with exact forms: lecture 1.1, 1.2 (three steps), 1.3 (arbitrary axis).
 void BM_TransformSolveLecture(benchmark::State& state) {
     const core::TransformProblem p = lecture(static_cast<int>(state.range(0)));
@@ -45,8 +51,7 @@ BENCHMARK(BM_TransformSolveLecture)->Arg(1)->Arg(2)->Arg(3);
 /// The whole api path of POST /v1/transform for lecture 1.2: validate, solve, write the JSON
 /// text (exact strings and LaTeX included). HTTP parsing is not in it.
 void BM_TransformRequestLecture12(benchmark::State& state) {
-    const nlohmann::json body = nlohmann::json::parse(
-        R"({"point": [10, 0, 10], "rotation": {"axis": "x", "angle_deg": 60, "through": [5, 5, 5]}})");
+    const nlohmann::json body = lecture12_body();
     const api::Limits limits;
     for (auto _ : state) {
         auto task = api::prepare_transform(body, limits);
@@ -93,8 +98,7 @@ BENCHMARK(BM_TransformAnswerWriteLecture12);
 
 /// Validation alone (the part the I/O thread runs before queueing).
 void BM_TransformPrepareLecture12(benchmark::State& state) {
-    const nlohmann::json body = nlohmann::json::parse(
-        R"({"point": [10, 0, 10], "rotation": {"axis": "x", "angle_deg": 60, "through": [5, 5, 5]}})");
+    const nlohmann::json body = lecture12_body();
     const api::Limits limits;
     for (auto _ : state) {
         auto task = api::prepare_transform(body, limits);

@@ -33,6 +33,11 @@ HttpSession::HttpSession(tcp::socket&& socket, AppState& app, Router& router)
 
 HttpSession::~HttpSession() { --app_.connections_open; }
 
+void HttpSession::close_socket() {
+    beast::error_code ignored;
+    stream_.socket().close(ignored);
+}
+
 void HttpSession::start() {
     net::dispatch(stream_.get_executor(), [self = shared_from_this()] { self->wait_for_request(); });
 }
@@ -83,11 +88,8 @@ void HttpSession::wait_for_request() {
         [self = shared_from_this()](beast::error_code ec, std::size_t n) {
             self->disarm_timer();
             self->buffer_.commit(n);
-            if (ec || self->timer_fired_) {
-                beast::error_code ignored;
-                self->stream_.socket().close(ignored);
-                return;
-            }
+            if (ec || self->timer_fired_)
+                return self->close_socket();
             self->read_header();
         });
 }
@@ -111,11 +113,8 @@ void HttpSession::on_header(beast::error_code ec) {
     disarm_timer();
     if (timer_fired_)
         return reject(408, "the request header was not received within the header timeout");
-    if (ec == http::error::end_of_stream || ec == net::error::eof) {
-        beast::error_code ignored;
-        stream_.socket().close(ignored);
-        return;
-    }
+    if (ec == http::error::end_of_stream || ec == net::error::eof)
+        return close_socket();
     if (ec == http::error::header_limit)
         return reject(431, "the request line and headers exceed " +
                                std::to_string(app_.config.header_limit) + " bytes");
@@ -127,11 +126,8 @@ void HttpSession::on_header(beast::error_code ec) {
         // Content-Lengths: both are 400 with the connection closed.
         return reject(400, "malformed HTTP request: " + ec.message());
     }
-    if (ec) {
-        beast::error_code ignored;
-        stream_.socket().close(ignored);
-        return;
-    }
+    if (ec)
+        return close_socket();
 
     const auto& req = parser_->get();
     method_ = std::string(req.method_string());
@@ -165,11 +161,8 @@ void HttpSession::on_header(beast::error_code ec) {
         http::async_write(stream_, *cont,
                           [self = shared_from_this(), cont](beast::error_code wec, std::size_t) {
                               self->stream_.expires_never();
-                              if (wec) {
-                                  beast::error_code ignored;
-                                  self->stream_.socket().close(ignored);
-                                  return;
-                              }
+                              if (wec)
+                                  return self->close_socket();
                               self->read_body();
                           });
         return;
@@ -193,18 +186,12 @@ void HttpSession::on_body(beast::error_code ec) {
         return reject(413, "the body exceeds the limit of " +
                                std::to_string(app_.config.body_limit) + " bytes");
     if (ec == http::error::end_of_stream || ec == http::error::partial_message ||
-        ec == net::error::eof) {
-        beast::error_code ignored;
-        stream_.socket().close(ignored);
-        return;
-    }
+        ec == net::error::eof)
+        return close_socket();
     if (ec && ec.category() == http::make_error_code(http::error::bad_method).category())
         return reject(400, "malformed HTTP body: " + ec.message());
-    if (ec) {
-        beast::error_code ignored;
-        stream_.socket().close(ignored);
-        return;
-    }
+    if (ec)
+        return close_socket();
     dispatch();
 }
 
@@ -251,11 +238,8 @@ void HttpSession::on_write(bool close, beast::error_code ec) {
     disarm_timer();
     out_.reset();
     --app_.in_flight;
-    if (ec) {
-        beast::error_code ignored;
-        stream_.socket().close(ignored);
-        return;
-    }
+    if (ec)
+        return close_socket();
     if (close) return linger_close();
     wait_for_request();
 }
@@ -273,8 +257,7 @@ void HttpSession::linger_read() {
             self->discarded_ += n;
             if (ec || self->timer_fired_ || self->discarded_ >= kLingerBytes) {
                 self->disarm_timer();
-                beast::error_code ignored;
-                self->stream_.socket().close(ignored);
+                self->close_socket();
                 return;
             }
             self->linger_read();

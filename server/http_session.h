@@ -41,6 +41,8 @@ private:
     /// Half-closes and discards what the client still sends (briefly), so that it reads our
     /// answer instead of a connection reset, then closes.
     void linger_close();
+    /// Closes the connection at once (errors ignored: it is going away either way).
+    void close_socket();
     void linger_read();
     /// Starts a timed phase: past `timeout` from now, the pending operation is canceled and
     /// timer_fired_ is set. disarm_timer() ends the phase (the timer itself may keep waiting).

@@ -113,7 +113,6 @@ void WorkQueue::watchdog_loop() {
         }
         watchdog_next_ = next;
         watchdog_wake_.wait_until(lock, next);
-        watchdog_next_ = WorkItem::Clock::time_point::min();
         const auto now = WorkItem::Clock::now();
         for (const auto& item : running_)
             if (!item->timed_out() && now >= item->deadline()) item->mark_timed_out();

@@ -82,9 +82,10 @@ private:
     std::vector<std::shared_ptr<WorkItem>> running_;
     bool closed_ = false;
     bool stopping_ = false;
-    /// When the watchdog wakes next on its own (guarded by mutex_). Submitting or starting an
-    /// item notifies it only when the item's deadline is earlier: waking it for every item cost
-    /// three futex calls and three context switches per request.
+    /// When the watchdog wakes next on its own (guarded by mutex_; min() until it first sleeps,
+    /// and it scans everything before it does). Submitting or starting an item notifies it only
+    /// when the item's deadline is earlier: waking it for every item cost three futex calls and
+    /// three context switches per request.
     WorkItem::Clock::time_point watchdog_next_ = WorkItem::Clock::time_point::min();
     std::vector<std::thread> workers_;
     std::thread watchdog_;

@@ -556,6 +556,35 @@ public:
 #if defined(SHADELAB_HAVE_AVX2_KERNEL)
     static bool has_avx2() { return has_avx2_cpu(); }
 
+    /// The part of a quad starting at pixel i that Phong and Gouraud share: the clamped span
+    /// parameter s and depth z of each lane (as the scalar loop computes them) and the lanes that
+    /// are nearer than the depth buffer (bit k for lane k; lanes past x1 never are).
+    struct Quad {
+        __m256d s, z;
+        int nearer;
+    };
+    __attribute__((target("avx2"), always_inline)) static inline Quad quad_at(
+        int i, int x1, double xl, double inv_width, double zl, double dz, const double* depth) {
+        const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+        const double beyond = -std::numeric_limits<double>::infinity();  // never nearer
+        const __m256d centre =
+            _mm256_set_pd(static_cast<double>(i + 3), static_cast<double>(i + 2),
+                          static_cast<double>(i + 1), static_cast<double>(i)) +
+            0.5;
+        const __m256d t = (centre - xl) * inv_width;
+        // std::clamp(t, 0.0, 1.0)
+        const __m256d s = IlluminationKernel::select4(
+            _mm256_cmp_pd(t, zero, _CMP_LT_OQ), zero,
+            IlluminationKernel::select4(_mm256_cmp_pd(one, t, _CMP_LT_OQ), one, t));
+        const __m256d z = zl + s * dz;
+        const __m256d old = i + 3 < x1 ? _mm256_loadu_pd(depth + i)
+                                       : _mm256_set_pd(i + 3 < x1 ? depth[i + 3] : beyond,
+                                                       i + 2 < x1 ? depth[i + 2] : beyond,
+                                                       i + 1 < x1 ? depth[i + 1] : beyond,
+                                                       depth[i]);
+        return {s, z, _mm256_movemask_pd(_mm256_cmp_pd(z, old, _CMP_LT_OQ))};
+    }
+
     /// shade_run's Phong pixels four at a time (AVX2), the pair loop's operations on each lane;
     /// lanes past x1 are masked off. da[j] = ar[j] − al[j].
     __attribute__((target("avx2"))) void phong_quads(int x0, int x1, double xl, double inv_width,
@@ -563,27 +592,12 @@ public:
                                                      const std::array<double, kMaxAttributes>& al,
                                                      const std::array<double, 6>& da, double* depth,
                                                      std::uint8_t* rgb, double gamma) {
-        const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+        const __m256d zero = _mm256_setzero_pd();
         const __m256d infinity = _mm256_set1_pd(std::numeric_limits<double>::infinity());
-        const double beyond = -std::numeric_limits<double>::infinity();  // never nearer
         for (int i = x0; i < x1; i += 4) {
-            const __m256d centre =
-                _mm256_set_pd(static_cast<double>(i + 3), static_cast<double>(i + 2),
-                              static_cast<double>(i + 1), static_cast<double>(i)) +
-                0.5;
-            const __m256d t = (centre - xl) * inv_width;
-            // std::clamp(t, 0.0, 1.0)
-            const __m256d s = IlluminationKernel::select4(
-                _mm256_cmp_pd(t, zero, _CMP_LT_OQ), zero,
-                IlluminationKernel::select4(_mm256_cmp_pd(one, t, _CMP_LT_OQ), one, t));
-            const __m256d z = zl + s * dz;
-            const __m256d old = i + 3 < x1 ? _mm256_loadu_pd(depth + i)
-                                           : _mm256_set_pd(i + 3 < x1 ? depth[i + 3] : beyond,
-                                                           i + 2 < x1 ? depth[i + 2] : beyond,
-                                                           i + 1 < x1 ? depth[i + 1] : beyond,
-                                                           depth[i]);
-            const int nearer = _mm256_movemask_pd(_mm256_cmp_pd(z, old, _CMP_LT_OQ));
-            if (nearer == 0) continue;
+            const Quad q = quad_at(i, x1, xl, inv_width, zl, dz, depth);
+            if (q.nearer == 0) continue;
+            const __m256d s = q.s;
             __m256d p[3], n[3], c[3];
             for (std::size_t j = 0; j < 3; ++j) {
                 p[j] = al[j] + s * da[j];
@@ -604,7 +618,7 @@ public:
                 for (int j = 0; j < 3; ++j)
                     n[j] = IlluminationKernel::select4(null, _mm256_set1_pd(face_normal_[j]), n[j]);
             kernel_->shade4(p, n, c);
-            store_quad(i, x1 - i, nearer, z, c, depth, rgb, gamma);
+            store_quad(i, x1 - i, q.nearer, q.z, c, depth, rgb, gamma);
         }
     }
 
@@ -616,29 +630,13 @@ public:
                                                        const std::array<double, 3>& da,
                                                        double* depth, std::uint8_t* rgb,
                                                        double gamma) {
-        const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
-        const double beyond = -std::numeric_limits<double>::infinity();  // never nearer
         for (int i = x0; i < x1; i += 4) {
-            const __m256d centre =
-                _mm256_set_pd(static_cast<double>(i + 3), static_cast<double>(i + 2),
-                              static_cast<double>(i + 1), static_cast<double>(i)) +
-                0.5;
-            const __m256d t = (centre - xl) * inv_width;
-            // std::clamp(t, 0.0, 1.0)
-            const __m256d s = IlluminationKernel::select4(
-                _mm256_cmp_pd(t, zero, _CMP_LT_OQ), zero,
-                IlluminationKernel::select4(_mm256_cmp_pd(one, t, _CMP_LT_OQ), one, t));
-            const __m256d z = zl + s * dz;
-            const __m256d old = i + 3 < x1 ? _mm256_loadu_pd(depth + i)
-                                           : _mm256_set_pd(i + 3 < x1 ? depth[i + 3] : beyond,
-                                                           i + 2 < x1 ? depth[i + 2] : beyond,
-                                                           i + 1 < x1 ? depth[i + 1] : beyond,
-                                                           depth[i]);
-            const int nearer = _mm256_movemask_pd(_mm256_cmp_pd(z, old, _CMP_LT_OQ));
-            if (nearer == 0) continue;
+            const Quad q = quad_at(i, x1, xl, inv_width, zl, dz, depth);
+            if (q.nearer == 0) continue;
+            const __m256d s = q.s;
             __m256d c[3];
             for (std::size_t j = 0; j < 3; ++j) c[j] = al[j] + s * da[j];
-            store_quad(i, x1 - i, nearer, z, c, depth, rgb, gamma);
+            store_quad(i, x1 - i, q.nearer, q.z, c, depth, rgb, gamma);
         }
     }
 

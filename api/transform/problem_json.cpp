@@ -30,10 +30,15 @@ void write_exact_rows(JsonWriter& w, const std::optional<core::ExactMatrix>& m) 
         w.null();
         return;
     }
+    std::string text;  // one buffer for the 16 entries
     w.begin_array();
     for (std::size_t r = 0; r < 4; ++r) {
         w.begin_array();
-        for (std::size_t c = 0; c < 4; ++c) w.value(core::to_python((*m)[r * 4 + c]));
+        for (std::size_t c = 0; c < 4; ++c) {
+            text.clear();
+            core::append_python(text, (*m)[r * 4 + c]);
+            w.value(text);
+        }
         w.end_array();
     }
     w.end_array();
@@ -42,12 +47,13 @@ void write_exact_rows(JsonWriter& w, const std::optional<core::ExactMatrix>& m) 
 /// A pmatrix of the exact entries, or of the numbers (10 significant digits) when there are none.
 std::string latex_matrix(const glm::dmat4& m, const std::optional<core::ExactMatrix>& exact) {
     std::string s = "\\begin{pmatrix}";
+    s.reserve(512);
     for (int r = 0; r < 4; ++r) {
         if (r > 0) s += " \\\\ ";
         for (int c = 0; c < 4; ++c) {
             if (c > 0) s += " & ";
             if (exact) {
-                s += core::to_latex((*exact)[static_cast<std::size_t>(r * 4 + c)]);
+                core::append_latex(s, (*exact)[static_cast<std::size_t>(r * 4 + c)]);
             } else {
                 char buf[32];
                 std::snprintf(buf, sizeof buf, "%.10g", clean(core::entry(m, r, c)));
@@ -206,7 +212,12 @@ void write_solution(JsonWriter& w, const core::TransformProblem& problem,
     w.key("point_exact");
     if (s.point_exact) {
         w.begin_array();
-        for (const auto& e : *s.point_exact) w.value(core::to_python(e));
+        std::string text;
+        for (const auto& e : *s.point_exact) {
+            text.clear();
+            core::append_python(text, e);
+            w.value(text);
+        }
         w.end_array();
     } else {
         w.null();

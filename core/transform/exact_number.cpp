@@ -191,14 +191,27 @@ Surd operator-(const Surd& a) { return {-a.c_[0], -a.c_[1], -a.c_[2], -a.c_[3]};
 Surd operator-(const Surd& a, const Surd& b) { return a + (-b); }
 
 Surd operator*(const Surd& x, const Surd& y) {
-    const auto& a = x.c_;
-    const auto& b = y.c_;
-    const Rational two(2), three(3), six(6);
-    // (a0 + a1√2 + a2√3 + a3√6)(b0 + b1√2 + b2√3 + b3√6), collected over 1, √2, √3, √6.
-    return {a[0] * b[0] + two * (a[1] * b[1]) + three * (a[2] * b[2]) + six * (a[3] * b[3]),
-            a[0] * b[1] + a[1] * b[0] + three * (a[2] * b[3] + a[3] * b[2]),
-            a[0] * b[2] + a[2] * b[0] + two * (a[1] * b[3] + a[3] * b[1]),
-            a[0] * b[3] + a[3] * b[0] + a[1] * b[2] + a[2] * b[1]};
+    // Basis element i is √2^(i&1)·√3^(i>>1), so e_i·e_j = e_(i^j)·f(i&j) with the squares that
+    // the two share: f = 1, 2, 3, 6 for i&j = 0, 1, 2, 3. Only non-zero pairs are multiplied:
+    // entries of rotation matrices have one or two non-zero coefficients, not four.
+    static constexpr std::array<std::int64_t, 4> kShared = {1, 2, 3, 6};
+    Surd out;
+    for (int i = 0; i < 4; ++i) {
+        const Rational& a = x.c_[static_cast<std::size_t>(i)];
+        if (a.is_zero()) continue;
+        for (int j = 0; j < 4; ++j) {
+            const Rational& b = y.c_[static_cast<std::size_t>(j)];
+            if (b.is_zero()) continue;
+            Rational term = a * b;
+            if (const std::int64_t f = kShared[static_cast<std::size_t>(i & j)]; f != 1)
+                term = term * Rational(f);
+            auto& c = out.c_[static_cast<std::size_t>(i ^ j)];
+            c = c + term;
+        }
+    }
+    // An inexact operand stays inexact even where its other coefficients are zero.
+    if (!x.exact() || !y.exact()) out.c_[0] = Rational::inexact();
+    return out;
 }
 
 Surd cos_15_multiple(long long k) {
@@ -298,13 +311,13 @@ void latex_term(std::string& out, std::int64_t p, std::int64_t q, int k) {
 }
 
 template <class Term>
-std::string join_terms(const Surd& x, Term term) {
-    std::string out;
+void join_terms(std::string& out, const Surd& x, Term term) {
+    const std::size_t start = out.size();
     for (int i = 0; i < 4; ++i) {
         const Rational& c = x.coef(i);
         if (c.is_zero()) continue;
         const bool negative = c.num() < 0;
-        if (out.empty()) {
+        if (out.size() == start) {
             if (negative) out += '-';
         } else {
             out += negative ? " - " : " + ";
@@ -312,12 +325,24 @@ std::string join_terms(const Surd& x, Term term) {
         term(out, negative ? -c.num() : c.num(), c.den(),
              Surd::kRadicands[static_cast<std::size_t>(i)]);
     }
-    return out.empty() ? "0" : out;
+    if (out.size() == start) out += '0';
 }
 
 }  // namespace
 
-std::string to_python(const Surd& x) { return join_terms(x, python_term); }
-std::string to_latex(const Surd& x) { return join_terms(x, latex_term); }
+void append_python(std::string& out, const Surd& x) { join_terms(out, x, python_term); }
+void append_latex(std::string& out, const Surd& x) { join_terms(out, x, latex_term); }
+
+std::string to_python(const Surd& x) {
+    std::string out;
+    append_python(out, x);
+    return out;
+}
+
+std::string to_latex(const Surd& x) {
+    std::string out;
+    append_latex(out, x);
+    return out;
+}
 
 }  // namespace shadelab::core

@@ -105,5 +105,8 @@ std::optional<Surd> inverse_sqrt(const Rational& r);
 std::string to_python(const Surd& x);
 /// The value in LaTeX: "\frac{\sqrt{3}}{2}", "5 + \frac{5\sqrt{3}}{2}". Precondition: exact().
 std::string to_latex(const Surd& x);
+/// to_python and to_latex appended to `out` (no string of their own: answers write ~160 of them).
+void append_python(std::string& out, const Surd& x);
+void append_latex(std::string& out, const Surd& x);
 
 }  // namespace shadelab::core

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numbers>
 
@@ -64,6 +66,65 @@ TEST(Surd, FieldArithmetic) {
     EXPECT_EQ((Surd(1) + r2) * (Surd(1) - r2), Surd(-1));
     EXPECT_NEAR((Surd(1) + r2 + r3 + r6).to_double(),
                 1 + std::sqrt(2.0) + std::sqrt(3.0) + std::sqrt(6.0), 1e-15);
+}
+
+/// An independent product: the 16 basis products written out as a table (the lecture's field
+/// Q(√2, √3)), each coefficient a 128-bit fraction reduced at the end.
+__extension__ typedef __int128 I128;  // GCC and Clang; __extension__ keeps -Wpedantic quiet
+struct Frac128 {
+    I128 num = 0, den = 1;
+};
+Frac128 add128(Frac128 a, Frac128 b) { return {a.num * b.den + b.num * a.den, a.den * b.den}; }
+bool same(Frac128 f, const Rational& r) {
+    return f.num * r.den() == static_cast<I128>(r.num()) * f.den;
+}
+
+TEST(Surd, ProductMatchesTheBasisTable) {
+    // basis[i]·basis[j] = factor · basis[target], for the basis 1, √2, √3, √6.
+    struct Cell {
+        int factor, target;
+    };
+    const Cell table[4][4] = {{{1, 0}, {1, 1}, {1, 2}, {1, 3}},
+                              {{1, 1}, {2, 0}, {1, 3}, {2, 2}},
+                              {{1, 2}, {1, 3}, {3, 0}, {3, 1}},
+                              {{1, 3}, {2, 2}, {3, 1}, {6, 0}}};
+    std::uint64_t state = 12345;
+    auto next = [&state](int n) {  // xorshift, deterministic
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        return static_cast<int>(state % static_cast<std::uint64_t>(n));
+    };
+    for (int trial = 0; trial < 20000; ++trial) {
+        std::array<std::int64_t, 4> an{}, ad{}, bn{}, bd{};
+        for (int i = 0; i < 4; ++i) {
+            // Half the coefficients zero, as in rotation matrices.
+            an[i] = next(2) ? 0 : next(41) - 20;
+            ad[i] = 1 + next(12);
+            bn[i] = next(2) ? 0 : next(41) - 20;
+            bd[i] = 1 + next(12);
+        }
+        auto surd = [](const auto& n, const auto& d) {
+            return Surd(Rational::fraction(n[0], d[0]), Rational::fraction(n[1], d[1]),
+                        Rational::fraction(n[2], d[2]), Rational::fraction(n[3], d[3]));
+        };
+        const Surd got = surd(an, ad) * surd(bn, bd);
+        std::array<Frac128, 4> want{};
+        for (int i = 0; i < 4; ++i)
+            for (int j = 0; j < 4; ++j) {
+                const Cell c = table[i][j];
+                want[c.target] = add128(want[c.target],
+                                        {static_cast<I128>(an[i]) * bn[j] * c.factor,
+                                         static_cast<I128>(ad[i]) * bd[j]});
+            }
+        ASSERT_TRUE(got.exact());
+        for (int k = 0; k < 4; ++k) ASSERT_TRUE(same(want[k], got.coef(k))) << trial << " " << k;
+    }
+    // Inexact operands stay inexact, zero or not.
+    const Surd bad(Rational::inexact());
+    EXPECT_FALSE((bad * Surd(0)).exact());
+    EXPECT_FALSE((Surd(0) * bad).exact());
+    EXPECT_FALSE((Surd::times_sqrt(1, 2) * Surd(0, 0, 0, Rational::inexact())).exact());
 }
 
 TEST(Surd, SinCosOfMultiplesOf15MatchTheNumbers) {

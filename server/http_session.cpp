@@ -200,7 +200,8 @@ void HttpSession::dispatch() {
     keep_alive_ = req.keep_alive();
     ++app_.in_flight;
     router_.handle(std::move(req), [self = shared_from_this()](Answer answer) {
-        // From the I/O thread (at once) or from a worker (queued work): back to the strand.
+        // From the I/O thread (at once) or from a worker (queued work): back to the session's
+        // event loop.
         net::post(self->stream_.get_executor(),
                   [self, answer = std::move(answer)]() mutable {
                       self->send(std::move(answer), false);

@@ -24,7 +24,7 @@ public:
     HttpSession(tcp::socket&& socket, AppState& app, Router& router);
     ~HttpSession();
 
-    /// Starts reading requests (on the session's strand).
+    /// Starts reading requests (on the session's event loop).
     void start();
 
 private:

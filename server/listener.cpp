@@ -4,8 +4,9 @@
 
 namespace shadelab::server {
 
-Listener::Listener(net::io_context& ioc, tcp::endpoint endpoint, AppState& app, Router& router)
-    : ioc_(ioc), acceptor_(net::make_strand(ioc)), app_(app), router_(router) {
+Listener::Listener(std::vector<net::io_context*> loops, tcp::endpoint endpoint, AppState& app,
+                   Router& router)
+    : loops_(std::move(loops)), acceptor_(*loops_.front()), app_(app), router_(router) {
     acceptor_.open(endpoint.protocol());
     acceptor_.set_option(net::socket_base::reuse_address(true));
     acceptor_.bind(endpoint);
@@ -25,8 +26,10 @@ void Listener::stop() {
 }
 
 void Listener::accept() {
-    acceptor_.async_accept(net::make_strand(ioc_), [self = shared_from_this()](
-                                                       beast::error_code ec, tcp::socket socket) {
+    net::io_context& loop = *loops_[next_loop_];
+    next_loop_ = (next_loop_ + 1) % loops_.size();
+    acceptor_.async_accept(loop, [self = shared_from_this()](beast::error_code ec,
+                                                             tcp::socket socket) {
         if (ec == net::error::operation_aborted || !self->acceptor_.is_open()) return;
         if (!ec) {
             beast::error_code ignored;

@@ -1,8 +1,10 @@
 #pragma once
 /// \file
-/// Accepts connections and starts one HttpSession per connection, each on its own strand.
+/// Accepts connections and starts one HttpSession per connection, handing connections to the
+/// I/O threads' event loops in turn (a session then stays on its loop).
 
 #include <memory>
+#include <vector>
 
 #include "server/app_state.h"
 #include "server/beast.h"
@@ -12,8 +14,10 @@ namespace shadelab::server {
 
 class Listener : public std::enable_shared_from_this<Listener> {
 public:
-    /// Opens, binds and listens on `endpoint`; throws boost::system::system_error on failure.
-    Listener(net::io_context& ioc, tcp::endpoint endpoint, AppState& app, Router& router);
+    /// Opens, binds and listens on `endpoint` (accepting on the first loop); throws
+    /// boost::system::system_error on failure. `loops` is not empty.
+    Listener(std::vector<net::io_context*> loops, tcp::endpoint endpoint, AppState& app,
+             Router& router);
 
     /// Starts accepting.
     void start();
@@ -25,7 +29,8 @@ public:
 private:
     void accept();
 
-    net::io_context& ioc_;
+    std::vector<net::io_context*> loops_;
+    std::size_t next_loop_ = 0;  ///< the loop of the next connection (round robin)
     tcp::acceptor acceptor_;
     AppState& app_;
     Router& router_;

@@ -18,21 +18,29 @@ ServerConfig resolved(ServerConfig config) {
 
 Server::Server(ServerConfig config)
     : app_(std::make_unique<AppState>(resolved(std::move(config)))),
-      router_(*app_),
-      ioc_(app_->config.io_threads) {}
+      router_(*app_) {
+    for (int i = 0; i < app_->config.io_threads; ++i)
+        loops_.push_back(std::make_unique<net::io_context>(1));
+}
 
 Server::~Server() { stop(); }
 
 std::uint16_t Server::start(const std::function<void(std::uint16_t)>& on_bound) {
     const auto address = net::ip::make_address(app_->config.host);
-    listener_ = std::make_shared<Listener>(ioc_, tcp::endpoint(address, app_->config.port),
-                                           *app_, router_);
+    std::vector<net::io_context*> loops;
+    for (auto& loop : loops_) loops.push_back(loop.get());
+    listener_ = std::make_shared<Listener>(std::move(loops),
+                                           tcp::endpoint(address, app_->config.port), *app_,
+                                           router_);
     port_ = listener_->port();
     if (on_bound) on_bound(port_);
     listener_->start();
-    sweeper_ = std::make_unique<net::steady_timer>(ioc_);
+    sweeper_ = std::make_unique<net::steady_timer>(*loops_.front());
     sweep_loop();
-    for (int i = 0; i < app_->config.io_threads; ++i) threads_.emplace_back([this] { ioc_.run(); });
+    for (auto& loop : loops_) {
+        keep_running_.push_back(net::make_work_guard(*loop));
+        threads_.emplace_back([&loop = *loop] { loop.run(); });
+    }
     return port_;
 }
 
@@ -63,7 +71,8 @@ bool Server::wait_drained() {
 void Server::stop() {
     if (stopped_) return;
     stopped_ = true;
-    ioc_.stop();
+    keep_running_.clear();
+    for (auto& loop : loops_) loop->stop();
     for (auto& t : threads_)
         if (t.joinable()) t.join();
     threads_.clear();

@@ -1,6 +1,7 @@
 #pragma once
 /// \file
-/// The HTTP service as one object: I/O threads running the listener and sessions, the worker
+/// The HTTP service as one object: I/O threads (one event loop each) running the listener and
+/// sessions, the worker
 /// pool behind the work queue, the job sweeper, and the drain on shutdown. Tests run it
 /// in-process on an ephemeral port; `shadelab serve` runs it until SIGTERM/SIGINT.
 
@@ -57,7 +58,13 @@ private:
 
     std::unique_ptr<AppState> app_;
     Router router_;
-    net::io_context ioc_;
+    /// One event loop per I/O thread, each run by its thread alone: a connection lives on one
+    /// loop, so its handlers never run concurrently and need no strand, and the loops share no
+    /// scheduler lock. (One io_context run by N threads cost a strand hand-off per handler and
+    /// contention on the shared scheduler.)
+    std::vector<std::unique_ptr<net::io_context>> loops_;
+    /// Keeps each loop running while it has no connection yet (run() returns when idle).
+    std::vector<net::executor_work_guard<net::io_context::executor_type>> keep_running_;
     std::shared_ptr<Listener> listener_;
     std::unique_ptr<net::steady_timer> sweeper_;
     std::vector<std::thread> threads_;

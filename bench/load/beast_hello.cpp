@@ -1,6 +1,8 @@
 // A bare Boost.Beast HTTP/1.1 server answering every request with a small JSON body: the
 // ceiling the load benchmark compares shadelab's GET /healthz with (same Beast, same threads,
-// no routing, limits, metrics or logging). Usage: beast_hello [PORT] [THREADS].
+// same design: one event loop per thread, connections handed out in turn; no routing, limits,
+// metrics or logging). Usage: beast_hello [PORT] [THREADS].
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
@@ -54,11 +56,13 @@ private:
     http::response<http::string_body> res_;
 };
 
-void accept(tcp::acceptor& acceptor, net::io_context& ioc) {
-    acceptor.async_accept(net::make_strand(ioc), [&acceptor, &ioc](beast::error_code ec,
-                                                                   tcp::socket socket) {
+using Loops = std::vector<std::unique_ptr<net::io_context>>;
+
+void accept(tcp::acceptor& acceptor, Loops& loops, std::size_t next) {
+    acceptor.async_accept(*loops[next], [&acceptor, &loops, next](beast::error_code ec,
+                                                                  tcp::socket socket) {
         if (!ec) std::make_shared<Session>(std::move(socket))->start();
-        accept(acceptor, ioc);
+        accept(acceptor, loops, (next + 1) % loops.size());
     });
 }
 
@@ -66,15 +70,19 @@ void accept(tcp::acceptor& acceptor, net::io_context& ioc) {
 
 int main(int argc, char** argv) {
     const auto port = static_cast<unsigned short>(argc > 1 ? std::atoi(argv[1]) : 8081);
-    const int threads = argc > 2 ? std::atoi(argv[2]) : 1;
-    net::io_context ioc(threads);
-    tcp::acceptor acceptor(ioc, {net::ip::make_address("127.0.0.1"), port});
+    const int threads = argc > 2 ? std::max(1, std::atoi(argv[2])) : 1;
+    Loops loops;
+    for (int i = 0; i < threads; ++i) loops.push_back(std::make_unique<net::io_context>(1));
+    tcp::acceptor acceptor(*loops.front(), {net::ip::make_address("127.0.0.1"), port});
     std::printf("{\"event\":\"listening\",\"address\":\"127.0.0.1\",\"port\":%u}\n",
                 static_cast<unsigned>(acceptor.local_endpoint().port()));
     std::fflush(stdout);
-    accept(acceptor, ioc);
+    accept(acceptor, loops, 0);
+    std::vector<net::executor_work_guard<net::io_context::executor_type>> guards;
     std::vector<std::thread> pool;
-    for (int i = 1; i < threads; ++i) pool.emplace_back([&ioc] { ioc.run(); });
-    ioc.run();
+    for (auto& loop : loops) {
+        guards.push_back(net::make_work_guard(*loop));
+        pool.emplace_back([&loop = *loop] { loop.run(); });
+    }
     for (auto& t : pool) t.join();
 }

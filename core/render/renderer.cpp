@@ -402,6 +402,13 @@ public:
         rows_.resize(n_);
         attr_.resize(static_cast<std::size_t>(n_) * frame_.stride);
     }
+    /// begin_face for a triangle whose vertices the caller keeps (FaceShader::triangle).
+    void begin_triangle(const ScreenFace& face, const glm::dvec3& face_normal) {
+        face_ = &face;
+        kernel_ = &frame_.kernels[face.material];
+        face_normal_ = face_normal;
+        n_ = 3;
+    }
     std::vector<glm::dvec3>& screen() { return screen_; }
     /// vertex_first_row of each gathered vertex.
     std::vector<int>& rows() { return rows_; }
@@ -422,9 +429,15 @@ public:
     void shade_run(int y, int x0, int x1, double xl, double xr, double zl, double zr,
                    const std::array<double, kMaxAttributes>& al,
                    const std::array<double, kMaxAttributes>& ar) {
-        filled_ += x1 - x0;
         const double width = xr - xl;
-        const double inv_width = width > 0.0 ? 1.0 / width : 0.0;
+        shade_pixels(y, x0, x1, xl, width > 0.0 ? 1.0 / width : 0.0, zl, zr, al, ar);
+    }
+
+    /// shade_run with inv_width = (xr − xl > 0 ? 1 / (xr − xl) : 0) given.
+    void shade_pixels(int y, int x0, int x1, double xl, double inv_width, double zl, double zr,
+                      const std::array<double, kMaxAttributes>& al,
+                      const std::array<double, kMaxAttributes>& ar) {
+        filled_ += x1 - x0;
         const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(frame_.width);
         const double gamma = frame_.options->gamma;
         // The depth buffer holds the band's rows only (it stays in cache).
@@ -555,6 +568,173 @@ public:
 
 #if defined(SHADELAB_HAVE_AVX2_KERNEL)
     static bool has_avx2() { return has_avx2_cpu(); }
+
+    /// shade_pixels for Gouraud and flat on row y, the crossings' depth and colour interpolated
+    /// from the four-lane vertex values (z, r, g, b) at edge parameters tl and tr (at_crossing's
+    /// operations on each lane), the pixels as shade_pixels shades them. gamma: the options'.
+    __attribute__((target("avx2"), always_inline)) inline void gouraud_or_flat_row(
+        int y, int x0, int x1, double xl, double inv_width, __m256d l0, __m256d l1, double tl,
+        __m256d r0, __m256d r1, double tr, double gamma) {
+        const __m256d left = l0 + _mm256_set1_pd(tl) * (l1 - l0);
+        const __m256d right = r0 + _mm256_set1_pd(tr) * (r1 - r0);
+        alignas(32) double lv[4], dv[4];
+        _mm256_store_pd(lv, left);
+        _mm256_store_pd(dv, right - left);  // dz = zr − zl, da[j] = ar[j] − al[j]
+        const double zl = lv[0], dz = dv[0];
+        filled_ += x1 - x0;
+        double* depth = depth_.data() + static_cast<std::size_t>(y - y0_) *
+                                            static_cast<std::size_t>(frame_.width);
+        std::uint8_t* rgb = image_.rgb.data() +
+                            static_cast<std::size_t>(y) * static_cast<std::size_t>(frame_.width) * 3;
+        std::int64_t shaded = 0;
+        if (frame_.options->shading == Shading::kFlat) {
+            const Rgb8 c = face_->flat;
+            for (int i = x0; i < x1; ++i) {
+                const double s = std::clamp((i + 0.5 - xl) * inv_width, 0.0, 1.0);
+                const double z = zl + s * dz;
+                if (!(z < depth[i])) continue;
+                depth[i] = z;
+                ++shaded;
+                std::uint8_t* px = rgb + static_cast<std::size_t>(i) * 3;
+                px[0] = c[0];
+                px[1] = c[1];
+                px[2] = c[2];
+            }
+            shaded_ += shaded;
+            return;
+        }
+        if (x1 - x0 >= 4) {
+            const std::array<double, kMaxAttributes> al{lv[1], lv[2], lv[3]};
+            const std::array<double, 3> da{dv[1], dv[2], dv[3]};
+            gouraud_quads(x0, x1, xl, inv_width, zl, dz, al, da, depth, rgb, gamma);
+            return;
+        }
+        const double a0 = lv[1], a1 = lv[2], a2 = lv[3], d0 = dv[1], d1 = dv[2], d2 = dv[3];
+        for (int i = x0; i < x1; ++i) {
+            const double s = std::clamp((i + 0.5 - xl) * inv_width, 0.0, 1.0);
+            const double z = zl + s * dz;
+            if (!(z < depth[i])) continue;
+            depth[i] = z;
+            ++shaded;
+            std::uint8_t* px = rgb + static_cast<std::size_t>(i) * 3;
+            const std::uint8_t c0 = q(a0 + s * d0, gamma), c1 = q(a1 + s * d1, gamma),
+                               c2 = q(a2 + s * d2, gamma);
+            px[0] = c0;
+            px[1] = c1;
+            px[2] = c2;
+        }
+        shaded_ += shaded;
+    }
+
+    /// walk_face_rows + span() of a triangle (the band's usual face) in this band, the same
+    /// crossings and spans bit for bit in fewer divisions: a row's two active edges need four
+    /// quotients, (y − y0)·dx / dy for both crossings and (y − yk)·1 / dyk for both edge
+    /// parameters (the product by 1 is exact), done as one four-lane division; and the
+    /// 1 / (xr − xl) of four rows as another. s: the vertices (x, y px, z ndc), vrow their
+    /// vertex_first_row, attr their attributes (stride each). False, with nothing drawn, when a
+    /// vertex's x or y is not finite (walk_face_rows skips such edges).
+    __attribute__((target("avx2"))) bool triangle(const glm::dvec3* s, const int* vrow,
+                                                  const double* attr, int width) {
+        for (int k = 0; k < 3; ++k)
+            if (!std::isfinite(s[k].x) || !std::isfinite(s[k].y)) return false;
+        struct TriEdge {
+            double x0, y0, dx, dy, yk, dyk;
+        };
+        TriEdge e[3];
+        int first[3], end[3];
+        int lo = y1_, hi = y0_;
+        for (int k = 0; k < 3; ++k) {
+            const int k1 = k == 2 ? 0 : k + 1;
+            const glm::dvec3& a = s[k];
+            const glm::dvec3& b = s[k1];
+            const bool down = a.y < b.y;
+            const glm::dvec3& top = down ? a : b;
+            const glm::dvec3& bottom = down ? b : a;
+            e[k] = {top.x, top.y, bottom.x - top.x, bottom.y - top.y, a.y, b.y - a.y};
+            // A horizontal edge has first == end (one y, one row): never active.
+            first[k] = vrow[down ? k : k1];
+            end[k] = vrow[down ? k1 : k];
+            if (first[k] < end[k]) {
+                lo = std::min(lo, first[k]);
+                hi = std::max(hi, end[k]);
+            }
+        }
+        lo = std::max(lo, y0_);
+        hi = std::min(hi, y1_);
+        const std::size_t stride = frame_.stride;
+        const double gamma = frame_.options->gamma;
+        // Gouraud and flat: depth and colour of vertex k as one four-lane value (z, r, g, b;
+        // flat: z, 0, 0, 0), so a crossing's four interpolations are one.
+        const Shading shading = frame_.options->shading;
+        const bool gouraud_or_flat = shading != Shading::kPhong;
+        __m256d zc[3];
+        for (int k = 0; k < 3; ++k) {
+            const double* a = attr + static_cast<std::size_t>(k) * stride;
+            zc[k] = shading == Shading::kGouraud ? _mm256_set_pd(a[2], a[1], a[0], s[k].z)
+                                                 : _mm256_set_pd(0.0, 0.0, 0.0, s[k].z);
+        }
+        for (int r0 = lo; r0 < hi; r0 += 4) {
+            const int rows = std::min(4, hi - r0);
+            alignas(32) double xl[4] = {}, xr[4] = {}, tl[4], tr[4];
+            int ix0[4], ix1[4], kl[4], kr[4];
+            for (int j = 0; j < rows; ++j) {
+                const int row = r0 + j;
+                // Edge k is active on rows [first, end). On a row of [lo, hi) exactly two are
+                // (edge k's rows are those between its end rows, and around a triangle every
+                // row lies between the rows of 0 or 2 of its edges): a < b, the first and second.
+                const int mask = static_cast<int>(first[0] <= row && row < end[0]) |
+                                 (static_cast<int>(first[1] <= row && row < end[1]) << 1) |
+                                 (static_cast<int>(first[2] <= row && row < end[2]) << 2);
+                const int a = (mask & 1) != 0 ? 0 : 1;
+                const int b = (mask & 4) != 0 ? 2 : 1;
+                const double y = static_cast<double>(row) + 0.5;
+                const __m256d num =
+                    (_mm256_set1_pd(y) - _mm256_set_pd(e[b].yk, e[a].yk, e[b].y0, e[a].y0)) *
+                    _mm256_set_pd(1.0, 1.0, e[b].dx, e[a].dx);
+                alignas(32) double q[4];
+                _mm256_store_pd(q, num / _mm256_set_pd(e[b].dyk, e[a].dyk, e[b].dy, e[a].dy));
+                const double xa = e[a].x0 + q[0], xb = e[b].x0 + q[1];
+                // walk_face_rows' order: by x, ties by edge (a < b).
+                const bool swap = xa > xb;
+                xl[j] = swap ? xb : xa;
+                xr[j] = swap ? xa : xb;
+                tl[j] = swap ? q[3] : q[2];
+                tr[j] = swap ? q[2] : q[3];
+                kl[j] = swap ? b : a;
+                kr[j] = swap ? a : b;
+                ix0[j] = face_rows_detail::first_centre_at_or_after(xl[j], 0, width);
+                ix1[j] = face_rows_detail::first_centre_at_or_after(xr[j], 0, width);
+            }
+            // shade_run's 1 / (xr − xl), four rows at once.
+            const __m256d w = _mm256_load_pd(xr) - _mm256_load_pd(xl);
+            alignas(32) double inv[4];
+            _mm256_store_pd(inv, _mm256_and_pd(_mm256_cmp_pd(w, _mm256_setzero_pd(), _CMP_GT_OQ),
+                                               _mm256_set1_pd(1.0) / w));
+            if (gouraud_or_flat) {
+                for (int j = 0; j < rows; ++j)
+                    if (ix0[j] < ix1[j])
+                        gouraud_or_flat_row(r0 + j, ix0[j], ix1[j], xl[j], inv[j], zc[kl[j]],
+                                            zc[kl[j] == 2 ? 0 : kl[j] + 1], tl[j], zc[kr[j]],
+                                            zc[kr[j] == 2 ? 0 : kr[j] + 1], tr[j], gamma);
+                continue;
+            }
+            for (int j = 0; j < rows; ++j) {
+                if (ix0[j] >= ix1[j]) continue;
+                std::array<double, kMaxAttributes> al{}, ar{};
+                const auto at = [&](int k0, double t, std::array<double, kMaxAttributes>& out) {
+                    const int k1 = k0 == 2 ? 0 : k0 + 1;
+                    const double* a0 = attr + static_cast<std::size_t>(k0) * stride;
+                    const double* a1 = attr + static_cast<std::size_t>(k1) * stride;
+                    for (std::size_t i = 0; i < stride; ++i) out[i] = a0[i] + t * (a1[i] - a0[i]);
+                    return s[k0].z + t * (s[k1].z - s[k0].z);
+                };
+                const double zl = at(kl[j], tl[j], al);
+                const double zr = at(kr[j], tr[j], ar);
+                shade_pixels(r0 + j, ix0[j], ix1[j], xl[j], inv[j], zl, zr, al, ar);
+            }
+        }
+        return true;
+    }
 
     /// The part of a quad starting at pixel i that Phong and Gouraud share: the clamped span
     /// parameter s and depth z of each lane (as the scalar loop computes them) and the lanes that
@@ -1196,6 +1376,9 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
         shader.begin_band(y0, y1);
         std::vector<Contour> contours(1);
         std::vector<EdgeCrossing> crossings;
+#if defined(SHADELAB_HAVE_AVX2_KERNEL)
+        const bool triangles = options.fill == FaceFill::kParity && FaceShader::has_avx2();
+#endif
         for (std::uint32_t i = bin_size[b]; i < bin_size[b + 1]; ++i) {
             // A band of a huge scene can hold millions of faces: poll every 256.
             if ((i & 255u) == 0 && control.canceled()) {
@@ -1203,6 +1386,31 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
                 return;
             }
             const ScreenFace& face = *drawn[bin_faces[i]];
+#if defined(SHADELAB_HAVE_AVX2_KERNEL)
+            // The usual face, an indexed triangle: its vertices gathered into fixed arrays.
+            if (triangles && face.count == 3 && face.chunk == ScreenFace::kIndexed) {
+                shader.begin_triangle(face, phong ? world.face_normal[face.face] : glm::dvec3(0.0));
+                glm::dvec3 ts[3];
+                int tr[3];
+                double ta[3 * kMaxAttributes];
+                for (std::uint32_t k = 0; k < 3; ++k) {
+                    const std::uint32_t v = world.indices[face.first + k];
+                    ts[k] = screen[v];
+                    tr[k] = vertex_row[v];
+                    if (gouraud) {
+                        ta[3 * k] = vertex_color[v].r;
+                        ta[3 * k + 1] = vertex_color[v].g;
+                        ta[3 * k + 2] = vertex_color[v].b;
+                    } else if (phong) {
+                        const glm::dvec3& p = world.position[v];
+                        const glm::dvec3& nv = world.normal[v];
+                        double* a = ta + 6 * k;
+                        a[0] = p.x, a[1] = p.y, a[2] = p.z, a[3] = nv.x, a[4] = nv.y, a[5] = nv.z;
+                    }
+                }
+                if (shader.triangle(ts, tr, ta, scene.width)) continue;
+            }
+#endif
             shader.begin_face(face, world.face_normal[face.face]);
             // Gather the face's vertices.
             std::vector<glm::dvec3>& fs = shader.screen();
@@ -1234,6 +1442,11 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
                             face.count * stride, fa.begin());
             }
             if (options.fill == FaceFill::kParity) {
+#if defined(SHADELAB_HAVE_AVX2_KERNEL)
+                if (triangles && face.count == 3 &&
+                    shader.triangle(fs.data(), fr.data(), fa.data(), scene.width))
+                    continue;
+#endif
                 if (face.count <= kMaxFaceRowEdges) {
                     walk_face_rows(fs, fr.data(), scene.width, scene.height, y0, y1,
                                    [&](int y, int x0, int x1, const EdgeCrossing& l,

@@ -133,12 +133,28 @@ struct World {
     std::vector<std::uint32_t> indices;
     std::vector<std::uint32_t> face_offsets{0};
     std::vector<std::uint32_t> face_material;
-    std::vector<glm::dvec3> face_normal;  ///< unit, or zero for a degenerate face
+    std::vector<glm::dvec3> face_newell;  ///< Newell's vector of each face (not normalized)
+    /// unit_face_normal(face_newell): written for every face when build_world is asked to, else
+    /// only for the faces of objects whose vertex normals are derived (the face stage
+    /// normalizes the others' where it needs them: a square root and a division per face
+    /// saved where nothing reads the unit normal).
+    std::vector<glm::dvec3> face_normal;
 };
+
+/// The unit normal of a face from its Newell vector: zero for a degenerate face.
+glm::dvec3 unit_face_normal(const glm::dvec3& newell) { return normalized_or_zero(newell); }
+
+/// unit_face_normal(newell) == 0, without the normalization: normalized_or_zero gives zero
+/// exactly when the squared length is not a positive finite number (otherwise its largest
+/// component times the inverse length is about 1/sqrt(3) or more, never zero).
+bool degenerate_newell(const glm::dvec3& newell) {
+    const double len2 = glm::dot(newell, newell);
+    return !(len2 > 0.0) || !std::isfinite(len2);
+}
 
 /// Builds the World on the team's threads: vertices and faces in fixed chunks (each writes only
 /// its own slots, so the result is the same for any thread count); derived normals per object.
-void build_world(const Scene& scene, Team& team, World& w) {
+void build_world(const Scene& scene, bool all_unit_normals, Team& team, World& w) {
     struct Span {
         std::size_t vertex, index, face;  // first slots of the object
     };
@@ -154,6 +170,7 @@ void build_world(const Scene& scene, Team& team, World& w) {
     w.indices.resize(total.index);
     w.face_offsets.resize(total.face + 1);
     w.face_material.resize(total.face);
+    w.face_newell.resize(total.face);
     w.face_normal.resize(total.face);
     w.face_offsets[0] = 0;
 
@@ -223,7 +240,8 @@ void build_world(const Scene& scene, Team& team, World& w) {
                 n.y += (p.z - q.z) * (p.x + q.x);
                 n.z += (p.x - q.x) * (p.y + q.y);
             }
-            w.face_normal[b.face + f] = normalized_or_zero(n);
+            w.face_newell[b.face + f] = n;
+            if (all_unit_normals) w.face_normal[b.face + f] = unit_face_normal(n);
         }
     });
 
@@ -236,6 +254,9 @@ void build_world(const Scene& scene, Team& team, World& w) {
         for (std::size_t v = 0; v < nv && !needs; ++v) needs = w.normal[b.vertex + v] == glm::dvec3(0.0);
         if (!needs) continue;
         sum.assign(nv, glm::dvec3(0.0));
+        if (!all_unit_normals)
+            for (std::size_t f = b.face; f < base[i + 1].face; ++f)
+                w.face_normal[f] = unit_face_normal(w.face_newell[f]);
         for (std::size_t f = b.face; f < base[i + 1].face; ++f)
             for (std::uint32_t k = w.face_offsets[f]; k < w.face_offsets[f + 1]; ++k)
                 sum[w.indices[k] - b.vertex] += w.face_normal[f];
@@ -289,7 +310,8 @@ struct Scratch {
     [[nodiscard]] std::size_t bytes() const {
         std::size_t n = world.position.capacity() * sizeof(glm::dvec3) +
                         world.normal.capacity() * sizeof(glm::dvec3) +
-                        world.face_normal.capacity() * sizeof(glm::dvec3) +
+                        (world.face_normal.capacity() + world.face_newell.capacity()) *
+                            sizeof(glm::dvec3) +
                         (world.indices.capacity() + world.face_offsets.capacity() +
                          vertex_row.capacity() +
                          world.face_material.capacity() + material_of_vertex.capacity() +
@@ -569,6 +591,21 @@ public:
 #if defined(SHADELAB_HAVE_AVX2_KERNEL)
     static bool has_avx2() { return has_avx2_cpu(); }
 
+    /// face_rows_detail::first_centre_at_or_after(x, 0, width) on four lanes: ceil(x − 0.5)
+    /// clamped to [0, width]. Exactly the smallest n with n + 0.5 >= x: for x >= 0.25, x − 0.5 is
+    /// exact (x < 2^52 here, past the clamp otherwise), and for x in (−0.5, 0.25) both give 0
+    /// (NaN, which never reaches it, would give 0 too).
+    __attribute__((target("avx2"), always_inline)) static inline std::array<int, 4>
+    first_centres4(__m256d x, int width) {
+        const __m256d n =
+            _mm256_round_pd(x - _mm256_set1_pd(0.5), _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC);
+        const __m256d clamped = _mm256_min_pd(_mm256_max_pd(n, _mm256_setzero_pd()),
+                                              _mm256_set1_pd(static_cast<double>(width)));
+        alignas(16) std::array<int, 4> out;
+        _mm_store_si128(reinterpret_cast<__m128i*>(out.data()), _mm256_cvttpd_epi32(clamped));
+        return out;
+    }
+
     /// shade_pixels for Gouraud and flat on row y, the crossings' depth and colour interpolated
     /// from the four-lane vertex values (z, r, g, b) at edge parameters tl and tr (at_crossing's
     /// operations on each lane), the pixels as shade_pixels shades them. gamma: the options'.
@@ -675,8 +712,9 @@ public:
         }
         for (int r0 = lo; r0 < hi; r0 += 4) {
             const int rows = std::min(4, hi - r0);
-            alignas(32) double xl[4] = {}, xr[4] = {}, tl[4], tr[4];
-            int ix0[4], ix1[4], kl[4], kr[4];
+            // Row j's crossings and edge parameters, left edge first: (xl, xr, tl, tr).
+            alignas(32) double c[4][4] = {};
+            int kl[4], kr[4];
             for (int j = 0; j < rows; ++j) {
                 const int row = r0 + j;
                 // Edge k is active on rows [first, end). On a row of [lo, hi) exactly two are
@@ -691,29 +729,38 @@ public:
                 const __m256d num =
                     (_mm256_set1_pd(y) - _mm256_set_pd(e[b].yk, e[a].yk, e[b].y0, e[a].y0)) *
                     _mm256_set_pd(1.0, 1.0, e[b].dx, e[a].dx);
-                alignas(32) double q[4];
-                _mm256_store_pd(q, num / _mm256_set_pd(e[b].dyk, e[a].dyk, e[b].dy, e[a].dy));
-                const double xa = e[a].x0 + q[0], xb = e[b].x0 + q[1];
-                // walk_face_rows' order: by x, ties by edge (a < b).
-                const bool swap = xa > xb;
-                xl[j] = swap ? xb : xa;
-                xr[j] = swap ? xa : xb;
-                tl[j] = swap ? q[3] : q[2];
-                tr[j] = swap ? q[2] : q[3];
+                const __m256d quotient = num / _mm256_set_pd(e[b].dyk, e[a].dyk, e[b].dy, e[a].dy);
+                // (xa, xb, ta, tb): x0 added on the crossing lanes only (t + 0 could turn −0
+                // into +0).
+                const __m256d v = _mm256_blend_pd(
+                    quotient, quotient + _mm256_set_pd(e[b].x0, e[a].x0, e[b].x0, e[a].x0), 0b0011);
+                // walk_face_rows' order: by x, ties by edge (a < b); swapped without a branch.
+                const __m256d swapped = _mm256_permute_pd(v, 0b0101);
+                const __m256d greater = _mm256_cmp_pd(v, swapped, _CMP_GT_OQ);
+                _mm256_store_pd(c[j], _mm256_blendv_pd(v, swapped,
+                                                       _mm256_permute4x64_pd(greater, 0)));
+                const bool swap = (_mm256_movemask_pd(greater) & 1) != 0;
                 kl[j] = swap ? b : a;
-                kr[j] = swap ? a : b;
-                ix0[j] = face_rows_detail::first_centre_at_or_after(xl[j], 0, width);
-                ix1[j] = face_rows_detail::first_centre_at_or_after(xr[j], 0, width);
+                kr[j] = a + b - kl[j];
             }
+            const __m256d xl = _mm256_set_pd(c[3][0], c[2][0], c[1][0], c[0][0]);
+            const __m256d xr = _mm256_set_pd(c[3][1], c[2][1], c[1][1], c[0][1]);
+            const std::array<int, 4> ix0 = first_centres4(xl, width), ix1 = first_centres4(xr, width);
             // shade_run's 1 / (xr − xl), four rows at once.
-            const __m256d w = _mm256_load_pd(xr) - _mm256_load_pd(xl);
+            const __m256d w = xr - xl;
             alignas(32) double inv[4];
             _mm256_store_pd(inv, _mm256_and_pd(_mm256_cmp_pd(w, _mm256_setzero_pd(), _CMP_GT_OQ),
                                                _mm256_set1_pd(1.0) / w));
+            double left_x[4], tl[4], tr[4];
+            for (int j = 0; j < 4; ++j) {
+                left_x[j] = c[j][0];
+                tl[j] = c[j][2];
+                tr[j] = c[j][3];
+            }
             if (gouraud_or_flat) {
                 for (int j = 0; j < rows; ++j)
                     if (ix0[j] < ix1[j])
-                        gouraud_or_flat_row(r0 + j, ix0[j], ix1[j], xl[j], inv[j], zc[kl[j]],
+                        gouraud_or_flat_row(r0 + j, ix0[j], ix1[j], left_x[j], inv[j], zc[kl[j]],
                                             zc[kl[j] == 2 ? 0 : kl[j] + 1], tl[j], zc[kr[j]],
                                             zc[kr[j] == 2 ? 0 : kr[j] + 1], tr[j], gamma);
                 continue;
@@ -730,7 +777,7 @@ public:
                 };
                 const double zl = at(kl[j], tl[j], al);
                 const double zr = at(kr[j], tr[j], ar);
-                shade_pixels(r0 + j, ix0[j], ix1[j], xl[j], inv[j], zl, zr, al, ar);
+                shade_pixels(r0 + j, ix0[j], ix1[j], left_x[j], inv[j], zl, zr, al, ar);
             }
         }
         return true;
@@ -988,9 +1035,11 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
     const ScratchTrim trim{kept};
     World& world = kept.world;
     Team team(threads);
-    build_world(scene, team, world);
+    // Phong reads every drawn face's unit normal in the bands; the other shadings normalize
+    // in the face stage, and only the faces that need it.
+    build_world(scene, options.shading == Shading::kPhong, team, world);
     const std::size_t vertex_count = world.position.size();
-    const std::size_t face_count = world.face_normal.size();
+    const std::size_t face_count = world.face_newell.size();
     result.stats.vertices = static_cast<std::int64_t>(vertex_count);
     result.stats.faces = static_cast<std::int64_t>(face_count);
 
@@ -1131,8 +1180,7 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
             }
             ScreenFace out;
             out.face = static_cast<std::uint32_t>(f);
-            const glm::dvec3& nf = world.face_normal[f];
-            if (nf == glm::dvec3(0.0)) {
+            if (degenerate_newell(world.face_newell[f])) {
                 ++chunk.stats.faces_degenerate;
                 continue;
             }
@@ -1140,18 +1188,17 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
             const std::uint32_t k_begin = world.face_offsets[f], k_end = world.face_offsets[f + 1];
             const std::uint32_t n_in = k_end - k_begin;
             bool all_inside = true, own_normals = true;
-            glm::dvec3 centroid(0.0);
             std::uint8_t all_flags = kInside | kOwnNormal;
-            for (std::uint32_t k = k_begin; k < k_end; ++k) {
-                const std::uint32_t v = world.indices[k];
-                all_flags &= inside[v];
-                if (flat) centroid += world.position[v];  // only flat shading lights it
-            }
+            for (std::uint32_t k = k_begin; k < k_end; ++k) all_flags &= inside[world.indices[k]];
             all_inside = (all_flags & kInside) != 0;
             own_normals = (all_flags & kOwnNormal) != 0;
-            if (flat) centroid /= static_cast<double>(n_in);
             // Local vertices when the face is cut, or when a corner is lit with the face normal.
             const bool local = !all_inside || (!own_normals && stride > 0);
+            // The unit face normal where something reads it: local corners here, flat lighting
+            // below (drawn faces only), Phong's bands (normalized for every face beforehand).
+            glm::dvec3 nf(0.0);
+            if (phong || (local && !own_normals)) nf = phong ? world.face_normal[f]
+                                                              : unit_face_normal(world.face_newell[f]);
             bool clipped = false;
             projected.clear();
             polygon.clear();
@@ -1230,9 +1277,14 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
             out.count = static_cast<std::uint32_t>(n);
             out.material = world.face_material[f];
             if (flat) {
-                // Lit after the loop, four faces at a time where the CPU allows.
+                // Lit after the loop, four faces at a time where the CPU allows: at the centroid
+                // (the mean of the face's vertices) with the unit face normal.
+                glm::dvec3 centroid(0.0);
+                for (std::uint32_t k = k_begin; k < k_end; ++k)
+                    centroid += world.position[world.indices[k]];
+                centroid /= static_cast<double>(n_in);
                 flat_point.push_back(centroid);
-                flat_normal.push_back(nf);
+                flat_normal.push_back(unit_face_normal(world.face_newell[f]));
             }
             // Rows j whose centre j + 0.5 lies in [y_min, y_max), by the fill's own rule: every
             // edge's rows are among them (binning only has to be conservative; the fill decides
@@ -1411,7 +1463,8 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
                 if (shader.triangle(ts, tr, ta, scene.width)) continue;
             }
 #endif
-            shader.begin_face(face, world.face_normal[face.face]);
+            // Only Phong reads the face normal (its zero-normal fallback).
+            shader.begin_face(face, phong ? world.face_normal[face.face] : glm::dvec3(0.0));
             // Gather the face's vertices.
             std::vector<glm::dvec3>& fs = shader.screen();
             std::vector<int>& fr = shader.rows();

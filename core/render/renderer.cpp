@@ -7,6 +7,7 @@
 #include <memory>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <mutex>
 #include <thread>
@@ -606,6 +607,91 @@ public:
         return out;
     }
 
+    /// The byte mask of the pixels of a quad set in a four-bit lane mask (RGB, 3 bytes each).
+    static constexpr std::array<std::array<std::uint8_t, 16>, 16> kPixelBytes = [] {
+        std::array<std::array<std::uint8_t, 16>, 16> m{};
+        for (int bits = 0; bits < 16; ++bits)
+            for (int k = 0; k < 4; ++k)
+                if ((bits & (1 << k)) != 0)
+                    for (int c = 0; c < 3; ++c)
+                        m[static_cast<std::size_t>(bits)][static_cast<std::size_t>(3 * k + c)] = 0xff;
+        return m;
+    }();
+
+    /// Gouraud (gamma 1) or flat pixels [x0, x1) of a row, four at a time without a branch per
+    /// pixel: per lane the scalar loop's s, z, depth test, colour a + s·da (Gouraud; lanes 1-3
+    /// of `a` / `da`, lane 0 being z) and q(v, 1.0) (store_quad's), written through masks: depth
+    /// by a masked store, the 12 bytes of the quad's pixels by reading them and blending in the
+    /// nearer lanes. Precondition: x1 + 3 <= width, so the 12 bytes of every quad lie in the
+    /// row (a row belongs to one band, so no other thread writes them).
+    __attribute__((target("avx2"))) void masked_quads(int x0, int x1, double xl, double inv_width,
+                                                      double zl, double dz, __m256d a, __m256d da,
+                                                      double* depth, std::uint8_t* rgb) {
+        const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+        const bool flat = frame_.options->shading == Shading::kFlat;
+        __m128i bytes = _mm_setzero_si128();  // flat: the face's colour in all four pixels
+        if (flat) {
+            const Rgb8 c = face_->flat;
+            bytes = _mm_setr_epi8(static_cast<char>(c[0]), static_cast<char>(c[1]),
+                                  static_cast<char>(c[2]), static_cast<char>(c[0]),
+                                  static_cast<char>(c[1]), static_cast<char>(c[2]),
+                                  static_cast<char>(c[0]), static_cast<char>(c[1]),
+                                  static_cast<char>(c[2]), static_cast<char>(c[0]),
+                                  static_cast<char>(c[1]), static_cast<char>(c[2]), 0, 0, 0, 0);
+        }
+        alignas(32) double av[4], dv[4];
+        _mm256_store_pd(av, a);
+        _mm256_store_pd(dv, da);
+        const __m256d lane = _mm256_set_pd(3.0, 2.0, 1.0, 0.0);
+        std::int64_t shaded = 0;
+        for (int i = x0; i < x1; i += 4) {
+            const __m256d centre = (_mm256_set1_pd(static_cast<double>(i)) + lane) + 0.5;
+            const __m256d t = (centre - xl) * inv_width;
+            // std::clamp(t, 0.0, 1.0)
+            const __m256d s = IlluminationKernel::select4(
+                _mm256_cmp_pd(t, zero, _CMP_LT_OQ), zero,
+                IlluminationKernel::select4(_mm256_cmp_pd(one, t, _CMP_LT_OQ), one, t));
+            const __m256d z = zl + s * dz;
+            // Lanes at or past x1 are never nearer.
+            const __m256d inside = _mm256_cmp_pd(
+                lane, _mm256_set1_pd(static_cast<double>(x1 - i)), _CMP_LT_OQ);
+            const __m256d nearer =
+                _mm256_and_pd(inside, _mm256_cmp_pd(z, _mm256_loadu_pd(depth + i), _CMP_LT_OQ));
+            const int bits = _mm256_movemask_pd(nearer);
+            if (bits == 0) continue;
+            shaded += __builtin_popcount(static_cast<unsigned>(bits));
+            _mm256_maskstore_pd(depth + i, _mm256_castpd_si256(nearer), z);
+            if (!flat) {
+                __m128i q[3];
+                for (int j = 0; j < 3; ++j) {
+                    const __m256d c = av[j + 1] + s * dv[j + 1];
+                    const __m256d scaled = 255.0 * c + 0.5;
+                    const __m256d top = IlluminationKernel::select4(
+                        _mm256_cmp_pd(c, one, _CMP_GE_OQ), _mm256_set1_pd(255.0), scaled);
+                    q[j] = _mm256_cvttpd_epi32(
+                        IlluminationKernel::select4(_mm256_cmp_pd(zero, c, _CMP_LT_OQ), top, zero));
+                }
+                // r0..r3 g0..g3 b0..b3 as bytes, then interleaved to r0 g0 b0 r1 g1 b1 ...
+                const __m128i packed = _mm_packus_epi16(_mm_packus_epi32(q[0], q[1]),
+                                                        _mm_packus_epi32(q[2], q[2]));
+                bytes = _mm_shuffle_epi8(packed, _mm_setr_epi8(0, 4, 8, 1, 5, 9, 2, 6, 10, 3, 7,
+                                                               11, -1, -1, -1, -1));
+            }
+            std::uint8_t* px = rgb + static_cast<std::size_t>(i) * 3;
+            std::int32_t tail;
+            std::memcpy(&tail, px + 8, 4);
+            const __m128i old = _mm_insert_epi32(
+                _mm_loadl_epi64(reinterpret_cast<const __m128i*>(px)), tail, 2);
+            const __m128i mask = _mm_loadu_si128(
+                reinterpret_cast<const __m128i*>(kPixelBytes[static_cast<std::size_t>(bits)].data()));
+            const __m128i out = _mm_blendv_epi8(old, bytes, mask);
+            _mm_storel_epi64(reinterpret_cast<__m128i*>(px), out);
+            tail = _mm_extract_epi32(out, 2);
+            std::memcpy(px + 8, &tail, 4);
+        }
+        shaded_ += shaded;
+    }
+
     /// shade_pixels for Gouraud and flat on row y, the crossings' depth and colour interpolated
     /// from the four-lane vertex values (z, r, g, b) at edge parameters tl and tr (at_crossing's
     /// operations on each lane), the pixels as shade_pixels shades them. gamma: the options'.
@@ -626,6 +712,10 @@ public:
         std::int64_t shaded = 0;
         if (frame_.options->shading == Shading::kFlat) {
             const Rgb8 c = face_->flat;
+            if (x1 <= frame_.width - 3) {
+                masked_quads(x0, x1, xl, inv_width, zl, dz, left, right - left, depth, rgb);
+                return;
+            }
             for (int i = x0; i < x1; ++i) {
                 const double s = std::clamp((i + 0.5 - xl) * inv_width, 0.0, 1.0);
                 const double z = zl + s * dz;
@@ -638,6 +728,10 @@ public:
                 px[2] = c[2];
             }
             shaded_ += shaded;
+            return;
+        }
+        if (gamma == 1.0 && x1 <= frame_.width - 3) {
+            masked_quads(x0, x1, xl, inv_width, zl, dz, left, right - left, depth, rgb);
             return;
         }
         if (x1 - x0 >= 4) {

@@ -1266,6 +1266,15 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
         Contour outline;
         const std::size_t end = std::min(face_count, (c + 1) * kChunkFaces);
         chunk.faces.reserve(end - c * kChunkFaces);
+        // Flat faces are lit after the loop, four at a time where the CPU allows: at the
+        // centroid (the mean of the face's vertices) with the unit face normal.
+        const auto light_flat = [&](std::size_t f, std::uint32_t k_begin, std::uint32_t k_end) {
+            glm::dvec3 centroid(0.0);
+            for (std::uint32_t k = k_begin; k < k_end; ++k) centroid += world.position[world.indices[k]];
+            centroid /= static_cast<double>(k_end - k_begin);
+            flat_point.push_back(centroid);
+            flat_normal.push_back(unit_face_normal(world.face_newell[f]));
+        };
         for (std::size_t f = c * kChunkFaces; f < end; ++f) {
             // Poll often enough that a deadline stops even a scene of huge seed-filled faces.
             if ((options.fill == FaceFill::kSeed || (f & 255u) == 0) && control.canceled()) {
@@ -1293,6 +1302,36 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
             glm::dvec3 nf(0.0);
             if (phong || (local && !own_normals)) nf = phong ? world.face_normal[f]
                                                               : unit_face_normal(world.face_newell[f]);
+            if (!local && n_in == 3 && options.fill == FaceFill::kParity) {
+                // The usual face, an indexed triangle: the loops below unrolled (the same
+                // operations in the same order), unless a y is NaN (then they decide).
+                const std::uint32_t* idx = world.indices.data() + k_begin;
+                const glm::dvec3& a = screen[idx[0]];
+                const glm::dvec3& b = screen[idx[1]];
+                const glm::dvec3& d = screen[idx[2]];
+                if (!(a.y != a.y || b.y != b.y || d.y != d.y)) {
+                    double area2 = 0.0;
+                    area2 -= a.x * b.y - b.x * a.y;
+                    area2 -= b.x * d.y - d.x * b.y;
+                    area2 -= d.x * a.y - a.x * d.y;
+                    if (options.cull_backfaces && area2 < 0.0) {
+                        ++chunk.stats.faces_culled;
+                        continue;
+                    }
+                    ++chunk.stats.faces_drawn;
+                    if (flat) light_flat(f, k_begin, k_end);
+                    const int r0 = vertex_row[idx[0]], r1 = vertex_row[idx[1]], r2 = vertex_row[idx[2]];
+                    ScreenFace& kept_face = chunk.faces.emplace_back();
+                    kept_face.face = static_cast<std::uint32_t>(f);
+                    kept_face.chunk = ScreenFace::kIndexed;
+                    kept_face.first = k_begin;
+                    kept_face.count = 3;
+                    kept_face.row_lo = std::min(std::min(std::min(scene.height, r0), r1), r2);
+                    kept_face.row_hi = std::max(std::max(std::max(0, r0), r1), r2);
+                    kept_face.material = world.face_material[f];
+                    continue;
+                }
+            }
             bool clipped = false;
             projected.clear();
             polygon.clear();
@@ -1370,16 +1409,7 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
             ++chunk.stats.faces_drawn;
             out.count = static_cast<std::uint32_t>(n);
             out.material = world.face_material[f];
-            if (flat) {
-                // Lit after the loop, four faces at a time where the CPU allows: at the centroid
-                // (the mean of the face's vertices) with the unit face normal.
-                glm::dvec3 centroid(0.0);
-                for (std::uint32_t k = k_begin; k < k_end; ++k)
-                    centroid += world.position[world.indices[k]];
-                centroid /= static_cast<double>(n_in);
-                flat_point.push_back(centroid);
-                flat_normal.push_back(unit_face_normal(world.face_newell[f]));
-            }
+            if (flat) light_flat(f, k_begin, k_end);
             // Rows j whose centre j + 0.5 lies in [y_min, y_max), by the fill's own rule: every
             // edge's rows are among them (binning only has to be conservative; the fill decides
             // the exact rows), and a face is not binned into a band its rows do not reach.

@@ -234,12 +234,30 @@ void build_world(const Scene& scene, bool all_unit_normals, Team& team, World& w
             w.face_material[b.face + f] = o.material;
             glm::dvec3 n(0.0);
             const std::size_t count = face.size();
-            for (std::size_t i = 0; i < count; ++i) {
-                const glm::dvec3& p = w.position[w.indices[start + i]];
-                const glm::dvec3& q = w.position[w.indices[start + (i + 1 == count ? 0 : i + 1)]];
-                n.x += (p.y - q.y) * (p.z + q.z);
-                n.y += (p.z - q.z) * (p.x + q.x);
-                n.z += (p.x - q.x) * (p.y + q.y);
+            if (count == 3) {
+                // The loop below unrolled for the usual face (the same sums in the same order).
+                const std::uint32_t* idx = w.indices.data() + start;
+                const glm::dvec3& p0 = w.position[idx[0]];
+                const glm::dvec3& p1 = w.position[idx[1]];
+                const glm::dvec3& p2 = w.position[idx[2]];
+                n.x += (p0.y - p1.y) * (p0.z + p1.z);
+                n.y += (p0.z - p1.z) * (p0.x + p1.x);
+                n.z += (p0.x - p1.x) * (p0.y + p1.y);
+                n.x += (p1.y - p2.y) * (p1.z + p2.z);
+                n.y += (p1.z - p2.z) * (p1.x + p2.x);
+                n.z += (p1.x - p2.x) * (p1.y + p2.y);
+                n.x += (p2.y - p0.y) * (p2.z + p0.z);
+                n.y += (p2.z - p0.z) * (p2.x + p0.x);
+                n.z += (p2.x - p0.x) * (p2.y + p0.y);
+            } else {
+                for (std::size_t i = 0; i < count; ++i) {
+                    const glm::dvec3& p = w.position[w.indices[start + i]];
+                    const glm::dvec3& q =
+                        w.position[w.indices[start + (i + 1 == count ? 0 : i + 1)]];
+                    n.x += (p.y - q.y) * (p.z + q.z);
+                    n.y += (p.z - q.z) * (p.x + q.x);
+                    n.z += (p.x - q.x) * (p.y + q.y);
+                }
             }
             w.face_newell[b.face + f] = n;
             if (all_unit_normals) w.face_normal[b.face + f] = unit_face_normal(n);

@@ -300,6 +300,14 @@ struct ScreenFace {
     std::uint32_t first_span = 0, span_count = 0;  ///< seed fill coverage in the chunk's arena
 };
 
+/// A face in a band's bin: the face, and for an indexed triangle (the usual face) its three
+/// vertices, copied from World::indices when binning so that the band loop reads one record.
+struct BinEntry {
+    static constexpr std::uint32_t kNotTriangle = 0xffffffffu;
+    const ScreenFace* face = nullptr;
+    std::uint32_t v[3] = {kNotTriangle, 0, 0};  ///< v[0] == kNotTriangle: not an indexed triangle
+};
+
 /// Per chunk of faces: the vertices of local faces (x px, y px, z ndc), their attributes, the
 /// seed-fill coverage, and the chunk's counts.
 struct Chunk {
@@ -323,8 +331,7 @@ struct Scratch {
     std::vector<glm::dvec3> vertex_color;
     std::vector<std::uint32_t> material_of_vertex;
     std::vector<Chunk> chunks;
-    std::vector<const ScreenFace*> drawn;
-    std::vector<std::uint32_t> bin_faces;
+    std::vector<BinEntry> bins;  ///< the bands' faces, band by band, each in scene order
 
     [[nodiscard]] std::size_t bytes() const {
         std::size_t n = world.position.capacity() * sizeof(glm::dvec3) +
@@ -332,11 +339,11 @@ struct Scratch {
                         (world.face_normal.capacity() + world.face_newell.capacity()) *
                             sizeof(glm::dvec3) +
                         (world.indices.capacity() + world.face_offsets.capacity() +
-                         vertex_row.capacity() +
-                         world.face_material.capacity() + material_of_vertex.capacity() +
-                         bin_faces.capacity()) * sizeof(std::uint32_t) +
+                         vertex_row.capacity() + world.face_material.capacity() +
+                         material_of_vertex.capacity()) * sizeof(std::uint32_t) +
+                        bins.capacity() * sizeof(BinEntry) +
                         (screen.capacity() + vertex_color.capacity()) * sizeof(glm::dvec3) +
-                        inside.capacity() + drawn.capacity() * sizeof(void*);
+                        inside.capacity();
         for (const Chunk& c : chunks)
             n += c.faces.capacity() * sizeof(ScreenFace) + c.screen.capacity() * sizeof(glm::dvec3) +
                  c.attr.capacity() * sizeof(double) + c.spans.capacity() * sizeof(RowSpan);
@@ -445,8 +452,8 @@ public:
     }
     /// begin_face for a triangle whose vertices the caller keeps (FaceShader::triangle).
     void begin_triangle(const ScreenFace& face, const glm::dvec3& face_normal) {
-        face_ = &face;
-        kernel_ = &frame_.kernels[face.material];
+        face_ = &face;  // flat reads its colour; only Phong reads the kernel
+        kernel_ = frame_.options->shading == Shading::kPhong ? &frame_.kernels[face.material] : nullptr;
         face_normal_ = face_normal;
         n_ = 3;
     }
@@ -1529,29 +1536,29 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
     // ---- Bin faces into bands of rows, in scene order -------------------------------------
     const int band_count = (scene.height + kBandRows - 1) / kBandRows;
     result.stats.bands = band_count;
-    // Drawn faces in scene order: chunk by chunk. A bin lists ordinals into this order.
-    std::vector<const ScreenFace*>& drawn = kept.drawn;
-    drawn.clear();
-    drawn.reserve(static_cast<std::size_t>(result.stats.faces_drawn));
-    for (const Chunk& c : chunks)
-        for (const ScreenFace& face : c.faces) drawn.push_back(&face);
+    // Drawn faces in scene order: chunk by chunk.
     std::vector<std::uint32_t> bin_size(static_cast<std::size_t>(band_count) + 1, 0);
-    for (const ScreenFace* face : drawn) {
-        if (face->row_lo >= face->row_hi) continue;
-        for (int b = face->row_lo / kBandRows; b <= (face->row_hi - 1) / kBandRows; ++b)
-            ++bin_size[static_cast<std::size_t>(b) + 1];
-    }
+    for (const Chunk& c : chunks)
+        for (const ScreenFace& face : c.faces) {
+            if (face.row_lo >= face.row_hi) continue;
+            for (int b = face.row_lo / kBandRows; b <= (face.row_hi - 1) / kBandRows; ++b)
+                ++bin_size[static_cast<std::size_t>(b) + 1];
+        }
     for (std::size_t b = 1; b < bin_size.size(); ++b) bin_size[b] += bin_size[b - 1];
-    std::vector<std::uint32_t>& bin_faces = kept.bin_faces;
-    bin_faces.resize(bin_size.back());
+    std::vector<BinEntry>& bins = kept.bins;
+    bins.resize(bin_size.back());
     {
         std::vector<std::uint32_t> fill_at(bin_size.begin(), bin_size.end() - 1);
-        for (std::size_t i = 0; i < drawn.size(); ++i) {
-            const ScreenFace* face = drawn[i];
-            if (face->row_lo >= face->row_hi) continue;
-            for (int b = face->row_lo / kBandRows; b <= (face->row_hi - 1) / kBandRows; ++b)
-                bin_faces[fill_at[static_cast<std::size_t>(b)]++] = static_cast<std::uint32_t>(i);
-        }
+        for (const Chunk& c : chunks)
+            for (const ScreenFace& face : c.faces) {
+                if (face.row_lo >= face.row_hi) continue;
+                BinEntry entry;
+                entry.face = &face;
+                if (face.count == 3 && face.chunk == ScreenFace::kIndexed)
+                    for (int k = 0; k < 3; ++k) entry.v[k] = world.indices[face.first + k];
+                for (int b = face.row_lo / kBandRows; b <= (face.row_hi - 1) / kBandRows; ++b)
+                    bins[fill_at[static_cast<std::size_t>(b)]++] = entry;
+            }
     }
 
     // ---- Fill the bands ------------------------------------------------------------------
@@ -1579,16 +1586,17 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
                 canceled = true;
                 return;
             }
-            const ScreenFace& face = *drawn[bin_faces[i]];
+            const BinEntry& entry = bins[i];
+            const ScreenFace& face = *entry.face;
 #if defined(SHADELAB_HAVE_AVX2_KERNEL)
             // The usual face, an indexed triangle: its vertices gathered into fixed arrays.
-            if (triangles && face.count == 3 && face.chunk == ScreenFace::kIndexed) {
+            if (triangles && entry.v[0] != BinEntry::kNotTriangle) {
                 shader.begin_triangle(face, phong ? world.face_normal[face.face] : glm::dvec3(0.0));
                 glm::dvec3 ts[3];
                 int tr[3];
                 double ta[3 * kMaxAttributes];
                 for (std::uint32_t k = 0; k < 3; ++k) {
-                    const std::uint32_t v = world.indices[face.first + k];
+                    const std::uint32_t v = entry.v[k];
                     ts[k] = screen[v];
                     tr[k] = vertex_row[v];
                     if (gouraud) {

@@ -395,6 +395,61 @@ __attribute__((target("avx2"))) void light_four(const IlluminationKernel& kernel
         for (int k = 0; k < 4; ++k) color[k][j] = lanes[k];
     }
 }
+
+/// face_rows_detail::first_centre_at_or_after(x, 0, hi) on four lanes: ceil(x − 0.5) clamped to
+/// [0, hi]. Exactly the smallest n with n + 0.5 >= x: for x >= 0.25, x − 0.5 is exact (for
+/// x < 2^52; beyond, both clamp to hi), and for x in (−0.5, 0.25) both give 0; NaN gives 0 as
+/// there (max returns its second operand).
+__attribute__((target("avx2"), always_inline)) inline std::array<int, 4> first_centres4(__m256d x,
+                                                                                      int hi) {
+    const __m256d n =
+        _mm256_round_pd(x - _mm256_set1_pd(0.5), _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC);
+    const __m256d clamped = _mm256_min_pd(_mm256_max_pd(n, _mm256_setzero_pd()),
+                                          _mm256_set1_pd(static_cast<double>(hi)));
+    alignas(16) std::array<int, 4> out;
+    _mm_store_si128(reinterpret_cast<__m128i*>(out.data()), _mm256_cvttpd_epi32(clamped));
+    return out;
+}
+
+/// The vertex stage's loop for vertices [begin, end) four at a time (AVX2), each lane the scalar
+/// loop's operations: GLM's matrix product (m0·x + m1·y) + (m2·z + m3·1), the near/far test,
+/// the divide by w, the viewport and vertex_first_row; screen and row are written for every
+/// vertex (those outside near/far are never read). Returns the first vertex left to the
+/// scalar loop.
+__attribute__((target("avx2"))) std::size_t project_quads(
+    const glm::dmat4& m, const glm::dvec3* position, const glm::dvec3* normal, std::size_t begin,
+    std::size_t end, double width_d, double height_d, int height, glm::dvec3* screen,
+    int* vertex_row, std::uint8_t* flags) {
+    const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+    std::size_t v = begin;
+    for (; v + 4 <= end; v += 4) {
+        const glm::dvec3* p = position + v;
+        const __m256d x = _mm256_set_pd(p[3].x, p[2].x, p[1].x, p[0].x);
+        const __m256d y = _mm256_set_pd(p[3].y, p[2].y, p[1].y, p[0].y);
+        const __m256d z = _mm256_set_pd(p[3].z, p[2].z, p[1].z, p[0].z);
+        __m256d clip[4];
+        for (int i = 0; i < 4; ++i)
+            clip[i] = (_mm256_set1_pd(m[0][i]) * x + _mm256_set1_pd(m[1][i]) * y) +
+                      (_mm256_set1_pd(m[2][i]) * z + _mm256_set1_pd(m[3][i]) * one);
+        const __m256d in = _mm256_and_pd(_mm256_cmp_pd(clip[2] + clip[3], zero, _CMP_GE_OQ),
+                                         _mm256_cmp_pd(clip[3] - clip[2], zero, _CMP_GE_OQ));
+        const int in_bits = _mm256_movemask_pd(in);
+        const __m256d inv_w = one / clip[3];
+        alignas(32) double sx[4], sy[4], sz[4];
+        _mm256_store_pd(sx, (clip[0] * inv_w + 1.0) * 0.5 * width_d);
+        const __m256d screen_y = (1.0 - clip[1] * inv_w) * 0.5 * height_d;
+        _mm256_store_pd(sy, screen_y);
+        _mm256_store_pd(sz, clip[2] * inv_w);
+        const std::array<int, 4> rows = first_centres4(screen_y, height);
+        for (int k = 0; k < 4; ++k) {
+            screen[v + k] = {sx[k], sy[k], sz[k]};
+            vertex_row[v + k] = rows[static_cast<std::size_t>(k)];
+            flags[v + k] = static_cast<std::uint8_t>(((in_bits >> k) & 1) != 0 ? kInside : 0) |
+                           static_cast<std::uint8_t>(normal[v + k] != glm::dvec3(0.0) ? kOwnNormal : 0);
+        }
+    }
+    return v;
+}
 #endif
 
 /// core::quantize, inlined for the per-pixel loops: for gamma 1 and v in (0, 1),
@@ -616,21 +671,6 @@ public:
 
 #if defined(SHADELAB_HAVE_AVX2_KERNEL)
     static bool has_avx2() { return has_avx2_cpu(); }
-
-    /// face_rows_detail::first_centre_at_or_after(x, 0, width) on four lanes: ceil(x − 0.5)
-    /// clamped to [0, width]. Exactly the smallest n with n + 0.5 >= x: for x >= 0.25, x − 0.5 is
-    /// exact (x < 2^52 here, past the clamp otherwise), and for x in (−0.5, 0.25) both give 0
-    /// (NaN, which never reaches it, would give 0 too).
-    __attribute__((target("avx2"), always_inline)) static inline std::array<int, 4>
-    first_centres4(__m256d x, int width) {
-        const __m256d n =
-            _mm256_round_pd(x - _mm256_set1_pd(0.5), _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC);
-        const __m256d clamped = _mm256_min_pd(_mm256_max_pd(n, _mm256_setzero_pd()),
-                                              _mm256_set1_pd(static_cast<double>(width)));
-        alignas(16) std::array<int, 4> out;
-        _mm_store_si128(reinterpret_cast<__m128i*>(out.data()), _mm256_cvttpd_epi32(clamped));
-        return out;
-    }
 
     /// The byte mask of the pixels of a quad set in a four-bit lane mask (RGB, 3 bytes each).
     static constexpr std::array<std::array<std::uint8_t, 16>, 16> kPixelBytes = [] {
@@ -1224,7 +1264,14 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
             return;
         }
         const std::size_t end = std::min(vertex_count, (c + 1) * kChunkVertices);
-        for (std::size_t v = c * kChunkVertices; v < end; ++v) {
+        std::size_t first_scalar = c * kChunkVertices;
+#if defined(SHADELAB_HAVE_AVX2_KERNEL)
+        if (has_avx2_cpu())
+            first_scalar = project_quads(clip_from_world, world.position.data(), world.normal.data(),
+                                         first_scalar, end, width_d, height_d, scene.height,
+                                         screen.data(), vertex_row.data(), inside.data());
+#endif
+        for (std::size_t v = first_scalar; v < end; ++v) {
             const glm::dvec4 cv = clip_from_world * glm::dvec4(world.position[v], 1.0);
             const bool in = cv.z + cv.w >= 0.0 && cv.w - cv.z >= 0.0;
             // Bit 0: inside near/far; bit 1: a normal of its own (the face stage reads this

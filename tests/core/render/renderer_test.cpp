@@ -5,7 +5,10 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <numbers>
+#include <random>
 #include <string>
 #include <thread>
 #include <vector>
@@ -628,6 +631,98 @@ TEST(Renderer, SeedFilledFacesCoverAtLeastTheParityPixels) {
         EXPECT_GT(extra, 0);  // the silhouette's outline pixels
         EXPECT_GE(s.stats.pixels_filled, p.stats.pixels_filled);
     }
+}
+
+}  // namespace
+}  // namespace shadelab::core
+
+namespace shadelab::core {
+namespace {
+
+/// FNV-1a hashes of random small-triangle renders (flat, Gouraud, Phong; gamma 1 and 2.2; near
+/// plane cuts; faces at the image borders; 1-3 threads), one line each.
+std::string random_render_hashes() {
+    std::mt19937_64 rng(20261215);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    std::string out;
+    for (int i = 0; i < 60; ++i) {
+        Scene s;
+        s.width = 17 + static_cast<int>(rng() % 90);
+        s.height = 17 + static_cast<int>(rng() % 90);
+        s.camera.eye = {0.3 * u(rng), 0.3 * u(rng), 1.6 + 0.6 * u(rng)};
+        s.camera.near = i % 4 == 0 ? 1.2 : 0.1;  // every fourth scene cuts faces at the near plane
+        if (i % 5 == 0) {
+            s.camera.projection = Projection::kParallel;
+            s.camera.view_height = 2.2;
+        }
+        s.ambient = glm::dvec3(0.1);
+        s.lights = {Light{LightType::kPoint, {2 * u(rng), 2 * u(rng), 4}, {}, {1, 0.9, 0.8}}};
+        Material m;
+        m.kd = {0.7, 0.5, 0.3};
+        m.ks = 0.4;
+        m.shininess = 20;
+        s.materials = {m};
+        Mesh mesh;
+        const int triangles = 1 + static_cast<int>(rng() % 200);
+        for (int t = 0; t < triangles; ++t) {
+            const auto base = static_cast<std::uint32_t>(mesh.positions.size());
+            const glm::dvec3 c(1.1 * u(rng), 1.1 * u(rng), 0.8 * u(rng));
+            const double r = rng() % 4 == 0 ? 0.6 : 0.06;  // mostly a few pixels, some large
+            for (std::uint32_t k = 0; k < 3; ++k) {
+                mesh.positions.push_back(c + r * glm::dvec3(u(rng), u(rng), 0.3 * u(rng)));
+                mesh.normals.push_back(glm::dvec3(0.3 * u(rng), 0.3 * u(rng), 1.0));
+            }
+            mesh.add_face({base, base + 1, base + 2});
+        }
+        s.objects = {SceneObject{mesh, glm::dmat4(1.0), 0}};
+        for (Shading shading : {Shading::kFlat, Shading::kGouraud, Shading::kPhong}) {
+            RenderOptions o;
+            o.shading = shading;
+            o.threads = 1 + i % 3;
+            o.cull_backfaces = i % 2 == 0;
+            o.gamma = i % 3 == 0 ? 2.2 : 1.0;
+            const RenderResult r = render_ok(s, o);
+            std::uint64_t h = 1469598103934665603ull;
+            for (std::uint8_t b : r.image.rgb) h = (h ^ b) * 1099511628211ull;
+            out += std::to_string(h) + " " + std::to_string(r.stats.pixels_shaded) + "\n";
+        }
+    }
+    return out;
+}
+
+// Prints random_render_hashes() when SHADELAB_PRINT_RENDER_HASHES names a file (the test below
+// runs it in a child process); otherwise there is nothing to do.
+TEST(RendererPaths, PrintRandomRenderHashes) {
+    const char* file = std::getenv("SHADELAB_PRINT_RENDER_HASHES");
+    if (file == nullptr) GTEST_SKIP() << "run by AvxAndPortablePathsGiveTheSameBytes";
+    std::FILE* f = std::fopen(file, "w");
+    ASSERT_NE(f, nullptr);
+    const std::string hashes = random_render_hashes();
+    std::fputs(hashes.c_str(), f);
+    std::fclose(f);
+}
+
+// The AVX2 paths (the triangle walk with its four-lane divisions and roundings, the masked
+// pixel quads, the four-vertex projection) against the portable SSE2/scalar code the renderer
+// runs without AVX2: a child process of this test binary renders the same random scenes with
+// SHADELAB_DISABLE_AVX2=1, and every image must hash the same.
+TEST(RendererPaths, AvxAndPortablePathsGiveTheSameBytes) {
+    if (std::getenv("SHADELAB_DISABLE_AVX2") != nullptr || !__builtin_cpu_supports("avx2"))
+        GTEST_SKIP() << "the AVX2 paths are off here";
+    const std::string file = std::string(SHADELAB_BINARY_DIR) + "/render_portable_hashes.txt";
+    std::remove(file.c_str());
+    const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
+    const std::string command = "SHADELAB_DISABLE_AVX2=1 SHADELAB_PRINT_RENDER_HASHES='" + file +
+                                "' '" + self +
+                                "' --gtest_filter=RendererPaths.PrintRandomRenderHashes > /dev/null";
+    ASSERT_EQ(std::system(command.c_str()), 0);
+    std::FILE* f = std::fopen(file.c_str(), "r");
+    ASSERT_NE(f, nullptr);
+    std::string portable;
+    char buf[256];
+    while (std::fgets(buf, sizeof buf, f) != nullptr) portable += buf;
+    std::fclose(f);
+    EXPECT_EQ(random_render_hashes(), portable);
 }
 
 }  // namespace

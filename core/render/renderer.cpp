@@ -7,6 +7,7 @@
 #include <memory>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <mutex>
 #include <thread>
@@ -133,12 +134,28 @@ struct World {
     std::vector<std::uint32_t> indices;
     std::vector<std::uint32_t> face_offsets{0};
     std::vector<std::uint32_t> face_material;
-    std::vector<glm::dvec3> face_normal;  ///< unit, or zero for a degenerate face
+    std::vector<glm::dvec3> face_newell;  ///< Newell's vector of each face (not normalized)
+    /// unit_face_normal(face_newell): written for every face when build_world is asked to, else
+    /// only for the faces of objects whose vertex normals are derived (the face stage
+    /// normalizes the others' where it needs them: a square root and a division per face
+    /// saved where nothing reads the unit normal).
+    std::vector<glm::dvec3> face_normal;
 };
+
+/// The unit normal of a face from its Newell vector: zero for a degenerate face.
+glm::dvec3 unit_face_normal(const glm::dvec3& newell) { return normalized_or_zero(newell); }
+
+/// unit_face_normal(newell) == 0, without the normalization: normalized_or_zero gives zero
+/// exactly when the squared length is not a positive finite number (otherwise its largest
+/// component times the inverse length is about 1/sqrt(3) or more, never zero).
+bool degenerate_newell(const glm::dvec3& newell) {
+    const double len2 = glm::dot(newell, newell);
+    return !(len2 > 0.0) || !std::isfinite(len2);
+}
 
 /// Builds the World on the team's threads: vertices and faces in fixed chunks (each writes only
 /// its own slots, so the result is the same for any thread count); derived normals per object.
-void build_world(const Scene& scene, Team& team, World& w) {
+void build_world(const Scene& scene, bool all_unit_normals, Team& team, World& w) {
     struct Span {
         std::size_t vertex, index, face;  // first slots of the object
     };
@@ -154,6 +171,7 @@ void build_world(const Scene& scene, Team& team, World& w) {
     w.indices.resize(total.index);
     w.face_offsets.resize(total.face + 1);
     w.face_material.resize(total.face);
+    w.face_newell.resize(total.face);
     w.face_normal.resize(total.face);
     w.face_offsets[0] = 0;
 
@@ -216,14 +234,33 @@ void build_world(const Scene& scene, Team& team, World& w) {
             w.face_material[b.face + f] = o.material;
             glm::dvec3 n(0.0);
             const std::size_t count = face.size();
-            for (std::size_t i = 0; i < count; ++i) {
-                const glm::dvec3& p = w.position[w.indices[start + i]];
-                const glm::dvec3& q = w.position[w.indices[start + (i + 1 == count ? 0 : i + 1)]];
-                n.x += (p.y - q.y) * (p.z + q.z);
-                n.y += (p.z - q.z) * (p.x + q.x);
-                n.z += (p.x - q.x) * (p.y + q.y);
+            if (count == 3) {
+                // The loop below unrolled for the usual face (the same sums in the same order).
+                const std::uint32_t* idx = w.indices.data() + start;
+                const glm::dvec3& p0 = w.position[idx[0]];
+                const glm::dvec3& p1 = w.position[idx[1]];
+                const glm::dvec3& p2 = w.position[idx[2]];
+                n.x += (p0.y - p1.y) * (p0.z + p1.z);
+                n.y += (p0.z - p1.z) * (p0.x + p1.x);
+                n.z += (p0.x - p1.x) * (p0.y + p1.y);
+                n.x += (p1.y - p2.y) * (p1.z + p2.z);
+                n.y += (p1.z - p2.z) * (p1.x + p2.x);
+                n.z += (p1.x - p2.x) * (p1.y + p2.y);
+                n.x += (p2.y - p0.y) * (p2.z + p0.z);
+                n.y += (p2.z - p0.z) * (p2.x + p0.x);
+                n.z += (p2.x - p0.x) * (p2.y + p0.y);
+            } else {
+                for (std::size_t i = 0; i < count; ++i) {
+                    const glm::dvec3& p = w.position[w.indices[start + i]];
+                    const glm::dvec3& q =
+                        w.position[w.indices[start + (i + 1 == count ? 0 : i + 1)]];
+                    n.x += (p.y - q.y) * (p.z + q.z);
+                    n.y += (p.z - q.z) * (p.x + q.x);
+                    n.z += (p.x - q.x) * (p.y + q.y);
+                }
             }
-            w.face_normal[b.face + f] = normalized_or_zero(n);
+            w.face_newell[b.face + f] = n;
+            if (all_unit_normals) w.face_normal[b.face + f] = unit_face_normal(n);
         }
     });
 
@@ -236,6 +273,9 @@ void build_world(const Scene& scene, Team& team, World& w) {
         for (std::size_t v = 0; v < nv && !needs; ++v) needs = w.normal[b.vertex + v] == glm::dvec3(0.0);
         if (!needs) continue;
         sum.assign(nv, glm::dvec3(0.0));
+        if (!all_unit_normals)
+            for (std::size_t f = b.face; f < base[i + 1].face; ++f)
+                w.face_normal[f] = unit_face_normal(w.face_newell[f]);
         for (std::size_t f = b.face; f < base[i + 1].face; ++f)
             for (std::uint32_t k = w.face_offsets[f]; k < w.face_offsets[f + 1]; ++k)
                 sum[w.indices[k] - b.vertex] += w.face_normal[f];
@@ -258,6 +298,14 @@ struct ScreenFace {
     std::uint32_t material = 0;
     Rgb8 flat{};
     std::uint32_t first_span = 0, span_count = 0;  ///< seed fill coverage in the chunk's arena
+};
+
+/// A face in a band's bin: the face, and for an indexed triangle (the usual face) its three
+/// vertices, copied from World::indices when binning so that the band loop reads one record.
+struct BinEntry {
+    static constexpr std::uint32_t kNotTriangle = 0xffffffffu;
+    const ScreenFace* face = nullptr;
+    std::uint32_t v[3] = {kNotTriangle, 0, 0};  ///< v[0] == kNotTriangle: not an indexed triangle
 };
 
 /// Per chunk of faces: the vertices of local faces (x px, y px, z ndc), their attributes, the
@@ -283,19 +331,19 @@ struct Scratch {
     std::vector<glm::dvec3> vertex_color;
     std::vector<std::uint32_t> material_of_vertex;
     std::vector<Chunk> chunks;
-    std::vector<const ScreenFace*> drawn;
-    std::vector<std::uint32_t> bin_faces;
+    std::vector<BinEntry> bins;  ///< the bands' faces, band by band, each in scene order
 
     [[nodiscard]] std::size_t bytes() const {
         std::size_t n = world.position.capacity() * sizeof(glm::dvec3) +
                         world.normal.capacity() * sizeof(glm::dvec3) +
-                        world.face_normal.capacity() * sizeof(glm::dvec3) +
+                        (world.face_normal.capacity() + world.face_newell.capacity()) *
+                            sizeof(glm::dvec3) +
                         (world.indices.capacity() + world.face_offsets.capacity() +
-                         vertex_row.capacity() +
-                         world.face_material.capacity() + material_of_vertex.capacity() +
-                         bin_faces.capacity()) * sizeof(std::uint32_t) +
+                         vertex_row.capacity() + world.face_material.capacity() +
+                         material_of_vertex.capacity()) * sizeof(std::uint32_t) +
+                        bins.capacity() * sizeof(BinEntry) +
                         (screen.capacity() + vertex_color.capacity()) * sizeof(glm::dvec3) +
-                        inside.capacity() + drawn.capacity() * sizeof(void*);
+                        inside.capacity();
         for (const Chunk& c : chunks)
             n += c.faces.capacity() * sizeof(ScreenFace) + c.screen.capacity() * sizeof(glm::dvec3) +
                  c.attr.capacity() * sizeof(double) + c.spans.capacity() * sizeof(RowSpan);
@@ -346,6 +394,61 @@ __attribute__((target("avx2"))) void light_four(const IlluminationKernel& kernel
         _mm256_store_pd(lanes, c[j]);
         for (int k = 0; k < 4; ++k) color[k][j] = lanes[k];
     }
+}
+
+/// face_rows_detail::first_centre_at_or_after(x, 0, hi) on four lanes: ceil(x − 0.5) clamped to
+/// [0, hi]. Exactly the smallest n with n + 0.5 >= x: for x >= 0.25, x − 0.5 is exact (for
+/// x < 2^52; beyond, both clamp to hi), and for x in (−0.5, 0.25) both give 0; NaN gives 0 as
+/// there (max returns its second operand).
+__attribute__((target("avx2"), always_inline)) inline std::array<int, 4> first_centres4(__m256d x,
+                                                                                      int hi) {
+    const __m256d n =
+        _mm256_round_pd(x - _mm256_set1_pd(0.5), _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC);
+    const __m256d clamped = _mm256_min_pd(_mm256_max_pd(n, _mm256_setzero_pd()),
+                                          _mm256_set1_pd(static_cast<double>(hi)));
+    alignas(16) std::array<int, 4> out;
+    _mm_store_si128(reinterpret_cast<__m128i*>(out.data()), _mm256_cvttpd_epi32(clamped));
+    return out;
+}
+
+/// The vertex stage's loop for vertices [begin, end) four at a time (AVX2), each lane the scalar
+/// loop's operations: GLM's matrix product (m0·x + m1·y) + (m2·z + m3·1), the near/far test,
+/// the divide by w, the viewport and vertex_first_row; screen and row are written for every
+/// vertex (those outside near/far are never read). Returns the first vertex left to the
+/// scalar loop.
+__attribute__((target("avx2"))) std::size_t project_quads(
+    const glm::dmat4& m, const glm::dvec3* position, const glm::dvec3* normal, std::size_t begin,
+    std::size_t end, double width_d, double height_d, int height, glm::dvec3* screen,
+    int* vertex_row, std::uint8_t* flags) {
+    const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+    std::size_t v = begin;
+    for (; v + 4 <= end; v += 4) {
+        const glm::dvec3* p = position + v;
+        const __m256d x = _mm256_set_pd(p[3].x, p[2].x, p[1].x, p[0].x);
+        const __m256d y = _mm256_set_pd(p[3].y, p[2].y, p[1].y, p[0].y);
+        const __m256d z = _mm256_set_pd(p[3].z, p[2].z, p[1].z, p[0].z);
+        __m256d clip[4];
+        for (int i = 0; i < 4; ++i)
+            clip[i] = (_mm256_set1_pd(m[0][i]) * x + _mm256_set1_pd(m[1][i]) * y) +
+                      (_mm256_set1_pd(m[2][i]) * z + _mm256_set1_pd(m[3][i]) * one);
+        const __m256d in = _mm256_and_pd(_mm256_cmp_pd(clip[2] + clip[3], zero, _CMP_GE_OQ),
+                                         _mm256_cmp_pd(clip[3] - clip[2], zero, _CMP_GE_OQ));
+        const int in_bits = _mm256_movemask_pd(in);
+        const __m256d inv_w = one / clip[3];
+        alignas(32) double sx[4], sy[4], sz[4];
+        _mm256_store_pd(sx, (clip[0] * inv_w + 1.0) * 0.5 * width_d);
+        const __m256d screen_y = (1.0 - clip[1] * inv_w) * 0.5 * height_d;
+        _mm256_store_pd(sy, screen_y);
+        _mm256_store_pd(sz, clip[2] * inv_w);
+        const std::array<int, 4> rows = first_centres4(screen_y, height);
+        for (int k = 0; k < 4; ++k) {
+            screen[v + k] = {sx[k], sy[k], sz[k]};
+            vertex_row[v + k] = rows[static_cast<std::size_t>(k)];
+            flags[v + k] = static_cast<std::uint8_t>(((in_bits >> k) & 1) != 0 ? kInside : 0) |
+                           static_cast<std::uint8_t>(normal[v + k] != glm::dvec3(0.0) ? kOwnNormal : 0);
+        }
+    }
+    return v;
 }
 #endif
 
@@ -402,6 +505,13 @@ public:
         rows_.resize(n_);
         attr_.resize(static_cast<std::size_t>(n_) * frame_.stride);
     }
+    /// begin_face for a triangle whose vertices the caller keeps (FaceShader::triangle).
+    void begin_triangle(const ScreenFace& face, const glm::dvec3& face_normal) {
+        face_ = &face;  // flat reads its colour; only Phong reads the kernel
+        kernel_ = frame_.options->shading == Shading::kPhong ? &frame_.kernels[face.material] : nullptr;
+        face_normal_ = face_normal;
+        n_ = 3;
+    }
     std::vector<glm::dvec3>& screen() { return screen_; }
     /// vertex_first_row of each gathered vertex.
     std::vector<int>& rows() { return rows_; }
@@ -422,9 +532,15 @@ public:
     void shade_run(int y, int x0, int x1, double xl, double xr, double zl, double zr,
                    const std::array<double, kMaxAttributes>& al,
                    const std::array<double, kMaxAttributes>& ar) {
-        filled_ += x1 - x0;
         const double width = xr - xl;
-        const double inv_width = width > 0.0 ? 1.0 / width : 0.0;
+        shade_pixels(y, x0, x1, xl, width > 0.0 ? 1.0 / width : 0.0, zl, zr, al, ar);
+    }
+
+    /// shade_run with inv_width = (xr − xl > 0 ? 1 / (xr − xl) : 0) given.
+    void shade_pixels(int y, int x0, int x1, double xl, double inv_width, double zl, double zr,
+                      const std::array<double, kMaxAttributes>& al,
+                      const std::array<double, kMaxAttributes>& ar) {
+        filled_ += x1 - x0;
         const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(frame_.width);
         const double gamma = frame_.options->gamma;
         // The depth buffer holds the band's rows only (it stays in cache).
@@ -555,6 +671,276 @@ public:
 
 #if defined(SHADELAB_HAVE_AVX2_KERNEL)
     static bool has_avx2() { return has_avx2_cpu(); }
+
+    /// The byte mask of the pixels of a quad set in a four-bit lane mask (RGB, 3 bytes each).
+    static constexpr std::array<std::array<std::uint8_t, 16>, 16> kPixelBytes = [] {
+        std::array<std::array<std::uint8_t, 16>, 16> m{};
+        for (int bits = 0; bits < 16; ++bits)
+            for (int k = 0; k < 4; ++k)
+                if ((bits & (1 << k)) != 0)
+                    for (int c = 0; c < 3; ++c)
+                        m[static_cast<std::size_t>(bits)][static_cast<std::size_t>(3 * k + c)] = 0xff;
+        return m;
+    }();
+
+    /// Gouraud (gamma 1) or flat pixels [x0, x1) of a row, four at a time without a branch per
+    /// pixel: per lane the scalar loop's s, z, depth test, colour a + s·da (Gouraud; lanes 1-3
+    /// of `a` / `da`, lane 0 being z) and q(v, 1.0) (store_quad's), written through masks: depth
+    /// by a masked store, the 12 bytes of the quad's pixels by reading them and blending in the
+    /// nearer lanes. Precondition: x1 + 3 <= width, so the 12 bytes of every quad lie in the
+    /// row (a row belongs to one band, so no other thread writes them).
+    __attribute__((target("avx2"))) void masked_quads(int x0, int x1, double xl, double inv_width,
+                                                      double zl, double dz, __m256d a, __m256d da,
+                                                      double* depth, std::uint8_t* rgb) {
+        const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+        const bool flat = frame_.options->shading == Shading::kFlat;
+        __m128i bytes = _mm_setzero_si128();  // flat: the face's colour in all four pixels
+        if (flat) {
+            const Rgb8 c = face_->flat;
+            bytes = _mm_setr_epi8(static_cast<char>(c[0]), static_cast<char>(c[1]),
+                                  static_cast<char>(c[2]), static_cast<char>(c[0]),
+                                  static_cast<char>(c[1]), static_cast<char>(c[2]),
+                                  static_cast<char>(c[0]), static_cast<char>(c[1]),
+                                  static_cast<char>(c[2]), static_cast<char>(c[0]),
+                                  static_cast<char>(c[1]), static_cast<char>(c[2]), 0, 0, 0, 0);
+        }
+        alignas(32) double av[4], dv[4];
+        _mm256_store_pd(av, a);
+        _mm256_store_pd(dv, da);
+        const __m256d lane = _mm256_set_pd(3.0, 2.0, 1.0, 0.0);
+        std::int64_t shaded = 0;
+        for (int i = x0; i < x1; i += 4) {
+            const __m256d centre = (_mm256_set1_pd(static_cast<double>(i)) + lane) + 0.5;
+            const __m256d t = (centre - xl) * inv_width;
+            // std::clamp(t, 0.0, 1.0)
+            const __m256d s = IlluminationKernel::select4(
+                _mm256_cmp_pd(t, zero, _CMP_LT_OQ), zero,
+                IlluminationKernel::select4(_mm256_cmp_pd(one, t, _CMP_LT_OQ), one, t));
+            const __m256d z = zl + s * dz;
+            // Lanes at or past x1 are never nearer.
+            const __m256d inside = _mm256_cmp_pd(
+                lane, _mm256_set1_pd(static_cast<double>(x1 - i)), _CMP_LT_OQ);
+            const __m256d nearer =
+                _mm256_and_pd(inside, _mm256_cmp_pd(z, _mm256_loadu_pd(depth + i), _CMP_LT_OQ));
+            const int bits = _mm256_movemask_pd(nearer);
+            if (bits == 0) continue;
+            shaded += __builtin_popcount(static_cast<unsigned>(bits));
+            _mm256_maskstore_pd(depth + i, _mm256_castpd_si256(nearer), z);
+            if (!flat) {
+                __m128i q[3];
+                for (int j = 0; j < 3; ++j) {
+                    const __m256d c = av[j + 1] + s * dv[j + 1];
+                    const __m256d scaled = 255.0 * c + 0.5;
+                    const __m256d top = IlluminationKernel::select4(
+                        _mm256_cmp_pd(c, one, _CMP_GE_OQ), _mm256_set1_pd(255.0), scaled);
+                    q[j] = _mm256_cvttpd_epi32(
+                        IlluminationKernel::select4(_mm256_cmp_pd(zero, c, _CMP_LT_OQ), top, zero));
+                }
+                // r0..r3 g0..g3 b0..b3 as bytes, then interleaved to r0 g0 b0 r1 g1 b1 ...
+                const __m128i packed = _mm_packus_epi16(_mm_packus_epi32(q[0], q[1]),
+                                                        _mm_packus_epi32(q[2], q[2]));
+                bytes = _mm_shuffle_epi8(packed, _mm_setr_epi8(0, 4, 8, 1, 5, 9, 2, 6, 10, 3, 7,
+                                                               11, -1, -1, -1, -1));
+            }
+            std::uint8_t* px = rgb + static_cast<std::size_t>(i) * 3;
+            std::int32_t tail;
+            std::memcpy(&tail, px + 8, 4);
+            const __m128i old = _mm_insert_epi32(
+                _mm_loadl_epi64(reinterpret_cast<const __m128i*>(px)), tail, 2);
+            const __m128i mask = _mm_loadu_si128(
+                reinterpret_cast<const __m128i*>(kPixelBytes[static_cast<std::size_t>(bits)].data()));
+            const __m128i out = _mm_blendv_epi8(old, bytes, mask);
+            _mm_storel_epi64(reinterpret_cast<__m128i*>(px), out);
+            tail = _mm_extract_epi32(out, 2);
+            std::memcpy(px + 8, &tail, 4);
+        }
+        shaded_ += shaded;
+    }
+
+    /// shade_pixels for Gouraud and flat on row y, the crossings' depth and colour interpolated
+    /// from the four-lane vertex values (z, r, g, b) at edge parameters tl and tr (at_crossing's
+    /// operations on each lane), the pixels as shade_pixels shades them. gamma: the options'.
+    __attribute__((target("avx2"), always_inline)) inline void gouraud_or_flat_row(
+        int y, int x0, int x1, double xl, double inv_width, __m256d l0, __m256d l1, double tl,
+        __m256d r0, __m256d r1, double tr, double gamma) {
+        const __m256d left = l0 + _mm256_set1_pd(tl) * (l1 - l0);
+        const __m256d right = r0 + _mm256_set1_pd(tr) * (r1 - r0);
+        alignas(32) double lv[4], dv[4];
+        _mm256_store_pd(lv, left);
+        _mm256_store_pd(dv, right - left);  // dz = zr − zl, da[j] = ar[j] − al[j]
+        const double zl = lv[0], dz = dv[0];
+        filled_ += x1 - x0;
+        double* depth = depth_.data() + static_cast<std::size_t>(y - y0_) *
+                                            static_cast<std::size_t>(frame_.width);
+        std::uint8_t* rgb = image_.rgb.data() +
+                            static_cast<std::size_t>(y) * static_cast<std::size_t>(frame_.width) * 3;
+        std::int64_t shaded = 0;
+        if (frame_.options->shading == Shading::kFlat) {
+            const Rgb8 c = face_->flat;
+            if (x1 <= frame_.width - 3) {
+                masked_quads(x0, x1, xl, inv_width, zl, dz, left, right - left, depth, rgb);
+                return;
+            }
+            for (int i = x0; i < x1; ++i) {
+                const double s = std::clamp((i + 0.5 - xl) * inv_width, 0.0, 1.0);
+                const double z = zl + s * dz;
+                if (!(z < depth[i])) continue;
+                depth[i] = z;
+                ++shaded;
+                std::uint8_t* px = rgb + static_cast<std::size_t>(i) * 3;
+                px[0] = c[0];
+                px[1] = c[1];
+                px[2] = c[2];
+            }
+            shaded_ += shaded;
+            return;
+        }
+        if (gamma == 1.0 && x1 <= frame_.width - 3) {
+            masked_quads(x0, x1, xl, inv_width, zl, dz, left, right - left, depth, rgb);
+            return;
+        }
+        if (x1 - x0 >= 4) {
+            const std::array<double, kMaxAttributes> al{lv[1], lv[2], lv[3]};
+            const std::array<double, 3> da{dv[1], dv[2], dv[3]};
+            gouraud_quads(x0, x1, xl, inv_width, zl, dz, al, da, depth, rgb, gamma);
+            return;
+        }
+        const double a0 = lv[1], a1 = lv[2], a2 = lv[3], d0 = dv[1], d1 = dv[2], d2 = dv[3];
+        for (int i = x0; i < x1; ++i) {
+            const double s = std::clamp((i + 0.5 - xl) * inv_width, 0.0, 1.0);
+            const double z = zl + s * dz;
+            if (!(z < depth[i])) continue;
+            depth[i] = z;
+            ++shaded;
+            std::uint8_t* px = rgb + static_cast<std::size_t>(i) * 3;
+            const std::uint8_t c0 = q(a0 + s * d0, gamma), c1 = q(a1 + s * d1, gamma),
+                               c2 = q(a2 + s * d2, gamma);
+            px[0] = c0;
+            px[1] = c1;
+            px[2] = c2;
+        }
+        shaded_ += shaded;
+    }
+
+    /// walk_face_rows + span() of a triangle (the band's usual face) in this band, the same
+    /// crossings and spans bit for bit in fewer divisions: a row's two active edges need four
+    /// quotients, (y − y0)·dx / dy for both crossings and (y − yk)·1 / dyk for both edge
+    /// parameters (the product by 1 is exact), done as one four-lane division; and the
+    /// 1 / (xr − xl) of four rows as another. s: the vertices (x, y px, z ndc), vrow their
+    /// vertex_first_row, attr their attributes (stride each). False, with nothing drawn, when a
+    /// vertex's x or y is not finite (walk_face_rows skips such edges).
+    __attribute__((target("avx2"))) bool triangle(const glm::dvec3* s, const int* vrow,
+                                                  const double* attr, int width) {
+        for (int k = 0; k < 3; ++k)
+            if (!std::isfinite(s[k].x) || !std::isfinite(s[k].y)) return false;
+        struct TriEdge {
+            double x0, y0, dx, dy, yk, dyk;
+        };
+        TriEdge e[3];
+        int first[3], end[3];
+        int lo = y1_, hi = y0_;
+        for (int k = 0; k < 3; ++k) {
+            const int k1 = k == 2 ? 0 : k + 1;
+            const glm::dvec3& a = s[k];
+            const glm::dvec3& b = s[k1];
+            const bool down = a.y < b.y;
+            const glm::dvec3& top = down ? a : b;
+            const glm::dvec3& bottom = down ? b : a;
+            e[k] = {top.x, top.y, bottom.x - top.x, bottom.y - top.y, a.y, b.y - a.y};
+            // A horizontal edge has first == end (one y, one row): never active.
+            first[k] = vrow[down ? k : k1];
+            end[k] = vrow[down ? k1 : k];
+            if (first[k] < end[k]) {
+                lo = std::min(lo, first[k]);
+                hi = std::max(hi, end[k]);
+            }
+        }
+        lo = std::max(lo, y0_);
+        hi = std::min(hi, y1_);
+        const std::size_t stride = frame_.stride;
+        const double gamma = frame_.options->gamma;
+        // Gouraud and flat: depth and colour of vertex k as one four-lane value (z, r, g, b;
+        // flat: z, 0, 0, 0), so a crossing's four interpolations are one.
+        const Shading shading = frame_.options->shading;
+        const bool gouraud_or_flat = shading != Shading::kPhong;
+        __m256d zc[3];
+        for (int k = 0; k < 3; ++k) {
+            const double* a = attr + static_cast<std::size_t>(k) * stride;
+            zc[k] = shading == Shading::kGouraud ? _mm256_set_pd(a[2], a[1], a[0], s[k].z)
+                                                 : _mm256_set_pd(0.0, 0.0, 0.0, s[k].z);
+        }
+        for (int r0 = lo; r0 < hi; r0 += 4) {
+            const int rows = std::min(4, hi - r0);
+            // Row j's crossings and edge parameters, left edge first: (xl, xr, tl, tr).
+            alignas(32) double c[4][4] = {};
+            int kl[4], kr[4];
+            for (int j = 0; j < rows; ++j) {
+                const int row = r0 + j;
+                // Edge k is active on rows [first, end). On a row of [lo, hi) exactly two are
+                // (edge k's rows are those between its end rows, and around a triangle every
+                // row lies between the rows of 0 or 2 of its edges): a < b, the first and second.
+                const int mask = static_cast<int>(first[0] <= row && row < end[0]) |
+                                 (static_cast<int>(first[1] <= row && row < end[1]) << 1) |
+                                 (static_cast<int>(first[2] <= row && row < end[2]) << 2);
+                const int a = (mask & 1) != 0 ? 0 : 1;
+                const int b = (mask & 4) != 0 ? 2 : 1;
+                const double y = static_cast<double>(row) + 0.5;
+                const __m256d num =
+                    (_mm256_set1_pd(y) - _mm256_set_pd(e[b].yk, e[a].yk, e[b].y0, e[a].y0)) *
+                    _mm256_set_pd(1.0, 1.0, e[b].dx, e[a].dx);
+                const __m256d quotient = num / _mm256_set_pd(e[b].dyk, e[a].dyk, e[b].dy, e[a].dy);
+                // (xa, xb, ta, tb): x0 added on the crossing lanes only (t + 0 could turn −0
+                // into +0).
+                const __m256d v = _mm256_blend_pd(
+                    quotient, quotient + _mm256_set_pd(e[b].x0, e[a].x0, e[b].x0, e[a].x0), 0b0011);
+                // walk_face_rows' order: by x, ties by edge (a < b); swapped without a branch.
+                const __m256d swapped = _mm256_permute_pd(v, 0b0101);
+                const __m256d greater = _mm256_cmp_pd(v, swapped, _CMP_GT_OQ);
+                _mm256_store_pd(c[j], _mm256_blendv_pd(v, swapped,
+                                                       _mm256_permute4x64_pd(greater, 0)));
+                const bool swap = (_mm256_movemask_pd(greater) & 1) != 0;
+                kl[j] = swap ? b : a;
+                kr[j] = a + b - kl[j];
+            }
+            const __m256d xl = _mm256_set_pd(c[3][0], c[2][0], c[1][0], c[0][0]);
+            const __m256d xr = _mm256_set_pd(c[3][1], c[2][1], c[1][1], c[0][1]);
+            const std::array<int, 4> ix0 = first_centres4(xl, width), ix1 = first_centres4(xr, width);
+            // shade_run's 1 / (xr − xl), four rows at once.
+            const __m256d w = xr - xl;
+            alignas(32) double inv[4];
+            _mm256_store_pd(inv, _mm256_and_pd(_mm256_cmp_pd(w, _mm256_setzero_pd(), _CMP_GT_OQ),
+                                               _mm256_set1_pd(1.0) / w));
+            double left_x[4], tl[4], tr[4];
+            for (int j = 0; j < 4; ++j) {
+                left_x[j] = c[j][0];
+                tl[j] = c[j][2];
+                tr[j] = c[j][3];
+            }
+            if (gouraud_or_flat) {
+                for (int j = 0; j < rows; ++j)
+                    if (ix0[j] < ix1[j])
+                        gouraud_or_flat_row(r0 + j, ix0[j], ix1[j], left_x[j], inv[j], zc[kl[j]],
+                                            zc[kl[j] == 2 ? 0 : kl[j] + 1], tl[j], zc[kr[j]],
+                                            zc[kr[j] == 2 ? 0 : kr[j] + 1], tr[j], gamma);
+                continue;
+            }
+            for (int j = 0; j < rows; ++j) {
+                if (ix0[j] >= ix1[j]) continue;
+                std::array<double, kMaxAttributes> al{}, ar{};
+                const auto at = [&](int k0, double t, std::array<double, kMaxAttributes>& out) {
+                    const int k1 = k0 == 2 ? 0 : k0 + 1;
+                    const double* a0 = attr + static_cast<std::size_t>(k0) * stride;
+                    const double* a1 = attr + static_cast<std::size_t>(k1) * stride;
+                    for (std::size_t i = 0; i < stride; ++i) out[i] = a0[i] + t * (a1[i] - a0[i]);
+                    return s[k0].z + t * (s[k1].z - s[k0].z);
+                };
+                const double zl = at(kl[j], tl[j], al);
+                const double zr = at(kr[j], tr[j], ar);
+                shade_pixels(r0 + j, ix0[j], ix1[j], left_x[j], inv[j], zl, zr, al, ar);
+            }
+        }
+        return true;
+    }
 
     /// The part of a quad starting at pixel i that Phong and Gouraud share: the clamped span
     /// parameter s and depth z of each lane (as the scalar loop computes them) and the lanes that
@@ -808,9 +1194,11 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
     const ScratchTrim trim{kept};
     World& world = kept.world;
     Team team(threads);
-    build_world(scene, team, world);
+    // Phong reads every drawn face's unit normal in the bands; the other shadings normalize
+    // in the face stage, and only the faces that need it.
+    build_world(scene, options.shading == Shading::kPhong, team, world);
     const std::size_t vertex_count = world.position.size();
-    const std::size_t face_count = world.face_normal.size();
+    const std::size_t face_count = world.face_newell.size();
     result.stats.vertices = static_cast<std::int64_t>(vertex_count);
     result.stats.faces = static_cast<std::int64_t>(face_count);
 
@@ -876,7 +1264,14 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
             return;
         }
         const std::size_t end = std::min(vertex_count, (c + 1) * kChunkVertices);
-        for (std::size_t v = c * kChunkVertices; v < end; ++v) {
+        std::size_t first_scalar = c * kChunkVertices;
+#if defined(SHADELAB_HAVE_AVX2_KERNEL)
+        if (has_avx2_cpu())
+            first_scalar = project_quads(clip_from_world, world.position.data(), world.normal.data(),
+                                         first_scalar, end, width_d, height_d, scene.height,
+                                         screen.data(), vertex_row.data(), inside.data());
+#endif
+        for (std::size_t v = first_scalar; v < end; ++v) {
             const glm::dvec4 cv = clip_from_world * glm::dvec4(world.position[v], 1.0);
             const bool in = cv.z + cv.w >= 0.0 && cv.w - cv.z >= 0.0;
             // Bit 0: inside near/far; bit 1: a normal of its own (the face stage reads this
@@ -943,6 +1338,15 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
         Contour outline;
         const std::size_t end = std::min(face_count, (c + 1) * kChunkFaces);
         chunk.faces.reserve(end - c * kChunkFaces);
+        // Flat faces are lit after the loop, four at a time where the CPU allows: at the
+        // centroid (the mean of the face's vertices) with the unit face normal.
+        const auto light_flat = [&](std::size_t f, std::uint32_t k_begin, std::uint32_t k_end) {
+            glm::dvec3 centroid(0.0);
+            for (std::uint32_t k = k_begin; k < k_end; ++k) centroid += world.position[world.indices[k]];
+            centroid /= static_cast<double>(k_end - k_begin);
+            flat_point.push_back(centroid);
+            flat_normal.push_back(unit_face_normal(world.face_newell[f]));
+        };
         for (std::size_t f = c * kChunkFaces; f < end; ++f) {
             // Poll often enough that a deadline stops even a scene of huge seed-filled faces.
             if ((options.fill == FaceFill::kSeed || (f & 255u) == 0) && control.canceled()) {
@@ -951,8 +1355,7 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
             }
             ScreenFace out;
             out.face = static_cast<std::uint32_t>(f);
-            const glm::dvec3& nf = world.face_normal[f];
-            if (nf == glm::dvec3(0.0)) {
+            if (degenerate_newell(world.face_newell[f])) {
                 ++chunk.stats.faces_degenerate;
                 continue;
             }
@@ -960,18 +1363,47 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
             const std::uint32_t k_begin = world.face_offsets[f], k_end = world.face_offsets[f + 1];
             const std::uint32_t n_in = k_end - k_begin;
             bool all_inside = true, own_normals = true;
-            glm::dvec3 centroid(0.0);
             std::uint8_t all_flags = kInside | kOwnNormal;
-            for (std::uint32_t k = k_begin; k < k_end; ++k) {
-                const std::uint32_t v = world.indices[k];
-                all_flags &= inside[v];
-                if (flat) centroid += world.position[v];  // only flat shading lights it
-            }
+            for (std::uint32_t k = k_begin; k < k_end; ++k) all_flags &= inside[world.indices[k]];
             all_inside = (all_flags & kInside) != 0;
             own_normals = (all_flags & kOwnNormal) != 0;
-            if (flat) centroid /= static_cast<double>(n_in);
             // Local vertices when the face is cut, or when a corner is lit with the face normal.
             const bool local = !all_inside || (!own_normals && stride > 0);
+            // The unit face normal where something reads it: local corners here, flat lighting
+            // below (drawn faces only), Phong's bands (normalized for every face beforehand).
+            glm::dvec3 nf(0.0);
+            if (phong || (local && !own_normals)) nf = phong ? world.face_normal[f]
+                                                              : unit_face_normal(world.face_newell[f]);
+            if (!local && n_in == 3 && options.fill == FaceFill::kParity) {
+                // The usual face, an indexed triangle: the loops below unrolled (the same
+                // operations in the same order), unless a y is NaN (then they decide).
+                const std::uint32_t* idx = world.indices.data() + k_begin;
+                const glm::dvec3& a = screen[idx[0]];
+                const glm::dvec3& b = screen[idx[1]];
+                const glm::dvec3& d = screen[idx[2]];
+                if (!(a.y != a.y || b.y != b.y || d.y != d.y)) {
+                    double area2 = 0.0;
+                    area2 -= a.x * b.y - b.x * a.y;
+                    area2 -= b.x * d.y - d.x * b.y;
+                    area2 -= d.x * a.y - a.x * d.y;
+                    if (options.cull_backfaces && area2 < 0.0) {
+                        ++chunk.stats.faces_culled;
+                        continue;
+                    }
+                    ++chunk.stats.faces_drawn;
+                    if (flat) light_flat(f, k_begin, k_end);
+                    const int r0 = vertex_row[idx[0]], r1 = vertex_row[idx[1]], r2 = vertex_row[idx[2]];
+                    ScreenFace& kept_face = chunk.faces.emplace_back();
+                    kept_face.face = static_cast<std::uint32_t>(f);
+                    kept_face.chunk = ScreenFace::kIndexed;
+                    kept_face.first = k_begin;
+                    kept_face.count = 3;
+                    kept_face.row_lo = std::min(std::min(std::min(scene.height, r0), r1), r2);
+                    kept_face.row_hi = std::max(std::max(std::max(0, r0), r1), r2);
+                    kept_face.material = world.face_material[f];
+                    continue;
+                }
+            }
             bool clipped = false;
             projected.clear();
             polygon.clear();
@@ -1049,11 +1481,7 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
             ++chunk.stats.faces_drawn;
             out.count = static_cast<std::uint32_t>(n);
             out.material = world.face_material[f];
-            if (flat) {
-                // Lit after the loop, four faces at a time where the CPU allows.
-                flat_point.push_back(centroid);
-                flat_normal.push_back(nf);
-            }
+            if (flat) light_flat(f, k_begin, k_end);
             // Rows j whose centre j + 0.5 lies in [y_min, y_max), by the fill's own rule: every
             // edge's rows are among them (binning only has to be conservative; the fill decides
             // the exact rows), and a face is not binned into a band its rows do not reach.
@@ -1155,29 +1583,29 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
     // ---- Bin faces into bands of rows, in scene order -------------------------------------
     const int band_count = (scene.height + kBandRows - 1) / kBandRows;
     result.stats.bands = band_count;
-    // Drawn faces in scene order: chunk by chunk. A bin lists ordinals into this order.
-    std::vector<const ScreenFace*>& drawn = kept.drawn;
-    drawn.clear();
-    drawn.reserve(static_cast<std::size_t>(result.stats.faces_drawn));
-    for (const Chunk& c : chunks)
-        for (const ScreenFace& face : c.faces) drawn.push_back(&face);
+    // Drawn faces in scene order: chunk by chunk.
     std::vector<std::uint32_t> bin_size(static_cast<std::size_t>(band_count) + 1, 0);
-    for (const ScreenFace* face : drawn) {
-        if (face->row_lo >= face->row_hi) continue;
-        for (int b = face->row_lo / kBandRows; b <= (face->row_hi - 1) / kBandRows; ++b)
-            ++bin_size[static_cast<std::size_t>(b) + 1];
-    }
+    for (const Chunk& c : chunks)
+        for (const ScreenFace& face : c.faces) {
+            if (face.row_lo >= face.row_hi) continue;
+            for (int b = face.row_lo / kBandRows; b <= (face.row_hi - 1) / kBandRows; ++b)
+                ++bin_size[static_cast<std::size_t>(b) + 1];
+        }
     for (std::size_t b = 1; b < bin_size.size(); ++b) bin_size[b] += bin_size[b - 1];
-    std::vector<std::uint32_t>& bin_faces = kept.bin_faces;
-    bin_faces.resize(bin_size.back());
+    std::vector<BinEntry>& bins = kept.bins;
+    bins.resize(bin_size.back());
     {
         std::vector<std::uint32_t> fill_at(bin_size.begin(), bin_size.end() - 1);
-        for (std::size_t i = 0; i < drawn.size(); ++i) {
-            const ScreenFace* face = drawn[i];
-            if (face->row_lo >= face->row_hi) continue;
-            for (int b = face->row_lo / kBandRows; b <= (face->row_hi - 1) / kBandRows; ++b)
-                bin_faces[fill_at[static_cast<std::size_t>(b)]++] = static_cast<std::uint32_t>(i);
-        }
+        for (const Chunk& c : chunks)
+            for (const ScreenFace& face : c.faces) {
+                if (face.row_lo >= face.row_hi) continue;
+                BinEntry entry;
+                entry.face = &face;
+                if (face.count == 3 && face.chunk == ScreenFace::kIndexed)
+                    for (int k = 0; k < 3; ++k) entry.v[k] = world.indices[face.first + k];
+                for (int b = face.row_lo / kBandRows; b <= (face.row_hi - 1) / kBandRows; ++b)
+                    bins[fill_at[static_cast<std::size_t>(b)]++] = entry;
+            }
     }
 
     // ---- Fill the bands ------------------------------------------------------------------
@@ -1196,14 +1624,44 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
         shader.begin_band(y0, y1);
         std::vector<Contour> contours(1);
         std::vector<EdgeCrossing> crossings;
+#if defined(SHADELAB_HAVE_AVX2_KERNEL)
+        const bool triangles = options.fill == FaceFill::kParity && FaceShader::has_avx2();
+#endif
         for (std::uint32_t i = bin_size[b]; i < bin_size[b + 1]; ++i) {
             // A band of a huge scene can hold millions of faces: poll every 256.
             if ((i & 255u) == 0 && control.canceled()) {
                 canceled = true;
                 return;
             }
-            const ScreenFace& face = *drawn[bin_faces[i]];
-            shader.begin_face(face, world.face_normal[face.face]);
+            const BinEntry& entry = bins[i];
+            const ScreenFace& face = *entry.face;
+#if defined(SHADELAB_HAVE_AVX2_KERNEL)
+            // The usual face, an indexed triangle: its vertices gathered into fixed arrays.
+            if (triangles && entry.v[0] != BinEntry::kNotTriangle) {
+                shader.begin_triangle(face, phong ? world.face_normal[face.face] : glm::dvec3(0.0));
+                glm::dvec3 ts[3];
+                int tr[3];
+                double ta[3 * kMaxAttributes];
+                for (std::uint32_t k = 0; k < 3; ++k) {
+                    const std::uint32_t v = entry.v[k];
+                    ts[k] = screen[v];
+                    tr[k] = vertex_row[v];
+                    if (gouraud) {
+                        ta[3 * k] = vertex_color[v].r;
+                        ta[3 * k + 1] = vertex_color[v].g;
+                        ta[3 * k + 2] = vertex_color[v].b;
+                    } else if (phong) {
+                        const glm::dvec3& p = world.position[v];
+                        const glm::dvec3& nv = world.normal[v];
+                        double* a = ta + 6 * k;
+                        a[0] = p.x, a[1] = p.y, a[2] = p.z, a[3] = nv.x, a[4] = nv.y, a[5] = nv.z;
+                    }
+                }
+                if (shader.triangle(ts, tr, ta, scene.width)) continue;
+            }
+#endif
+            // Only Phong reads the face normal (its zero-normal fallback).
+            shader.begin_face(face, phong ? world.face_normal[face.face] : glm::dvec3(0.0));
             // Gather the face's vertices.
             std::vector<glm::dvec3>& fs = shader.screen();
             std::vector<int>& fr = shader.rows();
@@ -1234,6 +1692,11 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
                             face.count * stride, fa.begin());
             }
             if (options.fill == FaceFill::kParity) {
+#if defined(SHADELAB_HAVE_AVX2_KERNEL)
+                if (triangles && face.count == 3 &&
+                    shader.triangle(fs.data(), fr.data(), fa.data(), scene.width))
+                    continue;
+#endif
                 if (face.count <= kMaxFaceRowEdges) {
                     walk_face_rows(fs, fr.data(), scene.width, scene.height, y0, y1,
                                    [&](int y, int x0, int x1, const EdgeCrossing& l,

@@ -1627,6 +1627,21 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
 #if defined(SHADELAB_HAVE_AVX2_KERNEL)
         const bool triangles = options.fill == FaceFill::kParity && FaceShader::has_avx2();
 #endif
+        // Vertex v as the face's k-th: screen position, first row, and the attributes the
+        // shading interpolates (colour for Gouraud, position and normal for Phong).
+        auto gather = [&](std::uint32_t v, std::uint32_t k, glm::dvec3* s, int* r, double* attr) {
+            s[k] = screen[v];
+            r[k] = vertex_row[v];
+            if (gouraud) {
+                double* a = attr + 3 * k;
+                a[0] = vertex_color[v].r, a[1] = vertex_color[v].g, a[2] = vertex_color[v].b;
+            } else if (phong) {
+                const glm::dvec3& p = world.position[v];
+                const glm::dvec3& nv = world.normal[v];
+                double* a = attr + 6 * k;
+                a[0] = p.x, a[1] = p.y, a[2] = p.z, a[3] = nv.x, a[4] = nv.y, a[5] = nv.z;
+            }
+        };
         for (std::uint32_t i = bin_size[b]; i < bin_size[b + 1]; ++i) {
             // A band of a huge scene can hold millions of faces: poll every 256.
             if ((i & 255u) == 0 && control.canceled()) {
@@ -1642,21 +1657,7 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
                 glm::dvec3 ts[3];
                 int tr[3];
                 double ta[3 * kMaxAttributes];
-                for (std::uint32_t k = 0; k < 3; ++k) {
-                    const std::uint32_t v = entry.v[k];
-                    ts[k] = screen[v];
-                    tr[k] = vertex_row[v];
-                    if (gouraud) {
-                        ta[3 * k] = vertex_color[v].r;
-                        ta[3 * k + 1] = vertex_color[v].g;
-                        ta[3 * k + 2] = vertex_color[v].b;
-                    } else if (phong) {
-                        const glm::dvec3& p = world.position[v];
-                        const glm::dvec3& nv = world.normal[v];
-                        double* a = ta + 6 * k;
-                        a[0] = p.x, a[1] = p.y, a[2] = p.z, a[3] = nv.x, a[4] = nv.y, a[5] = nv.z;
-                    }
-                }
+                for (std::uint32_t k = 0; k < 3; ++k) gather(entry.v[k], k, ts, tr, ta);
                 if (shader.triangle(ts, tr, ta, scene.width)) continue;
             }
 #endif
@@ -1667,21 +1668,8 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
             std::vector<int>& fr = shader.rows();
             std::vector<double>& fa = shader.attr();
             if (face.chunk == ScreenFace::kIndexed) {
-                for (std::uint32_t k = 0; k < face.count; ++k) {
-                    const std::uint32_t v = world.indices[face.first + k];
-                    fs[k] = screen[v];
-                    fr[k] = vertex_row[v];
-                    if (gouraud) {
-                        fa[3 * k] = vertex_color[v].r;
-                        fa[3 * k + 1] = vertex_color[v].g;
-                        fa[3 * k + 2] = vertex_color[v].b;
-                    } else if (phong) {
-                        const glm::dvec3& p = world.position[v];
-                        const glm::dvec3& nv = world.normal[v];
-                        double* a = fa.data() + 6 * k;
-                        a[0] = p.x, a[1] = p.y, a[2] = p.z, a[3] = nv.x, a[4] = nv.y, a[5] = nv.z;
-                    }
-                }
+                for (std::uint32_t k = 0; k < face.count; ++k)
+                    gather(world.indices[face.first + k], k, fs.data(), fr.data(), fa.data());
             } else {
                 const Chunk& chunk = chunks[face.chunk];
                 std::copy_n(chunk.screen.begin() + face.first, face.count, fs.begin());

@@ -117,8 +117,10 @@ TEST_F(Integration, CheckAcceptsTheServicesOwnAnswerAndRefusesATransposedOne) {
 TEST_F(Integration, RotationProblemsAreSolvableThroughTransform) {
     const Reply set = client_.get("/v1/problems/rotation?variant=1");
     ASSERT_EQ(set.status, 200) << set.body;
-    ASSERT_FALSE(set.json()["problems"].empty());
-    for (const auto& p : set.json()["problems"]) {
+    // One parsed document: a range-for over a member of the temporary json() would dangle.
+    const auto problems = set.json()["problems"];
+    ASSERT_FALSE(problems.empty());
+    for (const auto& p : problems) {
         const Reply r = client_.post("/v1/transform", p["request"].dump());
         EXPECT_EQ(r.status, 200) << p["id"] << " " << r.body;
     }

@@ -774,25 +774,14 @@ public:
                                             static_cast<std::size_t>(frame_.width);
         std::uint8_t* rgb = image_.rgb.data() +
                             static_cast<std::size_t>(y) * static_cast<std::size_t>(frame_.width) * 3;
-        std::int64_t shaded = 0;
         if (frame_.options->shading == Shading::kFlat) {
             const Rgb8 c = face_->flat;
             if (x1 <= frame_.width - 3) {
                 masked_quads(x0, x1, xl, inv_width, zl, dz, left, right - left, depth, rgb);
                 return;
             }
-            for (int i = x0; i < x1; ++i) {
-                const double s = std::clamp((i + 0.5 - xl) * inv_width, 0.0, 1.0);
-                const double z = zl + s * dz;
-                if (!(z < depth[i])) continue;
-                depth[i] = z;
-                ++shaded;
-                std::uint8_t* px = rgb + static_cast<std::size_t>(i) * 3;
-                px[0] = c[0];
-                px[1] = c[1];
-                px[2] = c[2];
-            }
-            shaded_ += shaded;
+            shaded_ += scalar_pixels(x0, x1, xl, inv_width, zl, dz, depth, rgb,
+                                     [c](double) { return c; });
             return;
         }
         if (gamma == 1.0 && x1 <= frame_.width - 3) {
@@ -806,20 +795,32 @@ public:
             return;
         }
         const double a0 = lv[1], a1 = lv[2], a2 = lv[3], d0 = dv[1], d1 = dv[2], d2 = dv[3];
+        shaded_ += scalar_pixels(x0, x1, xl, inv_width, zl, dz, depth, rgb, [&](double s) {
+            return Rgb8{q(a0 + s * d0, gamma), q(a1 + s * d1, gamma), q(a2 + s * d2, gamma)};
+        });
+    }
+
+    /// The pixels x0..x1 of a row one at a time: span parameter s of each pixel centre, depth
+    /// test, then color(s). Returns the pixels shaded. (The short or last-columns spans of
+    /// gouraud_or_flat_row.)
+    template <class Color>
+    __attribute__((always_inline)) static std::int64_t scalar_pixels(
+        int x0, int x1, double xl, double inv_width, double zl, double dz, double* depth,
+        std::uint8_t* rgb, Color color) {
+        std::int64_t shaded = 0;
         for (int i = x0; i < x1; ++i) {
             const double s = std::clamp((i + 0.5 - xl) * inv_width, 0.0, 1.0);
             const double z = zl + s * dz;
             if (!(z < depth[i])) continue;
             depth[i] = z;
             ++shaded;
+            const Rgb8 c = color(s);
             std::uint8_t* px = rgb + static_cast<std::size_t>(i) * 3;
-            const std::uint8_t c0 = q(a0 + s * d0, gamma), c1 = q(a1 + s * d1, gamma),
-                               c2 = q(a2 + s * d2, gamma);
-            px[0] = c0;
-            px[1] = c1;
-            px[2] = c2;
+            px[0] = c[0];
+            px[1] = c[1];
+            px[2] = c[2];
         }
-        shaded_ += shaded;
+        return shaded;
     }
 
     /// walk_face_rows + span() of a triangle (the band's usual face) in this band, the same

@@ -21,31 +21,17 @@ void JsonWriter::before_value() {
     }
 }
 
-JsonWriter& JsonWriter::begin_object() {
+JsonWriter& JsonWriter::open(char bracket) {
     before_value();
-    out_ += '{';
+    out_ += bracket;
     first_.push_back(true);
     return *this;
 }
 
-JsonWriter& JsonWriter::end_object() {
+JsonWriter& JsonWriter::close(char bracket) {
     SHADELAB_DCHECK(!first_.empty() && !after_key_);
     first_.pop_back();
-    out_ += '}';
-    return *this;
-}
-
-JsonWriter& JsonWriter::begin_array() {
-    before_value();
-    out_ += '[';
-    first_.push_back(true);
-    return *this;
-}
-
-JsonWriter& JsonWriter::end_array() {
-    SHADELAB_DCHECK(!first_.empty() && !after_key_);
-    first_.pop_back();
-    out_ += ']';
+    out_ += bracket;
     return *this;
 }
 

@@ -22,10 +22,10 @@ class JsonWriter {
   public:
     JsonWriter() { out_.reserve(4096); }
 
-    JsonWriter& begin_object();
-    JsonWriter& end_object();
-    JsonWriter& begin_array();
-    JsonWriter& end_array();
+    JsonWriter& begin_object() { return open('{'); }
+    JsonWriter& end_object() { return close('}'); }
+    JsonWriter& begin_array() { return open('['); }
+    JsonWriter& end_array() { return close(']'); }
     /// The key of the next value of the current object.
     JsonWriter& key(std::string_view name);
 
@@ -44,6 +44,8 @@ class JsonWriter {
     [[nodiscard]] std::string take() && { return std::move(out_); }
 
   private:
+    JsonWriter& open(char bracket);
+    JsonWriter& close(char bracket);
     void before_value();
     void write_string(std::string_view s);
 

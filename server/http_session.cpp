@@ -157,11 +157,11 @@ void HttpSession::on_header(beast::error_code ec) {
     if (beast::iequals(req[http::field::expect], "100-continue")) {
         auto cont = std::make_shared<http::response<http::empty_body>>(http::status::continue_,
                                                                        version_);
-        stream_.expires_after(app_.config.write_timeout);
+        arm_timer(app_.config.write_timeout);
         http::async_write(stream_, *cont,
                           [self = shared_from_this(), cont](beast::error_code wec, std::size_t) {
-                              self->stream_.expires_never();
-                              if (wec)
+                              self->disarm_timer();
+                              if (wec || self->timer_fired_)
                                   return self->close_socket();
                               self->read_body();
                           });

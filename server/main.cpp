@@ -29,7 +29,8 @@ namespace {
 void tune_allocator() {
 #if defined(__GLIBC__)
     const char* tunables = std::getenv("GLIBC_TUNABLES");
-    if (tunables != nullptr && std::string_view(tunables).find("glibc.malloc.") != std::string_view::npos)
+    if (tunables != nullptr &&
+        std::string_view(tunables).find("glibc.malloc.") != std::string_view::npos)
         return;
     mallopt(M_MMAP_THRESHOLD, 16 << 20);
     mallopt(M_TRIM_THRESHOLD, 64 << 20);

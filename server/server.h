@@ -1,9 +1,8 @@
 #pragma once
 /// \file
 /// The HTTP service as one object: I/O threads (one event loop each) running the listener and
-/// sessions, the worker
-/// pool behind the work queue, the job sweeper, and the drain on shutdown. Tests run it
-/// in-process on an ephemeral port; `shadelab serve` runs it until SIGTERM/SIGINT.
+/// sessions, the worker pool behind the work queue, the job sweeper, and the drain on shutdown.
+/// Tests run it in-process on an ephemeral port; `shadelab serve` runs it until SIGTERM/SIGINT.
 
 #include <chrono>
 #include <cstdint>

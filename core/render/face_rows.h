@@ -173,10 +173,6 @@ void walk_face_rows(std::span<const glm::dvec3> screen, const int* vertex_row, i
     }
 }
 
-}  // namespace shadelab::core
-
-namespace shadelab::core {
-
 /// Calls emit(y, x0, x1, left, right) for each span of the parity fill of the polygon `screen`
 /// (x, y in pixels; z ignored) on a width x height canvas, for rows y in [y0, y1) only.
 /// Precondition: screen.size() <= kMaxFaceRowEdges.
@@ -184,7 +180,8 @@ template <class Emit>
 void walk_face_rows(std::span<const glm::dvec3> screen, int width, int height, int y0, int y1,
                     Emit&& emit) {
     int vertex_row[kMaxFaceRowEdges];
-    for (std::size_t k = 0; k < screen.size(); ++k) vertex_row[k] = vertex_first_row(screen[k], height);
+    for (std::size_t k = 0; k < screen.size(); ++k)
+        vertex_row[k] = vertex_first_row(screen[k], height);
     walk_face_rows(screen, vertex_row, width, height, y0, y1, std::forward<Emit>(emit));
 }
 

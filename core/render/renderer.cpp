@@ -327,7 +327,7 @@ struct Scratch {
     World world;
     std::vector<glm::dvec3> screen;
     std::vector<int> vertex_row;  ///< vertex_first_row of each screen vertex
-    std::vector<std::uint8_t> inside;
+    std::vector<std::uint8_t> vertex_flags;  ///< kInside | kOwnNormal of each vertex
     std::vector<glm::dvec3> vertex_color;
     std::vector<std::uint32_t> material_of_vertex;
     std::vector<Chunk> chunks;
@@ -343,7 +343,7 @@ struct Scratch {
                          material_of_vertex.capacity()) * sizeof(std::uint32_t) +
                         bins.capacity() * sizeof(BinEntry) +
                         (screen.capacity() + vertex_color.capacity()) * sizeof(glm::dvec3) +
-                        inside.capacity();
+                        vertex_flags.capacity();
         for (const Chunk& c : chunks)
             n += c.faces.capacity() * sizeof(ScreenFace) + c.screen.capacity() * sizeof(glm::dvec3) +
                  c.attr.capacity() * sizeof(double) + c.spans.capacity() * sizeof(RowSpan);
@@ -672,6 +672,15 @@ public:
 #if defined(SHADELAB_HAVE_AVX2_KERNEL)
     static bool has_avx2() { return has_avx2_cpu(); }
 
+    /// q(v, 1.0) on four lanes: 0 where !(v > 0), 255 where v >= 1, else trunc(255·v + 0.5).
+    __attribute__((target("avx2"), always_inline)) static inline __m128i quantize4(__m256d v) {
+        const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+        const __m256d top = IlluminationKernel::select4(_mm256_cmp_pd(v, one, _CMP_GE_OQ),
+                                                        _mm256_set1_pd(255.0), 255.0 * v + 0.5);
+        return _mm256_cvttpd_epi32(
+            IlluminationKernel::select4(_mm256_cmp_pd(zero, v, _CMP_LT_OQ), top, zero));
+    }
+
     /// The byte mask of the pixels of a quad set in a four-bit lane mask (RGB, 3 bytes each).
     static constexpr std::array<std::array<std::uint8_t, 16>, 16> kPixelBytes = [] {
         std::array<std::array<std::uint8_t, 16>, 16> m{};
@@ -685,7 +694,7 @@ public:
 
     /// Gouraud (gamma 1) or flat pixels [x0, x1) of a row, four at a time without a branch per
     /// pixel: per lane the scalar loop's s, z, depth test, colour a + s·da (Gouraud; lanes 1-3
-    /// of `a` / `da`, lane 0 being z) and q(v, 1.0) (store_quad's), written through masks: depth
+    /// of `a` / `da`, lane 0 being z) and q(v, 1.0) (quantize4), written through masks: depth
     /// by a masked store, the 12 bytes of the quad's pixels by reading them and blending in the
     /// nearer lanes. Precondition: x1 + 3 <= width, so the 12 bytes of every quad lie in the
     /// row (a row belongs to one band, so no other thread writes them).
@@ -728,14 +737,7 @@ public:
             _mm256_maskstore_pd(depth + i, _mm256_castpd_si256(nearer), z);
             if (!flat) {
                 __m128i q[3];
-                for (int j = 0; j < 3; ++j) {
-                    const __m256d c = av[j + 1] + s * dv[j + 1];
-                    const __m256d scaled = 255.0 * c + 0.5;
-                    const __m256d top = IlluminationKernel::select4(
-                        _mm256_cmp_pd(c, one, _CMP_GE_OQ), _mm256_set1_pd(255.0), scaled);
-                    q[j] = _mm256_cvttpd_epi32(
-                        IlluminationKernel::select4(_mm256_cmp_pd(zero, c, _CMP_LT_OQ), top, zero));
-                }
+                for (int j = 0; j < 3; ++j) q[j] = quantize4(av[j + 1] + s * dv[j + 1]);
                 // r0..r3 g0..g3 b0..b3 as bytes, then interleaved to r0 g0 b0 r1 g1 b1 ...
                 const __m128i packed = _mm_packus_epi16(_mm_packus_epi32(q[0], q[1]),
                                                         _mm_packus_epi32(q[2], q[2]));
@@ -1034,16 +1036,8 @@ public:
                                                     std::uint8_t* rgb, double gamma) {
         alignas(16) std::int32_t quantized[3][4];
         if (gamma == 1.0) {
-            // q(v, 1.0): 0 where !(v > 0), 255 where v >= 1, else trunc(255·v + 0.5).
-            const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
-            for (int j = 0; j < 3; ++j) {
-                const __m256d scaled = 255.0 * c[j] + 0.5;
-                const __m256d top = IlluminationKernel::select4(
-                    _mm256_cmp_pd(c[j], one, _CMP_GE_OQ), _mm256_set1_pd(255.0), scaled);
-                const __m256d v =
-                    IlluminationKernel::select4(_mm256_cmp_pd(zero, c[j], _CMP_LT_OQ), top, zero);
-                _mm_store_si128(reinterpret_cast<__m128i*>(quantized[j]), _mm256_cvttpd_epi32(v));
-            }
+            for (int j = 0; j < 3; ++j)
+                _mm_store_si128(reinterpret_cast<__m128i*>(quantized[j]), quantize4(c[j]));
         } else {
             for (int j = 0; j < 3; ++j) {
                 alignas(32) double lanes[4];
@@ -1238,8 +1232,8 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
     screen.resize(vertex_count);
     std::vector<int>& vertex_row = kept.vertex_row;
     vertex_row.resize(vertex_count);
-    std::vector<std::uint8_t>& inside = kept.inside;
-    inside.resize(vertex_count);
+    std::vector<std::uint8_t>& vertex_flags = kept.vertex_flags;
+    vertex_flags.resize(vertex_count);
     const bool gouraud = options.shading == Shading::kGouraud;
     const bool phong = options.shading == Shading::kPhong;
     const bool flat = options.shading == Shading::kFlat;
@@ -1270,14 +1264,13 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
         if (has_avx2_cpu())
             first_scalar = project_quads(clip_from_world, world.position.data(), world.normal.data(),
                                          first_scalar, end, width_d, height_d, scene.height,
-                                         screen.data(), vertex_row.data(), inside.data());
+                                         screen.data(), vertex_row.data(), vertex_flags.data());
 #endif
         for (std::size_t v = first_scalar; v < end; ++v) {
             const glm::dvec4 cv = clip_from_world * glm::dvec4(world.position[v], 1.0);
             const bool in = cv.z + cv.w >= 0.0 && cv.w - cv.z >= 0.0;
-            // Bit 0: inside near/far; bit 1: a normal of its own (the face stage reads this
-            // byte instead of the vertex's normal).
-            inside[v] = static_cast<std::uint8_t>((in ? kInside : 0) |
+            // The face stage reads this byte instead of the vertex and its normal.
+            vertex_flags[v] = static_cast<std::uint8_t>((in ? kInside : 0) |
                                                   (world.normal[v] != glm::dvec3(0.0) ? kOwnNormal : 0));
             if (in) {
                 const double inv_w = 1.0 / cv.w;
@@ -1363,11 +1356,11 @@ Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
             const IlluminationKernel& kernel = frame.kernels[world.face_material[f]];
             const std::uint32_t k_begin = world.face_offsets[f], k_end = world.face_offsets[f + 1];
             const std::uint32_t n_in = k_end - k_begin;
-            bool all_inside = true, own_normals = true;
             std::uint8_t all_flags = kInside | kOwnNormal;
-            for (std::uint32_t k = k_begin; k < k_end; ++k) all_flags &= inside[world.indices[k]];
-            all_inside = (all_flags & kInside) != 0;
-            own_normals = (all_flags & kOwnNormal) != 0;
+            for (std::uint32_t k = k_begin; k < k_end; ++k)
+                all_flags &= vertex_flags[world.indices[k]];
+            const bool all_inside = (all_flags & kInside) != 0;
+            const bool own_normals = (all_flags & kOwnNormal) != 0;
             // Local vertices when the face is cut, or when a corner is lit with the face normal.
             const bool local = !all_inside || (!own_normals && stride > 0);
             // The unit face normal where something reads it: local corners here, flat lighting

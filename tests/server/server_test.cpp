@@ -313,7 +313,7 @@ TEST_F(ServerTest, SilentConnectionIsClosedAfterIdleTimeout) {
 }
 
 // The session's one timer is moved only when a phase needs an earlier deadline: after a request
-// (header phase, 300 ms) the timer still wakes at the old header deadline, and must then wait on
+// (header phase, 100 ms) the timer still wakes at the old header deadline, and must then wait on
 // for the idle timeout instead of closing the connection early.
 TEST_F(ServerTest, IdleTimeoutCountsFromTheLastAnswerNotFromAnEarlierPhase) {
     ServerConfig c = gated_config(gate_);

@@ -52,6 +52,15 @@ Problem canceled_problem() {
     return p;
 }
 
+std::expected<Output, Problem> Task::run_on_reference(const core::Image8& /*reference*/,
+                                                      core::RunControl& /*control*/) const {
+    Problem p;
+    p.status = 500;
+    p.title = "Internal Server Error";
+    p.detail = "this task has no reference step";
+    return std::unexpected(p);
+}
+
 std::string_view renderer_version() { return SHADELAB_VERSION; }
 
 std::string etag_for(Kind kind, const nlohmann::json& body) {

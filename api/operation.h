@@ -61,6 +61,14 @@ public:
     [[nodiscard]] virtual std::expected<Output, Problem> run(core::RunControl& control) const = 0;
     /// Pixels of the output canvas (0 for JSON results), for metrics.
     [[nodiscard]] virtual std::int64_t pixels() const { return 0; }
+    /// A task whose run renders a reference image first (compare): that step as a Task of its
+    /// own, so that a cached reference can stand in for it; nullptr for the others.
+    [[nodiscard]] virtual const Task* reference_task() const { return nullptr; }
+    /// The rest of run() given the reference's image (the output of reference_task(), PNG-
+    /// decoded or not: the same pixels give the same result). A 500 problem for tasks without
+    /// a reference step.
+    [[nodiscard]] virtual std::expected<Output, Problem> run_on_reference(
+        const core::Image8& reference, core::RunControl& control) const;
 };
 
 using Prepared = std::expected<std::unique_ptr<Task>, Problem>;

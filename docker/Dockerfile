@@ -1,22 +1,39 @@
-# shadelab container: build and test in the builder, run on a slim Debian image as a non-root user.
-# Packages come from the same script as the README's commands, so the two never drift.
+# shadelab container: the builder compiles the one binary that ships (no tests, no benchmarks:
+# CI runs those); the runtime is debian:12-slim with only the shared libraries that binary loads
+# (ldd), copied from the builder, and a non-root user. scripts/container.sh builds and checks it
+# with podman (docker works the same):
 #   docker build -f docker/Dockerfile -t shadelab .
 #   docker run -p 8080:8080 shadelab
 FROM debian:12 AS build
 WORKDIR /src
 COPY scripts/install-deps.sh scripts/
-RUN scripts/install-deps.sh
-COPY . .
-RUN scripts/test.sh && scripts/build.sh release shadelab
+RUN scripts/install-deps.sh --ship
+COPY CMakeLists.txt CMakePresets.json ./
+COPY cmake cmake
+COPY core core
+COPY api api
+COPY server server
+COPY bench/load/beast_hello.cpp bench/load/
+RUN cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DSHADELAB_BUILD_TESTS=OFF \
+    && cmake --build build --target shadelab --parallel "$(nproc)" \
+    && strip build/server/shadelab
+# The libraries the binary loads and nothing else (OpenImageIO's packages would bring OpenCV's
+# and FFmpeg's whole runtime, data and plugins with them): the ldd closure, minus what the slim
+# base image has already.
+RUN mkdir -p /rootfs/usr/local/bin && cp build/server/shadelab /rootfs/usr/local/bin/ \
+    && ldd build/server/shadelab | awk '/=> \// { print $3 }' | while read -r lib; do \
+         case "$lib" in */libc.so.*|*/libm.so.*|*/libstdc++.so.*|*/libgcc_s.so.*) continue;; esac; \
+         cp -L --parents "$lib" /rootfs/; \
+       done
 
 FROM debian:12-slim AS runtime
-COPY scripts/install-deps.sh /tmp/install-deps.sh
-RUN /tmp/install-deps.sh --runtime && rm -rf /var/lib/apt/lists/* /tmp/install-deps.sh \
-    && useradd --system --uid 10001 --no-create-home shadelab
-COPY --from=build /src/build/release/server/shadelab /usr/local/bin/shadelab
-USER shadelab
+COPY --from=build /rootfs/ /
+RUN ldconfig && useradd --system --uid 10001 --no-create-home shadelab \
+    && /usr/local/bin/shadelab --version
+USER 10001
 ENV SHADELAB_HOST=0.0.0.0 SHADELAB_PORT=8080
 EXPOSE 8080
+# No curl in the image: bash's /dev/tcp asks /healthz.
 HEALTHCHECK --interval=10s --timeout=3s --start-period=5s --retries=3 \
-    CMD curl -fsS http://127.0.0.1:8080/healthz || exit 1
+    CMD ["bash", "-c", "exec 3<>/dev/tcp/127.0.0.1/8080 && printf 'GET /healthz HTTP/1.0\\r\\n\\r\\n' >&3 && head -n1 <&3 | grep -q ' 200 '"]
 ENTRYPOINT ["/usr/local/bin/shadelab", "serve"]

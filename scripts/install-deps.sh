@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Installs the Debian packages shadelab needs to build, test and benchmark.
 # Idempotent: runs `apt-get update` and `apt-get install` only when something is missing.
-# Usage: scripts/install-deps.sh [--runtime]   (--runtime: only what the server binary needs)
+# Usage: scripts/install-deps.sh [--runtime | --ship]
+#   --runtime: only what the server binary needs at run time
+#   --ship:    only what building the server binary needs (the container's builder stage)
 set -euo pipefail
 
 build_pkgs=(
@@ -11,16 +13,22 @@ build_pkgs=(
   libopenimageio-dev
   libglm-dev
   libcli11-dev
+  libhiredis-dev          # the Redis job backend and cache tier (--redis)
   libgtest-dev libgmock-dev
   libbenchmark-dev
   libosmesa6-dev          # optional: the render benchmark draws the same mesh with Mesa (llvmpipe)
   python3 curl wrk
+  redis-server nginx      # the loopback fleet test (tests/fleet/)
   clang-16 libclang-rt-16-dev   # libFuzzer + ASan/UBSan for fuzz/ (clang 14 cannot compile <expected>)
 )
-runtime_pkgs=(libopenimageio2.4 ca-certificates curl)
+runtime_pkgs=(libopenimageio2.4 libhiredis0.14 ca-certificates curl)
+ship_pkgs=(g++ cmake ninja-build pkg-config libboost-dev nlohmann-json3-dev libopenimageio-dev
+           libglm-dev libcli11-dev libhiredis-dev)
 
 if [[ "${1:-}" == "--runtime" ]]; then
   want=("${runtime_pkgs[@]}")
+elif [[ "${1:-}" == "--ship" ]]; then
+  want=("${ship_pkgs[@]}")
 else
   want=("${build_pkgs[@]}")
 fi

@@ -13,14 +13,20 @@ add_custom_command(
 
 add_library(shadelab_server STATIC
   access_log.cpp
+  app_state.cpp
+  cached_run.cpp
   cli.cpp
   config.cpp
   execution.cpp
   http_session.cpp
+  job_backend.cpp
   job_store.cpp
   listener.cpp
   metrics.cpp
+  redis_client.cpp
+  redis_job_backend.cpp
   responses.cpp
+  result_cache.cpp
   router.cpp
   server.cpp
   work_queue.cpp
@@ -28,9 +34,11 @@ add_library(shadelab_server STATIC
 )
 add_library(shadelab::server ALIAS shadelab_server)
 target_include_directories(shadelab_server PUBLIC ${PROJECT_SOURCE_DIR})
+# Redis: Debian's hiredis (libhiredis-dev), through its pkg-config file.
+pkg_check_modules(HIREDIS REQUIRED IMPORTED_TARGET hiredis)
 target_link_libraries(shadelab_server
   PUBLIC shadelab::api Boost::headers CLI11::CLI11 Threads::Threads
-  PRIVATE shadelab_warnings)
+  PRIVATE PkgConfig::HIREDIS shadelab_warnings)
 target_compile_definitions(shadelab_server PUBLIC BOOST_BEAST_USE_STD_STRING_VIEW
   BOOST_ASIO_NO_DEPRECATED)
 

@@ -94,6 +94,28 @@ void add_server_options(CLI::App& command, ServerConfig& c) {
         ->envname("SHADELAB_MAX_RANDOM_PROBLEMS")
         ->check(CLI::Range(1, 100'000))
         ->capture_default_str();
+    command.add_option("--redis", c.redis_url,
+                       "keep jobs in Redis (redis://[:password@]host[:port][/db]) so that any "
+                       "replica serves any job; empty: in this process")
+        ->envname("SHADELAB_REDIS");
+    command.add_option("--redis-prefix", c.redis_prefix, "prefix of every Redis key")
+        ->envname("SHADELAB_REDIS_PREFIX")
+        ->capture_default_str();
+    add_seconds(command, "--redis-visibility-timeout", "SHADELAB_REDIS_VISIBILITY_TIMEOUT",
+                c.redis_visibility_timeout,
+                "a Redis job without a heartbeat this long is run again by another replica");
+    add_size(command, "--redis-queue-bytes", "SHADELAB_REDIS_QUEUE_BYTES", c.redis_queue_bytes,
+             "request bytes of unfinished Redis jobs, all replicas together (503 past it)");
+    command.add_option("--replica-id", c.replica_id,
+                       "this replica's name (X-Shadelab-Replica header, Redis consumer); "
+                       "default host:pid")
+        ->envname("SHADELAB_REPLICA_ID");
+    add_size(command, "--cache-bytes", "SHADELAB_CACHE_BYTES", c.cache_bytes,
+             "in-process result cache (LRU) bytes; 0 disables the cache");
+    add_size(command, "--cache-fleet-bytes", "SHADELAB_CACHE_FLEET_BYTES", c.cache_fleet_bytes,
+             "bytes of the result cache's Redis tier (with --redis)");
+    add_seconds(command, "--cache-fleet-ttl", "SHADELAB_CACHE_FLEET_TTL", c.cache_fleet_ttl,
+                "entries of the cache's Redis tier are kept this long");
     command
         .add_flag("--access-log,!--no-access-log", c.access_log,
                   "one JSON line per request on stdout (default on)")

@@ -39,6 +39,16 @@ struct ServerConfig {
     std::uint64_t job_memory = 512ull << 20;  ///< bytes of finished jobs' results kept
     std::chrono::milliseconds drain_timeout{30'000};   ///< SIGTERM: finish work within this
     bool access_log = true;          ///< one JSON line per request on stdout
+    /// Jobs in Redis (`redis://host:port[/db]`); empty: the embedded in-memory store.
+    std::string redis_url;
+    std::string redis_prefix = "shadelab:";  ///< key prefix (several services on one Redis)
+    /// A job whose worker sent no heartbeat this long is taken over by another replica.
+    std::chrono::milliseconds redis_visibility_timeout{10'000};
+    std::uint64_t redis_queue_bytes = 256ull << 20;  ///< request bytes of unfinished Redis jobs
+    std::string replica_id;          ///< X-Shadelab-Replica and the consumer name; "" host:pid
+    std::uint64_t cache_bytes = 64ull << 20;         ///< in-process result cache; 0 disables it
+    std::uint64_t cache_fleet_bytes = 256ull << 20;  ///< the Redis tier of the cache
+    std::chrono::milliseconds cache_fleet_ttl{3'600'000};  ///< entries of the Redis tier
     api::Limits limits;
     PrepareFn prepare = api::prepare;
 };

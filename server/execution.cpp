@@ -39,16 +39,23 @@ std::string image_etag(api::Kind kind, const nlohmann::json& body, const api::Pn
 
 WorkOutcome execute(const api::Task& task, WorkItem& item, const api::PngOptions& png,
                     const std::string& etag) {
+    return execute_with(item, png, etag, task.pixels(),
+                        [&task](core::RunControl& control) { return task.run(control); });
+}
+
+WorkOutcome execute_with(
+    WorkItem& item, const api::PngOptions& png, const std::string& etag, std::int64_t pixels,
+    const std::function<std::expected<api::Output, api::Problem>(core::RunControl&)>& run) {
     if (item.timed_out()) return std::unexpected(deadline_problem());
     if (item.control().canceled()) return std::unexpected(api::canceled_problem());
     const auto start = std::chrono::steady_clock::now();
     try {
-        auto output = task.run(item.control());
+        auto output = run(item.control());
         // A run stopped by the watchdog returns canceled_problem(); it was the deadline.
         if (item.timed_out()) return std::unexpected(deadline_problem());
         if (!output) return std::unexpected(std::move(output.error()));
         auto result = std::make_shared<WorkResult>();
-        result->pixels = task.pixels();
+        result->pixels = pixels;
         if (auto* image = std::get_if<api::ImageOutput>(&*output)) {
             const auto bytes = api::encode_png(image->image, png);
             result->is_image = true;

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <expected>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -38,6 +39,12 @@ using WorkOutcome = std::expected<std::shared_ptr<const WorkResult>, api::Proble
 /// 409, a deadline 504, an exhausted memory 503, anything unexpected 500.
 WorkOutcome execute(const api::Task& task, WorkItem& item, const api::PngOptions& png,
                     const std::string& etag);
+
+/// execute() with the run given as a function of the control (the compare step on a cached
+/// reference); `pixels` is the task's canvas, for metrics.
+WorkOutcome execute_with(
+    WorkItem& item, const api::PngOptions& png, const std::string& etag, std::int64_t pixels,
+    const std::function<std::expected<api::Output, api::Problem>(core::RunControl&)>& run);
 
 /// The ETag of an image result: api::etag_for, with the PNG compression level folded in when it
 /// is not the default (other bytes must not share a strong tag).

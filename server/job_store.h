@@ -40,6 +40,7 @@ struct JobView {
     std::optional<std::chrono::system_clock::time_point> finished_at;
     std::optional<api::Problem> error;
     std::shared_ptr<const WorkResult> result;  ///< set when succeeded
+    std::string ran_by;  ///< the replica that finished it (Redis backend), else empty
 
     [[nodiscard]] bool finished() const noexcept {
         return state != JobState::kQueued && state != JobState::kRunning;
@@ -55,7 +56,7 @@ public:
 
     JobStore(std::chrono::milliseconds ttl, std::uint64_t memory_cap);
 
-    enum class SubmitStatus { kCreated, kReplayed, kKeyConflict, kOverloaded };
+    enum class SubmitStatus { kCreated, kReplayed, kKeyConflict, kOverloaded, kUnavailable };
     struct Submitted {
         SubmitStatus status;
         std::optional<JobView> job;
@@ -73,7 +74,7 @@ public:
     /// The job, or nullopt when unknown or expired.
     std::optional<JobView> get(const std::string& id);
 
-    enum class ChangeStatus { kDone, kNotFound, kConflict };
+    enum class ChangeStatus { kDone, kNotFound, kConflict, kUnavailable };
     /// Cancels a queued or running job (it becomes `canceled` at once; a running task is asked to
     /// stop). kConflict for a finished job.
     ChangeStatus cancel(const std::string& id, WorkQueue& queue, std::optional<JobView>& view);

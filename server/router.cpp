@@ -9,6 +9,7 @@
 #include "api/json_reader.h"
 #include "api/png_codec.h"
 #include "api/transform/problems.h"
+#include "server/cached_run.h"
 #include "server/execution.h"
 #include "server/openapi_document.h"
 #include "server/responses.h"
@@ -219,6 +220,7 @@ public:
           id_(std::move(id)) {}
 
     void answer(Response res, std::string job_id = "") {
+        if (!app_.replica.empty()) res.set(kReplicaHeader, app_.replica);
         reply_(Answer{std::move(res), route_, std::move(job_id)});
     }
 
@@ -264,6 +266,9 @@ private:
         if (app_.queue.full())
             return answer(with_retry_after(
                 problem_response(503, "the work queue is full"), kRetryAfterBusy));
+        if (!app_.jobs->ready())
+            return answer(with_retry_after(problem_response(503, app_.jobs->not_ready_reason()),
+                                           kRetryAfterBusy));
         answer(json_response(http::status::ok, {{"status", "ready"}}));
     }
 
@@ -285,14 +290,8 @@ private:
         gauge("shadelab_open_connections", "Open client connections.",
               static_cast<double>(app_.connections_open.load()));
         gauge("shadelab_draining", "1 while shutting down.", app_.draining ? 1.0 : 0.0);
-        gauge("shadelab_job_result_bytes", "Bytes of finished jobs kept.",
-              static_cast<double>(app_.jobs.result_bytes()));
-        const auto counts = app_.jobs.count_by_state();
-        text += "# HELP shadelab_jobs Jobs held, by state.\n# TYPE shadelab_jobs gauge\n";
-        for (std::size_t i = 0; i < counts.size(); ++i)
-            text += "shadelab_jobs{state=\"" +
-                    std::string(job_state_name(static_cast<JobState>(i))) + "\"} " +
-                    std::to_string(counts[i]) + "\n";
+        text += app_.jobs->metrics_text();
+        text += app_.cache.metrics_text();
         Response res{http::status::ok, 11};
         res.set(http::field::content_type, "text/plain; version=0.0.4; charset=utf-8");
         res.body() = std::move(text);
@@ -373,24 +372,39 @@ private:
         if (app_.draining) return answer(overload_response(true));
 
         const std::string etag = image ? image_etag(kind, *body, png) : std::string();
+        CacheKeys keys;
+        if (app_.cache.enabled()) keys = cache_keys(kind, *body, png);
+        // An answer computed before, in this process: no queue, no worker.
+        if (keys.any()) {
+            if (auto hit = app_.cache.get_local(keys.result)) {
+                Response res = result_response(*hit, format);
+                res.set(kCacheHeader, cache_header_value(CacheTier::kLocal));
+                return answer(std::move(res));
+            }
+        }
         std::shared_ptr<const api::Task> shared_task(std::move(*task));
         // The reply is moved into the work item; the item answers from the worker.
         auto item = std::make_shared<WorkItem>(
             WorkItem::Clock::now() + app_.config.job_deadline,
-            [&app = app_, kind, shared_task, png, etag, format, reply = reply_,
-             route = route_](WorkItem& self) {
-                auto outcome = execute(*shared_task, self, png, etag);
+            [&app = app_, kind, shared_task, png, etag, format, keys = std::move(keys),
+             reply = reply_, route = route_, replica = app_.replica](WorkItem& self) {
+                auto run = run_cached(*shared_task, self, png, etag, keys, &app.cache,
+                                      app.config.limits);
+                auto& outcome = run.outcome;
                 Answer a;
                 a.route = route;
                 if (outcome) {
-                    app.metrics.observe_work(std::string(api::kind_name(kind)),
-                                             (*outcome)->pixels);
+                    if (run.tier == CacheTier::kNone)
+                        app.metrics.observe_work(std::string(api::kind_name(kind)),
+                                                 (*outcome)->pixels);
                     a.response = result_response(**outcome, format);
+                    if (run.looked_up) a.response.set(kCacheHeader, cache_header_value(run.tier));
                 } else {
                     a.response = problem_response(outcome.error());
                     if (outcome.error().status == 503)
                         a.response.set(http::field::retry_after, kRetryAfterBusy);
                 }
+                if (!replica.empty()) a.response.set(kReplicaHeader, replica);
                 reply(std::move(a));
             });
         if (!app_.queue.try_submit(item)) return answer(overload_response(false));
@@ -459,12 +473,19 @@ private:
             api::is_image_kind(kind) ? image_etag(kind, *request, png) : std::string();
         const std::string fingerprint =
             api::etag_for(kind, *request) + "/z" + std::to_string(png.compression_level);
-        auto submitted = app_.jobs.submit(kind, std::shared_ptr<const api::Task>(std::move(*task)),
-                                          etag, png, key, fingerprint, app_.queue,
-                                          app_.config.job_deadline);
+        JobSubmission submission;
+        submission.kind = kind;
+        submission.request = request;
+        submission.task = std::shared_ptr<const api::Task>(std::move(*task));
+        submission.etag = etag;
+        submission.png = png;
+        submission.idempotency_key = key;
+        submission.fingerprint = fingerprint;
+        auto submitted = app_.jobs->submit(std::move(submission));
         using S = JobStore::SubmitStatus;
         switch (submitted.status) {
             case S::kOverloaded: return answer(overload_response(false));
+            case S::kUnavailable: return answer(unavailable_response());
             case S::kKeyConflict:
                 return answer(problem_response(api::invalid_field(
                     "", "this Idempotency-Key was used with another request body")));
@@ -478,18 +499,29 @@ private:
         }
     }
 
+    Response unavailable_response(const std::string& why = "Redis cannot be reached") {
+        return with_retry_after(problem_response(backend_unavailable_problem(why)),
+                                kRetryAfterBusy);
+    }
+
     Response not_found_job() {
         return problem_response(404, "no job with this id (it may have expired or been deleted)");
     }
 
     void job_status() {
-        auto job = app_.jobs.get(id_);
+        auto found = app_.jobs->get(id_, false);
+        if (!found)
+            return answer(with_retry_after(problem_response(found.error()), kRetryAfterBusy), id_);
+        auto& job = *found;
         if (!job) return answer(not_found_job(), id_);
         answer(status_response(http::status::ok, *job), id_);
     }
 
     void job_result() {
-        auto job = app_.jobs.get(id_);
+        auto found = app_.jobs->get(id_, true);
+        if (!found)
+            return answer(with_retry_after(problem_response(found.error()), kRetryAfterBusy), id_);
+        auto& job = *found;
         if (!job) return answer(not_found_job(), id_);
         if (job->state != JobState::kSucceeded) {
             const std::string detail =
@@ -517,12 +549,15 @@ private:
                 }
             }
         }
-        answer(result_response(*job->result, format), id_);
+        Response res = result_response(*job->result, format);
+        if (!job->ran_by.empty()) res.set("X-Shadelab-Ran-By", job->ran_by);
+        answer(std::move(res), id_);
     }
 
     void job_cancel() {
         std::optional<JobView> view;
-        switch (app_.jobs.cancel(id_, app_.queue, view)) {
+        switch (app_.jobs->cancel(id_, view)) {
+            case JobStore::ChangeStatus::kUnavailable: return answer(unavailable_response(), id_);
             case JobStore::ChangeStatus::kNotFound: return answer(not_found_job(), id_);
             case JobStore::ChangeStatus::kConflict:
                 return answer(problem_response(409, "the job already " +
@@ -535,7 +570,8 @@ private:
     }
 
     void job_delete() {
-        switch (app_.jobs.forget(id_)) {
+        switch (app_.jobs->forget(id_)) {
+            case JobStore::ChangeStatus::kUnavailable: return answer(unavailable_response(), id_);
             case JobStore::ChangeStatus::kNotFound: return answer(not_found_job(), id_);
             case JobStore::ChangeStatus::kConflict:
                 return answer(problem_response(

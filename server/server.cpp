@@ -37,6 +37,7 @@ std::uint16_t Server::start(const std::function<void(std::uint16_t)>& on_bound) 
     listener_->start();
     sweeper_ = std::make_unique<net::steady_timer>(*loops_.front());
     sweep_loop();
+    app_->jobs->start();
     for (auto& loop : loops_) {
         keep_running_.push_back(net::make_work_guard(*loop));
         threads_.emplace_back([&loop = *loop] { loop.run(); });
@@ -48,7 +49,7 @@ void Server::sweep_loop() {
     sweeper_->expires_after(std::chrono::seconds(1));
     sweeper_->async_wait([this](beast::error_code ec) {
         if (ec) return;
-        app_->jobs.sweep();
+        app_->jobs->sweep();
         sweep_loop();
     });
 }
@@ -56,6 +57,7 @@ void Server::sweep_loop() {
 void Server::begin_drain() {
     if (app_->draining.exchange(true)) return;
     if (listener_) listener_->stop();
+    app_->jobs->stop_taking();
     app_->queue.close();
 }
 
@@ -76,7 +78,9 @@ void Server::stop() {
     for (auto& t : threads_)
         if (t.joinable()) t.join();
     threads_.clear();
-    // Workers finish what they run (a canceled or timed-out task stops at its next poll).
+    // Workers finish what they run (a canceled or timed-out task stops at its next poll); the
+    // backend's own threads (Redis: the stream consumer, heartbeats) stop first.
+    app_->jobs->stop();
     app_->queue.join();
     // Every access-log line is out before the caller prints anything after the server.
     app_->access_log.flush();

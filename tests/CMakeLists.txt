@@ -37,4 +37,5 @@ add_subdirectory(api/compare)
 add_subdirectory(golden/fill)
 add_subdirectory(server)           # HTTP service issue
 add_subdirectory(grade)            # grading issue: examples/grade.py end to end
+add_subdirectory(fleet)            # issue 14: Redis + nginx + three replicas on loopback
 add_subdirectory(golden/render)    # renderer issue: golden images of examples/render

@@ -111,14 +111,21 @@ public:
             return std::unexpected(p);
         }
 
+        return run_on_reference(image->image, control);
+    }
+
+    [[nodiscard]] const Task* reference_task() const override { return reference_.get(); }
+
+    std::expected<Output, Problem> run_on_reference(const core::Image8& reference,
+                                                    core::RunControl& control) const override {
         // Compare. The sizes were checked at prepare time where the request fixed them; a
         // canvas left to defaults is checked here.
-        auto result = core::compare_images(image->image, candidate_, options_, &control);
+        auto result = core::compare_images(reference, candidate_, options_, &control);
         if (!result) {
             if (result.error().code == core::ErrorCode::kCanceled)
                 return std::unexpected(canceled_problem());
             return std::unexpected(size_mismatch(candidate_.width, candidate_.height,
-                                                 image->image.width, image->image.height));
+                                                 reference.width, reference.height));
         }
         control.set_progress(1.0);
         return compare_result_json(*result, options_);

@@ -194,6 +194,9 @@ ServerConfig test_config() {
     c.idle_timeout = std::chrono::milliseconds(2000);
     c.write_timeout = std::chrono::milliseconds(2000);
     c.drain_timeout = std::chrono::milliseconds(5000);
+    // The result cache would answer a repeated test task without running it; the tests of the
+    // cache (cache_test.cpp) turn it on.
+    c.cache_bytes = 0;
     return c;
 }
 

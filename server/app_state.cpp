@@ -1,0 +1,51 @@
+#include "server/app_state.h"
+
+#include <stdexcept>
+
+#include "server/redis_job_backend.h"
+
+namespace shadelab::server {
+
+namespace {
+
+std::unique_ptr<RedisClient> make_redis(const ServerConfig& c) {
+    if (c.redis_url.empty()) return nullptr;
+    auto address = parse_redis_url(c.redis_url);
+    if (!address) throw std::invalid_argument("--redis " + c.redis_url + ": " + address.error());
+    return std::make_unique<RedisClient>(*address, std::chrono::milliseconds(500),
+                                         std::chrono::milliseconds(2000));
+}
+
+ResultCache::Options cache_options(const ServerConfig& c) {
+    ResultCache::Options o;
+    o.local_bytes = c.cache_bytes;
+    o.fleet_bytes = c.cache_fleet_bytes;
+    o.fleet_ttl = c.cache_fleet_ttl;
+    o.prefix = c.redis_prefix;
+    return o;
+}
+
+}  // namespace
+
+AppState::AppState(ServerConfig c)
+    : config(std::move(c)),
+      redis(make_redis(config)),
+      cache(cache_options(config), redis.get()),
+      queue(config.queue_depth, config.workers) {
+    if (redis) {
+        auto backend = std::make_unique<RedisJobBackend>(config, *redis, queue, cache, metrics);
+        replica = backend->consumer();
+        jobs = std::move(backend);
+    } else {
+        jobs = std::make_unique<LocalJobBackend>(config.job_ttl, config.job_memory, queue,
+                                                 config.job_deadline);
+        replica = config.replica_id;
+    }
+}
+
+AppState::~AppState() {
+    if (jobs) jobs->stop();
+    queue.join();
+}
+
+}  // namespace shadelab::server

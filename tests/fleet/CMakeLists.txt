@@ -1,0 +1,14 @@
+# The loopback fleet: redis-server, nginx and three `shadelab serve` replicas on ephemeral ports
+# (scripts/install-deps.sh installs both servers). About a minute on 2 cores.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+find_program(REDIS_SERVER redis-server PATHS /usr/bin /usr/sbin REQUIRED)
+find_program(NGINX nginx PATHS /usr/sbin /usr/bin REQUIRED)
+get_filename_component(NGINX_DIR ${NGINX} DIRECTORY)
+get_filename_component(REDIS_DIR ${REDIS_SERVER} DIRECTORY)
+
+add_test(NAME fleet.redis_nginx_three_replicas
+  COMMAND ${CMAKE_COMMAND} -E env "PATH=${NGINX_DIR}:${REDIS_DIR}:$ENV{PATH}"
+          ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/fleet_test.py
+          --shadelab $<TARGET_FILE:shadelab>)
+set_tests_properties(fleet.redis_nginx_three_replicas PROPERTIES LABELS server TIMEOUT 300
+  RUN_SERIAL TRUE)

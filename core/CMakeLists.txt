@@ -1,6 +1,7 @@
 # shadelab_core: the renderer, fills and transforms. std + GLM only: linking anything else here
 # is a review error, and the include check in tests/CMakeLists.txt fails the build if it happens.
 add_library(shadelab_core STATIC
+  common/thread_pool.cpp
   image/image.cpp
 )
 add_library(shadelab::core ALIAS shadelab_core)

@@ -2,5 +2,17 @@ target_sources(shadelab_core PRIVATE
   camera.cpp
   clip.cpp
   face_seed_fill.cpp
+  world.cpp
+  vertex_stage.cpp
+  face_stage.cpp
+  binning.cpp
+  rasterize.cpp
+  span_shading.cpp
   renderer.cpp
 )
+# The four-lane loops: the one file compiled for AVX2, chosen at run time per render.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  target_sources(shadelab_core PRIVATE render_avx2.cpp)
+  set_source_files_properties(render_avx2.cpp TARGET_DIRECTORY shadelab_core
+                              PROPERTIES COMPILE_OPTIONS -mavx2)
+endif()

@@ -43,13 +43,21 @@ enum class Shading { kFlat, kGouraud, kPhong };
 /// outline (see renderer.h for how the two relate).
 enum class FaceFill { kParity, kSeed };
 
+class Executor;
+class RenderArena;
+
 struct RenderOptions {
     Shading shading = Shading::kPhong;
     FaceFill fill = FaceFill::kParity;
     int connectivity = 4;         ///< seed fill: 4 or 8
     bool cull_backfaces = true;
     double gamma = 1.0;           ///< > 0
-    int threads = 0;              ///< worker threads; 0: std::thread::hardware_concurrency()
+    int threads = 0;              ///< without an executor: threads; 0: the hardware's
+    /// Where the stages run (not owned); null: a pool of `threads` started for this render.
+    Executor* executor = nullptr;
+    /// The render's scratch memory, kept for the next render (not owned; one render at a time);
+    /// null: memory allocated for this render alone.
+    RenderArena* arena = nullptr;
 };
 
 /// What a render did. Every count is independent of the thread count.

@@ -1,0 +1,41 @@
+#pragma once
+/// \file
+/// The renderer's four-lane (AVX2) loops, defined in render_avx2.cpp, the one source file compiled
+/// with -mavx2: call them only when Frame::avx2 is set. Each computes, lane by lane, exactly what
+/// the portable loop it replaces computes (the tests hold the paths to the same bytes), so they
+/// are only faster. The signatures use no vector types, so this header needs no intrinsics.
+
+#include <cstddef>
+#include <cstdint>
+
+#include <glm/mat4x4.hpp>
+#include <glm/vec3.hpp>
+
+#include "core/shading/illumination.h"
+
+namespace shadelab::core::pipeline::avx2 {
+
+/// Whether this build has the AVX2 loops (x86-64 with GCC or Clang).
+#if defined(__x86_64__) && defined(__GNUC__)
+inline constexpr bool kBuilt = true;
+#else
+inline constexpr bool kBuilt = false;
+#endif
+
+/// Whether the CPU running this process can run them.
+bool cpu_has_avx2() noexcept;
+
+/// color[k] = kernel(position[k], normal[k]) for k < 4, one lane each.
+void light_four(const IlluminationKernel& kernel, const glm::dvec3* position,
+                const glm::dvec3* normal, glm::dvec3* color);
+
+/// The vertex stage's loop for vertices [begin, end) four at a time, each lane the scalar
+/// loop's operations: GLM's matrix product (m0·x + m1·y) + (m2·z + m3·1), the near/far test,
+/// the divide by w, the viewport and vertex_first_row; screen and row are written for every
+/// vertex (those outside near/far are never read). Returns the first vertex left to the
+/// scalar loop.
+std::size_t project_quads(const glm::dmat4& m, const glm::dvec3* position, const glm::dvec3* normal,
+                          std::size_t begin, std::size_t end, double width_d, double height_d,
+                          int height, glm::dvec3* screen, int* vertex_row, std::uint8_t* flags);
+
+}  // namespace shadelab::core::pipeline::avx2

@@ -1,0 +1,290 @@
+#include "core/render/face_stage.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <mutex>
+
+#include <glm/vec4.hpp>
+
+#include "core/render/avx2_paths.h"
+#include "core/render/clip.h"
+#include "core/render/face_rows.h"
+
+namespace shadelab::core::pipeline {
+
+bool face_stage(const Frame& frame, const World& world, const Vertices& vertices,
+                RunControl& control, Executor& executor, std::vector<Chunk>& chunks) {
+    const Scene& scene = *frame.scene;
+    const RenderOptions& options = *frame.options;
+    const std::size_t face_count = world.face_newell.size();
+    const glm::dmat4& clip_from_world = frame.clip_from_world;
+    const double width_d = scene.width, height_d = scene.height;
+    const std::vector<glm::dvec3>& screen = vertices.screen;
+    const std::vector<int>& vertex_row = vertices.row;
+    const std::vector<std::uint8_t>& vertex_flags = vertices.flags;
+    const std::vector<glm::dvec3>& vertex_color = vertices.color;
+    const bool gouraud = options.shading == Shading::kGouraud;
+    const bool phong = options.shading == Shading::kPhong;
+    const bool flat = options.shading == Shading::kFlat;
+    std::atomic<bool> canceled{false};
+    const std::size_t chunk_count = (face_count + kChunkFaces - 1) / kChunkFaces;
+    chunks.resize(chunk_count);
+    const std::size_t stride = frame.stride;
+    std::mutex progress_mutex;
+    std::size_t chunks_done = 0;
+    const auto prepare_chunk = [&](std::size_t c, std::size_t) {
+        if (canceled || control.canceled()) {
+            canceled = true;
+            return;
+        }
+        Chunk& chunk = chunks[c];
+        chunk.faces.clear();
+        chunk.screen.clear();
+        chunk.attr.clear();
+        chunk.spans.clear();
+        chunk.stats = {};
+        std::vector<ClipVertex> polygon, scratch;
+        std::vector<glm::dvec3> projected;
+        std::vector<glm::dvec3> flat_point, flat_normal, flat_color;  // per drawn face, flat only
+        Contour outline;
+        const std::size_t end = std::min(face_count, (c + 1) * kChunkFaces);
+        chunk.faces.reserve(end - c * kChunkFaces);
+        // Flat faces are lit after the loop, four at a time where the CPU allows: at the
+        // centroid (the mean of the face's vertices) with the unit face normal.
+        const auto light_flat = [&](std::size_t f, std::uint32_t k_begin, std::uint32_t k_end) {
+            glm::dvec3 centroid(0.0);
+            for (std::uint32_t k = k_begin; k < k_end; ++k) centroid += world.position[world.indices[k]];
+            centroid /= static_cast<double>(k_end - k_begin);
+            flat_point.push_back(centroid);
+            flat_normal.push_back(unit_face_normal(world.face_newell[f]));
+        };
+        for (std::size_t f = c * kChunkFaces; f < end; ++f) {
+            // Poll often enough that a deadline stops even a scene of huge seed-filled faces.
+            if ((options.fill == FaceFill::kSeed || (f & 255u) == 0) && control.canceled()) {
+                canceled = true;
+                return;
+            }
+            ScreenFace out;
+            out.face = static_cast<std::uint32_t>(f);
+            if (degenerate_newell(world.face_newell[f])) {
+                ++chunk.stats.faces_degenerate;
+                continue;
+            }
+            const IlluminationKernel& kernel = frame.kernels[world.face_material[f]];
+            const std::uint32_t k_begin = world.face_offsets[f], k_end = world.face_offsets[f + 1];
+            const std::uint32_t n_in = k_end - k_begin;
+            std::uint8_t all_flags = kInside | kOwnNormal;
+            for (std::uint32_t k = k_begin; k < k_end; ++k)
+                all_flags &= vertex_flags[world.indices[k]];
+            const bool all_inside = (all_flags & kInside) != 0;
+            const bool own_normals = (all_flags & kOwnNormal) != 0;
+            // Local vertices when the face is cut, or when a corner is lit with the face normal.
+            const bool local = !all_inside || (!own_normals && stride > 0);
+            // The unit face normal where something reads it: local corners here, flat lighting
+            // below (drawn faces only), Phong's bands (normalized for every face beforehand).
+            glm::dvec3 nf(0.0);
+            if (phong || (local && !own_normals)) nf = phong ? world.face_normal[f]
+                                                              : unit_face_normal(world.face_newell[f]);
+            if (!local && n_in == 3 && options.fill == FaceFill::kParity) {
+                // The usual face, an indexed triangle: the loops below unrolled (the same
+                // operations in the same order), unless a y is NaN (then they decide).
+                const std::uint32_t* idx = world.indices.data() + k_begin;
+                const glm::dvec3& a = screen[idx[0]];
+                const glm::dvec3& b = screen[idx[1]];
+                const glm::dvec3& d = screen[idx[2]];
+                if (!(a.y != a.y || b.y != b.y || d.y != d.y)) {
+                    double area2 = 0.0;
+                    area2 -= a.x * b.y - b.x * a.y;
+                    area2 -= b.x * d.y - d.x * b.y;
+                    area2 -= d.x * a.y - a.x * d.y;
+                    if (options.cull_backfaces && area2 < 0.0) {
+                        ++chunk.stats.faces_culled;
+                        continue;
+                    }
+                    ++chunk.stats.faces_drawn;
+                    if (flat) light_flat(f, k_begin, k_end);
+                    const int r0 = vertex_row[idx[0]], r1 = vertex_row[idx[1]], r2 = vertex_row[idx[2]];
+                    ScreenFace& kept_face = chunk.faces.emplace_back();
+                    kept_face.face = static_cast<std::uint32_t>(f);
+                    kept_face.chunk = ScreenFace::kIndexed;
+                    kept_face.first = k_begin;
+                    kept_face.count = 3;
+                    kept_face.row_lo = std::min(std::min(std::min(scene.height, r0), r1), r2);
+                    kept_face.row_hi = std::max(std::max(std::max(0, r0), r1), r2);
+                    kept_face.material = world.face_material[f];
+                    continue;
+                }
+            }
+            bool clipped = false;
+            projected.clear();
+            polygon.clear();
+            if (local) {
+                for (std::uint32_t k = k_begin; k < k_end; ++k) {
+                    const std::uint32_t v = world.indices[k];
+                    ClipVertex cv;
+                    // Recomputed here (few faces are cut) rather than stored for every vertex.
+                    cv.clip = clip_from_world * glm::dvec4(world.position[v], 1.0);
+                    const bool own = world.normal[v] != glm::dvec3(0.0);
+                    if (gouraud) {
+                        const glm::dvec3 color =
+                            own ? vertex_color[v]
+                                : kernel(world.position[v], nf);
+                        cv.attr = {color.r, color.g, color.b, 0, 0, 0};
+                    } else if (phong) {
+                        const glm::dvec3& p = world.position[v];
+                        const glm::dvec3 n = own ? world.normal[v] : nf;
+                        cv.attr = {p.x, p.y, p.z, n.x, n.y, n.z};
+                    }
+                    polygon.push_back(cv);
+                }
+                if (!all_inside) {
+                    clip_near_far(polygon, stride, scratch);
+                    clipped = true;
+                    if (polygon.size() < 3) {
+                        ++chunk.stats.faces_outside;
+                        continue;
+                    }
+                    for (const ClipVertex& cv : polygon) {
+                        const double inv_w = 1.0 / cv.clip.w;
+                        projected.push_back({(cv.clip.x * inv_w + 1.0) * 0.5 * width_d,
+                                             (1.0 - cv.clip.y * inv_w) * 0.5 * height_d,
+                                             cv.clip.z * inv_w});
+                    }
+                } else {
+                    for (std::uint32_t k = k_begin; k < k_end; ++k)
+                        projected.push_back(screen[world.indices[k]]);
+                }
+            } else {
+                projected.resize(n_in);
+                for (std::uint32_t k = 0; k < n_in; ++k)
+                    projected[k] = screen[world.indices[k_begin + k]];
+            }
+            // Winding: the signed area in NDC (y up) is minus the pixel-space (y down) one.
+            const std::size_t n = projected.size();
+            double area2 = 0.0;
+            double y_min = std::numeric_limits<double>::infinity();
+            double y_max = -y_min;
+            bool nan_y = false;
+            for (std::size_t i = 0; i < n; ++i) {
+                const glm::dvec3& a = projected[i];
+                const glm::dvec3& b = projected[i + 1 == n ? 0 : i + 1];
+                area2 -= a.x * b.y - b.x * a.y;
+                y_min = std::min(y_min, a.y);
+                y_max = std::max(y_max, a.y);
+                nan_y = nan_y || a.y != a.y;
+            }
+            if (options.cull_backfaces && area2 < 0.0) {
+                ++chunk.stats.faces_culled;
+                continue;
+            }
+            if (local) {
+                out.chunk = static_cast<std::uint32_t>(c);
+                out.first = static_cast<std::uint32_t>(chunk.screen.size());
+                chunk.screen.insert(chunk.screen.end(), projected.begin(), projected.end());
+                for (const ClipVertex& cv : polygon)
+                    chunk.attr.insert(chunk.attr.end(), cv.attr.begin(),
+                                      cv.attr.begin() + static_cast<std::ptrdiff_t>(stride));
+            } else {
+                out.chunk = ScreenFace::kIndexed;
+                out.first = k_begin;
+            }
+            if (clipped) ++chunk.stats.faces_clipped;
+            ++chunk.stats.faces_drawn;
+            out.count = static_cast<std::uint32_t>(n);
+            out.material = world.face_material[f];
+            if (flat) light_flat(f, k_begin, k_end);
+            // Rows j whose centre j + 0.5 lies in [y_min, y_max), by the fill's own rule: every
+            // edge's rows are among them (binning only has to be conservative; the fill decides
+            // the exact rows), and a face is not binned into a band its rows do not reach.
+            if (all_inside && !nan_y) {
+                // The rule is monotonic in y, so the rows of the extreme vertices are the least
+                // and greatest of the vertices' rows, already known (a NaN y, skipped by
+                // min/max above, would not be).
+                int lo = scene.height, hi = 0;
+                for (std::uint32_t k = k_begin; k < k_end; ++k) {
+                    const int r = vertex_row[world.indices[k]];
+                    lo = std::min(lo, r);
+                    hi = std::max(hi, r);
+                }
+                out.row_lo = lo;
+                out.row_hi = hi;
+            } else {
+                out.row_lo = face_rows_detail::first_centre_at_or_after(y_min, 0, scene.height);
+                out.row_hi = face_rows_detail::first_centre_at_or_after(y_max, 0, scene.height);
+            }
+            if (options.fill == FaceFill::kSeed) {
+                // Seed fill covers the outline too, which reaches the rows of the vertices.
+                outline.clear();
+                for (const glm::dvec3& p : projected) outline.push_back({p.x, p.y});
+                out.first_span = static_cast<std::uint32_t>(chunk.spans.size());
+                seed_fill_face(outline, scene.width, scene.height, options.connectivity,
+                               chunk.spans);
+                out.span_count = static_cast<std::uint32_t>(chunk.spans.size()) - out.first_span;
+                out.row_lo = out.span_count > 0 ? chunk.spans[out.first_span].y : 0;
+                out.row_hi = out.span_count > 0 ? chunk.spans.back().y + 1 : 0;
+                out.chunk = static_cast<std::uint32_t>(c);  // spans live in this chunk
+                if (!local) {
+                    // Keep the vertices with the spans: copy them into the arena too.
+                    out.first = static_cast<std::uint32_t>(chunk.screen.size());
+                    chunk.screen.insert(chunk.screen.end(), projected.begin(), projected.end());
+                    for (std::uint32_t k = k_begin; k < k_end; ++k) {
+                        const std::uint32_t v = world.indices[k];
+                        if (gouraud) {
+                            chunk.attr.insert(chunk.attr.end(),
+                                              {vertex_color[v].r, vertex_color[v].g, vertex_color[v].b});
+                        } else if (phong) {
+                            const glm::dvec3& p = world.position[v];
+                            const glm::dvec3& nv = world.normal[v];
+                            chunk.attr.insert(chunk.attr.end(), {p.x, p.y, p.z, nv.x, nv.y, nv.z});
+                        }
+                    }
+                }
+            }
+            // Field by field: a whole-struct copy of `out` reloads its just-stored 4-byte
+            // fields in 16-byte pieces (a store-forwarding stall per face), and it keeps `out`
+            // in memory rather than in registers.
+            ScreenFace& kept_face = chunk.faces.emplace_back();
+            kept_face.face = out.face;
+            kept_face.chunk = out.chunk;
+            kept_face.first = out.first;
+            kept_face.count = out.count;
+            kept_face.row_lo = out.row_lo;
+            kept_face.row_hi = out.row_hi;
+            kept_face.material = out.material;
+            kept_face.first_span = out.first_span;
+            kept_face.span_count = out.span_count;
+        }
+        if (flat) {
+            // Flat colours: the kernel at each drawn face's centroid, four faces of one material
+            // at a time with AVX2 (bit for bit the scalar kernel), else one by one.
+            const std::size_t drawn_count = chunk.faces.size();
+            flat_color.resize(drawn_count);
+            for (std::size_t i = 0; i < drawn_count;) {
+                if (avx2::kBuilt && frame.avx2 && i + 4 <= drawn_count) {
+                    const std::uint32_t m = chunk.faces[i].material;
+                    if (chunk.faces[i + 1].material == m && chunk.faces[i + 2].material == m &&
+                        chunk.faces[i + 3].material == m) {
+                        avx2::light_four(frame.kernels[m], &flat_point[i], &flat_normal[i],
+                                         &flat_color[i]);
+                        i += 4;
+                        continue;
+                    }
+                }
+                flat_color[i] = frame.kernels[chunk.faces[i].material](flat_point[i], flat_normal[i]);
+                ++i;
+            }
+            for (std::size_t i = 0; i < drawn_count; ++i)
+                chunk.faces[i].flat = to_rgb8(flat_color[i], options.gamma);
+        }
+        std::lock_guard lock(progress_mutex);
+        ++chunks_done;
+        control.set_progress(0.05 + (kGeometryShare - 0.05) * static_cast<double>(chunks_done) /
+                                        static_cast<double>(chunk_count));
+    };
+    executor.parallel_for(chunk_count, prepare_chunk);
+    return !canceled;
+}
+
+}  // namespace shadelab::core::pipeline

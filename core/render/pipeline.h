@@ -1,0 +1,127 @@
+#pragma once
+/// \file
+/// The records the renderer's stages hand to one another (internal to core/render): the frame of
+/// one render (options, lighting, one illumination kernel per material), the faces the face stage
+/// keeps, the bins of the band stage, and the per-render arena those arrays live in.
+///
+/// World (world.h) -> vertex stage (vertex_stage.h) -> face stage (face_stage.h) -> binning
+/// (binning.h) -> bands of rows, each face's spans shaded (rasterize.h, span_shading.h).
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <glm/mat4x4.hpp>
+#include <glm/vec3.hpp>
+
+#include "core/image/image.h"
+#include "core/render/face_seed_fill.h"
+#include "core/render/scene.h"
+#include "core/render/world.h"
+#include "core/shading/illumination.h"
+
+namespace shadelab::core::pipeline {
+
+/// Faces per work item of the face stage, vertices per work item of the vertex stage.
+inline constexpr std::size_t kChunkFaces = 2048;
+inline constexpr std::size_t kChunkVertices = 8192;
+/// Bits of the per-vertex flags byte of the vertex stage.
+inline constexpr std::uint8_t kInside = 1;     ///< inside the near and far planes
+inline constexpr std::uint8_t kOwnNormal = 2;  ///< has a normal of its own (not zero)
+/// Share of the progress figure for the geometry stages; the bands take the rest.
+inline constexpr double kGeometryShare = 0.2;
+
+/// What every stage reads of one render.
+struct Frame {
+    const Scene* scene = nullptr;
+    const RenderOptions* options = nullptr;
+    Lighting lighting;
+    std::vector<IlluminationKernel> kernels;  ///< per material: illuminate(), inlined
+    std::size_t stride = 0;  ///< attributes per vertex: flat 0, Gouraud 3 (colour), Phong 6
+    int width = 0, height = 0;
+    glm::dmat4 clip_from_world{1.0};
+    /// The four-lane (AVX2) loops run in this render: chosen once, before the first stage.
+    bool avx2 = false;
+};
+
+/// The vertex stage's output, one slot per World vertex.
+struct Vertices {
+    std::vector<glm::dvec3> screen;  ///< x, y px, z ndc (written for vertices inside near/far)
+    std::vector<int> row;            ///< vertex_first_row of each screen vertex
+    std::vector<std::uint8_t> flags;  ///< kInside | kOwnNormal of each vertex
+    std::vector<glm::dvec3> color;   ///< Gouraud: the lit vertex (vertices with a normal)
+    std::vector<std::uint32_t> material;  ///< Gouraud: the material of each vertex
+};
+
+/// A face after clipping and projection, ready to fill. Its vertices are either the scene's
+/// (indexed: `first` is an offset into World::indices, data per vertex) or its own (local: after
+/// clipping, or with corners lit by the face normal; `first` indexes the chunk's arena).
+struct ScreenFace {
+    static constexpr std::uint32_t kIndexed = 0xffffffffu;
+    std::uint32_t face = 0;  ///< index into the World's faces
+    std::uint32_t chunk = kIndexed;
+    std::uint32_t first = 0;
+    std::uint32_t count = 0;  ///< 0: not drawn
+    std::int32_t row_lo = 0, row_hi = 0;  ///< rows [row_lo, row_hi) it may cover
+    std::uint32_t material = 0;
+    Rgb8 flat{};
+    std::uint32_t first_span = 0, span_count = 0;  ///< seed fill coverage in the chunk's arena
+};
+
+/// A face in a band's bin: the face, and for an indexed triangle (the usual face) its three
+/// vertices, copied from World::indices when binning so that the band loop reads one record.
+struct BinEntry {
+    static constexpr std::uint32_t kNotTriangle = 0xffffffffu;
+    const ScreenFace* face = nullptr;
+    std::uint32_t v[3] = {kNotTriangle, 0, 0};  ///< v[0] == kNotTriangle: not an indexed triangle
+};
+
+/// Per chunk of faces: the vertices of local faces (x px, y px, z ndc), their attributes, the
+/// seed-fill coverage, and the chunk's counts.
+struct Chunk {
+    std::vector<ScreenFace> faces;  ///< the chunk's drawn faces, in scene order
+    std::vector<glm::dvec3> screen;
+    std::vector<double> attr;  ///< `stride` per vertex
+    std::vector<RowSpan> spans;
+    RenderStats stats;
+};
+
+/// The bands' faces: band b's are bins[start[b]] .. bins[start[b + 1] - 1], in scene order.
+struct Bins {
+    std::vector<std::uint32_t> start;
+    std::vector<BinEntry> bins;
+};
+
+/// A worker's scratch for the bands it draws: the band's depth buffer, a contour for faces too
+/// big for the row walker, a row's crossings for seed fill. Reused from band to band.
+struct BandScratch {
+    std::vector<double> depth;
+    std::vector<Contour> contours;
+    std::vector<EdgeCrossing> crossings;
+};
+
+/// The arrays of one render (RenderArena holds them from one render to the next).
+struct Scratch {
+    World world;
+    Vertices vertices;
+    std::vector<Chunk> chunks;
+    Bins bins;
+    std::vector<BandScratch> bands;  ///< one per executor worker
+
+    [[nodiscard]] std::size_t bytes() const;
+};
+
+/// core::quantize, inlined for the per-pixel loops: for gamma 1 and v in (0, 1),
+/// floor(255·v + 0.5) is the truncation of the positive 255·v + 0.5 (a test checks the two agree).
+inline std::uint8_t q(double v, double gamma) {
+    if (gamma != 1.0) return quantize(v, gamma);
+    if (!(v > 0.0)) return 0;
+    if (v >= 1.0) return 255;
+    return static_cast<std::uint8_t>(static_cast<int>(255.0 * v + 0.5));
+}
+
+inline Rgb8 to_rgb8(const glm::dvec3& c, double gamma) {
+    return {q(c.r, gamma), q(c.g, gamma), q(c.b, gamma)};
+}
+
+}  // namespace shadelab::core::pipeline

@@ -1,0 +1,499 @@
+/// \file
+/// The renderer's four-lane loops (AVX2), the one source file of core compiled with -mavx2
+/// (core/render/CMakeLists.txt). Each loop is, lane by lane, the portable loop it replaces: the
+/// same operations in the same order (no FMA: -mfma is not given, and core is compiled with
+/// -ffp-contract=off), so the bytes of a render do not depend on which path ran; the tests hold
+/// the paths to the same bytes. Nothing here runs unless Frame::avx2 (the render's SIMD choice)
+/// is set.
+
+#include "core/render/avx2_paths.h"
+
+#if defined(__x86_64__) && defined(__GNUC__)
+
+#include <immintrin.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "core/render/span_shading.h"
+
+namespace shadelab::core::pipeline {
+
+namespace avx2 {
+
+/// color[k] = kernel(position[k], normal[k]) for k < 4, one lane each (IlluminationKernel::shade4,
+/// bit for bit the scalar kernel).
+void light_four(const IlluminationKernel& kernel,
+                                                const glm::dvec3* position,
+                                                const glm::dvec3* normal, glm::dvec3* color) {
+    __m256d p[3], n[3], c[3];
+    for (int j = 0; j < 3; ++j) {
+        p[j] = _mm256_set_pd(position[3][j], position[2][j], position[1][j], position[0][j]);
+        n[j] = _mm256_set_pd(normal[3][j], normal[2][j], normal[1][j], normal[0][j]);
+    }
+    kernel.shade4(p, n, c);
+    for (int j = 0; j < 3; ++j) {
+        alignas(32) double lanes[4];
+        _mm256_store_pd(lanes, c[j]);
+        for (int k = 0; k < 4; ++k) color[k][j] = lanes[k];
+    }
+}
+
+/// face_rows_detail::first_centre_at_or_after(x, 0, hi) on four lanes: ceil(x − 0.5) clamped to
+/// [0, hi]. Exactly the smallest n with n + 0.5 >= x: for x >= 0.25, x − 0.5 is exact (for
+/// x < 2^52; beyond, both clamp to hi), and for x in (−0.5, 0.25) both give 0; NaN gives 0 as
+/// there (max returns its second operand).
+[[gnu::always_inline]] inline std::array<int, 4> first_centres4(__m256d x,
+                                                                                      int hi) {
+    const __m256d n =
+        _mm256_round_pd(x - _mm256_set1_pd(0.5), _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC);
+    const __m256d clamped = _mm256_min_pd(_mm256_max_pd(n, _mm256_setzero_pd()),
+                                          _mm256_set1_pd(static_cast<double>(hi)));
+    alignas(16) std::array<int, 4> out;
+    _mm_store_si128(reinterpret_cast<__m128i*>(out.data()), _mm256_cvttpd_epi32(clamped));
+    return out;
+}
+
+/// The vertex stage's loop for vertices [begin, end) four at a time (AVX2), each lane the scalar
+/// loop's operations: GLM's matrix product (m0·x + m1·y) + (m2·z + m3·1), the near/far test,
+/// the divide by w, the viewport and vertex_first_row; screen and row are written for every
+/// vertex (those outside near/far are never read). Returns the first vertex left to the
+/// scalar loop.
+std::size_t project_quads(
+    const glm::dmat4& m, const glm::dvec3* position, const glm::dvec3* normal, std::size_t begin,
+    std::size_t end, double width_d, double height_d, int height, glm::dvec3* screen,
+    int* vertex_row, std::uint8_t* flags) {
+    const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+    std::size_t v = begin;
+    for (; v + 4 <= end; v += 4) {
+        const glm::dvec3* p = position + v;
+        const __m256d x = _mm256_set_pd(p[3].x, p[2].x, p[1].x, p[0].x);
+        const __m256d y = _mm256_set_pd(p[3].y, p[2].y, p[1].y, p[0].y);
+        const __m256d z = _mm256_set_pd(p[3].z, p[2].z, p[1].z, p[0].z);
+        __m256d clip[4];
+        for (int i = 0; i < 4; ++i)
+            clip[i] = (_mm256_set1_pd(m[0][i]) * x + _mm256_set1_pd(m[1][i]) * y) +
+                      (_mm256_set1_pd(m[2][i]) * z + _mm256_set1_pd(m[3][i]) * one);
+        const __m256d in = _mm256_and_pd(_mm256_cmp_pd(clip[2] + clip[3], zero, _CMP_GE_OQ),
+                                         _mm256_cmp_pd(clip[3] - clip[2], zero, _CMP_GE_OQ));
+        const int in_bits = _mm256_movemask_pd(in);
+        const __m256d inv_w = one / clip[3];
+        alignas(32) double sx[4], sy[4], sz[4];
+        _mm256_store_pd(sx, (clip[0] * inv_w + 1.0) * 0.5 * width_d);
+        const __m256d screen_y = (1.0 - clip[1] * inv_w) * 0.5 * height_d;
+        _mm256_store_pd(sy, screen_y);
+        _mm256_store_pd(sz, clip[2] * inv_w);
+        const std::array<int, 4> rows = first_centres4(screen_y, height);
+        for (int k = 0; k < 4; ++k) {
+            screen[v + k] = {sx[k], sy[k], sz[k]};
+            vertex_row[v + k] = rows[static_cast<std::size_t>(k)];
+            flags[v + k] = static_cast<std::uint8_t>(((in_bits >> k) & 1) != 0 ? kInside : 0) |
+                           static_cast<std::uint8_t>(normal[v + k] != glm::dvec3(0.0) ? kOwnNormal : 0);
+        }
+    }
+    return v;
+}
+
+}  // namespace avx2
+
+using avx2::first_centres4;
+
+namespace {
+
+/// q(v, 1.0) on four lanes: 0 where !(v > 0), 255 where v >= 1, else trunc(255·v + 0.5).
+[[gnu::always_inline]] inline __m128i quantize4(__m256d v) {
+    const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+    const __m256d top = IlluminationKernel::select4(_mm256_cmp_pd(v, one, _CMP_GE_OQ),
+                                                    _mm256_set1_pd(255.0), 255.0 * v + 0.5);
+    return _mm256_cvttpd_epi32(
+        IlluminationKernel::select4(_mm256_cmp_pd(zero, v, _CMP_LT_OQ), top, zero));
+}
+
+/// The byte mask of the pixels of a quad set in a four-bit lane mask (RGB, 3 bytes each).
+constexpr std::array<std::array<std::uint8_t, 16>, 16> kPixelBytes = [] {
+    std::array<std::array<std::uint8_t, 16>, 16> m{};
+    for (int bits = 0; bits < 16; ++bits)
+        for (int k = 0; k < 4; ++k)
+            if ((bits & (1 << k)) != 0)
+                for (int c = 0; c < 3; ++c)
+                    m[static_cast<std::size_t>(bits)][static_cast<std::size_t>(3 * k + c)] = 0xff;
+    return m;
+}();
+
+/// The pixels x0..x1 of a row one at a time: span parameter s of each pixel centre, depth
+/// test, then color(s). Returns the pixels shaded. (The short or last-columns spans of
+/// gouraud_or_flat_row.)
+template <class Color>
+[[gnu::always_inline]] inline std::int64_t scalar_pixels(
+    int x0, int x1, double xl, double inv_width, double zl, double dz, double* depth,
+    std::uint8_t* rgb, Color color) {
+    std::int64_t shaded = 0;
+    for (int i = x0; i < x1; ++i) {
+        const double s = std::clamp((i + 0.5 - xl) * inv_width, 0.0, 1.0);
+        const double z = zl + s * dz;
+        if (!(z < depth[i])) continue;
+        depth[i] = z;
+        ++shaded;
+        const Rgb8 c = color(s);
+        std::uint8_t* px = rgb + static_cast<std::size_t>(i) * 3;
+        px[0] = c[0];
+        px[1] = c[1];
+        px[2] = c[2];
+    }
+    return shaded;
+}
+
+/// The part of a quad starting at pixel i that Phong and Gouraud share: the clamped span
+/// parameter s and depth z of each lane (as the scalar loop computes them) and the lanes that
+/// are nearer than the depth buffer (bit k for lane k; lanes past x1 never are).
+struct Quad {
+    __m256d s, z;
+    int nearer;
+};
+[[gnu::always_inline]] inline Quad quad_at(
+    int i, int x1, double xl, double inv_width, double zl, double dz, const double* depth) {
+    const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+    const double beyond = -std::numeric_limits<double>::infinity();  // never nearer
+    const __m256d centre =
+        _mm256_set_pd(static_cast<double>(i + 3), static_cast<double>(i + 2),
+                      static_cast<double>(i + 1), static_cast<double>(i)) +
+        0.5;
+    const __m256d t = (centre - xl) * inv_width;
+    // std::clamp(t, 0.0, 1.0)
+    const __m256d s = IlluminationKernel::select4(
+        _mm256_cmp_pd(t, zero, _CMP_LT_OQ), zero,
+        IlluminationKernel::select4(_mm256_cmp_pd(one, t, _CMP_LT_OQ), one, t));
+    const __m256d z = zl + s * dz;
+    const __m256d old = i + 3 < x1 ? _mm256_loadu_pd(depth + i)
+                                   : _mm256_set_pd(i + 3 < x1 ? depth[i + 3] : beyond,
+                                                   i + 2 < x1 ? depth[i + 2] : beyond,
+                                                   i + 1 < x1 ? depth[i + 1] : beyond,
+                                                   depth[i]);
+    return {s, z, _mm256_movemask_pd(_mm256_cmp_pd(z, old, _CMP_LT_OQ))};
+}
+
+}  // namespace
+
+/// The helpers of FaceShader's four-lane loops that read its state.
+struct FaceShaderAvx2 {
+    /// Gouraud (gamma 1) or flat pixels [x0, x1) of a row, four at a time without a branch per
+    /// pixel: per lane the scalar loop's s, z, depth test, colour a + s·da (Gouraud; lanes 1-3
+    /// of `a` / `da`, lane 0 being z) and q(v, 1.0) (quantize4), written through masks: depth
+    /// by a masked store, the 12 bytes of the quad's pixels by reading them and blending in the
+    /// nearer lanes. Precondition: x1 + 3 <= width, so the 12 bytes of every quad lie in the
+    /// row (a row belongs to one band, so no other thread writes them).
+    static void masked_quads(FaceShader& sh, int x0, int x1, double xl, double inv_width,
+                                                      double zl, double dz, __m256d a, __m256d da,
+                                                      double* depth, std::uint8_t* rgb) {
+        const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+        const bool flat = sh.frame_.options->shading == Shading::kFlat;
+        __m128i bytes = _mm_setzero_si128();  // flat: the face's colour in all four pixels
+        if (flat) {
+            const Rgb8 c = sh.face_->flat;
+            bytes = _mm_setr_epi8(static_cast<char>(c[0]), static_cast<char>(c[1]),
+                                  static_cast<char>(c[2]), static_cast<char>(c[0]),
+                                  static_cast<char>(c[1]), static_cast<char>(c[2]),
+                                  static_cast<char>(c[0]), static_cast<char>(c[1]),
+                                  static_cast<char>(c[2]), static_cast<char>(c[0]),
+                                  static_cast<char>(c[1]), static_cast<char>(c[2]), 0, 0, 0, 0);
+        }
+        alignas(32) double av[4], dv[4];
+        _mm256_store_pd(av, a);
+        _mm256_store_pd(dv, da);
+        const __m256d lane = _mm256_set_pd(3.0, 2.0, 1.0, 0.0);
+        std::int64_t shaded = 0;
+        for (int i = x0; i < x1; i += 4) {
+            const __m256d centre = (_mm256_set1_pd(static_cast<double>(i)) + lane) + 0.5;
+            const __m256d t = (centre - xl) * inv_width;
+            // std::clamp(t, 0.0, 1.0)
+            const __m256d s = IlluminationKernel::select4(
+                _mm256_cmp_pd(t, zero, _CMP_LT_OQ), zero,
+                IlluminationKernel::select4(_mm256_cmp_pd(one, t, _CMP_LT_OQ), one, t));
+            const __m256d z = zl + s * dz;
+            // Lanes at or past x1 are never nearer.
+            const __m256d inside = _mm256_cmp_pd(
+                lane, _mm256_set1_pd(static_cast<double>(x1 - i)), _CMP_LT_OQ);
+            const __m256d nearer =
+                _mm256_and_pd(inside, _mm256_cmp_pd(z, _mm256_loadu_pd(depth + i), _CMP_LT_OQ));
+            const int bits = _mm256_movemask_pd(nearer);
+            if (bits == 0) continue;
+            shaded += __builtin_popcount(static_cast<unsigned>(bits));
+            _mm256_maskstore_pd(depth + i, _mm256_castpd_si256(nearer), z);
+            if (!flat) {
+                __m128i q[3];
+                for (int j = 0; j < 3; ++j) q[j] = quantize4(av[j + 1] + s * dv[j + 1]);
+                // r0..r3 g0..g3 b0..b3 as bytes, then interleaved to r0 g0 b0 r1 g1 b1 ...
+                const __m128i packed = _mm_packus_epi16(_mm_packus_epi32(q[0], q[1]),
+                                                        _mm_packus_epi32(q[2], q[2]));
+                bytes = _mm_shuffle_epi8(packed, _mm_setr_epi8(0, 4, 8, 1, 5, 9, 2, 6, 10, 3, 7,
+                                                               11, -1, -1, -1, -1));
+            }
+            std::uint8_t* px = rgb + static_cast<std::size_t>(i) * 3;
+            std::int32_t tail;
+            std::memcpy(&tail, px + 8, 4);
+            const __m128i old = _mm_insert_epi32(
+                _mm_loadl_epi64(reinterpret_cast<const __m128i*>(px)), tail, 2);
+            const __m128i mask = _mm_loadu_si128(
+                reinterpret_cast<const __m128i*>(kPixelBytes[static_cast<std::size_t>(bits)].data()));
+            const __m128i out = _mm_blendv_epi8(old, bytes, mask);
+            _mm_storel_epi64(reinterpret_cast<__m128i*>(px), out);
+            tail = _mm_extract_epi32(out, 2);
+            std::memcpy(px + 8, &tail, 4);
+        }
+        sh.shaded_ += shaded;
+    }
+
+    /// shade_pixels for Gouraud and flat on row y, the crossings' depth and colour interpolated
+    /// from the four-lane vertex values (z, r, g, b) at edge parameters tl and tr (at_crossing's
+    /// operations on each lane), the pixels as shade_pixels shades them. gamma: the options'.
+    [[gnu::always_inline]] static inline void gouraud_or_flat_row(
+        FaceShader& sh, int y, int x0, int x1, double xl, double inv_width, __m256d l0, __m256d l1, double tl,
+        __m256d r0, __m256d r1, double tr, double gamma) {
+        const __m256d left = l0 + _mm256_set1_pd(tl) * (l1 - l0);
+        const __m256d right = r0 + _mm256_set1_pd(tr) * (r1 - r0);
+        alignas(32) double lv[4], dv[4];
+        _mm256_store_pd(lv, left);
+        _mm256_store_pd(dv, right - left);  // dz = zr − zl, da[j] = ar[j] − al[j]
+        const double zl = lv[0], dz = dv[0];
+        sh.filled_ += x1 - x0;
+        double* depth = sh.depth_.data() + static_cast<std::size_t>(y - sh.y0_) *
+                                            static_cast<std::size_t>(sh.frame_.width);
+        std::uint8_t* rgb = sh.image_.rgb.data() +
+                            static_cast<std::size_t>(y) * static_cast<std::size_t>(sh.frame_.width) * 3;
+        if (sh.frame_.options->shading == Shading::kFlat) {
+            const Rgb8 c = sh.face_->flat;
+            if (x1 <= sh.frame_.width - 3) {
+                masked_quads(sh, x0, x1, xl, inv_width, zl, dz, left, right - left, depth, rgb);
+                return;
+            }
+            sh.shaded_ += scalar_pixels(x0, x1, xl, inv_width, zl, dz, depth, rgb,
+                                     [c](double) { return c; });
+            return;
+        }
+        if (gamma == 1.0 && x1 <= sh.frame_.width - 3) {
+            masked_quads(sh, x0, x1, xl, inv_width, zl, dz, left, right - left, depth, rgb);
+            return;
+        }
+        if (x1 - x0 >= 4) {
+            const std::array<double, kMaxAttributes> al{lv[1], lv[2], lv[3]};
+            const std::array<double, 3> da{dv[1], dv[2], dv[3]};
+            sh.gouraud_quads_avx2(x0, x1, xl, inv_width, zl, dz, al, da, depth, rgb, gamma);
+            return;
+        }
+        const double a0 = lv[1], a1 = lv[2], a2 = lv[3], d0 = dv[1], d1 = dv[2], d2 = dv[3];
+        sh.shaded_ += scalar_pixels(x0, x1, xl, inv_width, zl, dz, depth, rgb, [&](double s) {
+            return Rgb8{q(a0 + s * d0, gamma), q(a1 + s * d1, gamma), q(a2 + s * d2, gamma)};
+        });
+    }
+
+    /// Writes the lanes k < count set in `nearer` of a quad starting at pixel i: depth z and the
+    /// colour c quantized as q() does.
+    static void store_quad(FaceShader& sh, int i, int count, int nearer, __m256d z,
+                                                    const __m256d* c, double* depth,
+                                                    std::uint8_t* rgb, double gamma) {
+        alignas(16) std::int32_t quantized[3][4];
+        if (gamma == 1.0) {
+            for (int j = 0; j < 3; ++j)
+                _mm_store_si128(reinterpret_cast<__m128i*>(quantized[j]), quantize4(c[j]));
+        } else {
+            for (int j = 0; j < 3; ++j) {
+                alignas(32) double lanes[4];
+                _mm256_store_pd(lanes, c[j]);
+                for (int k = 0; k < 4; ++k) quantized[j][k] = quantize(lanes[k], gamma);
+            }
+        }
+        alignas(32) double zs[4];
+        _mm256_store_pd(zs, z);
+        for (int k = 0; k < 4 && k < count; ++k) {
+            if ((nearer & (1 << k)) == 0) continue;
+            depth[i + k] = zs[k];
+            ++sh.shaded_;
+            std::uint8_t* px = rgb + static_cast<std::size_t>(i + k) * 3;
+            px[0] = static_cast<std::uint8_t>(quantized[0][k]);
+            px[1] = static_cast<std::uint8_t>(quantized[1][k]);
+            px[2] = static_cast<std::uint8_t>(quantized[2][k]);
+        }
+    }
+};
+
+/// walk_face_rows + span() of a triangle (the band's usual face) in this band, the same
+/// crossings and spans bit for bit in fewer divisions: a row's two active edges need four
+/// quotients, (y − y0)·dx / dy for both crossings and (y − yk)·1 / dyk for both edge
+/// parameters (the product by 1 is exact), done as one four-lane division; and the
+/// 1 / (xr − xl) of four rows as another. s: the vertices (x, y px, z ndc), vrow their
+/// vertex_first_row, attr their attributes (stride each). False, with nothing drawn, when a
+/// vertex's x or y is not finite (walk_face_rows skips such edges).
+bool FaceShader::triangle_avx2(const glm::dvec3* s, const int* vrow,
+                                              const double* attr, int width) {
+    for (int k = 0; k < 3; ++k)
+        if (!std::isfinite(s[k].x) || !std::isfinite(s[k].y)) return false;
+    struct TriEdge {
+        double x0, y0, dx, dy, yk, dyk;
+    };
+    TriEdge e[3];
+    int first[3], end[3];
+    int lo = y1_, hi = y0_;
+    for (int k = 0; k < 3; ++k) {
+        const int k1 = k == 2 ? 0 : k + 1;
+        const glm::dvec3& a = s[k];
+        const glm::dvec3& b = s[k1];
+        const bool down = a.y < b.y;
+        const glm::dvec3& top = down ? a : b;
+        const glm::dvec3& bottom = down ? b : a;
+        e[k] = {top.x, top.y, bottom.x - top.x, bottom.y - top.y, a.y, b.y - a.y};
+        // A horizontal edge has first == end (one y, one row): never active.
+        first[k] = vrow[down ? k : k1];
+        end[k] = vrow[down ? k1 : k];
+        if (first[k] < end[k]) {
+            lo = std::min(lo, first[k]);
+            hi = std::max(hi, end[k]);
+        }
+    }
+    lo = std::max(lo, y0_);
+    hi = std::min(hi, y1_);
+    const std::size_t stride = frame_.stride;
+    const double gamma = frame_.options->gamma;
+    // Gouraud and flat: depth and colour of vertex k as one four-lane value (z, r, g, b;
+    // flat: z, 0, 0, 0), so a crossing's four interpolations are one.
+    const Shading shading = frame_.options->shading;
+    const bool gouraud_or_flat = shading != Shading::kPhong;
+    __m256d zc[3];
+    for (int k = 0; k < 3; ++k) {
+        const double* a = attr + static_cast<std::size_t>(k) * stride;
+        zc[k] = shading == Shading::kGouraud ? _mm256_set_pd(a[2], a[1], a[0], s[k].z)
+                                             : _mm256_set_pd(0.0, 0.0, 0.0, s[k].z);
+    }
+    for (int r0 = lo; r0 < hi; r0 += 4) {
+        const int rows = std::min(4, hi - r0);
+        // Row j's crossings and edge parameters, left edge first: (xl, xr, tl, tr).
+        alignas(32) double c[4][4] = {};
+        int kl[4], kr[4];
+        for (int j = 0; j < rows; ++j) {
+            const int row = r0 + j;
+            // Edge k is active on rows [first, end). On a row of [lo, hi) exactly two are
+            // (edge k's rows are those between its end rows, and around a triangle every
+            // row lies between the rows of 0 or 2 of its edges): a < b, the first and second.
+            const int mask = static_cast<int>(first[0] <= row && row < end[0]) |
+                             (static_cast<int>(first[1] <= row && row < end[1]) << 1) |
+                             (static_cast<int>(first[2] <= row && row < end[2]) << 2);
+            const int a = (mask & 1) != 0 ? 0 : 1;
+            const int b = (mask & 4) != 0 ? 2 : 1;
+            const double y = static_cast<double>(row) + 0.5;
+            const __m256d num =
+                (_mm256_set1_pd(y) - _mm256_set_pd(e[b].yk, e[a].yk, e[b].y0, e[a].y0)) *
+                _mm256_set_pd(1.0, 1.0, e[b].dx, e[a].dx);
+            const __m256d quotient = num / _mm256_set_pd(e[b].dyk, e[a].dyk, e[b].dy, e[a].dy);
+            // (xa, xb, ta, tb): x0 added on the crossing lanes only (t + 0 could turn −0
+            // into +0).
+            const __m256d v = _mm256_blend_pd(
+                quotient, quotient + _mm256_set_pd(e[b].x0, e[a].x0, e[b].x0, e[a].x0), 0b0011);
+            // walk_face_rows' order: by x, ties by edge (a < b); swapped without a branch.
+            const __m256d swapped = _mm256_permute_pd(v, 0b0101);
+            const __m256d greater = _mm256_cmp_pd(v, swapped, _CMP_GT_OQ);
+            _mm256_store_pd(c[j], _mm256_blendv_pd(v, swapped,
+                                                   _mm256_permute4x64_pd(greater, 0)));
+            const bool swap = (_mm256_movemask_pd(greater) & 1) != 0;
+            kl[j] = swap ? b : a;
+            kr[j] = a + b - kl[j];
+        }
+        const __m256d xl = _mm256_set_pd(c[3][0], c[2][0], c[1][0], c[0][0]);
+        const __m256d xr = _mm256_set_pd(c[3][1], c[2][1], c[1][1], c[0][1]);
+        const std::array<int, 4> ix0 = first_centres4(xl, width), ix1 = first_centres4(xr, width);
+        // shade_run's 1 / (xr − xl), four rows at once.
+        const __m256d w = xr - xl;
+        alignas(32) double inv[4];
+        _mm256_store_pd(inv, _mm256_and_pd(_mm256_cmp_pd(w, _mm256_setzero_pd(), _CMP_GT_OQ),
+                                           _mm256_set1_pd(1.0) / w));
+        double left_x[4], tl[4], tr[4];
+        for (int j = 0; j < 4; ++j) {
+            left_x[j] = c[j][0];
+            tl[j] = c[j][2];
+            tr[j] = c[j][3];
+        }
+        if (gouraud_or_flat) {
+            for (int j = 0; j < rows; ++j)
+                if (ix0[j] < ix1[j])
+                    FaceShaderAvx2::gouraud_or_flat_row(*this, r0 + j, ix0[j], ix1[j], left_x[j], inv[j], zc[kl[j]],
+                                        zc[kl[j] == 2 ? 0 : kl[j] + 1], tl[j], zc[kr[j]],
+                                        zc[kr[j] == 2 ? 0 : kr[j] + 1], tr[j], gamma);
+            continue;
+        }
+        for (int j = 0; j < rows; ++j) {
+            if (ix0[j] >= ix1[j]) continue;
+            std::array<double, kMaxAttributes> al{}, ar{};
+            const auto at = [&](int k0, double t, std::array<double, kMaxAttributes>& out) {
+                const int k1 = k0 == 2 ? 0 : k0 + 1;
+                const double* a0 = attr + static_cast<std::size_t>(k0) * stride;
+                const double* a1 = attr + static_cast<std::size_t>(k1) * stride;
+                for (std::size_t i = 0; i < stride; ++i) out[i] = a0[i] + t * (a1[i] - a0[i]);
+                return s[k0].z + t * (s[k1].z - s[k0].z);
+            };
+            const double zl = at(kl[j], tl[j], al);
+            const double zr = at(kr[j], tr[j], ar);
+            shade_pixels(r0 + j, ix0[j], ix1[j], left_x[j], inv[j], zl, zr, al, ar);
+        }
+    }
+    return true;
+}
+
+/// shade_run's Phong pixels four at a time (AVX2), the pair loop's operations on each lane;
+/// lanes past x1 are masked off. da[j] = ar[j] − al[j].
+void FaceShader::phong_quads_avx2(int x0, int x1, double xl, double inv_width,
+                                                 double zl, double dz,
+                                                 const std::array<double, kMaxAttributes>& al,
+                                                 const std::array<double, 6>& da, double* depth,
+                                                 std::uint8_t* rgb, double gamma) {
+    const __m256d zero = _mm256_setzero_pd();
+    const __m256d infinity = _mm256_set1_pd(std::numeric_limits<double>::infinity());
+    for (int i = x0; i < x1; i += 4) {
+        const Quad q = quad_at(i, x1, xl, inv_width, zl, dz, depth);
+        if (q.nearer == 0) continue;
+        const __m256d s = q.s;
+        __m256d p[3], n[3], c[3];
+        for (std::size_t j = 0; j < 3; ++j) {
+            p[j] = al[j] + s * da[j];
+            n[j] = al[j + 3] + s * da[j + 3];
+        }
+        // normalized_or_zero(n), then the face normal where that is zero.
+        const __m256d len2 = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
+        const __m256d usable = _mm256_and_pd(_mm256_cmp_pd(zero, len2, _CMP_LT_OQ),
+                                             _mm256_cmp_pd(len2, infinity, _CMP_LT_OQ));
+        const __m256d inv = 1.0 / _mm256_sqrt_pd(len2);
+        for (int j = 0; j < 3; ++j) n[j] = n[j] * inv;
+        if (_mm256_movemask_pd(usable) != 15)
+            for (int j = 0; j < 3; ++j) n[j] = IlluminationKernel::select4(usable, n[j], zero);
+        const __m256d null = _mm256_and_pd(
+            _mm256_and_pd(_mm256_cmp_pd(n[0], zero, _CMP_EQ_OQ), _mm256_cmp_pd(n[1], zero, _CMP_EQ_OQ)),
+            _mm256_cmp_pd(n[2], zero, _CMP_EQ_OQ));
+        if (_mm256_movemask_pd(null) != 0)
+            for (int j = 0; j < 3; ++j)
+                n[j] = IlluminationKernel::select4(null, _mm256_set1_pd(face_normal_[j]), n[j]);
+        kernel_->shade4(p, n, c);
+        FaceShaderAvx2::store_quad(*this, i, x1 - i, q.nearer, q.z, c, depth, rgb, gamma);
+    }
+}
+
+/// shade_run's Gouraud pixels four at a time (AVX2): the scalar loop's s, z and intensities
+/// on each lane; lanes past x1 are masked off. da[j] = ar[j] − al[j].
+void FaceShader::gouraud_quads_avx2(int x0, int x1, double xl,
+                                                   double inv_width, double zl, double dz,
+                                                   const std::array<double, kMaxAttributes>& al,
+                                                   const std::array<double, 3>& da,
+                                                   double* depth, std::uint8_t* rgb,
+                                                   double gamma) {
+    for (int i = x0; i < x1; i += 4) {
+        const Quad q = quad_at(i, x1, xl, inv_width, zl, dz, depth);
+        if (q.nearer == 0) continue;
+        const __m256d s = q.s;
+        __m256d c[3];
+        for (std::size_t j = 0; j < 3; ++j) c[j] = al[j] + s * da[j];
+        FaceShaderAvx2::store_quad(*this, i, x1 - i, q.nearer, q.z, c, depth, rgb, gamma);
+    }
+}
+
+}  // namespace shadelab::core::pipeline
+
+#endif

@@ -1,16 +1,19 @@
 #pragma once
 /// \file
 /// The renderer's four-lane (AVX2) loops, defined in render_avx2.cpp, the one source file compiled
-/// with -mavx2: call them only when Frame::avx2 is set. Each computes, lane by lane, exactly what
+/// with -mavx2: call them only when Frame::simd is Simd::kAvx2. Each computes, lane by lane, exactly what
 /// the portable loop it replaces computes (the tests hold the paths to the same bytes), so they
 /// are only faster. The signatures use no vector types, so this header needs no intrinsics.
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
+#include "core/render/clip.h"
+#include "core/render/pipeline.h"
 #include "core/shading/illumination.h"
 
 namespace shadelab::core::pipeline::avx2 {
@@ -37,5 +40,12 @@ void light_four(const IlluminationKernel& kernel, const glm::dvec3* position,
 std::size_t project_quads(const glm::dmat4& m, const glm::dvec3* position, const glm::dvec3* normal,
                           std::size_t begin, std::size_t end, double width_d, double height_d,
                           int height, glm::dvec3* screen, int* vertex_row, std::uint8_t* flags);
+
+/// span_loops.h's Gouraud and Phong spans on four lanes (da = ar − al).
+std::int64_t gouraud_span4(const SpanRow& row, const std::array<double, kMaxAttributes>& al,
+                           const std::array<double, kMaxAttributes>& da);
+std::int64_t phong_span4(const SpanRow& row, const std::array<double, kMaxAttributes>& al,
+                         const std::array<double, kMaxAttributes>& da,
+                         const IlluminationKernel& kernel, const glm::dvec3& face_normal);
 
 }  // namespace shadelab::core::pipeline::avx2

@@ -14,13 +14,10 @@
 #include <span>
 #include <utility>
 
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
-
 #include <glm/vec3.hpp>
 
 #include "core/raster/parity_fill.h"
+#include "core/shading/lanes.h"
 
 namespace shadelab::core {
 
@@ -71,8 +68,10 @@ inline int vertex_first_row(const glm::dvec3& p, int height) {
 
 /// walk_face_rows with each vertex's first row given: vertex_row[k] == vertex_first_row(screen[k],
 /// height) (precondition), so a vertex shared by many faces, or a face walked in several bands,
-/// does not recompute it.
-template <class Emit>
+/// does not recompute it. kPairs: a row with two active edges (every row of a triangle) computes
+/// both crossings in one two-lane division (Lane2); false: one edge at a time (the reference;
+/// the same values).
+template <bool kPairs = true, class Emit>
 void walk_face_rows(std::span<const glm::dvec3> screen, const int* vertex_row, int width,
                     int height, int y0, int y1, Emit&& emit) {
     using namespace face_rows_detail;
@@ -107,45 +106,40 @@ void walk_face_rows(std::span<const glm::dvec3> screen, const int* vertex_row, i
     Active active[kMaxFaceRowEdges];
     for (int row = row_lo; row < row_hi; ++row) {
         const double y = static_cast<double>(row) + 0.5;
-#if defined(__SSE2__)
-        // Two active edges (every row of a triangle): both crossings and both edge parameters in
-        // two two-lane divisions, each lane the scalar expression below (same operations, same
-        // order), then the pair ordered as the sort below orders it.
-        const Edge* pair[2];
         std::size_t m = 0;
-        for (std::size_t i = 0; i < count && m <= 2; ++i) {
-            const Edge& e = edges[i];
-            if (e.first <= row && row < e.end) {
-                if (m < 2) pair[m] = &e;
-                ++m;
+        if constexpr (kPairs) {
+            // Two active edges: both crossings and both edge parameters in two two-lane
+            // divisions, each lane the one-edge expression below (same operations, same order),
+            // then the pair ordered as the sort below orders it.
+            const Edge* pair[2];
+            for (std::size_t i = 0; i < count && m <= 2; ++i) {
+                const Edge& e = edges[i];
+                if (e.first <= row && row < e.end) {
+                    if (m < 2) pair[m] = &e;
+                    ++m;
+                }
             }
+            if (m == 2) {
+                const Edge& a = *pair[0];
+                const Edge& b = *pair[1];
+                const Lane2 yy = y;
+                const Lane2 xs = Lane2(Double2{a.x0, b.x0}) +
+                                 (yy - Lane2(Double2{a.y0, b.y0})) * Lane2(Double2{a.dx, b.dx}) /
+                                     Lane2(Double2{a.dy, b.dy});
+                const Lane2 ts = (yy - Lane2(Double2{a.yk, b.yk})) / Lane2(Double2{a.dyk, b.dyk});
+                const double x[2] = {get(xs, 0), get(xs, 1)};
+                const double t[2] = {get(ts, 0), get(ts, 1)};
+                const bool swap = x[0] > x[1] || (x[0] == x[1] && a.id > b.id);
+                const int l = swap ? 1 : 0;
+                const int x0 = first_centre_at_or_after(x[l], 0, width);
+                const int x1 = first_centre_at_or_after(x[1 - l], 0, width);
+                if (x0 < x1)
+                    emit(row, x0, x1, EdgeCrossing{x[l], pair[l]->id, t[l]},
+                         EdgeCrossing{x[1 - l], pair[1 - l]->id, t[1 - l]});
+                continue;
+            }
+            m = 0;
         }
-        if (m == 2) {
-            const Edge& a = *pair[0];
-            const Edge& b = *pair[1];
-            const __m128d yy = _mm_set1_pd(y);
-            const __m128d xs = _mm_add_pd(
-                _mm_set_pd(b.x0, a.x0),
-                _mm_div_pd(_mm_mul_pd(_mm_sub_pd(yy, _mm_set_pd(b.y0, a.y0)), _mm_set_pd(b.dx, a.dx)),
-                           _mm_set_pd(b.dy, a.dy)));
-            const __m128d ts =
-                _mm_div_pd(_mm_sub_pd(yy, _mm_set_pd(b.yk, a.yk)), _mm_set_pd(b.dyk, a.dyk));
-            alignas(16) double x[2], t[2];
-            _mm_store_pd(x, xs);
-            _mm_store_pd(t, ts);
-            const bool swap = x[0] > x[1] || (x[0] == x[1] && a.id > b.id);
-            const int l = swap ? 1 : 0;
-            const int x0 = first_centre_at_or_after(x[l], 0, width);
-            const int x1 = first_centre_at_or_after(x[1 - l], 0, width);
-            if (x0 < x1)
-                emit(row, x0, x1, EdgeCrossing{x[l], pair[l]->id, t[l]},
-                     EdgeCrossing{x[1 - l], pair[1 - l]->id, t[1 - l]});
-            continue;
-        }
-        m = 0;
-#else
-        std::size_t m = 0;
-#endif
         for (std::size_t i = 0; i < count; ++i) {
             const Edge& e = edges[i];
             if (e.first <= row && row < e.end) active[m++] = Active{e.x0 + (y - e.y0) * e.dx / e.dy, &e};

@@ -262,7 +262,7 @@ bool face_stage(const Frame& frame, const World& world, const Vertices& vertices
             const std::size_t drawn_count = chunk.faces.size();
             flat_color.resize(drawn_count);
             for (std::size_t i = 0; i < drawn_count;) {
-                if (avx2::kBuilt && frame.avx2 && i + 4 <= drawn_count) {
+                if (avx2::kBuilt && frame.simd == Simd::kAvx2 && i + 4 <= drawn_count) {
                     const std::uint32_t m = chunk.faces[i].material;
                     if (chunk.faces[i + 1].material == m && chunk.faces[i + 2].material == m &&
                         chunk.faces[i + 3].material == m) {

@@ -40,8 +40,9 @@ struct Frame {
     std::size_t stride = 0;  ///< attributes per vertex: flat 0, Gouraud 3 (colour), Phong 6
     int width = 0, height = 0;
     glm::dmat4 clip_from_world{1.0};
-    /// The four-lane (AVX2) loops run in this render: chosen once, before the first stage.
-    bool avx2 = false;
+    /// The loops this render runs (resolve_simd of the options' choice: kAvx2, kSse2 or kScalar),
+    /// chosen once, before the first stage.
+    Simd simd = Simd::kScalar;
 };
 
 /// The vertex stage's output, one slot per World vertex.
@@ -98,6 +99,16 @@ struct BandScratch {
     std::vector<double> depth;
     std::vector<Contour> contours;
     std::vector<EdgeCrossing> crossings;
+};
+
+/// One row's span of a face and where it is drawn.
+struct SpanRow {
+    int x0, x1;            ///< pixels [x0, x1)
+    double xl, inv_width;  ///< left crossing, 1 / (xr − xl) (0 for an empty width)
+    double zl, dz;         ///< depth at xl, zr − zl
+    double* depth;         ///< the row of the band's depth buffer
+    std::uint8_t* rgb;     ///< the row of the image
+    double gamma;
 };
 
 /// The arrays of one render (RenderArena holds them from one render to the next).

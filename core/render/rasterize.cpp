@@ -43,7 +43,8 @@ bool draw_bands(const Frame& frame, const World& world, const Vertices& vertices
         std::vector<Contour>& contours = scratch.contours;
         contours.resize(1);
         std::vector<EdgeCrossing>& crossings = scratch.crossings;
-        const bool triangles = avx2::kBuilt && frame.avx2 && options.fill == FaceFill::kParity;
+        const bool triangles =
+            avx2::kBuilt && frame.simd == Simd::kAvx2 && options.fill == FaceFill::kParity;
         // Vertex v as the face's k-th: screen position, first row, and the attributes the
         // shading interpolates (colour for Gouraud, position and normal for Phong).
         auto gather = [&](std::uint32_t v, std::uint32_t k, glm::dvec3* s, int* r, double* attr) {
@@ -99,9 +100,12 @@ bool draw_bands(const Frame& frame, const World& world, const Vertices& vertices
                     shader.triangle_avx2(fs.data(), fr.data(), fa.data(), scene.width))
                     continue;
                 if (face.count <= kMaxFaceRowEdges) {
-                    walk_face_rows(fs, fr.data(), scene.width, scene.height, y0, y1,
-                                   [&](int y, int x0, int x1, const EdgeCrossing& l,
-                                       const EdgeCrossing& r) { shader.span(y, x0, x1, l, r); });
+                    const auto emit = [&](int y, int x0, int x1, const EdgeCrossing& l,
+                                          const EdgeCrossing& r) { shader.span(y, x0, x1, l, r); };
+                    if (frame.simd == Simd::kScalar)
+                        walk_face_rows<false>(fs, fr.data(), scene.width, scene.height, y0, y1, emit);
+                    else
+                        walk_face_rows(fs, fr.data(), scene.width, scene.height, y0, y1, emit);
                 } else {
                     Contour& contour = contours[0];
                     contour.clear();

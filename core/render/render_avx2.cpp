@@ -18,36 +18,45 @@
 #include <cstring>
 #include <limits>
 
+#include "core/render/span_loops.h"
 #include "core/render/span_shading.h"
+#include "core/shading/lanes.h"
 
 namespace shadelab::core::pipeline {
 
 namespace avx2 {
 
-/// color[k] = kernel(position[k], normal[k]) for k < 4, one lane each (IlluminationKernel::shade4,
-/// bit for bit the scalar kernel).
-void light_four(const IlluminationKernel& kernel,
-                                                const glm::dvec3* position,
-                                                const glm::dvec3* normal, glm::dvec3* color) {
-    __m256d p[3], n[3], c[3];
+void light_four(const IlluminationKernel& kernel, const glm::dvec3* position,
+                const glm::dvec3* normal, glm::dvec3* color) {
+    LaneVec3<Lane4> p, n;
     for (int j = 0; j < 3; ++j) {
-        p[j] = _mm256_set_pd(position[3][j], position[2][j], position[1][j], position[0][j]);
-        n[j] = _mm256_set_pd(normal[3][j], normal[2][j], normal[1][j], normal[0][j]);
+        p[j] = Lane4(_mm256_set_pd(position[3][j], position[2][j], position[1][j], position[0][j]));
+        n[j] = Lane4(_mm256_set_pd(normal[3][j], normal[2][j], normal[1][j], normal[0][j]));
     }
-    kernel.shade4(p, n, c);
+    const LaneVec3<Lane4> c = kernel.shade(p, n);
     for (int j = 0; j < 3; ++j) {
         alignas(32) double lanes[4];
-        _mm256_store_pd(lanes, c[j]);
+        _mm256_store_pd(lanes, c[j].v);
         for (int k = 0; k < 4; ++k) color[k][j] = lanes[k];
     }
+}
+
+std::int64_t gouraud_span4(const SpanRow& row, const std::array<double, kMaxAttributes>& al,
+                           const std::array<double, kMaxAttributes>& da) {
+    return gouraud_span<Lane4>(row, al, da);
+}
+
+std::int64_t phong_span4(const SpanRow& row, const std::array<double, kMaxAttributes>& al,
+                         const std::array<double, kMaxAttributes>& da,
+                         const IlluminationKernel& kernel, const glm::dvec3& face_normal) {
+    return phong_span<Lane4>(row, al, da, kernel, face_normal);
 }
 
 /// face_rows_detail::first_centre_at_or_after(x, 0, hi) on four lanes: ceil(x − 0.5) clamped to
 /// [0, hi]. Exactly the smallest n with n + 0.5 >= x: for x >= 0.25, x − 0.5 is exact (for
 /// x < 2^52; beyond, both clamp to hi), and for x in (−0.5, 0.25) both give 0; NaN gives 0 as
 /// there (max returns its second operand).
-[[gnu::always_inline]] inline std::array<int, 4> first_centres4(__m256d x,
-                                                                                      int hi) {
+[[gnu::always_inline]] inline std::array<int, 4> first_centres4(__m256d x, int hi) {
     const __m256d n =
         _mm256_round_pd(x - _mm256_set1_pd(0.5), _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC);
     const __m256d clamped = _mm256_min_pd(_mm256_max_pd(n, _mm256_setzero_pd()),
@@ -103,13 +112,18 @@ using avx2::first_centres4;
 
 namespace {
 
+/// Lane k of a where m is set, else lane k of b.
+[[gnu::always_inline]] inline __m256d select4(__m256d m, __m256d a, __m256d b) {
+    return _mm256_blendv_pd(b, a, m);
+}
+
 /// q(v, 1.0) on four lanes: 0 where !(v > 0), 255 where v >= 1, else trunc(255·v + 0.5).
 [[gnu::always_inline]] inline __m128i quantize4(__m256d v) {
     const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
-    const __m256d top = IlluminationKernel::select4(_mm256_cmp_pd(v, one, _CMP_GE_OQ),
+    const __m256d top = select4(_mm256_cmp_pd(v, one, _CMP_GE_OQ),
                                                     _mm256_set1_pd(255.0), 255.0 * v + 0.5);
     return _mm256_cvttpd_epi32(
-        IlluminationKernel::select4(_mm256_cmp_pd(zero, v, _CMP_LT_OQ), top, zero));
+        select4(_mm256_cmp_pd(zero, v, _CMP_LT_OQ), top, zero));
 }
 
 /// The byte mask of the pixels of a quad set in a four-bit lane mask (RGB, 3 bytes each).
@@ -122,58 +136,6 @@ constexpr std::array<std::array<std::uint8_t, 16>, 16> kPixelBytes = [] {
                     m[static_cast<std::size_t>(bits)][static_cast<std::size_t>(3 * k + c)] = 0xff;
     return m;
 }();
-
-/// The pixels x0..x1 of a row one at a time: span parameter s of each pixel centre, depth
-/// test, then color(s). Returns the pixels shaded. (The short or last-columns spans of
-/// gouraud_or_flat_row.)
-template <class Color>
-[[gnu::always_inline]] inline std::int64_t scalar_pixels(
-    int x0, int x1, double xl, double inv_width, double zl, double dz, double* depth,
-    std::uint8_t* rgb, Color color) {
-    std::int64_t shaded = 0;
-    for (int i = x0; i < x1; ++i) {
-        const double s = std::clamp((i + 0.5 - xl) * inv_width, 0.0, 1.0);
-        const double z = zl + s * dz;
-        if (!(z < depth[i])) continue;
-        depth[i] = z;
-        ++shaded;
-        const Rgb8 c = color(s);
-        std::uint8_t* px = rgb + static_cast<std::size_t>(i) * 3;
-        px[0] = c[0];
-        px[1] = c[1];
-        px[2] = c[2];
-    }
-    return shaded;
-}
-
-/// The part of a quad starting at pixel i that Phong and Gouraud share: the clamped span
-/// parameter s and depth z of each lane (as the scalar loop computes them) and the lanes that
-/// are nearer than the depth buffer (bit k for lane k; lanes past x1 never are).
-struct Quad {
-    __m256d s, z;
-    int nearer;
-};
-[[gnu::always_inline]] inline Quad quad_at(
-    int i, int x1, double xl, double inv_width, double zl, double dz, const double* depth) {
-    const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
-    const double beyond = -std::numeric_limits<double>::infinity();  // never nearer
-    const __m256d centre =
-        _mm256_set_pd(static_cast<double>(i + 3), static_cast<double>(i + 2),
-                      static_cast<double>(i + 1), static_cast<double>(i)) +
-        0.5;
-    const __m256d t = (centre - xl) * inv_width;
-    // std::clamp(t, 0.0, 1.0)
-    const __m256d s = IlluminationKernel::select4(
-        _mm256_cmp_pd(t, zero, _CMP_LT_OQ), zero,
-        IlluminationKernel::select4(_mm256_cmp_pd(one, t, _CMP_LT_OQ), one, t));
-    const __m256d z = zl + s * dz;
-    const __m256d old = i + 3 < x1 ? _mm256_loadu_pd(depth + i)
-                                   : _mm256_set_pd(i + 3 < x1 ? depth[i + 3] : beyond,
-                                                   i + 2 < x1 ? depth[i + 2] : beyond,
-                                                   i + 1 < x1 ? depth[i + 1] : beyond,
-                                                   depth[i]);
-    return {s, z, _mm256_movemask_pd(_mm256_cmp_pd(z, old, _CMP_LT_OQ))};
-}
 
 }  // namespace
 
@@ -209,9 +171,9 @@ struct FaceShaderAvx2 {
             const __m256d centre = (_mm256_set1_pd(static_cast<double>(i)) + lane) + 0.5;
             const __m256d t = (centre - xl) * inv_width;
             // std::clamp(t, 0.0, 1.0)
-            const __m256d s = IlluminationKernel::select4(
+            const __m256d s = select4(
                 _mm256_cmp_pd(t, zero, _CMP_LT_OQ), zero,
-                IlluminationKernel::select4(_mm256_cmp_pd(one, t, _CMP_LT_OQ), one, t));
+                select4(_mm256_cmp_pd(one, t, _CMP_LT_OQ), one, t));
             const __m256d z = zl + s * dz;
             // Lanes at or past x1 are never nearer.
             const __m256d inside = _mm256_cmp_pd(
@@ -263,59 +225,24 @@ struct FaceShaderAvx2 {
                                             static_cast<std::size_t>(sh.frame_.width);
         std::uint8_t* rgb = sh.image_.rgb.data() +
                             static_cast<std::size_t>(y) * static_cast<std::size_t>(sh.frame_.width) * 3;
+        const SpanRow row{x0, x1, xl, inv_width, zl, dz, depth, rgb, gamma};
         if (sh.frame_.options->shading == Shading::kFlat) {
-            const Rgb8 c = sh.face_->flat;
-            if (x1 <= sh.frame_.width - 3) {
+            if (x1 <= sh.frame_.width - 3)
                 masked_quads(sh, x0, x1, xl, inv_width, zl, dz, left, right - left, depth, rgb);
-                return;
-            }
-            sh.shaded_ += scalar_pixels(x0, x1, xl, inv_width, zl, dz, depth, rgb,
-                                     [c](double) { return c; });
+            else
+                sh.shaded_ += flat_span<Lane1>(row, sh.face_->flat);
             return;
         }
         if (gamma == 1.0 && x1 <= sh.frame_.width - 3) {
             masked_quads(sh, x0, x1, xl, inv_width, zl, dz, left, right - left, depth, rgb);
             return;
         }
-        if (x1 - x0 >= 4) {
-            const std::array<double, kMaxAttributes> al{lv[1], lv[2], lv[3]};
-            const std::array<double, 3> da{dv[1], dv[2], dv[3]};
-            sh.gouraud_quads_avx2(x0, x1, xl, inv_width, zl, dz, al, da, depth, rgb, gamma);
-            return;
-        }
-        const double a0 = lv[1], a1 = lv[2], a2 = lv[3], d0 = dv[1], d1 = dv[2], d2 = dv[3];
-        sh.shaded_ += scalar_pixels(x0, x1, xl, inv_width, zl, dz, depth, rgb, [&](double s) {
-            return Rgb8{q(a0 + s * d0, gamma), q(a1 + s * d1, gamma), q(a2 + s * d2, gamma)};
-        });
-    }
-
-    /// Writes the lanes k < count set in `nearer` of a quad starting at pixel i: depth z and the
-    /// colour c quantized as q() does.
-    static void store_quad(FaceShader& sh, int i, int count, int nearer, __m256d z,
-                                                    const __m256d* c, double* depth,
-                                                    std::uint8_t* rgb, double gamma) {
-        alignas(16) std::int32_t quantized[3][4];
-        if (gamma == 1.0) {
-            for (int j = 0; j < 3; ++j)
-                _mm_store_si128(reinterpret_cast<__m128i*>(quantized[j]), quantize4(c[j]));
-        } else {
-            for (int j = 0; j < 3; ++j) {
-                alignas(32) double lanes[4];
-                _mm256_store_pd(lanes, c[j]);
-                for (int k = 0; k < 4; ++k) quantized[j][k] = quantize(lanes[k], gamma);
-            }
-        }
-        alignas(32) double zs[4];
-        _mm256_store_pd(zs, z);
-        for (int k = 0; k < 4 && k < count; ++k) {
-            if ((nearer & (1 << k)) == 0) continue;
-            depth[i + k] = zs[k];
-            ++sh.shaded_;
-            std::uint8_t* px = rgb + static_cast<std::size_t>(i + k) * 3;
-            px[0] = static_cast<std::uint8_t>(quantized[0][k]);
-            px[1] = static_cast<std::uint8_t>(quantized[1][k]);
-            px[2] = static_cast<std::uint8_t>(quantized[2][k]);
-        }
+        const std::array<double, kMaxAttributes> al{lv[1], lv[2], lv[3]};
+        const std::array<double, kMaxAttributes> da{dv[1], dv[2], dv[3]};
+        if (x1 - x0 >= 4)
+            sh.shaded_ += gouraud_span<Lane4>(row, al, da);
+        else
+            sh.shaded_ += gouraud_span<Lane1>(row, al, da);
     }
 };
 
@@ -437,61 +364,6 @@ bool FaceShader::triangle_avx2(const glm::dvec3* s, const int* vrow,
         }
     }
     return true;
-}
-
-/// shade_run's Phong pixels four at a time (AVX2), the pair loop's operations on each lane;
-/// lanes past x1 are masked off. da[j] = ar[j] − al[j].
-void FaceShader::phong_quads_avx2(int x0, int x1, double xl, double inv_width,
-                                                 double zl, double dz,
-                                                 const std::array<double, kMaxAttributes>& al,
-                                                 const std::array<double, 6>& da, double* depth,
-                                                 std::uint8_t* rgb, double gamma) {
-    const __m256d zero = _mm256_setzero_pd();
-    const __m256d infinity = _mm256_set1_pd(std::numeric_limits<double>::infinity());
-    for (int i = x0; i < x1; i += 4) {
-        const Quad q = quad_at(i, x1, xl, inv_width, zl, dz, depth);
-        if (q.nearer == 0) continue;
-        const __m256d s = q.s;
-        __m256d p[3], n[3], c[3];
-        for (std::size_t j = 0; j < 3; ++j) {
-            p[j] = al[j] + s * da[j];
-            n[j] = al[j + 3] + s * da[j + 3];
-        }
-        // normalized_or_zero(n), then the face normal where that is zero.
-        const __m256d len2 = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
-        const __m256d usable = _mm256_and_pd(_mm256_cmp_pd(zero, len2, _CMP_LT_OQ),
-                                             _mm256_cmp_pd(len2, infinity, _CMP_LT_OQ));
-        const __m256d inv = 1.0 / _mm256_sqrt_pd(len2);
-        for (int j = 0; j < 3; ++j) n[j] = n[j] * inv;
-        if (_mm256_movemask_pd(usable) != 15)
-            for (int j = 0; j < 3; ++j) n[j] = IlluminationKernel::select4(usable, n[j], zero);
-        const __m256d null = _mm256_and_pd(
-            _mm256_and_pd(_mm256_cmp_pd(n[0], zero, _CMP_EQ_OQ), _mm256_cmp_pd(n[1], zero, _CMP_EQ_OQ)),
-            _mm256_cmp_pd(n[2], zero, _CMP_EQ_OQ));
-        if (_mm256_movemask_pd(null) != 0)
-            for (int j = 0; j < 3; ++j)
-                n[j] = IlluminationKernel::select4(null, _mm256_set1_pd(face_normal_[j]), n[j]);
-        kernel_->shade4(p, n, c);
-        FaceShaderAvx2::store_quad(*this, i, x1 - i, q.nearer, q.z, c, depth, rgb, gamma);
-    }
-}
-
-/// shade_run's Gouraud pixels four at a time (AVX2): the scalar loop's s, z and intensities
-/// on each lane; lanes past x1 are masked off. da[j] = ar[j] − al[j].
-void FaceShader::gouraud_quads_avx2(int x0, int x1, double xl,
-                                                   double inv_width, double zl, double dz,
-                                                   const std::array<double, kMaxAttributes>& al,
-                                                   const std::array<double, 3>& da,
-                                                   double* depth, std::uint8_t* rgb,
-                                                   double gamma) {
-    for (int i = x0; i < x1; i += 4) {
-        const Quad q = quad_at(i, x1, xl, inv_width, zl, dz, depth);
-        if (q.nearer == 0) continue;
-        const __m256d s = q.s;
-        __m256d c[3];
-        for (std::size_t j = 0; j < 3; ++j) c[j] = al[j] + s * da[j];
-        FaceShaderAvx2::store_quad(*this, i, x1 - i, q.nearer, q.z, c, depth, rgb, gamma);
-    }
 }
 
 }  // namespace shadelab::core::pipeline

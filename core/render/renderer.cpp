@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -142,8 +141,7 @@ Result<RenderResult> run_pipeline(const Scene& scene, const RenderOptions& optio
     for (const Material& m : scene.materials) frame.kernels.emplace_back(frame.lighting, m);
     frame.clip_from_world =
         clip_from_view(scene.camera, scene.width, scene.height) * view_from_world(scene.camera);
-    frame.avx2 = avx2::kBuilt && avx2::cpu_has_avx2() &&
-                 std::getenv("SHADELAB_DISABLE_AVX2") == nullptr;
+    frame.simd = resolve_simd(options.simd);
 
     // 2. Vertices: clip space, pixels where inside near/far, Gouraud's intensities.
     if (!vertex_stage(frame, world, control, executor, scratch.vertices)) return canceled();
@@ -180,6 +178,11 @@ Result<RenderResult> run_pipeline(const Scene& scene, const RenderOptions& optio
 }
 
 }  // namespace
+
+Simd resolve_simd(Simd requested) noexcept {
+    if (requested == Simd::kSse2 || requested == Simd::kScalar) return requested;
+    return avx2::kBuilt && avx2::cpu_has_avx2() ? Simd::kAvx2 : Simd::kSse2;
+}
 
 Result<RenderResult> render(const Scene& scene, const RenderOptions& options,
                             RunControl& control) {

@@ -45,6 +45,10 @@ struct RenderResult {
 /// Rows per band of the parallel fill stage.
 inline constexpr int kBandRows = 16;
 
+/// The loops a render asked for `requested` runs: kAuto is kAvx2 where this build and CPU have
+/// it, else kSse2; kAvx2 without AVX2 is kSse2; kSse2 and kScalar are themselves.
+Simd resolve_simd(Simd requested) noexcept;
+
 /// Renders `scene`. Polls `control` between chunks of faces and bands of rows (kCanceled when it
 /// asks to stop) and reports progress (fraction of faces prepared and bands drawn). Fails with
 /// kInvalidArgument only when a precondition api should have checked is broken (bad camera,

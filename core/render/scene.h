@@ -46,6 +46,16 @@ enum class FaceFill { kParity, kSeed };
 class Executor;
 class RenderArena;
 
+/// Which pixel and vertex loops a render runs. Every choice gives the same bytes (the tests hold
+/// them to it); they differ in speed only. kScalar is the reference: one pixel at a time, the
+/// loops a reader can follow against the lecture.
+enum class Simd {
+    kAuto,    ///< the widest this CPU runs: kAvx2 where available, else kSse2
+    kAvx2,    ///< four lanes (x86-64 CPUs with AVX2; elsewhere kSse2 runs)
+    kSse2,    ///< two lanes (the x86-64 baseline; GCC vectors on other CPUs)
+    kScalar,  ///< one lane
+};
+
 struct RenderOptions {
     Shading shading = Shading::kPhong;
     FaceFill fill = FaceFill::kParity;
@@ -53,6 +63,7 @@ struct RenderOptions {
     bool cull_backfaces = true;
     double gamma = 1.0;           ///< > 0
     int threads = 0;              ///< without an executor: threads; 0: the hardware's
+    Simd simd = Simd::kAuto;
     /// Where the stages run (not owned); null: a pool of `threads` started for this render.
     Executor* executor = nullptr;
     /// The render's scratch memory, kept for the next render (not owned; one render at a time);

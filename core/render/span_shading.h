@@ -12,8 +12,9 @@
 /// - Phong: the interpolated position and normal, the normal renormalized (the face normal where
 ///   it is zero), lit by the illumination model at every pixel.
 ///
-/// The portable loops here are the reference; with Frame::avx2 the spans of four pixels or more
-/// go to the four-lane loops of render_avx2.cpp, which give the same bytes.
+/// The pixel loops are written once over a lane type (span_loops.h); the render's Simd choice
+/// (Frame::simd) picks the width: one lane (the reference), two, or four (render_avx2.cpp), all
+/// giving the same bytes.
 
 #include <array>
 #include <cstddef>
@@ -96,17 +97,6 @@ public:
 
 private:
     friend struct FaceShaderAvx2;  // render_avx2.cpp
-
-    /// shade_pixels' Gouraud and Phong pixels four at a time (render_avx2.cpp). da[j] = ar[j] −
-    /// al[j]; lanes past x1 are masked off.
-    void gouraud_quads_avx2(int x0, int x1, double xl, double inv_width, double zl, double dz,
-                            const std::array<double, kMaxAttributes>& al,
-                            const std::array<double, 3>& da, double* depth, std::uint8_t* rgb,
-                            double gamma);
-    void phong_quads_avx2(int x0, int x1, double xl, double inv_width, double zl, double dz,
-                          const std::array<double, kMaxAttributes>& al,
-                          const std::array<double, 6>& da, double* depth, std::uint8_t* rgb,
-                          double gamma);
 
     const Frame& frame_;
     Image8& image_;

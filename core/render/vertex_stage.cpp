@@ -44,7 +44,7 @@ bool vertex_stage(const Frame& frame, const World& world, RunControl& control, E
         }
         const std::size_t end = std::min(vertex_count, (c + 1) * kChunkVertices);
         std::size_t first_scalar = c * kChunkVertices;
-        if (avx2::kBuilt && frame.avx2)
+        if (avx2::kBuilt && frame.simd == Simd::kAvx2)
             first_scalar = avx2::project_quads(clip_from_world, world.position.data(),
                                                world.normal.data(), first_scalar, end, width_d,
                                                height_d, scene.height, screen, vertex_row,
@@ -68,7 +68,7 @@ bool vertex_stage(const Frame& frame, const World& world, RunControl& control, E
         if (!gouraud) return;
         const glm::dvec3 zero(0.0);
         for (std::size_t v = c * kChunkVertices; v < end;) {
-            if (avx2::kBuilt && frame.avx2 && v + 4 <= end) {
+            if (avx2::kBuilt && frame.simd == Simd::kAvx2 && v + 4 <= end) {
                 const std::uint32_t m = out.material[v];
                 bool quad = true;
                 for (std::size_t k = 0; k < 4; ++k)

@@ -6,6 +6,8 @@
 
 #include <glm/geometric.hpp>
 
+#include "core/shading/lanes.h"
+
 namespace shadelab::core {
 
 double specular_w(const Material& material, double theta_deg) noexcept {
@@ -38,60 +40,14 @@ double attenuation_distance(const Lighting& lighting, const glm::dvec3& p) noexc
     return std::max(0.0, depth - lighting.min_depth);
 }
 
-namespace {
-
-/// x^n for x in (0, 1]: binary exponentiation for integer n up to 4096 (the common shininess
-/// values; several times faster than std::pow, and as deterministic), std::pow otherwise.
-double power(double x, double n) noexcept {
-    if (n >= 0.0 && n <= 4096.0 && n == std::floor(n))
-        return integer_power(x, static_cast<unsigned>(n));
-    return std::pow(x, n);
-}
-
-glm::dvec3 safe_normalize(const glm::dvec3& v) noexcept {
-    const double len2 = glm::dot(v, v);
-    if (!(len2 > 0.0)) return glm::dvec3(0.0);
-    return v * (1.0 / std::sqrt(len2));  // one division, not three
-}
-
-}  // namespace
-
 glm::dvec3 illuminate(const Lighting& lighting, const Material& material, const glm::dvec3& p,
                       const glm::dvec3& n) noexcept {
-    glm::dvec3 intensity = lighting.ambient * material.ka;
-    if (lighting.lights.empty()) return intensity;
-    const glm::dvec3 v =
-        lighting.perspective ? safe_normalize(lighting.eye - p) : lighting.view_to_eye;
-    double point_factor = 1.0;
-    if (lighting.attenuation) point_factor = 1.0 / (attenuation_distance(lighting, p) + lighting.k);
-    for (std::size_t i = 0; i < lighting.lights.size(); ++i) {
-        const Light& light = lighting.lights[i];
-        glm::dvec3 l;
-        double factor = 1.0;
-        if (light.type == LightType::kPoint) {
-            l = safe_normalize(light.position - p);
-            factor = point_factor;
-        } else {
-            l = lighting.directional_l[i];
-        }
-        const double n_dot_l = glm::dot(n, l);
-        if (!(n_dot_l > 0.0)) continue;  // light behind the surface: no diffuse, no specular
-        double term_specular = 0.0;
-        const glm::dvec3 r = 2.0 * n_dot_l * n - l;
-        const double r_dot_v = glm::dot(r, v);
-        // θ only matters for a W curve; acos is skipped for a constant Ks.
-        const double w = material.w_curve.empty()
-                             ? material.ks
-                             : specular_w(material, std::acos(std::min(1.0, n_dot_l)) *
-                                                        (180.0 / std::numbers::pi));
-        if (r_dot_v > 0.0) {
-            term_specular = w * power(r_dot_v, material.shininess);
-        } else if (material.shininess == 0.0) {
-            term_specular = w;  // max(0, R·V)^0 = 1
-        }
-        intensity += (factor * light.intensity) * (material.kd * n_dot_l + term_specular);
-    }
-    return intensity;
+    return IlluminationKernel(lighting, material)(p, n);
+}
+
+glm::dvec3 IlluminationKernel::operator()(const glm::dvec3& p, const glm::dvec3& n) const noexcept {
+    const LaneVec3<Lane1> i = shade(LaneVec3<Lane1>{p.x, p.y, p.z}, LaneVec3<Lane1>{n.x, n.y, n.z});
+    return {i[0].v, i[1].v, i[2].v};
 }
 
 IlluminationKernel::IlluminationKernel(const Lighting& lighting, const Material& material)

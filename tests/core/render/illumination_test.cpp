@@ -105,27 +105,6 @@ TEST(Illumination, WCurveUsesTheIncidenceAngle) {
 }
 
 
-#if defined(SHADELAB_HAVE_AVX2_KERNEL)
-/// The four-lane kernel on the points p[k], normals n[k] (k < 4).
-__attribute__((target("avx2"))) std::array<glm::dvec3, 4> shade4(const IlluminationKernel& kernel,
-                                                                 const glm::dvec3* p,
-                                                                 const glm::dvec3* n) {
-    __m256d pv[3], nv[3], out[3];
-    for (int j = 0; j < 3; ++j) {
-        pv[j] = _mm256_set_pd(p[3][j], p[2][j], p[1][j], p[0][j]);
-        nv[j] = _mm256_set_pd(n[3][j], n[2][j], n[1][j], n[0][j]);
-    }
-    kernel.shade4(pv, nv, out);
-    std::array<glm::dvec3, 4> result;
-    for (int j = 0; j < 3; ++j) {
-        alignas(32) double lanes[4];
-        _mm256_store_pd(lanes, out[j]);
-        for (int k = 0; k < 4; ++k) result[static_cast<std::size_t>(k)][j] = lanes[k];
-    }
-    return result;
-}
-#endif
-
 // The renderer's inlined kernel must give illuminate()'s bits exactly (the images are compared
 // byte for byte across versions): random points, normals, lights, materials and views.
 TEST(Illumination, KernelIsBitIdenticalToTheModel) {
@@ -165,37 +144,10 @@ TEST(Illumination, KernelIsBitIdenticalToTheModel) {
             n = k % 10 == 0 ? glm::dvec3(0.0) : glm::normalize(n);
             const glm::dvec3 expected = illuminate(lighting, m, p, n);
             const glm::dvec3 got = kernel(p, n);
-            // The two-lane kernel of the Phong span loop: this point and the previous one.
-            const Vec3x2 pair = kernel(Vec3x2{Double2{p.x, previous_p.x}, Double2{p.y, previous_p.y},
-                                              Double2{p.z, previous_p.z}},
-                                       Vec3x2{Double2{n.x, previous_n.x}, Double2{n.y, previous_n.y},
-                                              Double2{n.z, previous_n.z}});
             for (int ch = 0; ch < 3; ++ch) {
                 ASSERT_EQ(std::bit_cast<std::uint64_t>(got[ch]), std::bit_cast<std::uint64_t>(expected[ch]))
                     << "trial " << trial << " point " << k << " channel " << ch;
-                ASSERT_EQ(std::bit_cast<std::uint64_t>(pair[ch][0]), std::bit_cast<std::uint64_t>(expected[ch]))
-                    << "trial " << trial << " point " << k << " channel " << ch << " lane 0";
-                ASSERT_EQ(std::bit_cast<std::uint64_t>(pair[ch][1]),
-                          std::bit_cast<std::uint64_t>(previous_expected[ch]))
-                    << "trial " << trial << " point " << k << " channel " << ch << " lane 1";
             }
-#if defined(SHADELAB_HAVE_AVX2_KERNEL)
-            // The four-lane kernel (where the CPU has AVX2): this point in every lane but one,
-            // the previous point in lane k % 4.
-            if (__builtin_cpu_supports("avx2")) {
-                glm::dvec3 ps[4] = {p, p, p, p}, ns[4] = {n, n, n, n};
-                ps[k % 4] = previous_p;
-                ns[k % 4] = previous_n;
-                const std::array<glm::dvec3, 4> quad = shade4(kernel, ps, ns);
-                for (int lane = 0; lane < 4; ++lane) {
-                    const glm::dvec3& want = lane == k % 4 ? previous_expected : expected;
-                    for (int ch = 0; ch < 3; ++ch)
-                        ASSERT_EQ(std::bit_cast<std::uint64_t>(quad[static_cast<std::size_t>(lane)][ch]),
-                                  std::bit_cast<std::uint64_t>(want[ch]))
-                            << "trial " << trial << " point " << k << " lane " << lane << " channel " << ch;
-                }
-            }
-#endif
             previous_p = p;
             previous_n = n;
             previous_expected = expected;
@@ -211,11 +163,8 @@ TEST(Illumination, KernelIsBitIdenticalToTheModel) {
     for (const glm::dvec3& p : {glm::dvec3(0.0), glm::dvec3(1, 2, 3)}) {
         const glm::dvec3 expected = illuminate(lighting, m, p, {0, 0, 1});
         const glm::dvec3 got = kernel(p, {0, 0, 1});
-        const Vec3x2 pair = kernel(Vec3x2{splat2(p.x), splat2(p.y), splat2(p.z)},
-                                   Vec3x2{splat2(0.0), splat2(0.0), splat2(1.0)});
         for (int ch = 0; ch < 3; ++ch) {
             EXPECT_EQ(std::bit_cast<std::uint64_t>(got[ch]), std::bit_cast<std::uint64_t>(expected[ch]));
-            EXPECT_EQ(std::bit_cast<std::uint64_t>(pair[ch][1]), std::bit_cast<std::uint64_t>(expected[ch]));
         }
     }
 }

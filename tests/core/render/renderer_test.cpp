@@ -640,8 +640,8 @@ namespace shadelab::core {
 namespace {
 
 /// FNV-1a hashes of random small-triangle renders (flat, Gouraud, Phong; gamma 1 and 2.2; near
-/// plane cuts; faces at the image borders; 1-3 threads), one line each.
-std::string random_render_hashes() {
+/// plane cuts; faces at the image borders; 1-3 threads) with the loops of `simd`, one line each.
+std::string random_render_hashes(Simd simd) {
     std::mt19937_64 rng(20261215);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     std::string out;
@@ -681,6 +681,7 @@ std::string random_render_hashes() {
             o.threads = 1 + i % 3;
             o.cull_backfaces = i % 2 == 0;
             o.gamma = i % 3 == 0 ? 2.2 : 1.0;
+            o.simd = simd;
             const RenderResult r = render_ok(s, o);
             std::uint64_t h = 1469598103934665603ull;
             for (std::uint8_t b : r.image.rgb) h = (h ^ b) * 1099511628211ull;
@@ -690,39 +691,14 @@ std::string random_render_hashes() {
     return out;
 }
 
-// Prints random_render_hashes() when SHADELAB_PRINT_RENDER_HASHES names a file (the test below
-// runs it in a child process); otherwise there is nothing to do.
-TEST(RendererPaths, PrintRandomRenderHashes) {
-    const char* file = std::getenv("SHADELAB_PRINT_RENDER_HASHES");
-    if (file == nullptr) GTEST_SKIP() << "run by AvxAndPortablePathsGiveTheSameBytes";
-    std::FILE* f = std::fopen(file, "w");
-    ASSERT_NE(f, nullptr);
-    const std::string hashes = random_render_hashes();
-    std::fputs(hashes.c_str(), f);
-    std::fclose(f);
-}
-
 // The AVX2 paths (the triangle walk with its four-lane divisions and roundings, the masked
-// pixel quads, the four-vertex projection) against the portable SSE2/scalar code the renderer
-// runs without AVX2: a child process of this test binary renders the same random scenes with
-// SHADELAB_DISABLE_AVX2=1, and every image must hash the same.
-TEST(RendererPaths, AvxAndPortablePathsGiveTheSameBytes) {
-    if (std::getenv("SHADELAB_DISABLE_AVX2") != nullptr || !__builtin_cpu_supports("avx2"))
-        GTEST_SKIP() << "the AVX2 paths are off here";
-    const std::string file = std::string(SHADELAB_BINARY_DIR) + "/render_portable_hashes.txt";
-    std::remove(file.c_str());
-    const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
-    const std::string command = "SHADELAB_DISABLE_AVX2=1 SHADELAB_PRINT_RENDER_HASHES='" + file +
-                                "' '" + self +
-                                "' --gtest_filter=RendererPaths.PrintRandomRenderHashes > /dev/null";
-    ASSERT_EQ(std::system(command.c_str()), 0);
-    std::FILE* f = std::fopen(file.c_str(), "r");
-    ASSERT_NE(f, nullptr);
-    std::string portable;
-    char buf[256];
-    while (std::fgets(buf, sizeof buf, f) != nullptr) portable += buf;
-    std::fclose(f);
-    EXPECT_EQ(random_render_hashes(), portable);
+// pixel quads, the four-vertex projection), the two-lane paths and the one-lane reference, in
+// this process: every image must hash the same.
+TEST(RendererPaths, AvxSse2AndScalarPathsGiveTheSameBytes) {
+    const std::string scalar = random_render_hashes(Simd::kScalar);
+    EXPECT_EQ(random_render_hashes(Simd::kSse2), scalar);
+    if (resolve_simd(Simd::kAvx2) != Simd::kAvx2) GTEST_SKIP() << "no AVX2 on this CPU";
+    EXPECT_EQ(random_render_hashes(Simd::kAvx2), scalar);
 }
 
 }  // namespace

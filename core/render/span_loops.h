@@ -1,0 +1,139 @@
+#pragma once
+/// \file
+/// The pixel loops of span shading, written once over a lane type L (core/shading/lanes.h) and
+/// instantiated for one lane (the reference), two lanes (span_shading.cpp) and four lanes
+/// (render_avx2.cpp). For each group of L::kWidth pixels of the span [x0, x1) of a row:
+///
+///   s = clamp((i + 0.5 − xl) · inv_width, 0, 1)   the span parameter at the pixel centre
+///   z = zl + s · dz                               the interpolated depth
+///   nearer = z < depth[i]                          (lanes at or past x1 never are)
+///
+/// and the pixels that are nearer get their depth and a colour: the face's (flat), the
+/// interpolated intensities (Gouraud) or the illumination model at the interpolated position
+/// and renormalized normal (Phong), quantized as core::quantize does. Include lanes.h first.
+
+#include <array>
+#include <cstdint>
+#include <limits>
+
+#include "core/image/image.h"
+#include "core/render/clip.h"
+#include "core/shading/illumination.h"
+
+namespace shadelab::core::pipeline {
+
+/// q(v, gamma) per lane (pipeline.h's q: gamma 1 inlined, else core::quantize).
+template <class L>
+[[gnu::always_inline]] inline std::array<int, L::kWidth> quantize_lanes(L v, double gamma) {
+    if (gamma != 1.0) {
+        std::array<int, L::kWidth> out;
+        for (int k = 0; k < L::kWidth; ++k) out[static_cast<std::size_t>(k)] = quantize(get(v, k), gamma);
+        return out;
+    }
+    // 0 where !(v > 0), 255 where v >= 1, else the truncation of 255·v + 0.5.
+    const L zero = 0.0;
+    const L top = select(greater_equal(v, 1.0), L(255.0), 255.0 * v + 0.5);
+    return truncate(select(less(zero, v), top, zero));
+}
+
+/// Writes the lanes k < count set in `nearer` of the group at pixel i: depth z, colour c.
+/// Returns the pixels written.
+template <class L>
+[[gnu::always_inline]] inline std::int64_t store_lanes(const SpanRow& row, int i, int nearer, L z,
+                                                       const LaneVec3<L>& c) {
+    std::array<std::array<int, L::kWidth>, 3> q;
+    for (int j = 0; j < 3; ++j) q[static_cast<std::size_t>(j)] = quantize_lanes(c[j], row.gamma);
+    double zs[L::kWidth];
+    z.store(zs);
+    std::int64_t shaded = 0;
+    for (int k = 0; k < L::kWidth && i + k < row.x1; ++k) {
+        if ((nearer & (1 << k)) == 0) continue;
+        const auto lane = static_cast<std::size_t>(k);
+        row.depth[i + k] = zs[k];
+        ++shaded;
+        std::uint8_t* px = row.rgb + static_cast<std::size_t>(i + k) * 3;
+        px[0] = static_cast<std::uint8_t>(q[0][lane]);
+        px[1] = static_cast<std::uint8_t>(q[1][lane]);
+        px[2] = static_cast<std::uint8_t>(q[2][lane]);
+    }
+    return shaded;
+}
+
+/// The loop every shading shares: the span parameter, depth and depth test of each group of
+/// pixels, then pixels(i, nearer, s, z) for a group with a nearer pixel. Returns the pixels
+/// written (the sum of what `pixels` returns).
+template <class L, class Pixels>
+[[gnu::always_inline]] inline std::int64_t for_each_group(const SpanRow& row, Pixels&& pixels) {
+    const L zero = 0.0, one = 1.0;
+    std::int64_t shaded = 0;
+    for (int i = row.x0; i < row.x1; i += L::kWidth) {
+        const L centre = L::iota(i) + 0.5;
+        const L t = (centre - row.xl) * row.inv_width;
+        const L s = select(less(t, zero), zero, select(less(one, t), one, t));  // std::clamp
+        const L z = row.zl + s * row.dz;
+        const int nearer = bits(less(z, L::load_depth(row.depth + i, row.x1 - i)));
+        if (nearer == 0) continue;
+        shaded += pixels(i, nearer, s, z);
+    }
+    return shaded;
+}
+
+/// Flat: every pixel the face's colour.
+template <class L>
+[[gnu::always_inline]] inline std::int64_t flat_span(const SpanRow& row, Rgb8 colour) {
+    return for_each_group<L>(row, [&](int i, int nearer, L, L z) {
+        double zs[L::kWidth];
+        z.store(zs);
+        std::int64_t shaded = 0;
+        for (int k = 0; k < L::kWidth && i + k < row.x1; ++k) {
+            if ((nearer & (1 << k)) == 0) continue;
+            row.depth[i + k] = zs[k];
+            ++shaded;
+            std::uint8_t* px = row.rgb + static_cast<std::size_t>(i + k) * 3;
+            px[0] = colour[0];
+            px[1] = colour[1];
+            px[2] = colour[2];
+        }
+        return shaded;
+    });
+}
+
+/// Gouraud: the intensities a + s·da (al: at the left crossing, da = ar − al).
+template <class L>
+[[gnu::always_inline]] inline std::int64_t gouraud_span(const SpanRow& row,
+                                                        const std::array<double, kMaxAttributes>& al,
+                                                        const std::array<double, kMaxAttributes>& da) {
+    return for_each_group<L>(row, [&](int i, int nearer, L s, L z) {
+        const LaneVec3<L> c{al[0] + s * da[0], al[1] + s * da[1], al[2] + s * da[2]};
+        return store_lanes(row, i, nearer, z, c);
+    });
+}
+
+/// Phong: the model at the position a[0..2] + s·da[0..2] with the normal a[3..5] + s·da[3..5]
+/// renormalized (normalized_or_zero), the face normal where that is zero.
+template <class L>
+[[gnu::always_inline]] inline std::int64_t phong_span(const SpanRow& row,
+                                                      const std::array<double, kMaxAttributes>& al,
+                                                      const std::array<double, kMaxAttributes>& da,
+                                                      const IlluminationKernel& kernel,
+                                                      const glm::dvec3& face_normal) {
+    const L zero = 0.0;
+    const L infinity = std::numeric_limits<double>::infinity();
+    return for_each_group<L>(row, [&](int i, int nearer, L s, L z) {
+        const LaneVec3<L> p{al[0] + s * da[0], al[1] + s * da[1], al[2] + s * da[2]};
+        LaneVec3<L> n{al[3] + s * da[3], al[4] + s * da[4], al[5] + s * da[5]};
+        const L len2 = dot(n, n);
+        const auto usable = mask_and(less(zero, len2), less(len2, infinity));
+        const L inv = 1.0 / sqrt(len2);
+        for (int j = 0; j < 3; ++j) n[j] = n[j] * inv;
+        // The selects only where a lane is not a plain unit normal (rare).
+        if (bits(usable) != L::kAll)
+            for (int j = 0; j < 3; ++j) n[j] = select(usable, n[j], zero);
+        const auto null = mask_and(mask_and(equal(n[0], zero), equal(n[1], zero)), equal(n[2], zero));
+        if (bits(null) != 0)
+            for (int j = 0; j < 3; ++j) n[j] = select(null, L(face_normal[j]), n[j]);
+        return store_lanes(row, i, nearer, z, kernel.shade(p, n));
+    });
+}
+
+}  // namespace shadelab::core::pipeline

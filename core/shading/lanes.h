@@ -1,0 +1,200 @@
+#pragma once
+/// \file
+/// Lane types: one value of kWidth doubles on which the arithmetic of the illumination model and
+/// the span loops acts lane by lane (OpenImageIO's `simd.h` idea: the algorithm is written once,
+/// over the lane type, and instantiated per width). Each lane's +, −, ×, ÷ and square root is
+/// the IEEE operation on that lane alone, and core is compiled without floating-point
+/// contraction, so a lane computes bit for bit what the one-lane code computes with the same
+/// operations in the same order: every width gives the same bytes.
+///
+/// - Lane1: one double, the reference (plain scalar code once inlined);
+/// - Lane2: two doubles (one SSE2 register: the x86-64 baseline; GCC vectors elsewhere);
+/// - Lane4: four doubles (one AVX2 register), defined only where the file including this header
+///   is compiled for AVX2 (core/render/render_avx2.cpp).
+///
+/// This is the only header with intrinsics; the model's header (illumination.h) has none. Every
+/// function here is always inlined, so no out-of-line copy compiled for AVX2 can stand in for
+/// one compiled for the baseline.
+///
+/// Operations (found by argument-dependent lookup from the templates written over a lane type L):
+/// L(double) (every lane), + − × ÷ and unary −, sqrt(L), less / equal / greater_equal (masks),
+/// mask_and, select(m, a, b) (a where m, else b), bits(m) (bit k set when lane k is),
+/// L::kAll (every bit), get(v, k), truncate(v) (to int, per lane); L::iota(i) (lane k: i + k),
+/// L::load(p), v.store(p), L::load_depth(p, count) (count lanes from p, the others −∞).
+
+#include <array>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+#if defined(__AVX2__)
+#include <immintrin.h>
+#endif
+
+#define SHADELAB_LANE [[gnu::always_inline]] inline
+
+namespace shadelab::core {
+
+// ---- One lane ----------------------------------------------------------------------------
+
+struct Mask1 {
+    bool v;
+};
+struct Lane1 {
+    static constexpr int kWidth = 1;
+    static constexpr int kAll = 1;
+    double v;
+    Lane1() = default;
+    constexpr Lane1(double x) : v(x) {}  // NOLINT(google-explicit-constructor): every lane
+    /// Lane k holds i + k.
+    [[gnu::always_inline]] static Lane1 iota(int i) { return static_cast<double>(i); }
+    /// Lanes k < count from p[k], the others −∞ (count >= 1).
+    [[gnu::always_inline]] static Lane1 load_depth(const double* p, int) { return p[0]; }
+    [[gnu::always_inline]] static Lane1 load(const double* p) { return p[0]; }
+    [[gnu::always_inline]] void store(double* p) const { p[0] = v; }
+};
+SHADELAB_LANE Lane1 operator+(Lane1 a, Lane1 b) { return a.v + b.v; }
+SHADELAB_LANE Lane1 operator-(Lane1 a, Lane1 b) { return a.v - b.v; }
+SHADELAB_LANE Lane1 operator*(Lane1 a, Lane1 b) { return a.v * b.v; }
+SHADELAB_LANE Lane1 operator/(Lane1 a, Lane1 b) { return a.v / b.v; }
+SHADELAB_LANE Lane1 operator-(Lane1 a) { return -a.v; }
+SHADELAB_LANE Lane1 sqrt(Lane1 a) { return std::sqrt(a.v); }
+SHADELAB_LANE Mask1 less(Lane1 a, Lane1 b) { return {a.v < b.v}; }
+SHADELAB_LANE Mask1 equal(Lane1 a, Lane1 b) { return {a.v == b.v}; }
+SHADELAB_LANE Mask1 greater_equal(Lane1 a, Lane1 b) { return {a.v >= b.v}; }
+SHADELAB_LANE Mask1 mask_and(Mask1 a, Mask1 b) { return {a.v && b.v}; }
+SHADELAB_LANE Lane1 select(Mask1 m, Lane1 a, Lane1 b) { return m.v ? a : b; }
+SHADELAB_LANE int bits(Mask1 m) { return m.v ? 1 : 0; }
+SHADELAB_LANE double get(Lane1 a, int) { return a.v; }
+SHADELAB_LANE std::array<int, 1> truncate(Lane1 a) { return {static_cast<int>(a.v)}; }
+
+// ---- Two lanes ---------------------------------------------------------------------------
+
+/// Two doubles as one value (a GCC/Clang vector: one SSE2 register on x86-64).
+using Double2 = double __attribute__((vector_size(16)));
+#if defined(__SSE2__)
+struct Mask2 {
+    __m128d v;  ///< all bits of a lane set, or none (SSE2's compare masks)
+};
+#else
+struct Mask2 {
+    std::int64_t __attribute__((vector_size(16))) v;
+};
+#endif
+struct Lane2 {
+    static constexpr int kWidth = 2;
+    static constexpr int kAll = 3;
+    Double2 v;
+    Lane2() = default;
+    Lane2(double x) : v(Double2{x, x}) {}  // NOLINT(google-explicit-constructor): every lane
+    explicit Lane2(Double2 x) : v(x) {}
+    [[gnu::always_inline]] static Lane2 iota(int i) {
+        return Lane2(Double2{static_cast<double>(i), static_cast<double>(i + 1)});
+    }
+    [[gnu::always_inline]] static Lane2 load_depth(const double* p, int count) {
+        return Lane2(Double2{p[0], count > 1 ? p[1] : -std::numeric_limits<double>::infinity()});
+    }
+    [[gnu::always_inline]] static Lane2 load(const double* p) { return Lane2(Double2{p[0], p[1]}); }
+    [[gnu::always_inline]] void store(double* p) const {
+        p[0] = v[0];
+        p[1] = v[1];
+    }
+};
+SHADELAB_LANE Lane2 operator+(Lane2 a, Lane2 b) { return Lane2(a.v + b.v); }
+SHADELAB_LANE Lane2 operator-(Lane2 a, Lane2 b) { return Lane2(a.v - b.v); }
+SHADELAB_LANE Lane2 operator*(Lane2 a, Lane2 b) { return Lane2(a.v * b.v); }
+SHADELAB_LANE Lane2 operator/(Lane2 a, Lane2 b) { return Lane2(a.v / b.v); }
+SHADELAB_LANE Lane2 operator-(Lane2 a) { return Lane2(-a.v); }
+#if defined(__SSE2__)
+SHADELAB_LANE Lane2 sqrt(Lane2 a) { return Lane2(_mm_sqrt_pd(a.v)); }
+SHADELAB_LANE Mask2 less(Lane2 a, Lane2 b) { return {_mm_cmplt_pd(a.v, b.v)}; }
+SHADELAB_LANE Mask2 equal(Lane2 a, Lane2 b) { return {_mm_cmpeq_pd(a.v, b.v)}; }
+SHADELAB_LANE Mask2 greater_equal(Lane2 a, Lane2 b) { return {_mm_cmpge_pd(a.v, b.v)}; }
+SHADELAB_LANE Mask2 mask_and(Mask2 a, Mask2 b) { return {_mm_and_pd(a.v, b.v)}; }
+SHADELAB_LANE Lane2 select(Mask2 m, Lane2 a, Lane2 b) {
+    return Lane2(_mm_or_pd(_mm_and_pd(m.v, a.v), _mm_andnot_pd(m.v, b.v)));
+}
+SHADELAB_LANE int bits(Mask2 m) { return _mm_movemask_pd(m.v); }
+SHADELAB_LANE std::array<int, 2> truncate(Lane2 a) {
+    const __m128i t = _mm_cvttpd_epi32(a.v);
+    return {_mm_cvtsi128_si32(t), _mm_cvtsi128_si32(_mm_srli_si128(t, 4))};
+}
+#else
+SHADELAB_LANE Lane2 sqrt(Lane2 a) { return Lane2(Double2{std::sqrt(a.v[0]), std::sqrt(a.v[1])}); }
+SHADELAB_LANE Mask2 less(Lane2 a, Lane2 b) { return {a.v < b.v}; }
+SHADELAB_LANE Mask2 equal(Lane2 a, Lane2 b) { return {a.v == b.v}; }
+SHADELAB_LANE Mask2 greater_equal(Lane2 a, Lane2 b) { return {a.v >= b.v}; }
+SHADELAB_LANE Mask2 mask_and(Mask2 a, Mask2 b) { return {a.v & b.v}; }
+SHADELAB_LANE Lane2 select(Mask2 m, Lane2 a, Lane2 b) {
+    using Bits = decltype(m.v);
+    return Lane2(std::bit_cast<Double2>((std::bit_cast<Bits>(a.v) & m.v) |
+                                        (std::bit_cast<Bits>(b.v) & ~m.v)));
+}
+SHADELAB_LANE int bits(Mask2 m) { return (m.v[0] != 0 ? 1 : 0) | (m.v[1] != 0 ? 2 : 0); }
+SHADELAB_LANE std::array<int, 2> truncate(Lane2 a) {
+    return {static_cast<int>(a.v[0]), static_cast<int>(a.v[1])};
+}
+#endif
+SHADELAB_LANE double get(Lane2 a, int k) { return a.v[k]; }
+
+// ---- Four lanes (AVX2) -------------------------------------------------------------------
+
+#if defined(__AVX2__)
+struct Mask4 {
+    __m256d v;
+};
+struct Lane4 {
+    static constexpr int kWidth = 4;
+    static constexpr int kAll = 15;
+    __m256d v;
+    Lane4() = default;
+    Lane4(double x) : v(_mm256_set1_pd(x)) {}  // NOLINT(google-explicit-constructor): every lane
+    explicit Lane4(__m256d x) : v(x) {}
+    [[gnu::always_inline]] static Lane4 iota(int i) {
+        return Lane4(_mm256_set_pd(static_cast<double>(i + 3), static_cast<double>(i + 2),
+                                   static_cast<double>(i + 1), static_cast<double>(i)));
+    }
+    [[gnu::always_inline]] static Lane4 load_depth(const double* p, int count) {
+        if (count >= 4) return Lane4(_mm256_loadu_pd(p));
+        const double beyond = -std::numeric_limits<double>::infinity();  // never nearer
+        return Lane4(_mm256_set_pd(count > 3 ? p[3] : beyond, count > 2 ? p[2] : beyond,
+                                   count > 1 ? p[1] : beyond, p[0]));
+    }
+    [[gnu::always_inline]] static Lane4 load(const double* p) { return Lane4(_mm256_loadu_pd(p)); }
+    [[gnu::always_inline]] void store(double* p) const { _mm256_storeu_pd(p, v); }
+};
+SHADELAB_LANE Lane4 operator+(Lane4 a, Lane4 b) { return Lane4(_mm256_add_pd(a.v, b.v)); }
+SHADELAB_LANE Lane4 operator-(Lane4 a, Lane4 b) { return Lane4(_mm256_sub_pd(a.v, b.v)); }
+SHADELAB_LANE Lane4 operator*(Lane4 a, Lane4 b) { return Lane4(_mm256_mul_pd(a.v, b.v)); }
+SHADELAB_LANE Lane4 operator/(Lane4 a, Lane4 b) { return Lane4(_mm256_div_pd(a.v, b.v)); }
+SHADELAB_LANE Lane4 operator-(Lane4 a) { return Lane4(_mm256_xor_pd(a.v, _mm256_set1_pd(-0.0))); }
+SHADELAB_LANE Lane4 sqrt(Lane4 a) { return Lane4(_mm256_sqrt_pd(a.v)); }
+SHADELAB_LANE Mask4 less(Lane4 a, Lane4 b) { return {_mm256_cmp_pd(a.v, b.v, _CMP_LT_OQ)}; }
+SHADELAB_LANE Mask4 equal(Lane4 a, Lane4 b) { return {_mm256_cmp_pd(a.v, b.v, _CMP_EQ_OQ)}; }
+SHADELAB_LANE Mask4 greater_equal(Lane4 a, Lane4 b) {
+    return {_mm256_cmp_pd(a.v, b.v, _CMP_GE_OQ)};
+}
+SHADELAB_LANE Mask4 mask_and(Mask4 a, Mask4 b) { return {_mm256_and_pd(a.v, b.v)}; }
+SHADELAB_LANE Lane4 select(Mask4 m, Lane4 a, Lane4 b) {
+    return Lane4(_mm256_blendv_pd(b.v, a.v, m.v));
+}
+SHADELAB_LANE int bits(Mask4 m) { return _mm256_movemask_pd(m.v); }
+SHADELAB_LANE double get(Lane4 a, int k) {
+    alignas(32) double lanes[4];
+    _mm256_store_pd(lanes, a.v);
+    return lanes[k];
+}
+SHADELAB_LANE std::array<int, 4> truncate(Lane4 a) {
+    alignas(16) std::array<int, 4> out;
+    _mm_store_si128(reinterpret_cast<__m128i*>(out.data()), _mm256_cvttpd_epi32(a.v));
+    return out;
+}
+#endif
+
+}  // namespace shadelab::core
+
+#undef SHADELAB_LANE

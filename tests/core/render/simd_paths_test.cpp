@@ -1,0 +1,245 @@
+// The three widths of the renderer's loops (core/shading/lanes.h: one lane, two, four) against
+// each other and against the lecture's model written out here, all in this process: the
+// illumination kernel bit for bit on random points, and whole renders byte for byte on random
+// scenes that reach every path (flat, Gouraud, Phong; parity and seed fill; faces cut by the
+// near plane, faces without normals, polygons too big for the row walker, W curves, directional
+// and attenuated lights, parallel and perspective cameras, gamma).
+
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <glm/geometric.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+#include <gtest/gtest.h>
+
+#include "core/geometry/primitives.h"
+#include "core/render/avx2_paths.h"
+#include "core/render/renderer.h"
+#include "core/shading/illumination.h"
+#include "core/shading/lanes.h"
+
+namespace shadelab::core {
+namespace {
+
+/// The lecture's model for one point, written out plainly: I = Ia·Ka + Σ Ip·f·(Kd·N·L + W·(R·V)^n)
+/// with the operations in the order the kernel documents (GLM's dot order, one division per
+/// normalization), so the kernel must match it bit for bit.
+glm::dvec3 lecture_model(const Lighting& lighting, const Material& material, const glm::dvec3& p,
+                         const glm::dvec3& n) {
+    const auto normalize = [](const glm::dvec3& v) {
+        const double len2 = glm::dot(v, v);
+        return len2 > 0.0 ? v * (1.0 / std::sqrt(len2)) : glm::dvec3(0.0);
+    };
+    glm::dvec3 intensity = lighting.ambient * material.ka;
+    if (lighting.lights.empty()) return intensity;
+    const glm::dvec3 v = lighting.perspective ? normalize(lighting.eye - p) : lighting.view_to_eye;
+    double f = 1.0;
+    if (lighting.attenuation) {
+        const double d = lighting.perspective
+                             ? std::sqrt(glm::dot(lighting.eye - p, lighting.eye - p))
+                             : std::max(0.0, -glm::dot(p - lighting.eye, lighting.view_to_eye) -
+                                                 lighting.min_depth);
+        f = 1.0 / (d + lighting.k);
+    }
+    for (std::size_t i = 0; i < lighting.lights.size(); ++i) {
+        const Light& light = lighting.lights[i];
+        const bool point = light.type == LightType::kPoint;
+        const glm::dvec3 l = point ? normalize(light.position - p) : lighting.directional_l[i];
+        const double n_dot_l = glm::dot(n, l);
+        if (!(n_dot_l > 0.0)) continue;
+        const glm::dvec3 r = 2.0 * n_dot_l * n - l;
+        const double r_dot_v = glm::dot(r, v);
+        const double w = material.w_curve.empty()
+                             ? material.ks
+                             : specular_w(material, std::acos(std::min(1.0, n_dot_l)) *
+                                                        (180.0 / std::numbers::pi));
+        double specular = 0.0;
+        const double s = material.shininess;
+        if (r_dot_v > 0.0) {
+            specular = w * (s >= 0 && s <= 4096 && s == std::floor(s)
+                                ? integer_power(r_dot_v, static_cast<unsigned>(s))
+                                : std::pow(r_dot_v, s));
+        } else if (s == 0.0) {
+            specular = w;
+        }
+        const glm::dvec3 ip = point && lighting.attenuation ? f * light.intensity : light.intensity;
+        intensity += ip * (material.kd * n_dot_l + specular);
+    }
+    return intensity;
+}
+
+void expect_same_bits(const glm::dvec3& got, const glm::dvec3& want, const std::string& where) {
+    for (int c = 0; c < 3; ++c)
+        ASSERT_EQ(std::bit_cast<std::uint64_t>(got[c]), std::bit_cast<std::uint64_t>(want[c]))
+            << where << " channel " << c;
+}
+
+TEST(SimdPaths, KernelOnEveryWidthIsTheLectureModelBitForBit) {
+    std::mt19937_64 rng(20261217);
+    std::uniform_real_distribution<double> u(-3.0, 3.0), c(0.0, 1.0);
+    const double shininess[] = {0.0, 1.0, 7.0, 32.0, 200.0, 7.5, 5000.0};
+    const bool avx2 = resolve_simd(Simd::kAvx2) == Simd::kAvx2;
+    for (int trial = 0; trial < 300; ++trial) {
+        Lighting lighting;
+        lighting.ambient = {c(rng), c(rng), c(rng)};
+        lighting.perspective = trial % 2 == 0;
+        lighting.eye = {u(rng), u(rng), u(rng) + 4.0};
+        lighting.view_to_eye = glm::normalize(glm::dvec3(u(rng), u(rng), 2.0));
+        lighting.attenuation = trial % 3 != 0;
+        lighting.k = 0.1 + c(rng);
+        lighting.min_depth = c(rng);
+        for (int i = 0; i < trial % 4; ++i)
+            lighting.lights.push_back(Light{(trial + i) % 2 == 0 ? LightType::kPoint
+                                                                 : LightType::kDirectional,
+                                            {u(rng), u(rng), u(rng)},
+                                            {u(rng), u(rng), u(rng) - 4.0},
+                                            {c(rng), c(rng), c(rng)}});
+        finish_lighting(lighting);
+        Material m;
+        m.ka = {c(rng), c(rng), c(rng)};
+        m.kd = {c(rng), c(rng), c(rng)};
+        m.ks = c(rng);
+        m.shininess = shininess[trial % 7];
+        if (trial % 5 == 1) m.w_curve = {{0.0, 0.1}, {45.0, 0.3}, {90.0, 0.9}};
+        const IlluminationKernel kernel(lighting, m);
+        // Four points; the eye's and a light's own position among them now and then.
+        glm::dvec3 p[4], n[4], want[4];
+        for (int k = 0; k < 4; ++k) {
+            p[k] = {u(rng), u(rng), u(rng)};
+            if (trial % 7 == 3 && k == 1) p[k] = lighting.eye;
+            if (trial % 11 == 5 && k == 2 && !lighting.lights.empty())
+                p[k] = lighting.lights[0].position;
+            n[k] = (trial + k) % 10 == 0 ? glm::dvec3(0.0)
+                                          : glm::normalize(glm::dvec3(u(rng), u(rng), u(rng)));
+            want[k] = lecture_model(lighting, m, p[k], n[k]);
+            const std::string where = "trial " + std::to_string(trial) + " point " +
+                                      std::to_string(k);
+            expect_same_bits(kernel(p[k], n[k]), want[k], where + " one lane");
+            expect_same_bits(illuminate(lighting, m, p[k], n[k]), want[k], where + " illuminate");
+        }
+        // Two lanes: points 0 and 1, then 2 and 3.
+        for (int pair = 0; pair < 2; ++pair) {
+            LaneVec3<Lane2> pp, nn;
+            for (int j = 0; j < 3; ++j) {
+                pp[j] = Lane2(Double2{p[2 * pair][j], p[2 * pair + 1][j]});
+                nn[j] = Lane2(Double2{n[2 * pair][j], n[2 * pair + 1][j]});
+            }
+            const LaneVec3<Lane2> got = kernel.shade(pp, nn);
+            for (int k = 0; k < 2; ++k)
+                expect_same_bits({get(got[0], k), get(got[1], k), get(got[2], k)},
+                                 want[2 * pair + k],
+                                 "trial " + std::to_string(trial) + " two lanes, lane " +
+                                     std::to_string(k));
+        }
+        // Four lanes (AVX2, through the renderer's own entry point).
+        if (avx2) {
+            glm::dvec3 got[4];
+            pipeline::avx2::light_four(kernel, p, n, got);
+            for (int k = 0; k < 4; ++k)
+                expect_same_bits(got[k], want[k],
+                                 "trial " + std::to_string(trial) + " four lanes, lane " +
+                                     std::to_string(k));
+        }
+    }
+}
+
+/// A random scene of several objects and materials that reaches every path of the renderer.
+Scene random_scene(std::mt19937_64& rng, int i) {
+    std::uniform_real_distribution<double> u(-1.0, 1.0), c(0.0, 1.0);
+    Scene s;
+    s.width = 23 + static_cast<int>(rng() % 120);
+    s.height = 19 + static_cast<int>(rng() % 120);
+    s.background = {0.1, 0.2, 0.3};
+    s.camera.eye = {0.5 * u(rng), 0.5 * u(rng), 3.5 + u(rng)};
+    s.camera.near = i % 4 == 0 ? 3.0 : 0.1;  // every fourth scene cuts faces at the near plane
+    if (i % 3 == 0) {
+        s.camera.projection = Projection::kParallel;
+        s.camera.view_height = 3.0;
+    }
+    s.ambient = glm::dvec3(0.15);
+    s.lights = {Light{LightType::kPoint, {3 * u(rng), 3 * u(rng), 4}, {}, {0.9, 0.8, 0.7}},
+                Light{LightType::kDirectional, {}, {u(rng), u(rng), -1.0}, {0.3, 0.3, 0.4}}};
+    s.attenuation = i % 2 == 1;
+    s.attenuation_k = 0.5;
+    for (int k = 0; k < 3; ++k) {
+        Material m;
+        m.ka = {c(rng), c(rng), c(rng)};
+        m.kd = {c(rng), c(rng), c(rng)};
+        m.ks = c(rng);
+        m.shininess = k == 2 ? 12.5 : 8.0 * (k + 1);
+        if (k == 1) m.w_curve = {{0.0, 0.05}, {60.0, 0.4}, {90.0, 1.0}};
+        s.materials.push_back(m);
+    }
+    const auto place = [&](Mesh mesh, std::uint32_t material) {
+        glm::dmat4 m = glm::translate(glm::dmat4(1.0), {u(rng), u(rng), 0.5 * u(rng)});
+        m = glm::rotate(m, 3.0 * u(rng), glm::normalize(glm::dvec3(u(rng), u(rng), 1.0)));
+        if (rng() % 5 == 0) m = glm::scale(m, {-1.0, 1.0, 1.0});  // mirrored: faces reversed
+        s.objects.push_back(SceneObject{std::move(mesh), m, material});
+    };
+    place(sphere_mesh({0, 0, 0}, 0.8, 6 + static_cast<int>(rng() % 20)), 0);
+    Mesh box = box_mesh({0, 0, 0}, {0.9, 0.6, 0.7});
+    if (i % 2 == 0) box.normals.clear();  // derived normals
+    place(std::move(box), 1);
+    place(torus_mesh({0, 0, 0}, 0.7, 0.2, 12, 6), 2);
+    // A 40-gon (more edges than the row walker takes) without normals.
+    Mesh disc;
+    std::vector<std::uint32_t> face;
+    for (std::uint32_t k = 0; k < 40; ++k) {
+        const double a = 2.0 * std::numbers::pi * k / 40.0;
+        disc.positions.push_back({0.9 * std::cos(a), 0.9 * std::sin(a), -0.5});
+        face.push_back(k);
+    }
+    disc.add_face(face);
+    place(std::move(disc), 0);
+    return s;
+}
+
+TEST(SimdPaths, EveryWidthRendersTheSameBytes) {
+    std::mt19937_64 rng(20261218);
+    const bool avx2 = resolve_simd(Simd::kAvx2) == Simd::kAvx2;
+    for (int i = 0; i < 24; ++i) {
+        const Scene scene = random_scene(rng, i);
+        for (Shading shading : {Shading::kFlat, Shading::kGouraud, Shading::kPhong}) {
+            RenderOptions o;
+            o.shading = shading;
+            o.fill = i % 6 == 5 ? FaceFill::kSeed : FaceFill::kParity;
+            o.connectivity = i % 12 == 5 ? 8 : 4;
+            o.cull_backfaces = i % 4 != 1;
+            o.gamma = i % 5 == 2 ? 2.2 : 1.0;
+            o.threads = 1 + i % 2;
+            RunControl control;
+            o.simd = Simd::kScalar;
+            auto scalar = render(scene, o, control);
+            ASSERT_TRUE(scalar.has_value());
+            ASSERT_GT(scalar->stats.pixels_shaded, 0) << "scene " << i;
+            for (Simd simd : {Simd::kSse2, Simd::kAvx2}) {
+                if (simd == Simd::kAvx2 && !avx2) continue;
+                o.simd = simd;
+                auto other = render(scene, o, control);
+                ASSERT_TRUE(other.has_value());
+                EXPECT_EQ(other->image.rgb, scalar->image.rgb)
+                    << "scene " << i << " shading " << static_cast<int>(shading) << " simd "
+                    << static_cast<int>(simd);
+                EXPECT_EQ(other->stats.pixels_shaded, scalar->stats.pixels_shaded);
+                EXPECT_EQ(other->stats.pixels_filled, scalar->stats.pixels_filled);
+            }
+        }
+    }
+}
+
+TEST(SimdPaths, AutoIsTheWidestThisCpuRuns) {
+    const Simd widest = resolve_simd(Simd::kAvx2);
+    EXPECT_TRUE(widest == Simd::kAvx2 || widest == Simd::kSse2);
+    EXPECT_EQ(resolve_simd(Simd::kAuto), widest);
+    EXPECT_EQ(resolve_simd(Simd::kSse2), Simd::kSse2);
+    EXPECT_EQ(resolve_simd(Simd::kScalar), Simd::kScalar);
+    EXPECT_EQ(widest == Simd::kAvx2, pipeline::avx2::kBuilt && pipeline::avx2::cpu_has_avx2());
+}
+
+}  // namespace
+}  // namespace shadelab::core

@@ -1,4 +1,6 @@
-# shadelab_api: JSON and PNG to and from core types, validation. core + nlohmann + OIIO.
+# shadelab_api: JSON and PNG to and from core types, validation. core + nlohmann + OIIO, and
+# libdeflate for PNG encoding.
+pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 add_library(shadelab_api STATIC
   problem.cpp
   json_parse.cpp
@@ -11,7 +13,7 @@ add_library(shadelab::api ALIAS shadelab_api)
 target_include_directories(shadelab_api PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(shadelab_api
   PUBLIC shadelab::core nlohmann_json::nlohmann_json
-  PRIVATE OpenImageIO::OpenImageIO shadelab_warnings)
+  PRIVATE OpenImageIO::OpenImageIO PkgConfig::LIBDEFLATE shadelab_warnings)
 target_compile_definitions(shadelab_api PRIVATE SHADELAB_VERSION="${SHADELAB_RENDERER_VERSION}")
 
 add_subdirectory(fill)        # POST /v1/fill

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "api/kinds.h"
+#include "api/png_codec.h"
 
 #ifndef SHADELAB_VERSION
 #error "SHADELAB_VERSION must be defined by the build"
@@ -64,6 +65,10 @@ std::string etag_for(Kind kind, const nlohmann::json& body) {
     text += '\n';
     text += renderer_version();
     text += '\n';
+    if (is_image_kind(kind)) {  // the same pixels are other bytes when the encoder changes
+        text += png_encoder_version();
+        text += '\n';
+    }
     text += body.dump();
     std::uint64_t h1 = 0xcbf29ce484222325ull, h2 = 0x84222325cbf29ce4ull;
     for (unsigned char c : text) {

@@ -76,8 +76,8 @@ Problem canceled_problem();
 std::string_view renderer_version();
 
 /// Strong ETag (quoted) of a request: a 128-bit hash of the kind, the canonical text of the parsed
-/// body (object keys sorted, no white space, so key order and spacing do not change it) and the
-/// renderer version.
+/// body (object keys sorted, no white space, so key order and spacing do not change it), the
+/// renderer version and, for image kinds, the PNG encoder's version (png_encoder_version()).
 std::string etag_for(Kind kind, const nlohmann::json& body);
 
 }  // namespace shadelab::api

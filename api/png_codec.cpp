@@ -1,7 +1,15 @@
 #include "api/png_codec.h"
 
+#include <algorithm>
+#include <array>
+#include <cstdlib>
 #include <cstring>
+#include <memory>
+#include <new>
 #include <optional>
+#include <stdexcept>
+
+#include <libdeflate.h>
 
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
@@ -10,19 +18,150 @@ namespace shadelab::api {
 
 namespace OIIO = OIIO_NAMESPACE;
 
+namespace {
+
+// ---- Encoding ---------------------------------------------------------------------------------
+// A PNG is the 8-byte signature and a list of chunks (length, type, data, CRC-32 of type and
+// data). An 8-bit RGB image needs three: IHDR (size and pixel format), IDAT (the zlib stream of
+// the filtered rows: each row is a filter-type byte and the row's bytes) and IEND.
+
+void put32(std::uint8_t* p, std::uint32_t v) {
+    p[0] = static_cast<std::uint8_t>(v >> 24);
+    p[1] = static_cast<std::uint8_t>(v >> 16);
+    p[2] = static_cast<std::uint8_t>(v >> 8);
+    p[3] = static_cast<std::uint8_t>(v);
+}
+
+/// Writes a chunk's length and type before `data_size` bytes already at `p + 8`, and its CRC
+/// after them. Returns the end of the chunk.
+std::uint8_t* finish_chunk(std::uint8_t* p, const char (&type)[5], std::size_t data_size) {
+    put32(p, static_cast<std::uint32_t>(data_size));
+    std::memcpy(p + 4, type, 4);
+    put32(p + 8 + data_size,
+          static_cast<std::uint32_t>(libdeflate_crc32(0, p + 4, data_size + 4)));
+    return p + 12 + data_size;
+}
+
+/// Paeth's predictor (PNG specification, 9.4): the neighbour nearest to a + b - c.
+std::uint8_t paeth(int a, int b, int c) {
+    const int p = a + b - c;
+    const int pa = std::abs(p - a), pb = std::abs(p - b), pc = std::abs(p - c);
+    if (pa <= pb && pa <= pc) return static_cast<std::uint8_t>(a);
+    return static_cast<std::uint8_t>(pb <= pc ? b : c);
+}
+
+/// Row `y` of `image` filtered with `filter` into `out` (filter byte first).
+void filter_row(const core::Image8& image, int y, PngFilter filter, std::uint8_t* out) {
+    constexpr std::size_t bpp = 3;
+    const std::size_t n = std::size_t(image.width) * bpp;
+    const std::uint8_t* row = image.rgb.data() + std::size_t(y) * n;
+    const std::uint8_t* up = y > 0 ? row - n : nullptr;  // the previous row (none: zeros)
+    *out++ = static_cast<std::uint8_t>(filter);
+    switch (filter) {
+    case PngFilter::kNone:
+        std::memcpy(out, row, n);
+        return;
+    case PngFilter::kSub:
+        for (std::size_t i = 0; i < n; ++i)
+            out[i] = static_cast<std::uint8_t>(row[i] - (i >= bpp ? row[i - bpp] : 0));
+        return;
+    case PngFilter::kUp:
+        for (std::size_t i = 0; i < n; ++i)
+            out[i] = static_cast<std::uint8_t>(row[i] - (up ? up[i] : 0));
+        return;
+    case PngFilter::kAverage:
+        for (std::size_t i = 0; i < n; ++i) {
+            const int a = i >= bpp ? row[i - bpp] : 0, b = up ? up[i] : 0;
+            out[i] = static_cast<std::uint8_t>(row[i] - (a + b) / 2);
+        }
+        return;
+    case PngFilter::kPaeth:
+        for (std::size_t i = 0; i < n; ++i) {
+            const int a = i >= bpp ? row[i - bpp] : 0, b = up ? up[i] : 0;
+            const int c = up && i >= bpp ? up[i - bpp] : 0;
+            out[i] = static_cast<std::uint8_t>(row[i] - paeth(a, b, c));
+        }
+        return;
+    }
+}
+
+struct CompressorDeleter {
+    void operator()(libdeflate_compressor* c) const noexcept { libdeflate_free_compressor(c); }
+};
+using Compressor = std::unique_ptr<libdeflate_compressor, CompressorDeleter>;
+
+/// A compressor of `level`, kept per thread (a level-1 compressor is about 0.5 MB of tables,
+/// level 9 more; allocating one per image would cost as much as compressing a small one). Its
+/// state is reset by every call, so the output depends on the input and the level only.
+libdeflate_compressor* compressor_for(int level) {
+    thread_local std::array<Compressor, 13> by_level;
+    auto& slot = by_level[static_cast<std::size_t>(level)];
+    if (!slot) slot.reset(libdeflate_alloc_compressor(level));
+    return slot.get();
+}
+
+/// Images up to this size (filtered rows and the compressed bound together) are encoded in a
+/// per-thread scratch buffer that is kept: mapping and faulting in 6 MB afresh for every 1024^2
+/// image costs about a third of the compression. Larger ones get a buffer of their own.
+constexpr std::size_t kKeptScratch = std::size_t(16) << 20;
+
+std::uint8_t* kept_scratch(std::size_t size) {
+    thread_local std::unique_ptr<std::uint8_t[]> buffer;
+    thread_local std::size_t capacity = 0;
+    if (size > capacity) {
+        buffer.reset(new std::uint8_t[size]);
+        capacity = size;
+    }
+    return buffer.get();
+}
+
+}  // namespace
+
+std::string_view png_encoder_version() { return "shadelab-png-1/libdeflate-" LIBDEFLATE_VERSION_STRING; }
+
 std::vector<std::uint8_t> encode_png(const core::Image8& image, const PngOptions& options) {
-    std::vector<unsigned char> buffer;
-    OIIO::Filesystem::IOVecOutput proxy(buffer);
-    OIIO::ImageSpec spec(image.width, image.height, 3, OIIO::TypeDesc::UINT8);
-    spec.attribute("png:compressionLevel", options.compression_level);
-    if (options.filter != 0) spec.attribute("png:filter", options.filter);
-    auto out = OIIO::ImageOutput::create("png");
-    if (!out) return {};
-    out->set_ioproxy(&proxy);
-    if (!out->open("memory.png", spec)) return {};
-    out->write_image(OIIO::TypeDesc::UINT8, image.rgb.data());
-    out->close();
-    return std::vector<std::uint8_t>(buffer.begin(), buffer.end());
+    if (image.width <= 0 || image.height <= 0) return {};  // PNG has no empty image
+    const int level = std::clamp(options.compression_level, 0, 12);
+    const std::size_t row_bytes = 1 + std::size_t(image.width) * 3;
+    const std::size_t raw_size = row_bytes * std::size_t(image.height);
+
+    libdeflate_compressor* compressor = compressor_for(level);
+    if (compressor == nullptr) throw std::bad_alloc();
+    const std::size_t bound = libdeflate_zlib_compress_bound(compressor, raw_size);
+
+    // Filter the rows into the scratch buffer, and compress them behind.
+    std::unique_ptr<std::uint8_t[]> own;
+    std::uint8_t* raw = nullptr;
+    if (raw_size + bound <= kKeptScratch) {
+        raw = kept_scratch(raw_size + bound);
+    } else {
+        own.reset(new std::uint8_t[raw_size + bound]);
+        raw = own.get();
+    }
+    for (int y = 0; y < image.height; ++y)
+        filter_row(image, y, options.filter, raw + row_bytes * std::size_t(y));
+    std::uint8_t* const zlib = raw + raw_size;
+    const std::size_t packed = libdeflate_zlib_compress(compressor, raw, raw_size, zlib, bound);
+    if (packed == 0) throw std::runtime_error("PNG encoding: the compressed rows did not fit");
+
+    // Signature, IHDR, IDAT (the zlib stream), IEND.
+    static constexpr std::uint8_t kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    std::vector<std::uint8_t> png(8 + (12 + 13) + (12 + packed) + 12);
+    std::uint8_t* p = png.data();
+    std::memcpy(p, kSignature, 8);
+    p += 8;
+    put32(p + 8, static_cast<std::uint32_t>(image.width));
+    put32(p + 12, static_cast<std::uint32_t>(image.height));
+    p[16] = 8;  // bit depth
+    p[17] = 2;  // colour type: RGB
+    p[18] = 0;  // compression method: deflate
+    p[19] = 0;  // filter method 0: the five filter types
+    p[20] = 0;  // not interlaced
+    p = finish_chunk(p, "IHDR", 13);
+    std::memcpy(p + 8, zlib, packed);
+    p = finish_chunk(p, "IDAT", packed);
+    finish_chunk(p, "IEND", 0);
+    return png;
 }
 
 std::expected<core::Image8, Problem> decode_png(std::span<const std::uint8_t> bytes,

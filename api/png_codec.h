@@ -1,13 +1,15 @@
 #pragma once
 /// \file
-/// PNG encoding and decoding in memory through OpenImageIO (IOVecOutput / IOMemReader proxies,
-/// no temporary files). Decoding reads the header first and checks the dimensions against the
+/// PNG encoding and decoding in memory. Encoding writes the chunks (IHDR, one IDAT, IEND) itself
+/// over libdeflate; decoding goes through OpenImageIO (an IOMemReader proxy, no temporary files)
+/// and reads the header first and checks the dimensions against the
 /// limits before a pixel is decoded (decompression bombs).
 
 #include <cstdint>
 #include <expected>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "api/limits.h"
@@ -16,21 +18,29 @@
 
 namespace shadelab::api {
 
-/// libpng's PNG_FILTER_NONE bit (png.h): every row stored unfiltered.
-inline constexpr int kPngFilterNone = 0x08;
+/// The PNG row filter applied to every row (PNG specification, section 9.2). shadelab's own
+/// images compress best unfiltered for the time spent (bench/README.md), so `kNone` is the
+/// default; the others are here for the benchmark's sweep and for callers that want them.
+enum class PngFilter : std::uint8_t { kNone = 0, kSub = 1, kUp = 2, kAverage = 3, kPaeth = 4 };
 
-/// How hard to compress. The default is the fast setting measured in bench/README.md (1024 x 1024
-/// in about 4-8 ms of CPU: zlib level 1, no row filter; libpng's adaptive filter choice costs 3-4x
-/// more and gives files about as large); `smallest()` is level 9, still unfiltered (about 4x the
-/// time of the default for files 2-3x smaller; adaptive filtering at level 9 took up to 60x).
+/// How hard to compress. The encoder writes the PNG chunks itself and deflates the filtered rows
+/// in one call of libdeflate (a whole-buffer DEFLATE; at level 1 faster than zlib's level 1 and
+/// its files smaller, bench/README.md), with `compression_level` passed through: 0 stores the
+/// rows, 1 is the fastest compression, 9 the smallest of the API's range (libdeflate's own scale
+/// goes on to 12). The default is level 1 without a row filter; `smallest()` is level 9, still
+/// unfiltered.
 struct PngOptions {
-    int compression_level = 1;  ///< zlib level 0..9
-    /// libpng filter selection: PNG_FILTER_* bit mask; 0 lets libpng choose (adaptive).
-    int filter = kPngFilterNone;
+    int compression_level = 1;  ///< DEFLATE level 0..9 (libdeflate's scale)
+    PngFilter filter = PngFilter::kNone;
 
-    /// The option for smaller files: zlib level 9, unfiltered.
-    static constexpr PngOptions smallest() noexcept { return PngOptions{9, kPngFilterNone}; }
+    /// The option for smaller files: level 9, unfiltered.
+    static constexpr PngOptions smallest() noexcept { return PngOptions{9, PngFilter::kNone}; }
 };
+
+/// The identity of the PNG encoder's output (the library and how it is driven). It enters image
+/// ETags beside the renderer version: a strong ETag promises the same bytes, and the same pixels
+/// give other bytes when this changes.
+std::string_view png_encoder_version();
 
 /// Encodes `image` (8-bit RGB) as PNG bytes. Deterministic: same pixels, same bytes.
 std::vector<std::uint8_t> encode_png(const core::Image8& image, const PngOptions& options = {});

@@ -10,8 +10,9 @@ add_executable(bench
   render_bench.cpp
   transform_bench.cpp
 )
+# OpenImageIO: png_bench.cpp runs the PNG encoder shadelab used before (OIIO's writer) as a peer.
 target_link_libraries(bench PRIVATE shadelab::api benchmark::benchmark benchmark::benchmark_main
-                      shadelab_warnings)
+                      OpenImageIO::OpenImageIO shadelab_warnings)
 # The parity fill's crossings are evaluated as written on both sides of a comparison.
 target_compile_options(bench PRIVATE -ffp-contract=off)
 

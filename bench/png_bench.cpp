@@ -1,21 +1,30 @@
 /// \file
-/// PNG encoding of a 1024 x 1024 image through OpenImageIO in memory, over zlib levels and
-/// libpng filters, to choose api::PngOptions' default. Two images: a fill result (flat colours,
-/// what most responses look like) and a shaded gradient (a render's smooth shading).
+/// PNG encoding of a 1024 x 1024 image in memory, over DEFLATE levels and PNG row filters, to
+/// choose api::PngOptions' default. Two images: a fill result (flat colours, what most fill
+/// responses look like) and a shaded gradient (a render's smooth shading).
+///
+/// Each configuration runs twice: `/shadelab` is api::encode_png (the chunks written directly,
+/// libdeflate), `/oiio_zlib` the encoder it replaced (OpenImageIO's PNG writer: libpng and zlib at
+/// the same level, the same filter on every row), so `bench/pair_ratios.py FILE oiio_zlib` gives
+/// the ratio of the two from one run.
 
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <string>
+#include <vector>
+
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imageio.h>
 
 #include "api/png_codec.h"
+#include "bench/oiio_png.h"
 #include "core/raster/parity_fill.h"
 
 namespace {
 
+using shadelab::api::PngFilter;
 using shadelab::core::Image8;
-
-// libpng's PNG_FILTER_* bits (png.h), so this file needs no libpng header.
-constexpr int kFilterNone = 0x08, kFilterSub = 0x10, kFilterUp = 0x20, kFilterPaeth = 0x80;
 
 Image8 fill_image() {
     Image8 img(1024, 1024, {255, 255, 255});
@@ -48,26 +57,81 @@ Image8 shaded_image() {
     return img;
 }
 
-void png(benchmark::State& state, int which) {
-    const Image8 img = which == 0 ? fill_image() : shaded_image();
-    const shadelab::api::PngOptions opt{static_cast<int>(state.range(0)),
-                                        static_cast<int>(state.range(1))};
+}  // namespace
+
+namespace shadelab::bench {
+
+/// The encoder api::encode_png replaced: OpenImageIO's PNG writer into memory (libpng, zlib at
+/// `level`, one filter for every row; `png_filter_bit` is libpng's PNG_FILTER_* bit).
+std::vector<unsigned char> encode_png_oiio(const core::Image8& image, int level, int png_filter_bit) {
+    namespace OIIO = OIIO_NAMESPACE;
+    std::vector<unsigned char> buffer;
+    OIIO::Filesystem::IOVecOutput proxy(buffer);
+    OIIO::ImageSpec spec(image.width, image.height, 3, OIIO::TypeDesc::UINT8);
+    spec.attribute("png:compressionLevel", level);
+    spec.attribute("png:filter", png_filter_bit);
+    auto out = OIIO::ImageOutput::create("png");
+    if (!out) return {};
+    out->set_ioproxy(&proxy);
+    if (!out->open("memory.png", spec)) return {};
+    out->write_image(OIIO::TypeDesc::UINT8, image.rgb.data());
+    out->close();
+    return buffer;
+}
+
+/// libpng's PNG_FILTER_* bit of a filter type (png.h: NONE 0x08, SUB 0x10, UP 0x20, AVG 0x40,
+/// PAETH 0x80), so this file needs no libpng header.
+int libpng_filter_bit(PngFilter f) { return 0x08 << static_cast<int>(f); }
+
+}  // namespace shadelab::bench
+
+namespace {
+
+const Image8& image_of(int which) {
+    static const Image8 fill = fill_image(), shaded = shaded_image();
+    return which == 0 ? fill : shaded;
+}
+
+void png_shadelab(benchmark::State& state, int which, int level, PngFilter filter) {
+    const Image8& img = image_of(which);
     std::size_t bytes = 0;
     for (auto _ : state) {
-        bytes = shadelab::api::encode_png(img, opt).size();
+        bytes = shadelab::api::encode_png(img, {level, filter}).size();
         benchmark::DoNotOptimize(bytes);
     }
     state.counters["bytes"] = static_cast<double>(bytes);
 }
 
-void args(benchmark::internal::Benchmark* b) {
-    b->ArgNames({"level", "filter"});
-    for (int level : {0, 1, 3, 6, 9})
-        for (int filter : {0, kFilterNone, kFilterSub, kFilterUp, kFilterPaeth})
-            b->Args({level, filter});
-    b->Unit(benchmark::kMillisecond);
+void png_oiio(benchmark::State& state, int which, int level, PngFilter filter) {
+    const Image8& img = image_of(which);
+    std::size_t bytes = 0;
+    for (auto _ : state) {
+        bytes = shadelab::bench::encode_png_oiio(img, level, shadelab::bench::libpng_filter_bit(filter))
+                    .size();
+        benchmark::DoNotOptimize(bytes);
+    }
+    state.counters["bytes"] = static_cast<double>(bytes);
 }
-BENCHMARK_CAPTURE(png, fill, 0)->Name("png_encode_1024/fill")->Apply(args);
-BENCHMARK_CAPTURE(png, shaded, 1)->Name("png_encode_1024/shaded")->Apply(args);
+
+int register_png() {
+    constexpr const char* kImages[] = {"fill", "shaded"};
+    constexpr const char* kFilters[] = {"none", "sub", "up", "average", "paeth"};
+    for (int which : {0, 1})
+        for (int level : {0, 1, 3, 6, 9})
+            for (int f = 0; f < 5; ++f) {
+                const std::string head = std::string("png_encode_1024/") + kImages[which] +
+                                         "/level:" + std::to_string(level) + "/filter:" + kFilters[f];
+                const auto filter = static_cast<PngFilter>(f);
+                benchmark::RegisterBenchmark((head + "/shadelab").c_str(), png_shadelab, which, level,
+                                             filter)
+                    ->Unit(benchmark::kMillisecond);
+                benchmark::RegisterBenchmark((head + "/oiio_zlib").c_str(), png_oiio, which, level,
+                                             filter)
+                    ->Unit(benchmark::kMillisecond);
+            }
+    return 0;
+}
+
+const int kPngRegistered = register_png();
 
 }  // namespace

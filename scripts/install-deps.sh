@@ -9,6 +9,7 @@ build_pkgs=(
   libboost-dev            # Boost 1.74 headers: Beast, Asio, Multiprecision
   nlohmann-json3-dev
   libopenimageio-dev
+  libdeflate-dev libpng-dev   # PNG encoding (libdeflate); libpng reads it back in the tests
   libglm-dev
   libcli11-dev
   libgtest-dev libgmock-dev
@@ -17,7 +18,7 @@ build_pkgs=(
   python3 curl wrk
   clang-16 libclang-rt-16-dev   # libFuzzer + ASan/UBSan for fuzz/ (clang 14 cannot compile <expected>)
 )
-runtime_pkgs=(libopenimageio2.4 ca-certificates curl)
+runtime_pkgs=(libopenimageio2.4 libdeflate0 ca-certificates curl)
 
 if [[ "${1:-}" == "--runtime" ]]; then
   want=("${runtime_pkgs[@]}")

@@ -1,4 +1,5 @@
 find_package(GTest REQUIRED)
+find_package(PNG REQUIRED)   # libpng: an independent reader of the PNG encoder's output
 include(GoogleTest)
 
 # shadelab_test(NAME n LABEL unit|golden|server SOURCES ... [LIBS ...])
@@ -24,7 +25,7 @@ shadelab_test(NAME foundation_test LABEL unit SOURCES
   api/json_reader_test.cpp
   api/json_writer_test.cpp
   api/png_codec_test.cpp
-  LIBS OpenImageIO::OpenImageIO)
+  LIBS OpenImageIO::OpenImageIO PNG::PNG)
 
 add_subdirectory(core/raster)      # fill issue
 add_subdirectory(core/render)      # renderer issue

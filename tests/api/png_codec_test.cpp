@@ -1,7 +1,9 @@
 #include "api/png_codec.h"
 
 #include <gtest/gtest.h>
+#include <png.h>
 
+#include <cmath>
 #include <random>
 
 namespace shadelab::api {
@@ -14,23 +16,92 @@ core::Image8 noise_image(int w, int h, unsigned seed) {
     return img;
 }
 
-TEST(Png, RoundTripsExactly) {
-    const core::Image8 img = noise_image(37, 23, 1);
-    for (int level : {0, 1, 6, 9}) {
-        auto png = encode_png(img, {level, 0});
-        ASSERT_FALSE(png.empty());
-        auto back = decode_png(png, Limits{}, "/image");
-        ASSERT_TRUE(back.has_value()) << back.error().detail;
-        EXPECT_EQ(back->width, 37);
-        EXPECT_EQ(back->height, 23);
-        EXPECT_EQ(back->rgb, img.rgb) << "level " << level;
+/// A smoothly shaded disc on black, like a render (long runs and gentle gradients).
+core::Image8 shaded_image(int w, int h) {
+    core::Image8 img(w, h);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const double dx = (x - w / 2.0) / (0.4 * w), dy = (y - h / 2.0) / (0.4 * h);
+            const double r2 = dx * dx + dy * dy;
+            const double v = r2 < 1 ? 0.1 + 0.9 * std::sqrt(1 - r2) * (0.6 - 0.4 * dx) : 0;
+            img.set(x, y, {core::quantize(v), core::quantize(v * 0.5), core::quantize(v * 0.2)});
+        }
+    return img;
+}
+
+/// Decodes with libpng's simplified API (an independent reader: libpng checks every chunk's CRC
+/// and inflates with zlib, not with the encoder's libdeflate).
+std::optional<core::Image8> decode_with_libpng(const std::vector<std::uint8_t>& png) {
+    png_image image{};
+    image.version = PNG_IMAGE_VERSION;
+    if (!png_image_begin_read_from_memory(&image, png.data(), png.size())) return std::nullopt;
+    image.format = PNG_FORMAT_RGB;
+    core::Image8 out(static_cast<int>(image.width), static_cast<int>(image.height));
+    const bool ok = png_image_finish_read(&image, nullptr, out.rgb.data(), 0, nullptr) != 0;
+    const bool clean = (image.warning_or_error & PNG_IMAGE_ERROR) == 0;
+    png_image_free(&image);
+    if (!ok || !clean) return std::nullopt;
+    return out;
+}
+
+TEST(Png, RoundTripsExactlyThroughOpenImageIOAndLibpng) {
+    const PngFilter filters[] = {PngFilter::kNone, PngFilter::kSub, PngFilter::kUp,
+                                 PngFilter::kAverage, PngFilter::kPaeth};
+    for (const core::Image8& img : {noise_image(37, 23, 1), shaded_image(64, 48), core::Image8(1, 1)}) {
+        for (int level : {0, 1, 6, 9, 12})
+            for (PngFilter filter : filters) {
+                const auto png = encode_png(img, {level, filter});
+                ASSERT_FALSE(png.empty());
+                const auto trace = ::testing::Message()
+                                   << img.width << "x" << img.height << " level " << level
+                                   << " filter " << static_cast<int>(filter);
+                auto back = decode_png(png, Limits{}, "/image");  // OpenImageIO
+                ASSERT_TRUE(back.has_value()) << back.error().detail << trace;
+                EXPECT_EQ(back->width, img.width) << trace;
+                EXPECT_EQ(back->height, img.height) << trace;
+                EXPECT_EQ(back->rgb, img.rgb) << trace;
+                auto direct = decode_with_libpng(png);
+                ASSERT_TRUE(direct.has_value()) << "libpng refused it" << trace;
+                EXPECT_EQ(direct->width, img.width) << trace;
+                EXPECT_EQ(direct->rgb, img.rgb) << trace;
+            }
     }
 }
 
-TEST(Png, EncodingIsDeterministic) {
-    const core::Image8 img = noise_image(64, 64, 2);
-    EXPECT_EQ(encode_png(img), encode_png(img));
+TEST(Png, FileLayoutIsSignatureIhdrIdatIend) {
+    const auto png = encode_png(shaded_image(40, 30));
+    const std::uint8_t signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    ASSERT_GT(png.size(), 8u + 25 + 12 + 12);
+    EXPECT_TRUE(std::equal(signature, signature + 8, png.begin()));
+    EXPECT_EQ(std::string(png.begin() + 12, png.begin() + 16), "IHDR");
+    EXPECT_EQ(png[24], 8);  // bit depth
+    EXPECT_EQ(png[25], 2);  // RGB
+    EXPECT_EQ(std::string(png.begin() + 37, png.begin() + 41), "IDAT");
+    EXPECT_EQ(std::string(png.end() - 8, png.end() - 4), "IEND");
 }
+
+TEST(Png, CompressionLevelTradesSizeForSpeed) {
+    // ?png_compression=0..9 passes the level through: 0 stores the rows (larger than the raw
+    // pixels), each higher level is no larger on a render-like image, and 9 is clearly smaller.
+    const core::Image8 img = shaded_image(256, 256);
+    std::vector<std::size_t> sizes;
+    for (int level = 0; level <= 9; ++level) sizes.push_back(encode_png(img, {level}).size());
+    EXPECT_GT(sizes[0], img.rgb.size());
+    EXPECT_LT(sizes[1], sizes[0] / 4);
+    EXPECT_LT(sizes[9], sizes[1]);
+    for (int level = 2; level <= 9; ++level) EXPECT_LE(sizes[level], sizes[1]) << level;
+}
+
+TEST(Png, EncodingIsDeterministic) {
+    // Also across levels used in between: a compressor kept per thread carries no state over.
+    const core::Image8 img = noise_image(64, 64, 2);
+    const auto first = encode_png(img);
+    (void)encode_png(shaded_image(128, 128), {1});
+    (void)encode_png(img, {9});
+    EXPECT_EQ(first, encode_png(img));
+}
+
+TEST(Png, EmptyImageGivesNoBytes) { EXPECT_TRUE(encode_png(core::Image8(0, 0)).empty()); }
 
 TEST(Png, GarbageIs422) {
     std::vector<std::uint8_t> junk = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10};

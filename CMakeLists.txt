@@ -42,6 +42,7 @@ set(SHADELAB_RENDERER_VERSION "${PROJECT_VERSION}")
 add_subdirectory(core)
 add_subdirectory(api)
 add_subdirectory(server)
+add_subdirectory(examples)   # make_plots, the generator of the two plot pictures
 
 if(SHADELAB_BUILD_TESTS)
   enable_testing()

@@ -28,6 +28,8 @@ shadelab_test(NAME foundation_test LABEL unit SOURCES
   LIBS OpenImageIO::OpenImageIO PNG::PNG)
 
 add_subdirectory(core/raster)      # fill issue
+add_subdirectory(core/geometry)
+add_subdirectory(core/shading)
 add_subdirectory(core/render)      # renderer issue
 add_subdirectory(core/transform)   # transform issue
 add_subdirectory(core/compare)     # grading issue
@@ -35,7 +37,6 @@ add_subdirectory(api/fill)
 add_subdirectory(api/render)
 add_subdirectory(api/transform)
 add_subdirectory(api/compare)
-add_subdirectory(golden/fill)
 add_subdirectory(server)           # HTTP service issue
 add_subdirectory(grade)            # grading issue: examples/grade.py end to end
-add_subdirectory(golden/render)    # renderer issue: golden images of examples/render
+add_subdirectory(golden)           # golden images of examples/fill and examples/render

@@ -6,6 +6,7 @@ add_library(shadelab_api STATIC
   png_codec.cpp
   operation.cpp
   json_writer.cpp
+  image_envelope.cpp
 )
 add_library(shadelab::api ALIAS shadelab_api)
 target_include_directories(shadelab_api PUBLIC ${PROJECT_SOURCE_DIR})

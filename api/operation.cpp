@@ -3,7 +3,7 @@
 #include <array>
 #include <cstdio>
 
-#include "api/kinds.h"
+#include "api/prepare_by_kind.h"
 
 #ifndef SHADELAB_VERSION
 #error "SHADELAB_VERSION must be defined by the build"

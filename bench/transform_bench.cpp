@@ -4,7 +4,7 @@
 
 #include <numbers>
 
-#include "api/kinds.h"
+#include "api/prepare_by_kind.h"
 #include "api/transform/problem_json.h"
 #include "core/transform/check.h"
 #include "core/transform/solution.h"

@@ -21,7 +21,14 @@ add_library(shadelab_server STATIC
   listener.cpp
   metrics.cpp
   responses.cpp
+  exchange.cpp
+  gauges.cpp
+  http_text.cpp
+  job_routes.cpp
+  route_table.cpp
   router.cpp
+  service_routes.cpp
+  work_routes.cpp
   server.cpp
   work_queue.cpp
   ${OPENAPI_CPP}

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <thread>
 
+#include "api/image_envelope.h"
 #include "api/json_parse.h"
 #include "api/operation.h"
 #include "api/png_codec.h"
@@ -79,11 +80,8 @@ int run_offline(api::Kind kind, const OfflineOptions& opt, const api::Limits& li
     if (auto* img = std::get_if<api::ImageOutput>(&*result)) {
         auto png = api::encode_png(img->image);
         if (opt.json_envelope) {
-            nlohmann::json env = {{"png_base64", api::base64_encode(png)},
-                                  {"width", img->image.width},
-                                  {"height", img->image.height},
-                                  {"stats", img->stats}};
-            out = env.dump() + "\n";
+            out = api::image_envelope(png, img->image.width, img->image.height, img->stats) +
+                  "\n";
         } else {
             out.assign(png.begin(), png.end());
         }

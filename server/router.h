@@ -1,11 +1,11 @@
 #pragma once
 /// \file
-/// The routes of API.md: matching a method and path, the checks every route makes (content
-/// type, Accept, query), and the handlers. A handler either answers at once (on the I/O thread)
-/// or submits work to the queue and answers from the worker when it is done.
+/// The router: matches a request against the route table (route_table.h) and hands it to the
+/// route's handler as an Exchange (exchange.h), or answers 400 / 404 / 405 itself. A handler
+/// either answers at once (on the I/O thread) or submits work to the queue and answers from the
+/// worker when it is done. The handlers: service_routes.h, work_routes.h, job_routes.h.
 
 #include <functional>
-#include <map>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -45,20 +45,5 @@ public:
 private:
     AppState& app_;
 };
-
-/// Percent-decodes a query string ("a=1&b=x%20y", '+' is a space) into name -> value. False on a
-/// malformed escape or a repeated name (`bad` says which).
-bool parse_query(std::string_view query, std::map<std::string, std::string>& out,
-                 std::string& bad);
-
-/// Which representation of an image the `Accept` header asks for.
-enum class ImageFormat { kPng, kJson, kNone };
-ImageFormat negotiate_image(std::string_view accept);
-
-/// True for `application/json` with any parameters (a charset, if given, must be UTF-8).
-bool is_json_content_type(std::string_view content_type);
-
-/// True when an `If-None-Match` value matches the strong `etag` (weak comparison, RFC 9110).
-bool if_none_match(std::string_view header, std::string_view etag);
 
 }  // namespace shadelab::server

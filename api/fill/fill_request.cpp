@@ -10,7 +10,7 @@
 #include <string>
 
 #include "api/json_reader.h"
-#include "api/kinds.h"
+#include "api/prepare_by_kind.h"
 #include "api/png_codec.h"
 #include "core/raster/outline.h"
 

@@ -5,7 +5,7 @@
 #include <utility>
 #include <vector>
 
-#include "api/kinds.h"
+#include "api/prepare_by_kind.h"
 #include "api/transform/problem_json.h"
 #include "core/transform/check.h"
 #include "core/transform/expression.h"

@@ -4,7 +4,7 @@ add_library(shadelab_server_test_support STATIC test_client.cpp)
 target_link_libraries(shadelab_server_test_support PUBLIC shadelab::server PRIVATE shadelab_warnings)
 
 shadelab_test(NAME server_test LABEL server SOURCES
-  router_test.cpp
+  http_text_test.cpp
   server_test.cpp
   jobs_test.cpp
   openapi_test.cpp

@@ -9,7 +9,7 @@
 #include <sstream>
 
 #include "api/json_parse.h"
-#include "api/kinds.h"
+#include "api/prepare_by_kind.h"
 #include "api/png_codec.h"
 #include "core/raster/outline.h"
 #include "tests/core/raster/raster_test_util.h"

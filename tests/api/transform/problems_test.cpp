@@ -5,7 +5,7 @@
 #include <cmath>
 #include <set>
 
-#include "api/kinds.h"
+#include "api/prepare_by_kind.h"
 
 namespace shadelab::api {
 namespace {

@@ -6,7 +6,7 @@
 #include <random>
 #include <string>
 
-#include "api/kinds.h"
+#include "api/prepare_by_kind.h"
 #include "api/operation.h"
 #include "core/transform/expression.h"
 

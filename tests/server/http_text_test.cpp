@@ -1,5 +1,5 @@
-// The router's helpers: query decoding, Accept negotiation, Content-Type, If-None-Match.
-#include "server/router.h"
+// The HTTP text helpers: query decoding, Accept negotiation, Content-Type, If-None-Match.
+#include "server/http_text.h"
 
 #include <gtest/gtest.h>
 

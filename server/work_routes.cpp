@@ -1,0 +1,64 @@
+#include "server/work_routes.h"
+
+#include <memory>
+
+#include "server/exchange.h"
+#include "server/responses.h"
+
+namespace shadelab::server {
+
+namespace {
+
+void run_sync(Exchange& ex, api::Kind kind, std::string_view query) {
+    AppState& app = ex.app();
+    const bool image = api::is_image_kind(kind);
+    ImageFormat format = ImageFormat::kPng;
+    if (image) {
+        auto f = ex.image_format();
+        if (!f) return;
+        format = *f;
+    }
+    api::PngOptions png;
+    if (!ex.read_query(query, image, png)) return;
+    auto body = ex.read_body();
+    if (!body) return;
+    auto task = app.config.prepare(kind, *body, app.config.limits);
+    if (!task) return ex.answer(problem_response(task.error()));
+    if (app.draining) return ex.answer(overload_response(true));
+
+    const std::string etag = image ? image_etag(kind, *body, png) : std::string();
+    std::shared_ptr<const api::Task> shared_task(std::move(*task));
+    // The reply is copied into the work item; the item answers from the worker.
+    auto item = std::make_shared<WorkItem>(
+        WorkItem::Clock::now() + app.config.job_deadline,
+        [&app, kind, shared_task, png, etag, format, reply = ex.reply(),
+         route = ex.route()](WorkItem& self) {
+            auto outcome = execute(*shared_task, self, png, etag);
+            Answer a;
+            a.route = route;
+            if (outcome) {
+                app.metrics.observe_work(std::string(api::kind_name(kind)), (*outcome)->pixels);
+                a.response = result_response(**outcome, format);
+            } else {
+                a.response = problem_response(outcome.error());
+                if (outcome.error().status == 503)
+                    a.response.set(http::field::retry_after, kRetryAfterBusy);
+            }
+            reply(std::move(a));
+        });
+    if (!app.queue.try_submit(item)) return ex.answer(overload_response(false));
+}
+
+}  // namespace
+
+void run_render(Exchange& ex, std::string_view query) { run_sync(ex, api::Kind::kRender, query); }
+void run_fill(Exchange& ex, std::string_view query) { run_sync(ex, api::Kind::kFill, query); }
+void run_transform(Exchange& ex, std::string_view query) {
+    run_sync(ex, api::Kind::kTransform, query);
+}
+void run_check(Exchange& ex, std::string_view query) { run_sync(ex, api::Kind::kCheck, query); }
+void run_compare(Exchange& ex, std::string_view query) {
+    run_sync(ex, api::Kind::kCompare, query);
+}
+
+}  // namespace shadelab::server

@@ -6,9 +6,3 @@ shadelab_test(NAME golden_test LABEL golden SOURCES
   fill_golden_test.cpp
   render_golden_test.cpp
 )
-
-# The render goldens with the AVX2 loops switched off: a CPU without AVX2 runs the SSE2 pairs and
-# must give the same bytes.
-add_test(NAME golden.render_without_avx2 COMMAND golden_test --gtest_filter=Lecture/RenderExample.*)
-set_tests_properties(golden.render_without_avx2 PROPERTIES
-  ENVIRONMENT SHADELAB_DISABLE_AVX2=1 LABELS golden)

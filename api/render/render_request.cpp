@@ -26,7 +26,7 @@
 #include <string>
 #include <thread>
 
-#include "api/kinds.h"
+#include "api/prepare_by_kind.h"
 #include "api/json_reader.h"
 #include "api/transform/transform_json.h"
 #include "core/geometry/obj.h"

@@ -44,8 +44,10 @@ fi
 
 echo "container.sh: building $image"
 t=$(date +%s)
-podman "${pflags[@]}" build --network host -f docker/Dockerfile -t "$image" . 2>&1 \
-  | grep -E '^(STEP|COMMIT|Successfully)' || true
+log=${SHADELAB_BUILD_LOG:-/tmp/shadelab-container-build.log}
+podman "${pflags[@]}" build --network host -f docker/Dockerfile -t "$image" . >"$log" 2>&1 || {
+  tail -n 40 "$log"; echo "container.sh: the build failed (whole log: $log)"; exit 1; }
+grep -E '^(STEP|COMMIT)' "$log" || true
 build_s=$(( $(date +%s) - t ))
 podman "${pflags[@]}" image exists "$image" || { echo "container.sh: the build failed"; exit 1; }
 size=$(podman "${pflags[@]}" image inspect "$image" --format '{{.Size}}')

@@ -11,6 +11,7 @@ build_pkgs=(
   libboost-dev            # Boost 1.74 headers: Beast, Asio, Multiprecision
   nlohmann-json3-dev
   libopenimageio-dev
+  libdeflate-dev libpng-dev   # PNG encoding (libdeflate); libpng reads it back in the tests
   libglm-dev
   libcli11-dev
   libhiredis-dev          # the Redis job backend and cache tier (--redis)
@@ -21,9 +22,9 @@ build_pkgs=(
   redis-server nginx      # the loopback fleet test (tests/fleet/)
   clang-16 libclang-rt-16-dev   # libFuzzer + ASan/UBSan for fuzz/ (clang 14 cannot compile <expected>)
 )
-runtime_pkgs=(libopenimageio2.4 libhiredis0.14 ca-certificates curl)
+runtime_pkgs=(libopenimageio2.4 libdeflate0 libhiredis0.14 ca-certificates curl)
 ship_pkgs=(g++ cmake ninja-build pkg-config libboost-dev nlohmann-json3-dev libopenimageio-dev
-           libglm-dev libcli11-dev libhiredis-dev)
+           libdeflate-dev libglm-dev libcli11-dev libhiredis-dev)
 
 if [[ "${1:-}" == "--runtime" ]]; then
   want=("${runtime_pkgs[@]}")

@@ -27,7 +27,14 @@ add_library(shadelab_server STATIC
   redis_job_backend.cpp
   responses.cpp
   result_cache.cpp
+  exchange.cpp
+  gauges.cpp
+  http_text.cpp
+  job_routes.cpp
+  route_table.cpp
   router.cpp
+  service_routes.cpp
+  work_routes.cpp
   server.cpp
   work_queue.cpp
   ${OPENAPI_CPP}

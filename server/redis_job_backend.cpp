@@ -529,12 +529,18 @@ void RedisJobBackend::run_job(const std::string& entry, const std::string& id, W
     const std::string ttl = std::to_string(config_.job_ttl.count());
     const std::string cap = std::to_string(config_.job_memory);
     const std::string counted = std::to_string(size);
-    // The finish must reach Redis: retried while Redis is away, within the job's deadline
-    // twice over (then the entry stays pending and another replica runs it again).
-    const auto give_up = WorkItem::Clock::now() + config_.job_deadline * 2;
+    // The finish must reach Redis: retried while Redis is away, up to the visibility timeout
+    // (then the entry stays pending and another replica runs the job again; the worker is not
+    // held longer). A Redis error other than LOADING is not retried.
+    const auto give_up = WorkItem::Clock::now() + config_.redis_visibility_timeout;
     for (;;) {
         auto reply = redis_.command({"EVAL", finish_body, "0", prefix_, id, state, finished, ttl,
                                      cap, result_text, error_text, counted, consumer_});
+        if (reply && reply->error() && !reply->str.starts_with("LOADING")) {
+            std::fprintf(stderr, "shadelab: finishing job %s: %s\n", id.c_str(),
+                         reply->str.c_str());
+            break;
+        }
         if (!unavailable_reply(reply)) {
             if (reply->integer == 1) finished_here_.fetch_add(1);
             else {

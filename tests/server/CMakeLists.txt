@@ -4,13 +4,14 @@ add_library(shadelab_server_test_support STATIC test_client.cpp)
 target_link_libraries(shadelab_server_test_support PUBLIC shadelab::server PRIVATE shadelab_warnings)
 
 shadelab_test(NAME server_test LABEL server SOURCES
-  router_test.cpp
+  http_text_test.cpp
   server_test.cpp
   jobs_test.cpp
   openapi_test.cpp
   hostile_test.cpp
   integration_test.cpp
   openapi_fields_test.cpp
+  cache_test.cpp
   LIBS shadelab_server_test_support OpenImageIO::OpenImageIO)
 
 shadelab_test(NAME server_process_test LABEL server SOURCES process_test.cpp

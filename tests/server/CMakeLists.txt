@@ -11,8 +11,11 @@ shadelab_test(NAME server_test LABEL server SOURCES
   hostile_test.cpp
   integration_test.cpp
   openapi_fields_test.cpp
-  cache_test.cpp
   LIBS shadelab_server_test_support OpenImageIO::OpenImageIO)
+
+# The result cache and the job routes without Redis (a target of its own: it builds quickly).
+shadelab_test(NAME server_cache_test LABEL server SOURCES cache_test.cpp
+  LIBS shadelab_server_test_support)
 
 shadelab_test(NAME server_process_test LABEL server SOURCES process_test.cpp
   LIBS shadelab_server_test_support)

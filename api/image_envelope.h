@@ -19,7 +19,9 @@ std::string image_envelope(std::span<const std::uint8_t> png, int width, int hei
                            const nlohmann::json& stats);
 
 /// The entity tag of the envelope of the PNG tagged `png_etag` (a quoted tag, `"..."`): another
-/// representation, so another tag (RFC 9110 8.8.3); the same hash with a `-json` suffix.
+/// representation, so another tag (RFC 9110 8.8.3); the same hash with a `-json` suffix, and
+/// weak (`W/"...-json"`), because the envelope's stats (time_ms) change between runs of the same
+/// request: its bytes are equivalent, not identical.
 std::string image_envelope_etag(std::string_view png_etag);
 
 }  // namespace shadelab::api

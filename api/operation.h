@@ -61,6 +61,12 @@ public:
     [[nodiscard]] virtual std::expected<Output, Problem> run(core::RunControl& control) const = 0;
     /// Pixels of the output canvas (0 for JSON results), for metrics.
     [[nodiscard]] virtual std::int64_t pixels() const { return 0; }
+    /// Bytes a run holds at most, estimated before it runs (the server admits work by it):
+    /// working buffers and the output. By default 64 KiB and 16 bytes per canvas pixel (an
+    /// RGBA8 canvas, a fill's order or stack, the PNG); tasks that make more (meshes) say so.
+    [[nodiscard]] virtual std::uint64_t memory_bytes() const {
+        return (std::uint64_t{64} << 10) + static_cast<std::uint64_t>(pixels()) * 16;
+    }
 };
 
 using Prepared = std::expected<std::unique_ptr<Task>, Problem>;

@@ -3,21 +3,40 @@
 namespace shadelab::api {
 
 namespace {
+/// The reason phrase of `status` (RFC 9110 section 15), so that every problem has a title.
 std::string title_for(int status) {
     switch (status) {
         case 400: return "Malformed request";
+        case 401: return "Unauthorized";
+        case 402: return "Payment required";
+        case 403: return "Forbidden";
         case 404: return "Not found";
         case 405: return "Method not allowed";
+        case 406: return "Not acceptable";
+        case 407: return "Proxy authentication required";
         case 408: return "Request timeout";
         case 409: return "Conflict";
+        case 410: return "Gone";
+        case 411: return "Length required";
+        case 412: return "Precondition failed";
         case 413: return "Payload too large";
+        case 414: return "URI too long";
         case 415: return "Unsupported media type";
+        case 416: return "Range not satisfiable";
+        case 417: return "Expectation failed";
+        case 421: return "Misdirected request";
         case 422: return "Invalid request";
+        case 426: return "Upgrade required";
+        case 428: return "Precondition required";
         case 429: return "Too many requests";
         case 431: return "Request header fields too large";
+        case 500: return "Internal error";
+        case 501: return "Not implemented";
+        case 502: return "Bad gateway";
         case 503: return "Service unavailable";
         case 504: return "Deadline exceeded";
-        default: return "Error";
+        case 505: return "HTTP version not supported";
+        default: return status >= 500 ? "Server error" : "Client error";
     }
 }
 }  // namespace

@@ -41,9 +41,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     auto task = shadelab::api::prepare(kind, *body, limits);
     if (!task) {
         const int status = task.error().status;
-        // Bad input is a 4xx, never a 5xx; 501 is the foundation's placeholder of a kind that is
-        // not built on this branch yet.
-        if ((status < 400 || status > 499) && status != 501) std::abort();
+        // Bad input is a 4xx, never a 5xx.
+        if (status < 400 || status > 499) std::abort();
         (void)task.error().to_json().dump();
         return 0;
     }

@@ -13,6 +13,7 @@ add_custom_command(
 
 add_library(shadelab_server STATIC
   access_log.cpp
+  admission.cpp
   cli.cpp
   config.cpp
   execution.cpp

@@ -9,6 +9,7 @@
 #include <string_view>
 
 #include "server/access_log.h"
+#include "server/admission.h"
 #include "server/config.h"
 #include "server/job_store.h"
 #include "server/metrics.h"
@@ -22,10 +23,13 @@ inline constexpr std::string_view kVersionHeader = "X-Shadelab-Version";
 struct AppState {
     explicit AppState(ServerConfig c)
         : config(std::move(c)),
+          budget(config.memory_budget, [this] { return jobs.result_bytes(); }),
           jobs(config.job_ttl, config.job_memory),
           queue(config.queue_depth, config.workers) {}
 
     const ServerConfig config;
+    /// Before `jobs` and `queue`: their work items hold reservations of it. Kept results count.
+    MemoryBudget budget;
     JobStore jobs;   ///< before `queue`: the workers' closures point into it
     WorkQueue queue;
     Metrics metrics;

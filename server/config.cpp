@@ -70,6 +70,8 @@ void add_server_options(CLI::App& command, ServerConfig& c) {
     add_seconds(command, "--job-ttl", "SHADELAB_JOB_TTL", c.job_ttl,
                 "finished jobs are kept this long");
     add_size(command, "--job-memory", "SHADELAB_JOB_MEMORY", c.job_memory, "bytes of finished job results kept");
+    add_size(command, "--memory-budget", "SHADELAB_MEMORY_BUDGET", c.memory_budget,
+             "bytes of admitted work and kept results together (503 past it)");
     add_seconds(command, "--drain-timeout", "SHADELAB_DRAIN_TIMEOUT", c.drain_timeout,
                 "on SIGTERM/SIGINT, running and queued work may finish within this time");
     command.add_option("--max-dimension", c.limits.max_dimension, "width and height 1..N")

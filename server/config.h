@@ -37,6 +37,11 @@ struct ServerConfig {
     std::chrono::milliseconds job_deadline{30'000};    ///< from submission to the end of a run
     std::chrono::milliseconds job_ttl{600'000};        ///< finished jobs are kept this long
     std::uint64_t job_memory = 512ull << 20;  ///< bytes of finished jobs' results kept
+    /// Bytes of admitted work (queued and running: inputs, buffers, outputs) and kept results
+    /// together; work that would pass it is a 503 at once. 896 MiB admits the largest render
+    /// the default limits allow (4096 x 4096 and 2 M faces, estimated 921 MB) and keeps the
+    /// process under 1 GiB (server/README.md: the margin).
+    std::uint64_t memory_budget = 896ull << 20;
     std::chrono::milliseconds drain_timeout{30'000};   ///< SIGTERM: finish work within this
     bool access_log = true;          ///< one JSON line per request on stdout
     api::Limits limits;

@@ -71,6 +71,36 @@ std::optional<ImageFormat> Exchange::image_format() {
     return f;
 }
 
+std::shared_ptr<const api::Task> admit(Exchange& ex, std::unique_ptr<api::Task> task) {
+    MemoryBudget& budget = ex.app().budget;
+    const std::uint64_t bytes = task->memory_bytes() + ex.request().body().size();
+    auto reservation = Reservation::try_take(budget, bytes);
+    if (!reservation) {
+        constexpr std::uint64_t kMiB = 1u << 20;
+        if (bytes > budget.capacity()) {
+            ex.answer(problem_response(
+                413, "this request needs about " + std::to_string(bytes / kMiB + 1) +
+                         " MiB, more than the memory budget of " +
+                         std::to_string(budget.capacity() / kMiB) + " MiB"));
+        } else {
+            ex.answer(with_retry_after(
+                problem_response(503, "the memory budget is taken by admitted work (" +
+                                          std::to_string(budget.used() / kMiB) + " of " +
+                                          std::to_string(budget.capacity() / kMiB) +
+                                          " MiB); retry after the Retry-After delay"),
+                kRetryAfterBusy));
+        }
+        return nullptr;
+    }
+    struct Held {
+        std::unique_ptr<api::Task> task;
+        std::shared_ptr<Reservation> reservation;
+    };
+    auto held = std::make_shared<Held>(Held{std::move(task), std::move(reservation)});
+    const api::Task* raw = held->task.get();
+    return std::shared_ptr<const api::Task>(std::move(held), raw);
+}
+
 Response with_retry_after(Response res, std::string_view seconds) {
     res.set(http::field::retry_after, seconds);
     return res;

@@ -6,6 +6,7 @@
 /// parameters of the POST routes, `Accept` for images. Each check answers the problem itself
 /// and returns false or nullopt, so a handler just returns.
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -63,6 +64,12 @@ private:
     std::string route_;
     std::string id_;
 };
+
+/// Admits `task` against the memory budget: its estimated bytes (api::Task::memory_bytes) and
+/// the request body's. Returns the task, holding its reservation until the last copy of it is
+/// gone (the work item has run or was dropped); or null after answering 503 + Retry-After (the
+/// budget is taken now) or 413 (the work needs more than the whole budget).
+std::shared_ptr<const api::Task> admit(Exchange& ex, std::unique_ptr<api::Task> task);
 
 /// `res` with `Retry-After: seconds`.
 Response with_retry_after(Response res, std::string_view seconds);

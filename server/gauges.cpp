@@ -22,6 +22,10 @@ std::string gauges_text(AppState& app) {
     gauge("shadelab_draining", "1 while shutting down.", app.draining ? 1.0 : 0.0);
     gauge("shadelab_job_result_bytes", "Bytes of finished jobs kept.",
           static_cast<double>(app.jobs.result_bytes()));
+    gauge("shadelab_memory_budget_bytes", "The memory budget of admitted work and kept results.",
+          static_cast<double>(app.budget.capacity()));
+    gauge("shadelab_memory_admitted_bytes", "Estimated bytes of queued and running work.",
+          static_cast<double>(app.budget.admitted()));
     const auto counts = app.jobs.count_by_state();
     text += "# HELP shadelab_jobs Jobs held, by state.\n# TYPE shadelab_jobs gauge\n";
     for (std::size_t i = 0; i < counts.size(); ++i)

@@ -101,6 +101,7 @@ void HttpSession::read_header() {
     method_ = "-";
     path_ = "-";
     version_ = 11;
+    head_ = false;
     started_ = std::chrono::steady_clock::now();
     arm_timer(app_.config.header_timeout);
     http::async_read_header(stream_, buffer_, *parser_,
@@ -133,6 +134,7 @@ void HttpSession::on_header(beast::error_code ec) {
     method_ = std::string(req.method_string());
     path_ = std::string(req.target().substr(0, std::min<std::size_t>(req.target().find('?'), 512)));
     version_ = req.version();
+    head_ = req.method() == http::verb::head;
 
     // Request smuggling defenses Beast leaves to us: it accepts a repeated Content-Length with
     // the same value ("5" twice, or "5, 5"), and a Transfer-Encoding whose last coding is not
@@ -150,6 +152,11 @@ void HttpSession::on_header(beast::error_code ec) {
     if (te_count > 0 && !parser_->chunked())
         return reject(400, "the only Transfer-Encoding accepted is chunked (last)");
     if (version_ < 10 || version_ > 11) return reject(505, "only HTTP/1.0 and HTTP/1.1");
+    // RFC 9112 3.2: an HTTP/1.1 request without Host, or any request with more than one, is 400.
+    const auto host_count = std::distance(req.equal_range(http::field::host).first,
+                                          req.equal_range(http::field::host).second);
+    if (host_count > 1 || (version_ == 11 && host_count == 0))
+        return reject(400, "an HTTP/1.1 request needs exactly one Host header");
 
     if (parser_->is_done()) return dispatch();
 
@@ -220,13 +227,14 @@ void HttpSession::reject(int status, std::string detail) {
 
 void HttpSession::send(Answer answer, bool close) {
     close = close || !keep_alive_ || app_.draining;
-    finalize_response(answer.response, version_, !close);
+    const std::size_t body_bytes = answer.response.body().size();
+    finalize_response(answer.response, version_, !close, head_);
     out_ = std::make_shared<Response>(std::move(answer.response));
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
     app_.metrics.observe_request(answer.route, method_, static_cast<int>(out_->result_int()),
                                  seconds);
-    log_access(answer, out_->body().size());
+    log_access(answer, head_ ? 0 : body_bytes);
     // The write phase: a client that does not read its answer is cut by the session timer.
     arm_timer(app_.config.write_timeout);
     http::async_write(stream_, *out_,

@@ -69,6 +69,7 @@ private:
     std::string method_ = "-";
     std::string path_ = "-";
     unsigned version_ = 11;
+    bool head_ = false;  ///< the request is HEAD: its answer goes without content
     bool keep_alive_ = false;
     std::shared_ptr<Response> out_;
     std::array<char, 16 * 1024> discard_{};

@@ -71,9 +71,10 @@ void submit_job(Exchange& ex, std::string_view query) {
         api::is_image_kind(kind) ? image_etag(kind, *request, png) : std::string();
     const std::string fingerprint =
         api::etag_for(kind, *request) + "/z" + std::to_string(png.compression_level);
-    auto submitted = app.jobs.submit(kind, std::shared_ptr<const api::Task>(std::move(*task)),
-                                      etag, png, key, fingerprint, app.queue,
-                                      app.config.job_deadline);
+    std::shared_ptr<const api::Task> admitted = admit(ex, std::move(*task));
+    if (!admitted) return;
+    auto submitted = app.jobs.submit(kind, std::move(admitted), etag, png, key, fingerprint,
+                                      app.queue, app.config.job_deadline);
     using S = JobStore::SubmitStatus;
     switch (submitted.status) {
         case S::kOverloaded: return ex.answer(overload_response(false));

@@ -126,7 +126,8 @@ JobStore::Submitted JobStore::submit(api::Kind kind, std::shared_ptr<const api::
     std::weak_ptr<Job> weak = job;
     job->work = std::make_shared<WorkItem>(
         WorkItem::Clock::now() + deadline,
-        [this, weak, task = std::move(task), etag = std::move(etag), png](WorkItem& item) {
+        [this, weak, task = std::move(task), etag = std::move(etag),
+         png](WorkItem& item) mutable {
             auto j = weak.lock();
             if (!j) return;
             {
@@ -135,7 +136,10 @@ JobStore::Submitted JobStore::submit(api::Kind kind, std::shared_ptr<const api::
                 j->state = JobState::kRunning;
                 j->started_at = std::chrono::system_clock::now();
             }
-            finish(j, execute(*task, item, png, etag));
+            auto outcome = execute(*task, item, png, etag);
+            // The task (and the memory it was admitted with) goes before the job is seen done.
+            task.reset();
+            finish(j, std::move(outcome));
         });
     if (!queue.try_submit(job->work)) return {SubmitStatus::kOverloaded, std::nullopt};
     jobs_.emplace(job->id, job);
@@ -186,7 +190,8 @@ JobStore::ChangeStatus JobStore::cancel(const std::string& id, WorkQueue& queue,
     }
     // A queued item leaves the queue (its slot is free at once); a running one is asked to
     // stop at its next poll and its output, if any, is dropped by finish().
-    queue.remove(job.work);
+    // A removed item never runs: drop its task (and its admitted memory) now.
+    if (queue.remove(job.work)) job.work->discard();
     job.work->control().request_cancel();
     job.state = JobState::kCanceled;
     job.finished_at = std::chrono::system_clock::now();

@@ -31,11 +31,21 @@ Response json_response(http::status status, const nlohmann::json& body) {
     return res;
 }
 
-void finalize_response(Response& res, unsigned http_version, bool keep_alive) {
+void finalize_response(Response& res, unsigned http_version, bool keep_alive, bool head) {
     res.version(http_version);
     res.set(kVersionHeader, api::renderer_version());
     res.keep_alive(keep_alive);
+    const auto status = res.result();
+    if (status == http::status::no_content || status == http::status::not_modified) {
+        // No content, so no Content-Length (RFC 9110 8.6, 15.4.5).
+        res.body().clear();
+        res.erase(http::field::content_length);
+        res.erase(http::field::transfer_encoding);
+        return;
+    }
     res.prepare_payload();
+    // HEAD: the GET's header, Content-Length included, and no content (RFC 9110 9.3.2).
+    if (head) res.body().clear();
 }
 
 }  // namespace shadelab::server

@@ -19,7 +19,9 @@ Response problem_response(const api::Problem& problem);
 Response problem_response(int status, std::string detail);
 /// `application/json` with `status`.
 Response json_response(http::status status, const nlohmann::json& body);
-/// Sets Content-Length (prepare_payload), the version header and Connection per `keep_alive`.
-void finalize_response(Response& res, unsigned http_version, bool keep_alive);
+/// Sets Content-Length (prepare_payload; none on 204 and 304), the version header and
+/// Connection per `keep_alive`. For a HEAD request (`head`) the body is dropped after its length
+/// is set, so that the header is the GET's.
+void finalize_response(Response& res, unsigned http_version, bool keep_alive, bool head = false);
 
 }  // namespace shadelab::server

@@ -65,16 +65,19 @@ RouteMatch match_route(http::verb method, std::string_view path) {
     const auto segments = split(path, '/');
     const auto& table = route_table();
     const auto& patterns = table_segments();
+    // HEAD is served by every GET route (RFC 9110 9.3.2): the session drops the content.
+    const http::verb wanted = method == http::verb::head ? http::verb::get : method;
     for (std::size_t r = 0; r < table.size(); ++r) {
         std::string id;
         if (!match(patterns[r], segments, id)) continue;
-        if (table[r].method == method) {
+        if (table[r].method == wanted) {
             m.route = &table[r];
             m.id = std::move(id);
             return m;
         }
         if (!m.allow.empty()) m.allow += ", ";
         m.allow += std::string(http::to_string(table[r].method));
+        if (table[r].method == http::verb::get) m.allow += ", HEAD";
         m.path_pattern = std::string(table[r].pattern);
     }
     return m;

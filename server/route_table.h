@@ -36,7 +36,8 @@ struct RouteMatch {
     std::string path_pattern;
 };
 
-/// Matches `path` (no query) and `method` against the table.
+/// Matches `path` (no query) and `method` against the table. HEAD matches the GET route of the
+/// path (every GET route takes HEAD; `allow` lists it after GET).
 RouteMatch match_route(http::verb method, std::string_view path);
 
 }  // namespace shadelab::server

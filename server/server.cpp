@@ -55,7 +55,8 @@ void Server::sweep_loop() {
 
 void Server::begin_drain() {
     if (app_->draining.exchange(true)) return;
-    if (listener_) listener_->stop();
+    // The listener stays open until stop(): status and results of jobs stay fetchable on new
+    // connections while the work finishes (new work is 503, every answer closes its connection).
     app_->queue.close();
 }
 
@@ -71,6 +72,7 @@ bool Server::wait_drained() {
 void Server::stop() {
     if (stopped_) return;
     stopped_ = true;
+    if (listener_) listener_->stop();
     keep_running_.clear();
     for (auto& loop : loops_) loop->stop();
     for (auto& t : threads_)

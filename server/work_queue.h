@@ -35,7 +35,11 @@ public:
         timed_out_.store(true);
         control_.request_cancel();
     }
-    void run() { run_(*this); }
+    void run() {
+        if (run_) run_(*this);
+    }
+    /// Drops the work and what it holds, for an item taken out of the queue that will not run.
+    void discard() { run_ = nullptr; }
 
 private:
     core::RunControl control_;
@@ -56,6 +60,7 @@ public:
     /// Queues `item`; false (and nothing queued) when the queue is full or closed.
     [[nodiscard]] bool try_submit(std::shared_ptr<WorkItem> item);
     /// Takes a waiting item out of the queue (a canceled job); false when it is not waiting.
+    /// After true no worker will run it.
     bool remove(const std::shared_ptr<WorkItem>& item);
     /// Items waiting for a worker.
     [[nodiscard]] std::size_t depth() const;

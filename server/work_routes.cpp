@@ -27,13 +27,16 @@ void run_sync(Exchange& ex, api::Kind kind, std::string_view query) {
     if (app.draining) return ex.answer(overload_response(true));
 
     const std::string etag = image ? image_etag(kind, *body, png) : std::string();
-    std::shared_ptr<const api::Task> shared_task(std::move(*task));
+    std::shared_ptr<const api::Task> shared_task = admit(ex, std::move(*task));
+    if (!shared_task) return;
     // The reply is copied into the work item; the item answers from the worker.
     auto item = std::make_shared<WorkItem>(
         WorkItem::Clock::now() + app.config.job_deadline,
         [&app, kind, shared_task, png, etag, format, reply = ex.reply(),
-         route = ex.route()](WorkItem& self) {
+         route = ex.route()](WorkItem& self) mutable {
             auto outcome = execute(*shared_task, self, png, etag);
+            // The task and its admitted memory go before the answer does.
+            shared_task.reset();
             Answer a;
             a.route = route;
             if (outcome) {

@@ -129,6 +129,11 @@ public:
         return p > 0 ? p : std::int64_t(candidate_.width) * std::int64_t(candidate_.height);
     }
 
+    /// The reference run, the candidate held, the diff image and its PNG.
+    [[nodiscard]] std::uint64_t memory_bytes() const override {
+        return reference_->memory_bytes() + static_cast<std::uint64_t>(pixels()) * 12;
+    }
+
 private:
     std::unique_ptr<Task> reference_;
     core::Image8 candidate_;

@@ -2,6 +2,9 @@
 /// POST /v1/render: the request body of API.md read into a core::Scene (every field, defaults,
 /// unknown fields rejected, each bad field named by its JSON pointer), the vertex and face counts
 /// checked against the limits before anything is tessellated, and a Task that renders it.
+/// Preparing only reads and validates (it runs on an I/O thread): primitives are tessellated and
+/// OBJ text is parsed by the task, on a worker; their counts are computed without producing them.
+/// An OBJ text that does not parse is therefore a 422 of the run (a failed job), not of prepare.
 ///
 /// Choices where API.md is silent (also in the OpenAPI document):
 /// - `width`, `height` are required; `camera` may be omitted (eye [0, 0, 5], target [0, 0, 0],
@@ -19,6 +22,7 @@
 ///   normal are 422s; an empty mesh draws nothing.
 
 #include <chrono>
+#include <functional>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -26,7 +30,7 @@
 #include <string>
 #include <thread>
 
-#include "api/kinds.h"
+#include "api/prepare_by_kind.h"
 #include "api/json_reader.h"
 #include "api/transform/transform_json.h"
 #include "core/geometry/obj.h"
@@ -48,16 +52,48 @@ constexpr std::size_t kMaxObjText = 64u << 20;
 /// The default white material of API.md.
 core::Material default_material() { return core::Material{}; }
 
+/// Makes an object's mesh on the worker: tessellates a primitive, parses OBJ text, or copies a
+/// mesh read from the request. Errors are the request's (422 at the object's pointer).
+using MeshSource = std::function<std::expected<core::Mesh, Problem>()>;
+
+/// An object whose mesh the task makes when it runs.
+struct PendingObject {
+    MeshSource make;
+    glm::dmat4 world_from_model{1.0};
+    std::uint32_t material = 0;
+};
+
+/// Bytes a render holds, estimated from what it will make. Peak RSS of `shadelab render`
+/// (/usr/bin/time): a box on 4096 x 4096, 179 MB (10.7 B per pixel); a sphere of 1400 segments
+/// (980,000 faces, 980,002 vertices) on 64 x 64, 352 MB (359 B per face and vertex); both, 411 MB.
+/// Per pixel: framebuffer, depth, PNG rows and output; per vertex: positions, normals and their
+/// transformed copies; per face: face records and band bins; with margin.
+constexpr std::uint64_t kRenderBytesFixed = 64u << 10;
+constexpr std::uint64_t kRenderBytesPerPixel = 12;
+constexpr std::uint64_t kRenderBytesPerVertex = 120;
+constexpr std::uint64_t kRenderBytesPerFace = 240;
+
 class RenderTask final : public Task {
 public:
-    RenderTask(core::Scene scene, core::RenderOptions options)
-        : scene_(std::move(scene)), options_(options) {}
+    RenderTask(core::Scene scene, std::vector<PendingObject> objects, core::RenderOptions options,
+               std::int64_t vertices, std::int64_t faces)
+        : scene_(std::move(scene)), objects_(std::move(objects)), options_(options),
+          vertices_(vertices), faces_(faces) {}
 
     [[nodiscard]] std::expected<Output, Problem> run(core::RunControl& control) const override {
         const auto start = std::chrono::steady_clock::now();
+        // ---- Make the meshes (tessellate, parse OBJ): the costs that grow with the request --
+        core::Scene scene = scene_;
+        scene.objects.reserve(objects_.size());
+        for (const PendingObject& o : objects_) {
+            if (control.canceled()) return std::unexpected(canceled_problem());
+            auto mesh = o.make();
+            if (!mesh) return std::unexpected(std::move(mesh.error()));
+            scene.objects.push_back({std::move(*mesh), o.world_from_model, o.material});
+        }
         core::RenderOptions options = options_;
         options.threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-        auto result = core::render(scene_, options, control);
+        auto result = core::render(scene, options, control);
         if (!result) {
             if (result.error().code == core::ErrorCode::kCanceled) return std::unexpected(canceled_problem());
             return std::unexpected(invalid_field("", result.error().message));
@@ -87,9 +123,18 @@ public:
         return static_cast<std::int64_t>(scene_.width) * scene_.height;
     }
 
+    [[nodiscard]] std::uint64_t memory_bytes() const override {
+        return kRenderBytesFixed + static_cast<std::uint64_t>(pixels()) * kRenderBytesPerPixel +
+               static_cast<std::uint64_t>(vertices_) * kRenderBytesPerVertex +
+               static_cast<std::uint64_t>(faces_) * kRenderBytesPerFace;
+    }
+
 private:
-    core::Scene scene_;
+    core::Scene scene_;  ///< without objects: the task makes them
+    std::vector<PendingObject> objects_;
     core::RenderOptions options_;
+    std::int64_t vertices_ = 0;
+    std::int64_t faces_ = 0;
 };
 
 /// A number > 0 (and <= hi).
@@ -379,22 +424,24 @@ std::optional<core::Mesh> read_mesh_object(ObjectReader& r, Budget& budget) {
     return mesh;
 }
 
-std::optional<core::Mesh> read_obj_object(ObjectReader& r, Budget& budget) {
+/// OBJ text: counted now (a scan for `v` and `f` lines), parsed by the task.
+std::optional<MeshSource> read_obj_object(ObjectReader& r, Budget& budget) {
     auto text = r.string("text", kMaxObjText);
     if (!text) return std::nullopt;
     const core::ObjCounts counts = core::obj_counts(*text);
     if (!budget.take({counts.positions, counts.faces}, r.ptr("text"), r.errors())) return std::nullopt;
-    auto mesh = core::parse_obj(*text, kMaxCoordinate);
-    if (!mesh) {
-        r.errors().add(r.ptr("text"),
-                       "line " + std::to_string(mesh.error().line) + ": " + mesh.error().message);
-        return std::nullopt;
-    }
-    return std::move(*mesh);
+    return [text = std::make_shared<const std::string>(std::move(*text)),
+            pointer = r.ptr("text")]() -> std::expected<core::Mesh, Problem> {
+        auto mesh = core::parse_obj(*text, kMaxCoordinate);
+        if (!mesh)
+            return std::unexpected(invalid_field(
+                pointer, "line " + std::to_string(mesh.error().line) + ": " + mesh.error().message));
+        return std::move(*mesh);
+    };
 }
 
 /// One object; `material` receives its material name (empty when not given).
-std::optional<core::Mesh> read_object(const json& value, const std::string& pointer,
+std::optional<MeshSource> read_object(const json& value, const std::string& pointer,
                                       Errors& errors, Budget& budget, std::string& material,
                                       glm::dmat4& world_from_model) {
     ObjectReader r(value, pointer, errors);
@@ -415,7 +462,7 @@ std::optional<core::Mesh> read_object(const json& value, const std::string& poin
         else
             ok = false;
     }
-    std::optional<core::Mesh> mesh;
+    std::optional<MeshSource> mesh;
     if (type) {
         const std::string& t = *type;
         const auto center = (t == "mesh" || t == "obj") ? std::optional<glm::dvec3>(glm::dvec3(0.0))
@@ -425,18 +472,24 @@ std::optional<core::Mesh> read_object(const json& value, const std::string& poin
             const auto seg = r.integer("segments", 3, kMaxSegments, 32);
             if (center && radius && seg &&
                 budget.take(core::sphere_counts(static_cast<int>(*seg)), r.ptr("segments"), errors))
-                mesh = core::sphere_mesh(*center, *radius, static_cast<int>(*seg));
+                mesh = [c = *center, rad = *radius, n = static_cast<int>(*seg)]()
+                    -> std::expected<core::Mesh, Problem> { return core::sphere_mesh(c, rad, n); };
         } else if (t == "box") {
             const auto size = read_size(r, "size", 3, 2.0);
             if (center && size && budget.take(core::box_counts(), pointer, errors))
-                mesh = core::box_mesh(*center, *size);
+                mesh = [c = *center, sz = *size]() -> std::expected<core::Mesh, Problem> {
+                    return core::box_mesh(c, sz);
+                };
         } else if (t == "cylinder") {
             const auto radius = positive(r, "radius", kMaxCoordinate, 1.0);
             const auto height = positive(r, "height", kMaxCoordinate, 2.0);
             const auto seg = r.integer("segments", 3, kMaxSegments, 32);
             if (center && radius && height && seg &&
                 budget.take(core::cylinder_counts(static_cast<int>(*seg)), r.ptr("segments"), errors))
-                mesh = core::cylinder_mesh(*center, *radius, *height, static_cast<int>(*seg));
+                mesh = [c = *center, rad = *radius, h = *height, n = static_cast<int>(*seg)]()
+                    -> std::expected<core::Mesh, Problem> {
+                    return core::cylinder_mesh(c, rad, h, n);
+                };
         } else if (t == "torus") {
             const auto major = positive(r, "major_radius", kMaxCoordinate, 1.0);
             const auto minor = positive(r, "minor_radius", kMaxCoordinate, 0.25);
@@ -445,14 +498,21 @@ std::optional<core::Mesh> read_object(const json& value, const std::string& poin
             if (center && major && minor && seg && rings &&
                 budget.take(core::torus_counts(static_cast<int>(*seg), static_cast<int>(*rings)),
                             r.ptr("segments"), errors))
-                mesh = core::torus_mesh(*center, *major, *minor, static_cast<int>(*seg),
-                                        static_cast<int>(*rings));
+                mesh = [c = *center, a = *major, b = *minor, n = static_cast<int>(*seg),
+                        m = static_cast<int>(*rings)]() -> std::expected<core::Mesh, Problem> {
+                    return core::torus_mesh(c, a, b, n, m);
+                };
         } else if (t == "plane") {
             const auto size = read_size(r, "size", 2, 2.0);
             if (center && size && budget.take(core::plane_counts(), pointer, errors))
-                mesh = core::plane_mesh(*center, size->x, size->z);
+                mesh = [c = *center, sx = size->x, sz = size->z]()
+                    -> std::expected<core::Mesh, Problem> { return core::plane_mesh(c, sx, sz); };
         } else if (t == "mesh") {
-            mesh = read_mesh_object(r, budget);
+            // Read now (validation walks every index anyway); the task copies it per run.
+            if (auto m = read_mesh_object(r, budget)) {
+                mesh = [shared = std::make_shared<const core::Mesh>(std::move(*m))]()
+                    -> std::expected<core::Mesh, Problem> { return *shared; };
+            }
         } else {
             mesh = read_obj_object(r, budget);
         }
@@ -535,6 +595,7 @@ Prepared prepare_render(const json& body, const Limits& limits) {
 
     // ---- Objects ---------------------------------------------------------------------------
     Budget budget{limits};
+    std::vector<PendingObject> pending;
     if (const json* objects = r.find("objects")) {
         const std::string op = r.ptr("objects");
         if (const json* arr = read_array(*objects, op, errors)) {
@@ -573,7 +634,7 @@ Prepared prepare_render(const json& body, const Limits& limits) {
                     index = *default_index;
                 }
                 if (mesh && material_ok && errors.empty())
-                    scene.objects.push_back({std::move(*mesh), world_from_model, index});
+                    pending.push_back({std::move(*mesh), world_from_model, index});
             }
         }
     }
@@ -593,7 +654,8 @@ Prepared prepare_render(const json& body, const Limits& limits) {
     if (auto v = positive(r, "gamma", 10.0, 1.0)) options.gamma = *v;
     r.finish();
     if (!errors.empty()) return std::unexpected(errors.problem());
-    return std::make_unique<RenderTask>(std::move(scene), options);
+    return std::make_unique<RenderTask>(std::move(scene), std::move(pending), options,
+                                        budget.vertices, budget.faces);
 }
 
 }  // namespace shadelab::api

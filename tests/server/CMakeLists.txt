@@ -5,6 +5,8 @@ target_link_libraries(shadelab_server_test_support PUBLIC shadelab::server PRIVA
 
 shadelab_test(NAME server_test LABEL server SOURCES
   http_text_test.cpp
+  http_rfc_test.cpp
+  admission_test.cpp
   server_test.cpp
   jobs_test.cpp
   openapi_test.cpp
@@ -12,6 +14,14 @@ shadelab_test(NAME server_test LABEL server SOURCES
   integration_test.cpp
   openapi_fields_test.cpp
   LIBS shadelab_server_test_support OpenImageIO::OpenImageIO)
+
+# server/openapi.json against the running service, with an independent validator (Debian's
+# python3-jsonschema, JSON Schema 2020-12): every example, every sample in openapi_samples/.
+find_program(SHADELAB_DEBIAN_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+add_test(NAME openapi.validates_every_response
+  COMMAND ${SHADELAB_DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/openapi_validate.py
+          --exe $<TARGET_FILE:shadelab> --source ${PROJECT_SOURCE_DIR})
+set_tests_properties(openapi.validates_every_response PROPERTIES LABELS server TIMEOUT 600)
 
 shadelab_test(NAME server_process_test LABEL server SOURCES process_test.cpp
   LIBS shadelab_server_test_support)

@@ -18,12 +18,10 @@ using testing::Reply;
 const std::vector<std::string> kPostRoutes = {"/v1/render", "/v1/fill", "/v1/transform",
                                               "/v1/check", "/v1/compare", "/v1/jobs"};
 
-/// A kind still answering the foundation's 501 placeholder is not a server error of this layer;
-/// everything else must be a 4xx problem.
+/// Hostile input is a 4xx problem, never anything else (no route answers 501 or any 5xx).
 bool acceptable(const Reply& r) {
-    if (r.header("content-type") != "application/problem+json") return false;
-    if (r.status >= 400 && r.status < 500) return true;
-    return r.status == 501 && r.body.find("not implemented yet") != std::string::npos;
+    return r.header("content-type") == "application/problem+json" && r.status >= 400 &&
+           r.status < 500;
 }
 
 std::vector<std::string> hostile_bodies() {

@@ -109,6 +109,7 @@ TEST_F(JobsTest, AsyncResultEqualsTheSyncAnswerByteForByteWithTheSameEtag) {
                 client_.get("/v1/jobs/" + id + "/result", {{"If-None-Match", inm}});
             EXPECT_EQ(cached.status, 304) << inm;
             EXPECT_TRUE(cached.body.empty());
+            EXPECT_FALSE(cached.has("content-length"));  // RFC 9110 8.6: none on a 304
             EXPECT_EQ(cached.header("etag"), sync.header("etag"));
         }
         EXPECT_EQ(client_.get("/v1/jobs/" + id + "/result", {{"If-None-Match", "\"nope\""}}).status,
@@ -300,6 +301,41 @@ TEST_F(JobsTest, JobIdsAreUnguessable) {
     EXPECT_EQ(a.size(), 32u);
     EXPECT_NE(a, b);
     EXPECT_TRUE(std::all_of(a.begin(), a.end(), [](char c) { return std::isxdigit(c); }));
+}
+
+TEST_F(JobsTest, DuringTheDrainStatusAndResultsStayFetchableOnOpenAndNewConnections) {
+    // One finished job and one still running when the drain begins.
+    const std::string done = submit("fill", R"({"test":"image","width":3,"height":2})");
+    ASSERT_EQ(testing::wait_for_job(client_, done, {"succeeded", "failed"})["status"], "succeeded");
+    const std::string running = submit("fill", R"({"test":"gate"})");
+    ASSERT_TRUE(gate_->wait_for_waiters(1));
+    server_.server().begin_drain();
+    // The open connection: its answer says it closes.
+    const Reply status = client_.get("/v1/jobs/" + done);
+    EXPECT_EQ(status.status, 200);
+    EXPECT_EQ(status.header("connection"), "close");
+    // New connections: the finished job's result, the running job's status, and new work is 503.
+    Client fresh(server_.port());
+    const Reply result = fresh.get("/v1/jobs/" + done + "/result");
+    EXPECT_EQ(result.status, 200);
+    EXPECT_EQ(result.header("content-type"), "image/png");
+    Client fresh2(server_.port());
+    EXPECT_EQ(fresh2.get("/v1/jobs/" + running).json()["status"], "running");
+    Client fresh3(server_.port());
+    const Reply refused = fresh3.post("/v1/jobs", job_body("fill", R"({"test":"doc"})"));
+    EXPECT_EQ(refused.status, 503);
+    EXPECT_EQ(refused.header("retry-after"), "5");
+    // The running job finishes during the drain and its result is served.
+    gate_->open();
+    // Every answer closes its connection now: one connection per poll.
+    nlohmann::json last;
+    for (int i = 0; i < 2000 && last.value("status", "running") == "running"; ++i) {
+        if (i > 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        Client poll(server_.port());
+        last = poll.get("/v1/jobs/" + running).json();
+    }
+    EXPECT_EQ(last["status"], "succeeded");
+    EXPECT_TRUE(server_.server().wait_drained());
 }
 
 }  // namespace

@@ -45,7 +45,8 @@ void undocumented(const json& value, const json& schema_in, const std::string& p
     const json& schema = resolve(schema_in);
     if (!schema.is_object()) return;
     for (const char* comb : {"oneOf", "anyOf", "allOf"}) {
-        if (!schema.contains(comb)) continue;
+        // Combinators beside `properties` only constrain them (one of rotation / transforms).
+        if (!schema.contains(comb) || schema.contains("properties")) continue;
         // Described if any branch leaves nothing missing.
         std::vector<std::string> best;
         bool first = true;
@@ -125,9 +126,17 @@ TEST(OpenApiFields, EveryDocumentedRequestPropertyIsKnownToTheParser) {
         {"CompareRequest", api::Kind::kCompare},
     };
     for (const auto& [schema, kind] : routes) {
-        const json& props = schema_named(schema).at("properties");
+        // The properties of the schema, or of all the branches of its oneOf.
+        json props = json::object();
+        const json& top = schema_named(schema);
+        if (top.contains("properties")) props = top["properties"];
+        for (const auto& branch : top.value("oneOf", json::array()))
+            for (const auto& [name, prop] : resolve(branch).at("properties").items())
+                if (!props.contains(name)) props[name] = prop;
         ASSERT_FALSE(props.empty()) << schema;
         for (auto it = props.begin(); it != props.end(); ++it) {
+            // A member documented as always null (a batch's `point`) is known but refused.
+            if (it.value().value("type", json()) == "null") continue;
             const json probe = {{it.key(), json::object({{"probe", true}})}};
             EXPECT_FALSE(unknown_field_reported(kind, probe, "/" + it.key()))
                 << schema << " documents `" << it.key() << "` but the parser does not know it";

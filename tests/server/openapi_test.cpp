@@ -30,7 +30,11 @@ TEST(OpenApi, IsVersion31WithInfo) {
 
 TEST(OpenApi, DocumentsExactlyTheRoutesTheRouterServes) {
     std::set<std::pair<std::string, std::string>> served, documented;
-    for (const auto& r : Router::routes()) served.emplace(std::string(r.pattern), lower_method(r.method));
+    for (const auto& r : Router::routes()) {
+        served.emplace(std::string(r.pattern), lower_method(r.method));
+        // Every GET route answers HEAD (the router serves it generically).
+        if (r.method == http::verb::get) served.emplace(std::string(r.pattern), "head");
+    }
     static const std::set<std::string> kMethods = {"get", "put", "post", "delete", "patch", "head",
                                                    "options", "trace"};
     for (const auto& [path, item] : document()["paths"].items())
@@ -72,6 +76,18 @@ TEST(OpenApi, EveryLocalReferenceResolves) {
     for (const auto& ref : refs) {
         ASSERT_EQ(ref.rfind("#/", 0), 0u) << ref;
         EXPECT_TRUE(document().contains(nlohmann::json::json_pointer(ref.substr(1)))) << ref;
+    }
+}
+
+TEST(OpenApi, EveryOperationDocuments405ADefaultProblemAndNoSecurity) {
+    EXPECT_TRUE(document().contains("security"));
+    EXPECT_TRUE(document()["security"].empty());
+    for (const auto& [path, item] : document()["paths"].items()) {
+        for (const auto& [method, op] : item.items()) {
+            if (method == "parameters") continue;
+            EXPECT_TRUE(op["responses"].contains("405")) << method << " " << path;
+            EXPECT_TRUE(op["responses"].contains("default")) << method << " " << path;
+        }
     }
 }
 

@@ -81,13 +81,13 @@ TEST_F(ServerTest, UnknownRouteIs404Problem) {
 TEST_F(ServerTest, WrongMethodIs405WithAllow) {
     Reply r = client_.post("/healthz", "{}");
     expect_problem(r, 405);
-    EXPECT_EQ(r.header("allow"), "GET");
+    EXPECT_EQ(r.header("allow"), "GET, HEAD");
     r = client_.get("/v1/render");
     expect_problem(r, 405);
     EXPECT_EQ(r.header("allow"), "POST");
     r = client_.request(http::verb::put, "/v1/jobs/123");
     expect_problem(r, 405);
-    EXPECT_EQ(r.header("allow"), "GET, DELETE");
+    EXPECT_EQ(r.header("allow"), "GET, HEAD, DELETE");
 }
 
 TEST_F(ServerTest, PathTraversalFindsNothing) {
@@ -139,6 +139,9 @@ TEST_F(ServerTest, AcceptJsonGivesTheEnvelope) {
     ASSERT_TRUE(decoded.has_value());
     EXPECT_EQ(std::string(decoded->begin(), decoded->end()), png.body);
     EXPECT_NE(env.header("etag"), png.header("etag"));  // another representation
+    // Weak: stats.time_ms makes the bytes differ between runs (RFC 9110 8.8.1).
+    EXPECT_EQ(env.header("etag"), "W/" + png.header("etag").substr(0, png.header("etag").size() - 1) +
+                                      "-json\"");
     EXPECT_EQ(env.header("vary"), "Accept");
 }
 
@@ -486,8 +489,7 @@ TEST_F(ServerTest, MetricsArePrometheusText) {
 }
 
 TEST_F(ServerTest, DrainRefusesNewWorkAndReportsNotReady) {
-    // While draining every answer closes its connection, and no new connection is accepted:
-    // connect both clients first.
+    // While draining every answer closes its connection; new connections are still accepted.
     Client again(server_.port());
     ASSERT_EQ(again.get("/healthz").status, 200);
     server_.server().begin_drain();

@@ -108,7 +108,6 @@ TEST(RenderRequest, BadScenesAre422WithPointers) {
     expect_problem(scene(R"([{"type": "mesh", "vertices": [[0,0,0],[1,0,0],[0,1,0]], "faces": [[0, 1, 2]],
                                "normals": [[0,0,1]]}])"),
                    422, "/objects/0/normals");
-    expect_problem(scene(R"([{"type": "obj", "text": "v 0 0 0\nv 1 0 0\nf 1 2 3\n"}])"), 422, "/objects/0/text");
     expect_problem(scene(R"([{"type": "sphere", "radius": 0}])"), 422, "/objects/0/radius");
     expect_problem(scene(R"([{"type": "sphere", "segments": 2}])"), 422, "/objects/0/segments");
     expect_problem(scene(R"([{"type": "box", "size": [1, 0, 1]}])"), 422, "/objects/0/size/1");
@@ -134,6 +133,35 @@ TEST(RenderRequest, BadScenesAre422WithPointers) {
     expect_problem(body(R"({"width": 0, "height": 8})"), 422, "/width");
     expect_problem(body(R"({"height": 8})"), 422, "/width");
     expect_problem(body(R"({"width": 8, "height": 8, "background": [2, 0, 0]})"), 422, "/background/0");
+}
+
+TEST(RenderRequest, ObjTextIsParsedByTheTaskAndItsErrorsAre422sOfTheRun) {
+    // Preparing (on an I/O thread) only counts the OBJ's v and f lines; the worker parses it.
+    auto p = prepare(Kind::kRender, scene(R"([{"type": "obj", "text": "v 0 0 0\nv 1 0 0\nf 1 2 3\n"}])"), {});
+    ASSERT_TRUE(p.has_value()) << p.error().to_json().dump();
+    core::RunControl control;
+    auto out = (*p)->run(control);
+    ASSERT_FALSE(out.has_value());
+    EXPECT_EQ(out.error().status, 422);
+    ASSERT_EQ(out.error().errors.size(), 1u);
+    EXPECT_EQ(out.error().errors[0].pointer, "/objects/0/text");
+    EXPECT_NE(out.error().errors[0].message.find("line 3"), std::string::npos)
+        << out.error().errors[0].message;
+}
+
+TEST(RenderRequest, MemoryEstimateCountsPixelsAndWhatPrimitivesWouldMake) {
+    // The estimate follows the counts of core's *_counts, computed without tessellating:
+    // a sphere of n segments has n * (n / 2) faces (API.md).
+    auto small = prepare(Kind::kRender, scene(R"([{"type": "sphere", "segments": 8}])"), {});
+    auto big = prepare(Kind::kRender, scene(R"([{"type": "sphere", "segments": 1400}])"), {});
+    ASSERT_TRUE(small && big);
+    // At least a position and a normal (two dvec3, 48 bytes) per vertex, about one per face.
+    const std::uint64_t faces_big = 1400ull * 700ull;
+    EXPECT_GE((*big)->memory_bytes() - (*small)->memory_bytes(), faces_big * 48);
+    auto canvas = prepare(Kind::kRender, body(R"({"width": 4096, "height": 4096})"), {});
+    ASSERT_TRUE(canvas);
+    // At least an RGBA8 image, a float depth buffer and the PNG's raw rows per pixel.
+    EXPECT_GE((*canvas)->memory_bytes(), 4096ull * 4096ull * (4 + 4 + 4));
 }
 
 TEST(RenderRequest, MaterialsAreCheckedByName) {

@@ -1,0 +1,213 @@
+// The memory budget (admission by estimated bytes, 503 + Retry-After at once, 413 for work that
+// can never fit), and the documented defaults of every limit with its flag and environment
+// variable.
+#include "server/admission.h"
+
+#include <cstdlib>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "server/config.h"
+#include "tests/server/test_client.h"
+
+namespace shadelab::server {
+namespace {
+
+using testing::Client;
+using testing::Gate;
+using testing::Reply;
+using testing::RunningServer;
+using testing::gated_config;
+
+TEST(MemoryBudget, AdmitsUpToItsCapacityAllOrNothing) {
+    MemoryBudget budget(100);
+    EXPECT_TRUE(budget.try_acquire(60));
+    EXPECT_FALSE(budget.try_acquire(41));  // would pass 100: nothing taken
+    EXPECT_EQ(budget.used(), 60u);
+    EXPECT_TRUE(budget.try_acquire(40));
+    EXPECT_FALSE(budget.try_acquire(1));
+    budget.release(60);
+    EXPECT_EQ(budget.used(), 40u);
+    EXPECT_FALSE(budget.try_acquire(101));
+    EXPECT_TRUE(budget.try_acquire(60));
+}
+
+TEST(MemoryBudget, RetainedBytesCountAgainstIt) {
+    std::uint64_t retained = 70;
+    MemoryBudget budget(100, [&retained] { return retained; });
+    EXPECT_FALSE(budget.try_acquire(31));
+    EXPECT_TRUE(budget.try_acquire(30));
+    EXPECT_EQ(budget.used(), 100u);
+    EXPECT_EQ(budget.admitted(), 30u);
+    retained = 0;
+    EXPECT_TRUE(budget.try_acquire(70));
+}
+
+TEST(MemoryBudget, ReservationsGiveTheirBytesBack) {
+    MemoryBudget budget(10);
+    {
+        auto a = Reservation::try_take(budget, 6);
+        ASSERT_TRUE(a);
+        EXPECT_FALSE(Reservation::try_take(budget, 5));
+        auto copy = a;  // shared by the work item and the task
+        a.reset();
+        EXPECT_EQ(budget.used(), 6u);
+    }
+    EXPECT_EQ(budget.used(), 0u);
+}
+
+TEST(MemoryBudget, ConcurrentTakersNeverPassTheCapacity) {
+    MemoryBudget budget(1000);
+    std::atomic<std::uint64_t> peak{0};
+    std::vector<std::thread> threads;
+    for (int t = 0; t < 4; ++t)
+        threads.emplace_back([&] {
+            for (int i = 0; i < 20000; ++i) {
+                if (!budget.try_acquire(300)) continue;
+                const std::uint64_t now = budget.admitted();
+                std::uint64_t p = peak.load();
+                while (now > p && !peak.compare_exchange_weak(p, now)) {
+                }
+                budget.release(300);
+            }
+        });
+    for (auto& t : threads) t.join();
+    EXPECT_LE(peak.load(), 1000u);
+    EXPECT_EQ(budget.used(), 0u);
+}
+
+TEST(MemoryBudgetServer, WorkOverTheBudgetIs503AtOnceAndWorkOverAllOfItIs413) {
+    auto gate = std::make_shared<Gate>();
+    ServerConfig c = gated_config(gate);
+    // A gated task is estimated at 64 KiB (api::Task::memory_bytes' floor): one fits, not two.
+    c.memory_budget = 100 << 10;
+    RunningServer server(std::move(c));
+    int first = 0;
+    std::thread holder([&] {
+        Client k(server.port());
+        first = k.post("/v1/fill", R"({"test":"gate"})").status;
+    });
+    ASSERT_TRUE(gate->wait_for_waiters(1));
+    Client client(server.port());
+    // Nothing queues behind the admitted work: the answer is 503 while it runs (a worker is
+    // free: the budget, not the queue, refuses).
+    const Reply busy = client.post("/v1/transform", R"({"test":"gate"})");
+    EXPECT_EQ(busy.status, 503) << busy.body;
+    EXPECT_EQ(busy.header("retry-after"), "1");
+    EXPECT_NE(busy.body.find("memory budget"), std::string::npos) << busy.body;
+    const Reply job = client.post("/v1/jobs", R"({"kind":"fill","request":{"test":"gate"}})");
+    EXPECT_EQ(job.status, 503) << job.body;
+    EXPECT_EQ(gate->started(), 1);
+    // 200 x 200 pixels at 16 bytes: more than the whole budget, so retrying cannot help.
+    const Reply huge = client.post("/v1/fill", R"({"test":"image","width":200,"height":200})");
+    EXPECT_EQ(huge.status, 413) << huge.body;
+    const auto metrics = client.get("/metrics").body;
+    EXPECT_NE(metrics.find("shadelab_memory_budget_bytes 102400"), std::string::npos);
+    gate->open();
+    holder.join();
+    EXPECT_EQ(first, 200);
+    // The first run's bytes are given back once it has answered.
+    EXPECT_EQ(client.post("/v1/transform", R"({"test":"doc"})").status, 200);
+    EXPECT_NE(client.get("/metrics").body.find("shadelab_memory_admitted_bytes 0"),
+              std::string::npos);
+}
+
+// ---- Defaults and their flags and environment variables --------------------------------------
+
+struct Option {
+    const char* flag;
+    const char* env;
+    const char* value;  ///< what the test sets
+    std::function<bool(const ServerConfig&)> applied;
+};
+
+const std::vector<Option>& options() {
+    using std::chrono::milliseconds;
+    static const std::vector<Option> kOptions = {
+        {"--host", "SHADELAB_HOST", "0.0.0.0", [](const ServerConfig& c) { return c.host == "0.0.0.0"; }},
+        {"--port", "SHADELAB_PORT", "9", [](const ServerConfig& c) { return c.port == 9; }},
+        {"--io-threads", "SHADELAB_IO_THREADS", "3", [](const ServerConfig& c) { return c.io_threads == 3; }},
+        {"--workers", "SHADELAB_WORKERS", "5", [](const ServerConfig& c) { return c.workers == 5; }},
+        {"--queue-depth", "SHADELAB_QUEUE_DEPTH", "7", [](const ServerConfig& c) { return c.queue_depth == 7; }},
+        {"--body-limit", "SHADELAB_BODY_LIMIT", "2MiB", [](const ServerConfig& c) { return c.body_limit == 2u << 20; }},
+        {"--header-limit", "SHADELAB_HEADER_LIMIT", "4KiB", [](const ServerConfig& c) { return c.header_limit == 4u << 10; }},
+        {"--header-timeout", "SHADELAB_HEADER_TIMEOUT", "1.5", [](const ServerConfig& c) { return c.header_timeout == milliseconds(1500); }},
+        {"--body-timeout", "SHADELAB_BODY_TIMEOUT", "2", [](const ServerConfig& c) { return c.body_timeout == milliseconds(2000); }},
+        {"--idle-timeout", "SHADELAB_IDLE_TIMEOUT", "3", [](const ServerConfig& c) { return c.idle_timeout == milliseconds(3000); }},
+        {"--write-timeout", "SHADELAB_WRITE_TIMEOUT", "4", [](const ServerConfig& c) { return c.write_timeout == milliseconds(4000); }},
+        {"--job-deadline", "SHADELAB_JOB_DEADLINE", "5", [](const ServerConfig& c) { return c.job_deadline == milliseconds(5000); }},
+        {"--job-ttl", "SHADELAB_JOB_TTL", "6", [](const ServerConfig& c) { return c.job_ttl == milliseconds(6000); }},
+        {"--job-memory", "SHADELAB_JOB_MEMORY", "8MiB", [](const ServerConfig& c) { return c.job_memory == 8u << 20; }},
+        {"--memory-budget", "SHADELAB_MEMORY_BUDGET", "300MiB", [](const ServerConfig& c) { return c.memory_budget == 300u << 20; }},
+        {"--drain-timeout", "SHADELAB_DRAIN_TIMEOUT", "7", [](const ServerConfig& c) { return c.drain_timeout == milliseconds(7000); }},
+        {"--max-dimension", "SHADELAB_MAX_DIMENSION", "100", [](const ServerConfig& c) { return c.limits.max_dimension == 100; }},
+        {"--max-pixels", "SHADELAB_MAX_PIXELS", "1000", [](const ServerConfig& c) { return c.limits.max_pixels == 1000; }},
+        {"--max-vertices", "SHADELAB_MAX_VERTICES", "11", [](const ServerConfig& c) { return c.limits.max_vertices == 11; }},
+        {"--max-faces", "SHADELAB_MAX_FACES", "12", [](const ServerConfig& c) { return c.limits.max_faces == 12; }},
+        {"--max-random-problems", "SHADELAB_MAX_RANDOM_PROBLEMS", "13", [](const ServerConfig& c) { return c.limits.max_random_problems == 13; }},
+    };
+    return kOptions;
+}
+
+ServerConfig parse(std::vector<std::string> args) {
+    ServerConfig c;
+    CLI::App app;
+    add_server_options(app, c);
+    std::reverse(args.begin(), args.end());  // CLI11 takes them back to front
+    app.parse(args);
+    return c;
+}
+
+TEST(ServerOptions, DefaultsAreTheDocumentedLimits) {
+    const ServerConfig c = parse({});
+    using std::chrono::milliseconds;
+    // API.md's "Default limits", the README and server/README.md say these.
+    EXPECT_EQ(c.host, "127.0.0.1");
+    EXPECT_EQ(c.port, 8080);
+    EXPECT_EQ(c.queue_depth, 64u);
+    EXPECT_EQ(c.body_limit, 8u << 20);
+    EXPECT_EQ(c.header_limit, 16u << 10);
+    EXPECT_EQ(c.header_timeout, milliseconds(10'000));
+    EXPECT_EQ(c.body_timeout, milliseconds(30'000));
+    EXPECT_EQ(c.idle_timeout, milliseconds(30'000));
+    EXPECT_EQ(c.write_timeout, milliseconds(30'000));
+    EXPECT_EQ(c.job_deadline, milliseconds(30'000));
+    EXPECT_EQ(c.job_ttl, milliseconds(600'000));
+    EXPECT_EQ(c.job_memory, 512u << 20);
+    EXPECT_EQ(c.memory_budget, 896u << 20);
+    EXPECT_EQ(c.drain_timeout, milliseconds(30'000));
+    EXPECT_EQ(c.limits.max_dimension, 8192);
+    EXPECT_EQ(c.limits.max_pixels, 16'777'216);
+    EXPECT_EQ(c.limits.max_vertices, 2'000'000);
+    EXPECT_EQ(c.limits.max_faces, 2'000'000);
+    EXPECT_EQ(c.limits.max_random_problems, 100);
+    EXPECT_TRUE(c.access_log);
+}
+
+TEST(ServerOptions, EveryFlagSetsItsField) {
+    for (const Option& o : options()) {
+        const ServerConfig c = parse({o.flag, o.value});
+        EXPECT_TRUE(o.applied(c)) << o.flag;
+        EXPECT_FALSE(o.applied(parse({}))) << o.flag << ": the test value is the default";
+    }
+}
+
+TEST(ServerOptions, EveryEnvironmentVariableSetsItsFieldAndTheFlagWins) {
+    for (const Option& o : options()) {
+        ASSERT_EQ(setenv(o.env, o.value, 1), 0);
+        const ServerConfig from_env = parse({});
+        EXPECT_TRUE(o.applied(from_env)) << o.env;
+        unsetenv(o.env);
+    }
+    ASSERT_EQ(setenv("SHADELAB_QUEUE_DEPTH", "9", 1), 0);
+    EXPECT_EQ(parse({"--queue-depth", "7"}).queue_depth, 7u);
+    unsetenv("SHADELAB_QUEUE_DEPTH");
+    ASSERT_EQ(setenv("SHADELAB_ACCESS_LOG", "0", 1), 0);
+    EXPECT_FALSE(parse({}).access_log);
+    unsetenv("SHADELAB_ACCESS_LOG");
+    EXPECT_FALSE(parse({"--no-access-log"}).access_log);
+}
+
+}  // namespace
+}  // namespace shadelab::server

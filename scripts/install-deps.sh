@@ -15,6 +15,7 @@ build_pkgs=(
   libbenchmark-dev
   libosmesa6-dev          # optional: the render benchmark draws the same mesh with Mesa (llvmpipe)
   python3 curl wrk
+  python3-jsonschema      # the grading tests check results against the platforms' formats
   clang-16 libclang-rt-16-dev   # libFuzzer + ASan/UBSan for fuzz/ (clang 14 cannot compile <expected>)
 )
 runtime_pkgs=(libopenimageio2.4 ca-certificates curl)

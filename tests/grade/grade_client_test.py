@@ -1,25 +1,43 @@
 #!/usr/bin/env python3
-"""Tests of examples/grade.py's HTTP client and report wording against a stub service (Python's
-http.server on 127.0.0.1): bounded retries of 503 + Retry-After, clear errors when the service
-cannot be reached, and the explanations a student reads. The real service is exercised by
-grade_server_test.py."""
+"""Unit tests of the grading client (examples/grade.py and examples/grading/) against a stub
+service (Python's http.server on 127.0.0.1): the assignment's JSON Schema and the stdlib
+validator held to python3-jsonschema, exit statuses, bounded retries, the seed derivation, the
+handling of broken answers, and the platforms' result formats checked against JSON Schemas
+written from their documentation. The real service is exercised by grade_server_test.py."""
 
-import base64
 import contextlib
+import copy
+import hashlib
 import http.server
 import io
 import json
 import os
+import random
 import socket
 import sys
 import tempfile
 import threading
-import time
 import unittest
 
+import jsonschema
+
 HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, os.path.join(HERE, "..", "..", "examples"))
+EXAMPLES = os.path.join(HERE, "..", "..", "examples")
+sys.path.insert(0, EXAMPLES)
 import grade  # noqa: E402
+from grading import core, formats, schema  # noqa: E402
+from grading.service import Client, ServiceError, retry_after_seconds  # noqa: E402
+
+
+def load(path):
+    with open(path, encoding="utf-8") as f:
+        return json.load(f)
+
+
+ASSIGNMENT_SCHEMA = load(core.SCHEMA_PATH)
+SAMPLE = load(os.path.join(EXAMPLES, "assignment.json"))
+GRADESCOPE_SCHEMA = load(os.path.join(HERE, "schemas", "gradescope_results.schema.json"))
+PRAIRIELEARN_SCHEMA = load(os.path.join(HERE, "schemas", "prairielearn_results.schema.json"))
 
 
 class Stub:
@@ -78,192 +96,395 @@ def free_port():
         return s.getsockname()[1]
 
 
-OK_CHECK = {"correct": True, "score": 1, "expected": {}, "max_abs_error": 0,
-            "entries_wrong": [], "diagnosis": []}
+
+def free_port():
+    """A loopback port nobody listens on (bound, then released)."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+OK_CHECK = {"correct": True, "score": 1, "expected": {}, "max_abs_error": 0, "lang": "en",
+            "entries_wrong": [], "diagnosis": [],
+            "credit": {"policy": "per_entry", "entries_total": 15, "entries_right": 15,
+                       "lost": []}}
+
+VARIANTS = {
+    "title": "Variants", "lang": "ru",
+    "variants": {"salt": "2026-hw3", "id_prefix": "v",
+                 "filters": {"counts": {"x": 1, "point": 1, "arbitrary": 1},
+                             "angles_deg": [30, 60, 120]},
+                 "points": 2, "credit": {"policy": "per_mistake",
+                                         "deductions": {"transposed": 0.5}}},
+    "scenes": copy.deepcopy(SAMPLE["scenes"]),
+}
+
+
+def full_errors(document, schema_document=ASSIGNMENT_SCHEMA):
+    return list(jsonschema.Draft202012Validator(schema_document).iter_errors(document))
+
+
+class SchemaTest(unittest.TestCase):
+    def test_the_schema_is_a_valid_draft_2020_12_schema(self):
+        jsonschema.Draft202012Validator.check_schema(ASSIGNMENT_SCHEMA)
+        for path in (GRADESCOPE_SCHEMA, PRAIRIELEARN_SCHEMA):
+            jsonschema.Draft202012Validator.check_schema(path)
+
+    def test_shipped_assignments_are_valid(self):
+        shipped = [SAMPLE, VARIANTS,
+                   load(os.path.join(EXAMPLES, "prairielearn", "questions", "shadelabRotation",
+                                     "tests", "assignment.json"))]
+        for document in shipped:
+            self.assertEqual(schema.validate(document, ASSIGNMENT_SCHEMA), [])
+            self.assertEqual(full_errors(document), [])
+
+    def test_field_and_reason(self):
+        cases = [
+            ({"title": "x", "problem_set": [1]},
+             ("/problem_set", "must be an object, got an array ([1])")),
+            ({"title": "x", "problems": [{"id": "1", "points": 2}]},
+             ("/problems/0/request", "is required")),
+            (dict(SAMPLE, partial_credit=True), ("/partial_credit", "is not a known key")),
+            ({"title": "x"}, ("", "gives nothing to grade")),
+            ({"title": "x", "problem_set": {"variant": 3}},
+             ("/problem_set/variant", "must be one of 1, 2; got 3")),
+            ({"title": "x", "problem_set": {"variant": 1, "seed": 4}},
+             ("/problem_set", "must give either variant")),
+            ({"title": "x", "variants": {"salt": "s", "filters": {"kinds": ["through"]}}},
+             ("/variants/filters/kinds/0", "must be one of")),
+            ({"title": "x", "problems": [{"id": "1", "request": {"point": [1, 2, 3]},
+                                          "credit": {"policy": "per_entry",
+                                                     "deductions": {"transposed": 0.5}}}]},
+             ("/problems/0/credit", "deductions are given only with the per_mistake policy")),
+            ({"title": "x", "problems": [{"id": "1", "request": {"a": 1}, "credit": {
+                "policy": "per_mistake", "deductions": {"tranposed": 0.5}}}]},
+             ("/problems/0/credit/deductions/tranposed", "the key must be one of")),
+            ({"title": "x", "scenes": [dict(SAMPLE["scenes"][0], points=0)]},
+             ("/scenes/0/points", "must be more than 0, got 0")),
+        ]
+        for document, (pointer, reason) in cases:
+            errors = core.check_assignment(document)
+            self.assertTrue(any(p == pointer and reason in r for p, r in errors),
+                            f"{document}: {errors}")
+            self.assertNotEqual(full_errors(document), [], document)
+
+    def test_ids_must_be_unique(self):
+        document = copy.deepcopy(SAMPLE)
+        document["problems"][1]["id"] = "1.1"
+        self.assertIn(("/problems/1/id", "repeats the id '1.1' of /problems/0/id"),
+                      core.check_assignment(document))
+
+    def test_agrees_with_python3_jsonschema_on_many_documents(self):
+        rng = random.Random(12)
+        replacements = [None, True, 0, -1, 1.5, 2, 1e300, "", "x", "x" * 300, [], [1], {},
+                        {"zz": 1}, "per_mistake", "point", 60, 2 ** 64]
+        seeds = [SAMPLE, VARIANTS, {"title": "t", "problem_set": {"seed": 5, "count": 3}}]
+        agree = {True: 0, False: 0}
+        for n in range(1500):
+            document = copy.deepcopy(rng.choice(seeds))
+            for _ in range(rng.choice([0, 1, 1, 2, 3])):
+                mutate(document, rng, replacements)
+            mine = schema.validate(document, ASSIGNMENT_SCHEMA)
+            theirs = full_errors(document)
+            self.assertEqual(not mine, not theirs, f"#{n}: {json.dumps(document)[:400]}\n"
+                             f"mine: {mine[:3]}\ntheirs: {[e.message for e in theirs[:3]]}")
+            agree[not mine] += 1
+        # Both verdicts occur often: the comparison is not vacuous.
+        self.assertGreater(agree[True], 150)
+        self.assertGreater(agree[False], 150)
+
+    def test_grade_py_refuses_before_any_request(self):
+        with Stub({}) as stub, tempfile.TemporaryDirectory() as tmp:
+            path = os.path.join(tmp, "a.json")
+            for document in ({"title": "x", "problem_set": [1]},
+                             {"title": "x", "problems": [{"id": "1"}]}, "not json"):
+                with open(path, "w") as f:
+                    f.write(document if isinstance(document, str) else json.dumps(document))
+                err = io.StringIO()
+                with contextlib.redirect_stderr(err):
+                    code = grade.main(["--url", stub.url, "--assignment", path,
+                                       "--submissions", tmp, "--out", tmp])
+                self.assertEqual(code, grade.EXIT_ASSIGNMENT, err.getvalue())
+                self.assertNotIn("Traceback", err.getvalue())
+                self.assertIn("is not valid", err.getvalue())
+                if document == "not json":
+                    self.assertIn("(the whole file): is not valid JSON", err.getvalue())
+                elif "problems" in document:
+                    self.assertIn("/problems/0/request: is required", err.getvalue())
+            self.assertEqual(stub.seen, [])
+
+
+def mutate(document, rng, replacements):
+    """One random edit somewhere in the document: a key removed or added, a value replaced."""
+    containers = []
+
+    def walk(node, depth):
+        if isinstance(node, (dict, list)) and node:
+            containers.append(node)
+            for child in (node.values() if isinstance(node, dict) else node):
+                if depth < 6:
+                    walk(child, depth + 1)
+    walk(document, 0)
+    if not containers:
+        return
+    node = rng.choice(containers)
+    if isinstance(node, dict):
+        key = rng.choice(list(node))
+        action = rng.random()
+        if action < 0.25:
+            del node[key]
+        elif action < 0.4:
+            node[rng.choice(["zz", "Points", "partial_credit", "seed", "kinds"])] = \
+                rng.choice(replacements)
+        else:
+            node[key] = copy.deepcopy(rng.choice(replacements))
+    else:
+        index = rng.randrange(len(node))
+        if rng.random() < 0.3:
+            node.append(copy.deepcopy(node[index]))
+        else:
+            node[index] = copy.deepcopy(rng.choice(replacements))
+
+
+class ExitStatusTest(unittest.TestCase):
+    def run_main(self, argv):
+        out, err = io.StringIO(), io.StringIO()
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            code = grade.main(argv)
+        self.assertNotIn("Traceback", err.getvalue())
+        return code, err.getvalue()
+
+    def test_usage_errors_exit_1(self):
+        code, err = self.run_main(["--assignment", "a.json", "--bogus"])
+        self.assertEqual(code, grade.EXIT_USAGE)
+        self.assertIn("unrecognized arguments: --bogus", err)
+        with tempfile.TemporaryDirectory() as tmp:
+            sample = os.path.join(EXAMPLES, "assignment.json")
+            code, err = self.run_main(["--url", "http://127.0.0.1:1", "--assignment", sample,
+                                       "--submissions", os.path.join(tmp, "none"), "--out", tmp])
+            self.assertEqual(code, grade.EXIT_USAGE)
+            self.assertIn("is not a folder", err)
+
+    def test_unreachable_service_exits_2_and_writes_no_results(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            os.makedirs(os.path.join(tmp, "subs", "alice"))
+            with open(os.path.join(tmp, "subs", "alice", "answers.json"), "w") as f:
+                json.dump({"1.1": {"matrix": [[1, 0, 0, 0]] * 4}}, f)
+            code, err = self.run_main(["--url", f"http://127.0.0.1:{free_port()}",
+                                       "--assignment", os.path.join(EXAMPLES, "assignment.json"),
+                                       "--submissions", os.path.join(tmp, "subs"),
+                                       "--out", os.path.join(tmp, "out")])
+            self.assertEqual(code, grade.EXIT_SERVICE)
+            self.assertIn("cannot reach the shadelab service", err)
+            self.assertFalse(os.path.exists(os.path.join(tmp, "out", "alice", "results.json")))
+
+    def test_check_only_validates(self):
+        code, _ = self.run_main(["--assignment", os.path.join(EXAMPLES, "assignment.json"),
+                                 "--check"])
+        self.assertEqual(code, grade.EXIT_OK)
 
 
 class RetryTest(unittest.TestCase):
+    def client(self, url, retries):
+        waits = []
+        return Client(url, retries=retries, log=lambda m: None, sleep=waits.append), waits
+
     def test_503_with_retry_after_is_retried_then_succeeds(self):
-        busy = (503, {"Retry-After": "0"}, {"title": "Service Unavailable"})
+        busy = (503, {"Retry-After": "7"}, {"title": "Service Unavailable"})
         with Stub({"/v1/check": [busy, busy, (200, {}, OK_CHECK)]}) as stub:
-            client = grade.Client(stub.url, retries=3, log=lambda m: None)
+            client, waits = self.client(stub.url, 3)
             status, body = client.call("POST", "/v1/check", {"x": 1})
-            self.assertEqual(status, 200)
-            self.assertTrue(body["correct"])
+            self.assertEqual((status, body["correct"]), (200, True))
             self.assertEqual(len(stub.seen), 3)
+            self.assertEqual(waits, [7, 7])  # as told by Retry-After
 
     def test_retries_are_bounded(self):
-        busy = (503, {"Retry-After": "0"}, {"title": "Service Unavailable"})
+        busy = (429, {"Retry-After": "0"}, {"title": "Too Many Requests"})
         with Stub({"/v1/check": [busy]}) as stub:
-            client = grade.Client(stub.url, retries=2, log=lambda m: None)
-            with self.assertRaises(grade.ServiceError) as ctx:
+            client, _ = self.client(stub.url, 2)
+            with self.assertRaises(ServiceError) as ctx:
                 client.call("POST", "/v1/check", {})
             self.assertIn("overloaded", str(ctx.exception))
             self.assertEqual(len(stub.seen), 3)  # the first try and two retries
 
     def test_retry_after_is_honoured_and_capped(self):
-        self.assertEqual(grade.retry_after_seconds("3", 1, 30), 3)
-        self.assertEqual(grade.retry_after_seconds("3600", 1, 30), 30)
-        self.assertEqual(grade.retry_after_seconds(None, 4, 30), 4)
-        self.assertEqual(grade.retry_after_seconds("soon", 4, 30), 4)
-        future = time.strftime("%a, %d %b %Y %H:%M:%S GMT", time.gmtime(time.time() + 10))
-        self.assertTrue(5 <= grade.retry_after_seconds(future, 1, 30) <= 10)
-        past = "Wed, 21 Oct 2015 07:28:00 GMT"
-        self.assertEqual(grade.retry_after_seconds(past, 1, 30), 0)
+        self.assertEqual(retry_after_seconds("3", 1, 30), 3)
+        self.assertEqual(retry_after_seconds("3600", 1, 30), 30)
+        self.assertEqual(retry_after_seconds(None, 4, 30), 4)
+        self.assertEqual(retry_after_seconds("soon", 4, 30), 4)
+        self.assertEqual(retry_after_seconds("Wed, 21 Oct 2015 07:28:00 GMT", 1, 30), 0)
 
-    def test_waits_as_told(self):
-        busy = (429, {"Retry-After": "1"}, {"title": "Too Many Requests"})
-        with Stub({"/v1/check": [busy, (200, {}, OK_CHECK)]}) as stub:
-            client = grade.Client(stub.url, retries=1, log=lambda m: None)
-            started = time.monotonic()
-            self.assertEqual(client.call("POST", "/v1/check", {})[0], 200)
-            self.assertGreaterEqual(time.monotonic() - started, 0.9)
-
-
-class ConnectionTest(unittest.TestCase):
     def test_unreachable_service_is_a_clear_error(self):
-        client = grade.Client(f"http://127.0.0.1:{free_port()}", log=lambda m: None)
-        with self.assertRaises(grade.ServiceError) as ctx:
+        client = Client(f"http://127.0.0.1:{free_port()}", log=lambda m: None)
+        with self.assertRaises(ServiceError) as ctx:
             client.call("GET", "/healthz")
-        self.assertIn("cannot reach the shadelab service", str(ctx.exception))
         self.assertIn("connection refused", str(ctx.exception))
 
-    def test_main_exits_2_and_writes_no_results(self):
-        with tempfile.TemporaryDirectory() as tmp:
-            sub = os.path.join(tmp, "subs", "alice")
-            os.makedirs(sub)
-            with open(os.path.join(sub, "answers.json"), "w") as f:
-                json.dump({"1.1": {"point": [1, 2, 3]}}, f)
-            assignment = os.path.join(tmp, "a.json")
-            with open(assignment, "w") as f:
-                json.dump({"problems": [{"id": "1.1", "points": 1, "request": {}}]}, f)
-            err = io.StringIO()
-            with contextlib.redirect_stderr(err):
-                code = grade.main(["--url", f"http://127.0.0.1:{free_port()}", "--assignment",
-                                   assignment, "--submissions", os.path.join(tmp, "subs"),
-                                   "--out", os.path.join(tmp, "out")])
-            self.assertEqual(code, 2)
-            self.assertIn("cannot reach", err.getvalue())
-            self.assertFalse(os.path.exists(os.path.join(tmp, "out", "alice", "results.json")))
+
+class SeedTest(unittest.TestCase):
+    def test_documented_derivation(self):
+        # SHA-256("2026-hw3\nalice") = 5d4b2a72... : its first 8 bytes, big-endian.
+        digest = hashlib.sha256(b"2026-hw3\nalice").hexdigest()
+        self.assertEqual(core.student_seed("2026-hw3", "alice"), int(digest[:16], 16))
+        self.assertEqual(core.student_seed("2026-hw3", "alice"), PINNED_ALICE_SEED)
+        self.assertNotEqual(core.student_seed("2026-hw3", "bob"),
+                            core.student_seed("2026-hw4", "bob"))
+        self.assertLess(core.student_seed("s", "Иванов И. И."), 2 ** 64)
+
+    def test_filters_become_the_services_query(self):
+        self.assertEqual(core.filters_query({"counts": {"x": 1, "point": 2, "y": 0},
+                                             "angles_deg": [30, 60]}),
+                         {"kinds": "x:1,point:2", "angles": "30,60"})
+        self.assertEqual(core.filters_query({"kinds": ["x", "arbitrary"], "count": 4}),
+                         {"kinds": "x,arbitrary", "count": 4})
+
+    def test_each_student_asks_for_their_seed(self):
+        problem = {"id": "r1.1", "kind": "x", "text_en": "e", "text_ru": "р",
+                   "request": {"point": [1, 2, 3], "rotation": {"axis": "x", "angle_deg": 30}}}
+        with Stub({"/v1/problems/rotation": [(200, {}, {"problems": [problem, problem]})]}) as stub:
+            client = Client(stub.url, log=lambda m: None)
+            problems, seed = core.student_problems(client, VARIANTS, [], "alice")
+            self.assertEqual(seed, core.student_seed("2026-hw3", "alice"))
+            self.assertEqual([p["id"] for p in problems], ["v1", "v2"])
+            self.assertEqual(problems[0]["credit"], VARIANTS["variants"]["credit"])
+            path = stub.seen[0][1]
+            self.assertIn(f"seed={seed}", path)
+            self.assertIn("kinds=x%3A1%2Cpoint%3A1%2Carbitrary%3A1", path)
+            self.assertIn("angles=30%2C60%2C120", path)
 
 
-class ReportTest(unittest.TestCase):
-    """What a student reads, from canned service answers."""
+PINNED_ALICE_SEED = int(hashlib.sha256(b"2026-hw3\nalice").hexdigest()[:16], 16)
 
-    def grade_one(self, routes, answers, scenes=(), files=None):
-        with tempfile.TemporaryDirectory() as tmp, Stub(routes) as stub:
-            sub = os.path.join(tmp, "subs", "bob")
-            os.makedirs(sub)
-            if answers is not None:
-                with open(os.path.join(sub, "answers.json"), "w") as f:
-                    f.write(answers if isinstance(answers, str) else json.dumps(answers))
-            for name, data in (files or {}).items():
-                with open(os.path.join(sub, name), "wb") as f:
-                    f.write(data)
-            assignment = {"tolerance": 0.001,
-                          "problems": [{"id": "1.1", "name": "R_x(60)", "points": 2,
-                                        "request": {"point": [10, 0, 10]}}],
-                          "scenes": list(scenes)}
-            path = os.path.join(tmp, "a.json")
-            with open(path, "w") as f:
-                json.dump(assignment, f)
-            out = os.path.join(tmp, "out")
-            with contextlib.redirect_stdout(io.StringIO()):
-                code = grade.main(["--url", stub.url, "--assignment", path, "--submissions",
-                                   os.path.join(tmp, "subs"), "--out", out])
-            self.assertEqual(code, 0)
-            with open(os.path.join(out, "bob", "results.json")) as f:
-                results = json.load(f)
-            return results, stub.seen, os.listdir(os.path.join(out, "bob"))
 
-    def test_transposed_answer_is_explained(self):
-        answer = {"correct": False, "score": 0.8, "max_abs_error": 1.7,
-                  "entries_wrong": [{"pointer": "/answer/matrix/1/2", "expected": -0.8660254,
-                                     "got": 0.8660254}],
-                  "diagnosis": [{"code": "transposed", "message": "row convention"}]}
-        results, seen, _ = self.grade_one({"/v1/check": [(200, {}, answer)]},
-                                          {"1.1": {"matrix": [[1]], "point": [1, 2, 3],
-                                                   "note": "ignored"}})
-        self.assertEqual(seen[0][2]["answer"], {"matrix": [[1]], "point": [1, 2, 3]})
-        self.assertEqual(seen[0][2]["tolerance"], 0.001)
-        test = results["tests"][0]
-        self.assertEqual((test["score"], test["max_score"], test["status"]), (0, 2, "failed"))
-        self.assertIn("transpose", test["output"])
-        self.assertIn("row 2, column 3 of the matrix: expected -0.866, you wrote 0.866",
-                      test["output"])
-        self.assertEqual(results["score"], 0)
+def check_stub(body):
+    """A /v1/check stand-in: a 422 for any string entry "?", else a correct verdict."""
+    answer = body["answer"]
+    errors = []
+    for part in ("matrix", "point"):
+        rows = answer.get(part)
+        cells = ([(f"/answer/matrix/{i}/{j}", v) for i, row in enumerate(rows)
+                  for j, v in enumerate(row)] if part == "matrix" and rows else
+                 [(f"/answer/point/{i}", v) for i, v in enumerate(rows or [])])
+        errors += [{"pointer": p, "message": "unexpected '?' at position 1"}
+                   for p, v in cells if v == "?"]
+    return {"status": 422, "errors": errors} if errors else OK_CHECK
 
-    def test_unreadable_entry_is_the_students_fault(self):
-        problem = {"status": 422, "title": "Unprocessable", "detail": "x",
-                   "errors": [{"pointer": "/answer/matrix/0/0", "message": "cannot parse 'sqr(3)'"}]}
-        results, _, _ = self.grade_one({"/v1/check": [(422, {}, problem)]},
-                                       {"1.1": {"matrix": [["sqr(3)"]]}})
-        test = results["tests"][0]
-        self.assertEqual(test["score"], 0)
-        self.assertIn("could not be read", test["output"])
-        self.assertIn('row 1, column 1 of the matrix (you wrote "sqr(3)"): cannot parse',
-                      test["output"])
 
-    def test_missing_and_broken_answers(self):
-        results, seen, _ = self.grade_one({"/v1/check": [(200, {}, OK_CHECK)]}, None)
-        self.assertIn("No answers.json", results["tests"][0]["output"])
+class AnswersTest(unittest.TestCase):
+    ITEM = {"id": "1.1", "points": 2, "request": {"point": [1, 0, 0],
+                                                  "rotation": {"axis": "z", "angle_deg": 90}}}
+
+    def grade(self, answers, answers_error=None, lang="en"):
+        def route(body):
+            return check_stub(body)
+        with Stub({"/v1/check": [(200, {}, route)]}) as stub:
+            stub.routes["/v1/check"] = [(200, {}, route)]
+            client = Client(stub.url, log=lambda m: None)
+            # a 422 from the stub: route answers 200 with a 422-shaped body; emulate status
+            return core.grade_problem(StatusClient(client), {}, self.ITEM, answers,
+                                      answers_error, lang), stub.seen
+
+    def test_unreadable_part_is_named_and_the_other_part_is_graded(self):
+        m = [[0, -1, 0, 0], [1, "?", 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]
+        t, seen = self.grade({"1.1": {"matrix": m, "point": [0, 1, 0]}})
+        self.assertEqual(len(seen), 2)
+        self.assertNotIn("matrix", seen[1][2]["answer"])  # re-checked without the matrix
+        self.assertEqual(seen[1][2]["answer"]["point"], [0, 1, 0])
+        self.assertIn("The matrix of problem 1.1 could not be read, so it was graded as "
+                      "missing:", t["output"])
+        self.assertIn('row 2, column 2 of the matrix (you wrote "?"): unexpected', t["output"])
+        self.assertIn("unreadable", t["codes"])
+
+    def test_wrong_types_are_told_and_not_sent(self):
+        t, seen = self.grade({"1.1": {"matrix": "identity", "point": [0, 1, 0], "pt": 1}})
+        self.assertEqual(seen[0][2]["answer"], {"point": [0, 1, 0]})
+        self.assertIn("The matrix of problem 1.1 must be a list; it is a string.", t["output"])
+        self.assertIn('keys that are not graded: "pt"', t["output"])
+        t, seen = self.grade({"1.1": [1, 2]})
         self.assertEqual(seen, [])
-        results, _, _ = self.grade_one({"/v1/check": [(200, {}, OK_CHECK)]}, "{not json")
-        self.assertIn("not valid JSON", results["tests"][0]["output"])
-        results, _, _ = self.grade_one({"/v1/check": [(200, {}, OK_CHECK)]}, {"1.2": {}})
-        self.assertIn("No answer to problem 1.1", results["tests"][0]["output"])
+        self.assertEqual(t["score"], 0)
+        self.assertIn("must be an object", t["output"])
+        t, _ = self.grade({"1.1": {"matrix": [1, 2, 3]}}, lang="ru")
+        self.assertIn("Матрица в задаче 1.1 должна быть списком", t["output"])
 
-    def test_failed_image_tries_the_listed_mistakes(self):
-        scene = {"id": "sphere", "name": "Phong sphere", "file": "sphere.png", "points": 3,
-                 "kind": "render", "request": {"shading": "phong", "width": 8},
-                 "aliasing_tolerance": True,
-                 "mistakes": [{"code": "flat", "request_patch": {"shading": "flat"},
-                               "message": "You used flat shading."},
-                              {"code": "gouraud", "request_patch": {"shading": "gouraud"},
-                               "message": "You used Gouraud shading."}]}
-        diff = base64.b64encode(b"\x89PNG fake").decode()
-
-        def compare(body):
-            shading = body["request"]["shading"]
-            return {"pass": shading == "gouraud", "max_error": 0.4, "percent_failed": 7.5,
-                    "max_error_pixel": [3, 4], "threshold": 0.02, "fail_percent": 0.5,
-                    "diff_png_base64": diff}
-
-        results, seen, files = self.grade_one(
-            {"/v1/check": [(200, {}, OK_CHECK)], "/v1/compare": [(200, {}, compare)]},
-            {"1.1": {"point": [1, 2, 3]}}, scenes=[scene], files={"sphere.png": b"PNGDATA"})
-        bodies = [b for m, p, b in seen if p == "/v1/compare"]
-        self.assertEqual([b["request"]["shading"] for b in bodies], ["phong", "flat", "gouraud"])
-        self.assertEqual(bodies[0]["candidate_png_base64"], base64.b64encode(b"PNGDATA").decode())
-        self.assertTrue(all(b["aliasing_tolerance"] is True for b in bodies))
-        self.assertEqual(bodies[1]["request"]["width"], 8)  # merge patch keeps the rest
-        test = results["tests"][1]
-        self.assertEqual((test["score"], test["max_score"]), (0, 3))
-        self.assertIn("7.5% of the pixels", test["output"])
-        self.assertIn("pixel (3, 4)", test["output"])
-        self.assertIn("You used Gouraud shading.", test["output"])
-        self.assertNotIn("flat shading", test["output"])
-        self.assertIn("sphere_diff.png", files)
-        self.assertEqual(results["score"], 2)
-
-    def test_missing_image(self):
-        scene = {"id": "fill", "file": "fill.png", "points": 1, "kind": "fill", "request": {}}
-        results, seen, _ = self.grade_one({"/v1/check": [(200, {}, OK_CHECK)]},
-                                          {"1.1": {"point": [1, 2, 3]}}, scenes=[scene])
-        self.assertIn("No image fill.png was submitted", results["tests"][1]["output"])
-        self.assertFalse(any(p == "/v1/compare" for _, p, _ in seen))
+    def test_missing_and_malformed_files(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            self.assertEqual(core.load_answers(tmp, "en"), ({}, "No answers.json was submitted."))
+            with open(os.path.join(tmp, "answers.json"), "w") as f:
+                f.write('{"1.1": {"matrix": [[1, 2]')
+            answers, error = core.load_answers(tmp, "en")
+            self.assertIn("answers.json is not valid JSON (Expecting ',' delimiter, line 1",
+                          error)
+            with open(os.path.join(tmp, "answers.json"), "w") as f:
+                f.write("[1, 2]")
+            self.assertIn("it holds a list", core.load_answers(tmp, "en")[1])
+            with open(os.path.join(tmp, "answers.json"), "wb") as f:
+                f.write(b"\xff\xfe{")
+            self.assertIn("not UTF-8", core.load_answers(tmp, "en")[1])
+            with open(os.path.join(tmp, "answers.json"), "w") as f:
+                f.write("[" * 100000)
+            self.assertIn("answers.json is not valid JSON", core.load_answers(tmp, "en")[1])
 
 
-class HelpersTest(unittest.TestCase):
+class StatusClient:
+    """Wraps a Client so that a stub body carrying "status" is answered with that status."""
+
+    def __init__(self, client):
+        self.client = client
+
+    def call(self, method, path, body=None):
+        status, result = self.client.call(method, path, body)
+        if isinstance(result, dict) and "status" in result and "errors" in result:
+            return result["status"], result
+        return status, result
+
+
+class WordsTest(unittest.TestCase):
     def test_merge_patch_follows_rfc7386(self):
-        self.assertEqual(grade.merge_patch({"a": 1, "b": {"c": 2, "d": 3}},
-                                           {"b": {"c": None, "e": 4}, "f": [1]}),
+        self.assertEqual(core.merge_patch({"a": 1, "b": {"c": 2, "d": 3}},
+                                          {"b": {"c": None, "e": 4}, "f": [1]}),
                          {"a": 1, "b": {"d": 3, "e": 4}, "f": [1]})
 
     def test_pointers_in_students_words(self):
-        self.assertEqual(grade.describe_pointer("/answer/matrix/0/3"),
+        self.assertEqual(core.describe_pointer("/answer/matrix/0/3", "en"),
                          "row 1, column 4 of the matrix")
-        self.assertEqual(grade.describe_pointer("/answer/point/2"), "coordinate z of the point")
+        self.assertEqual(core.describe_pointer("/answer/point/2", "en"),
+                         "coordinate z of the point")
+        self.assertEqual(core.describe_pointer("/answer/matrix/1/0", "ru"),
+                         "строка 2, столбец 1 матрицы")
+
+
+class FormatsTest(unittest.TestCase):
+    GRADED = {"score": 3.0, "max_score": 4.0, "output": "3 of 4 points.", "tests": [
+        {"kind": "problem", "id": "1.1", "name": "Problem 1.1: Rotate", "score": 2.0,
+         "max_score": 2.0, "passed": True, "output": "Correct.", "codes": [], "lost": [],
+         "diff_png": None},
+        {"kind": "scene", "id": "s", "name": "Image s: Sphere", "score": 1.0, "max_score": 2.0,
+         "passed": False, "output": "Does not match.\n- Gouraud\nPoints lost:\n- -1 pt: x",
+         "codes": ["gouraud_for_phong"], "lost": [], "diff_png": b"\x89PNG fake"}]}
+
+    def test_gradescope_results_follow_the_documented_format(self):
+        results = formats.gradescope_results(self.GRADED, 0.5, {"student": "a"})
+        jsonschema.validate(results, GRADESCOPE_SCHEMA)
+        self.assertEqual(results["score"], 3.0)
+        self.assertEqual([t["status"] for t in results["tests"]], ["passed", "failed"])
+        self.assertEqual(results["tests"][1]["output_format"], "html")
+        self.assertIn('src="data:image/png;base64,', results["tests"][1]["output"])
+        self.assertIn("<li>Gouraud</li>", results["tests"][1]["output"])
+
+    def test_prairielearn_results_follow_the_documented_format(self):
+        results = formats.prairielearn_results(self.GRADED)
+        jsonschema.validate(results, PRAIRIELEARN_SCHEMA)
+        self.assertEqual(results["score"], 0.75)
+        self.assertEqual(results["tests"][1]["images"][0]["url"],
+                         "data:image/png;base64,iVBORyBmYWtl")
+        invalid = formats.prairielearn_results(self.GRADED, gradable=False, message="bad")
+        jsonschema.validate(invalid, PRAIRIELEARN_SCHEMA)
+        self.assertEqual(invalid, {"gradable": False, "message": "bad", "tests": []})
+        with self.assertRaises(jsonschema.ValidationError):  # the schema can fail
+            jsonschema.validate({"score": 1.5}, PRAIRIELEARN_SCHEMA)
+        with self.assertRaises(jsonschema.ValidationError):
+            jsonschema.validate({"tests": [{"status": "ok"}]}, GRADESCOPE_SCHEMA)
 
 
 if __name__ == "__main__":

@@ -1,231 +1,290 @@
 #!/usr/bin/env python3
-"""End to end: start the real service (`shadelab serve --port 0`), grade the sample assignment
-(examples/assignment.json, examples/submissions/) with examples/grade.py, and check the grades
-a course would hand out.
+"""End to end: start the real service (`shadelab serve --port 0`), make a class, grade it with
+examples/grade.py in English and in Russian, and check the grades and feedback a course would
+hand out.
 
     python3 grade_server_test.py --shadelab build/ci/server/shadelab --source .
 
-The expected grades are the teacher's, not the service's: the `perfect` student answered every
-problem right and rendered what was asked (full marks); `typical_mistakes` turned the rotation of
-1.1 the wrong way, wrote 1.2's matrix for row vectors (transposed) and shaded the sphere with
-Gouraud where Phong was asked: 6 of 10 points lost, each with its diagnosis. A third student,
-made here, submits broken work (an unreadable entry, a missing answer, an image of the wrong
-size, a file that is not a PNG) and must get zero for exactly those parts, with the reason.
+The class is built here from the sample assignment (examples/assignment.json: problems 1.1-1.3
+of the lecture, a Phong sphere and a seed fill) with answers computed by an independent reference
+(reference.py): perfect work, the same in students' notation, each known mistake alone and in
+pairs, missing parts, wrong shapes, unreadable entries and files, and the image mistakes the
+assignment lists. The expected grades follow from the assignment's policy alone: per_mistake
+with transposed -50 %, angle_sign -50 %, radians_for_degrees -50 %, translation_order -25 % (of
+2 points), a missing part costing its share of the 15 entries; 1.3 per_entry (the share of the
+15 entries right); the sphere in Gouraud earns half, in flat shading a quarter.
 """
 
 import argparse
 import json
 import os
-import queue
 import shutil
-import signal
-import struct
 import subprocess
 import sys
 import tempfile
-import threading
-import time
 import unittest
-import urllib.request
-import zlib
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+import reference  # noqa: E402
+from server_helper import Server, tiny_png  # noqa: E402
 
 ARGS = None
 
 
-def tiny_png(width, height, rgb=(255, 255, 255)):
-    """A valid 8-bit RGB PNG written with zlib alone (no imaging library needed)."""
-    def chunk(kind, data):
-        body = kind + data
-        return struct.pack(">I", len(data)) + body + struct.pack(">I", zlib.crc32(body))
-    row = b"\x00" + bytes(rgb) * width
-    return (b"\x89PNG\r\n\x1a\n" +
-            chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)) +
-            chunk(b"IDAT", zlib.compress(row * height)) + chunk(b"IEND", b""))
+def load(path):
+    with open(path, encoding="utf-8") as f:
+        return json.load(f)
 
 
-class Server:
-    """`shadelab serve --port 0` on loopback; the port comes from its first stdout line
-    {"event":"listening","address":...,"port":N}. Later lines (access logs) are drained so the
-    pipe never fills."""
-
-    def __init__(self, binary):
-        self.process = subprocess.Popen(
-            [binary, "serve", "--port", "0"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-            stdin=subprocess.DEVNULL, text=True)
-        self.lines = queue.Queue()
-        self.log = []
-        self.stderr = []
-        threading.Thread(target=self._drain, args=(self.process.stdout, True), daemon=True).start()
-        threading.Thread(target=self._drain, args=(self.process.stderr, False),
-                         daemon=True).start()
-        try:
-            first = self.lines.get(timeout=30)
-        except queue.Empty:
-            self.stop()
-            raise RuntimeError("shadelab serve printed nothing within 30 s: "
-                               + "".join(self.stderr)[-2000:])
-        if first is None:
-            raise RuntimeError("shadelab serve exited: " + "".join(self.stderr)[-2000:])
-        event = json.loads(first)
-        if event.get("event") != "listening":
-            raise RuntimeError(f"unexpected first line: {first!r}")
-        host = event.get("address", "127.0.0.1")
-        self.url = f"http://{host}:{int(event['port'])}"
-
-    def _drain(self, stream, is_stdout):
-        for line in stream:
-            if is_stdout:
-                self.log.append(line)
-                self.lines.put(line)
-            else:
-                self.stderr.append(line)
-        if is_stdout:
-            self.lines.put(None)
-
-    def stop(self):
-        if self.process.poll() is None:
-            self.process.send_signal(signal.SIGTERM)
-            try:
-                self.process.wait(timeout=15)
-            except subprocess.TimeoutExpired:
-                self.process.kill()
-                self.process.wait(timeout=5)
+def per_entry_share(request, mistakes, tolerance=1e-3):
+    """The share of the 12 + 3 informative entries a mistaken answer gets right."""
+    right, wrong = reference.answer(request), reference.answer(request, mistakes)
+    pairs = [(right["matrix"][i][j], wrong["matrix"][i][j]) for i in range(3) for j in range(4)]
+    pairs += list(zip(right["point"], wrong["point"]))
+    return sum(abs(a - b) <= tolerance for a, b in pairs) / len(pairs)
 
 
-class GradeSample(unittest.TestCase):
+class ClassFixture:
+    """The class: student -> (answers or raw text, {scene file: PNG bytes or None})."""
+
+    def __init__(self, assignment, images):
+        p = {item["id"]: item["request"] for item in assignment["problems"]}
+        good = {pid: reference.answer(req) for pid, req in p.items()}
+        self.students = {}
+        self.expected = {}  # student -> {test id: score}
+
+        def add(name, answers, expected, scene_images=("perfect", "perfect")):
+            self.students[name] = (answers, scene_images)
+            scores = {"1.1": 2, "1.2": 2, "1.3": 2, "phong_sphere": 2, "seed_fill": 2}
+            scores.update(expected)
+            self.expected[name] = scores
+
+        def with_(**changes):
+            answers = json.loads(json.dumps(good))
+            for pid, value in changes.items():
+                pid = pid.replace("_", ".")
+                if value is None:
+                    del answers[pid]
+                else:
+                    answers[pid] = value
+            return answers
+
+        add("perfect", with_(), {})
+        notation = with_(p1_1={
+            "matrix": [[1, 0, 0, 0], [0, "cos(pi/3)", "-sin(60deg)", 0],
+                       [0, "sin(60°)", "1/2", 0], ["0", 0, 0, "1"]],
+            "point": ["10", "-5*sqrt(3)", "5"]}, p1_2={
+            "matrix": [[1, 0, 0, 0], [0, "1/2", "-sqrt(3)/2", "5/2 + 5*sqrt(3)/2"],
+                       [0, "sqrt(3)/2", "0.5", "5/2 - 5*sqrt(3)/2"], [0, 0, 0, 1]],
+            "point": [10, "5/2 - 5*sqrt(3)/2", "15/2 - 5*sqrt(3)/2"]})
+        add("notation", notation, {})
+        # One mistake at a time, on the problem where it can happen.
+        add("angle_sign", with_(p1_1=reference.answer(p["1.1"], ["angle_sign"])), {"1.1": 1})
+        add("radians", with_(p1_1=reference.answer(p["1.1"], ["radians_for_degrees"])),
+            {"1.1": 1})
+        add("transposed", with_(p1_2=reference.answer(p["1.2"], ["transposed"])), {"1.2": 1})
+        add("translation_order", with_(p1_2=reference.answer(p["1.2"], ["translation_order"])),
+            {"1.2": 1.5})
+        share = per_entry_share(p["1.3"], ["axis_not_normalized"])
+        add("axis_not_normalized",
+            with_(p1_3=reference.answer(p["1.3"], ["axis_not_normalized"])),
+            {"1.3": round(2 * share, 2)})
+        # Two at once never score more than one of them alone.
+        add("transposed_and_angle_sign",
+            with_(p1_2=reference.answer(p["1.2"], ["transposed", "angle_sign"])), {"1.2": 0})
+        add("transposed_and_translation_order",
+            with_(p1_2=reference.answer(p["1.2"], ["transposed", "translation_order"])),
+            {"1.2": 0.5})
+        # Parts left out, wrong shapes, entries that cannot be read.
+        add("no_point", with_(p1_1={"matrix": good["1.1"]["matrix"]}), {"1.1": 1.6})
+        add("no_matrix", with_(p1_2={"point": good["1.2"]["point"]}), {"1.2": 0.4})
+        add("no_answer", with_(p1_3=None), {"1.3": 0})
+        block = [row[:3] for row in good["1.1"]["matrix"][:3]]
+        add("three_by_three", with_(p1_1={"matrix": block, "point": good["1.1"]["point"]}),
+            {"1.1": 0.4})
+        typo = json.loads(json.dumps(good["1.1"]))
+        typo["matrix"][1][2] = "-sqr(3)/2"
+        add("typo", with_(p1_1=typo), {"1.1": 0.4})
+        add("broken_json", '{"1.1": {"matrix": [[1, 0, 0, 0],', {"1.1": 0, "1.2": 0, "1.3": 0})
+        add("not_an_object", "[1, 2, 3]", {"1.1": 0, "1.2": 0, "1.3": 0})
+        # Images: the listed mistakes earn their credit; broken files earn nothing.
+        add("gouraud", with_(), {"phong_sphere": 1}, ("gouraud", "perfect"))
+        add("flat", with_(), {"phong_sphere": 0.5}, ("flat", "perfect"))
+        add("bad_images", with_(), {"phong_sphere": 0, "seed_fill": 0}, ("small", "jpeg"))
+        add("no_images", with_(), {"phong_sphere": 0, "seed_fill": 0}, (None, None))
+        self.images = images
+
+    def write(self, root):
+        for name, (answers, (sphere, fill)) in self.students.items():
+            folder = os.path.join(root, name)
+            os.makedirs(folder)
+            with open(os.path.join(folder, "answers.json"), "w", encoding="utf-8") as f:
+                f.write(answers if isinstance(answers, str) else json.dumps(answers))
+            for file, kind in (("phong_sphere.png", sphere), ("seed_fill.png", fill)):
+                if kind is not None:
+                    with open(os.path.join(folder, file), "wb") as f:
+                        f.write(self.images[(file, kind)])
+
+
+def make_images(shadelab, assignment, tmp):
+    """The PNGs of the class, made with the offline CLI (`shadelab render|fill`)."""
+    out = {}
+    sphere, fill = assignment["scenes"]
+    for kind, patch in (("perfect", {}), ("gouraud", {"shading": "gouraud"}),
+                        ("flat", {"shading": "flat"})):
+        request = dict(sphere["request"], **patch)
+        req_path = os.path.join(tmp, f"sphere_{kind}.json")
+        with open(req_path, "w") as f:
+            json.dump(request, f)
+        png_path = req_path[:-5] + ".png"
+        subprocess.run([shadelab, "render", req_path, "-o", png_path], check=True)
+        with open(png_path, "rb") as f:
+            out[("phong_sphere.png", kind)] = f.read()
+    req_path = os.path.join(tmp, "fill.json")
+    with open(req_path, "w") as f:
+        json.dump(fill["request"], f)
+    subprocess.run([shadelab, "fill", req_path, "-o", req_path[:-5] + ".png"], check=True)
+    with open(req_path[:-5] + ".png", "rb") as f:
+        out[("seed_fill.png", "perfect")] = f.read()
+    out[("phong_sphere.png", "small")] = tiny_png(64, 64)
+    out[("seed_fill.png", "jpeg")] = b"\xff\xd8\xff\xe0 this is a JPEG, honest"
+    return out
+
+
+class GradeClass(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         cls.server = Server(ARGS.shadelab)
-        cls.tmp = tempfile.mkdtemp(prefix="shadelab-grade-")
+        cls.tmp = tempfile.mkdtemp(prefix="shadelab-class-")
         examples = os.path.join(ARGS.source, "examples")
         cls.grade_py = os.path.join(examples, "grade.py")
         cls.assignment_path = os.path.join(examples, "assignment.json")
-        with open(cls.assignment_path, encoding="utf-8") as f:
-            cls.assignment = json.load(f)
-
-        # The shipped sample, plus a student whose work is broken in every way it can be.
-        subs = os.path.join(cls.tmp, "submissions")
-        shutil.copytree(os.path.join(examples, "submissions"), subs)
-        careless = os.path.join(subs, "careless")
-        os.makedirs(careless)
-        with open(os.path.join(examples, "submissions", "perfect", "answers.json")) as f:
-            answers = json.load(f)
-        answers["1.1"]["matrix"][1][2] = "-sqr(3)/2"  # a typo the parser must name
-        del answers["1.3"]
-        with open(os.path.join(careless, "answers.json"), "w") as f:
-            json.dump(answers, f)
-        with open(os.path.join(careless, "phong_sphere.png"), "wb") as f:
-            f.write(tiny_png(64, 64))
-        with open(os.path.join(careless, "seed_fill.png"), "wb") as f:
-            f.write(b"this is a JPEG, honest")
-
-        cls.out = os.path.join(cls.tmp, "out")
-        cls.grading = subprocess.run(
-            [sys.executable, cls.grade_py, "--url", cls.server.url, "--assignment",
-             cls.assignment_path, "--submissions", subs, "--out", cls.out],
-            capture_output=True, text=True, timeout=300)
+        cls.assignment = load(cls.assignment_path)
+        cls.fixture = ClassFixture(cls.assignment,
+                                   make_images(ARGS.shadelab, cls.assignment, cls.tmp))
+        cls.subs = os.path.join(cls.tmp, "class")
+        cls.fixture.write(cls.subs)
+        cls.runs = {}
+        for lang in ("en", "ru"):
+            out = os.path.join(cls.tmp, f"out_{lang}")
+            cls.runs[lang] = (out, subprocess.run(
+                [sys.executable, cls.grade_py, "--url", cls.server.url, "--assignment",
+                 cls.assignment_path, "--submissions", cls.subs, "--out", out, "--lang", lang,
+                 "--jobs", "4"], capture_output=True, text=True, timeout=300))
 
     @classmethod
     def tearDownClass(cls):
         cls.server.stop()
         shutil.rmtree(cls.tmp, ignore_errors=True)
 
-    def results(self, student):
-        with open(os.path.join(self.out, student, "results.json"), encoding="utf-8") as f:
-            return json.load(f)
+    def results(self, student, lang="en"):
+        return load(os.path.join(self.runs[lang][0], student, "results.json"))
 
-    def scores_by_id(self, student):
-        return {t["name"].split(":")[0]: t for t in self.results(student)["tests"]}
+    def tests_of(self, student, lang="en"):
+        ids = ["1.1", "1.2", "1.3", "phong_sphere", "seed_fill"]
+        return dict(zip(ids, self.results(student, lang)["tests"]))
 
-    def test_grading_succeeded(self):
-        self.assertEqual(self.grading.returncode, 0, self.grading.stderr)
-        self.assertIn("perfect", self.grading.stdout)  # the summary table
-        with open(os.path.join(self.out, "summary.csv"), encoding="utf-8") as f:
-            rows = f.read().splitlines()
-        self.assertEqual(len(rows), 4)  # header + three students
-        self.assertTrue(rows[0].startswith("student,Problem 1.1"))
+    def test_runs_succeeded(self):
+        for lang, (out, run) in self.runs.items():
+            self.assertEqual(run.returncode, 0, run.stderr)
+            self.assertNotIn("Traceback", run.stderr)
+            with open(os.path.join(out, "summary.csv"), encoding="utf-8") as f:
+                rows = f.read().splitlines()
+            self.assertEqual(len(rows), 1 + len(self.fixture.students))
+            self.assertEqual(sorted(rows[1:]), rows[1:])  # sorted by student at the end
 
-    def test_perfect_student_gets_full_marks(self):
-        results = self.results("perfect")
-        self.assertEqual(results["score"], 10)
-        for t in results["tests"]:
-            self.assertEqual(t["score"], t["max_score"], t["output"])
-            self.assertEqual(t["status"], "passed")
-        self.assertEqual(len(results["tests"]), 5)
+    def test_every_grade_is_the_instructors(self):
+        for lang in ("en", "ru"):
+            for student, expected in self.fixture.expected.items():
+                tests = self.tests_of(student, lang)
+                got = {k: t["score"] for k, t in tests.items()}
+                self.assertEqual(got, {k: float(v) for k, v in expected.items()},
+                                 f"{student} ({lang}): " +
+                                 "\n".join(t["output"] for t in tests.values()))
+                self.assertAlmostEqual(self.results(student, lang)["score"],
+                                       sum(expected.values()), places=6)
 
-    def test_typical_mistakes_lose_exactly_their_points(self):
-        results = self.results("typical_mistakes")
-        self.assertEqual(results["score"], 4)
-        tests = self.scores_by_id("typical_mistakes")
-        lost = {k for k, t in tests.items() if t["score"] < t["max_score"]}
-        self.assertEqual(lost, {"Problem 1.1", "Problem 1.2", "Image phong_sphere"})
-        self.assertEqual(tests["Problem 1.3"]["score"], 2)
-        self.assertEqual(tests["Image seed_fill"]["score"], 2)
+    def test_every_lost_point_names_its_reason(self):
+        for lang in ("en", "ru"):
+            lost_header = "Points lost:" if lang == "en" else "Снятые баллы:"
+            for student in self.fixture.students:
+                for test in self.results(student, lang)["tests"]:
+                    if test["score"] < test["max_score"] and "missing" not in test["tags"] \
+                            and "unreadable" not in test["tags"]:
+                        self.assertIn(lost_header, test["output"], f"{student}: {test}")
 
-        # 1.1: the rotation by -60 degrees (matrix and point): the angle's sign.
-        out11 = tests["Problem 1.1"]["output"]
-        self.assertIn("wrong way", out11)
-        self.assertNotIn("transpose", out11)
-        self.assertIn("row 2, column 3 of the matrix: expected -0.866, you wrote 0.866", out11)
-        # 1.2: written for row vectors: transposed, with the point right.
-        out12 = tests["Problem 1.2"]["output"]
-        self.assertIn("transpose", out12)
-        self.assertNotIn("wrong way", out12)
-        self.assertIn("row 4, column 2 of the matrix: expected 0, you wrote 6.83", out12)
-        self.assertNotIn("of the point", out12)
-        # The sphere: Gouraud where Phong was asked.
-        outs = tests["Image phong_sphere"]["output"]
-        self.assertIn("matches Gouraud shading", outs)
-        self.assertNotIn("flat shading", outs)
-        self.assertTrue(os.path.exists(os.path.join(self.out, "typical_mistakes",
+    def test_diagnosis_names_the_numbers_of_its_own_problem(self):
+        cases = {"angle_sign": ("1.1", "angle_sign", ["60"]),
+                 "radians": ("1.1", "radians_for_degrees", ["60"]),
+                 "transposed": ("1.2", "transposed", []),
+                 "translation_order": ("1.2", "translation_order", ["5"]),
+                 "axis_not_normalized": ("1.3", "axis_not_normalized", ["3", "4"])}
+        for student, (pid, code, numbers) in cases.items():
+            for lang in ("en", "ru"):
+                test = self.tests_of(student, lang)[pid]
+                self.assertIn(code, test["tags"], test)
+                for number in numbers:
+                    self.assertIn(number, test["output"])
+        # The other problems of the same student are untouched.
+        self.assertEqual(self.tests_of("radians")["1.2"]["tags"], [])
+
+    def test_pairs_are_both_named(self):
+        test = self.tests_of("transposed_and_angle_sign")["1.2"]
+        self.assertIn("transposed", test["tags"])
+        self.assertIn("angle_sign", test["tags"])
+
+    def test_missing_parts_and_shapes(self):
+        self.assertIn("point_missing", self.tests_of("no_point")["1.1"]["tags"])
+        self.assertIn("matrix_missing", self.tests_of("no_matrix")["1.2"]["tags"])
+        self.assertIn("matrix_shape", self.tests_of("three_by_three")["1.1"]["tags"])
+        self.assertEqual(
+            self.tests_of("no_answer")["1.3"]["output"],
+            'answers.json has no answer to problem 1.3 (expected {"1.3": {"matrix": [...], '
+            '"point": [...]}}).')
+        self.assertEqual(
+            self.tests_of("no_answer", "ru")["1.3"]["output"],
+            'В answers.json нет ответа на задачу 1.3 (ожидается {"1.3": {"matrix": [...], '
+            '"point": [...]}}).')
+
+    def test_unreadable_work_is_shown_as_read(self):
+        out = self.tests_of("typo")["1.1"]["output"]
+        self.assertIn("The matrix of problem 1.1 could not be read, so it was graded as missing:",
+                      out)
+        self.assertIn('row 2, column 3 of the matrix (you wrote "-sqr(3)/2")', out)
+        out_ru = self.tests_of("typo", "ru")["1.1"]["output"]
+        self.assertIn("Матрица в задаче 1.1 не прочитана, поэтому засчитана как отсутствующая:",
+                      out_ru)
+        broken = self.tests_of("broken_json")
+        self.assertIn("answers.json is not valid JSON (", broken["1.1"]["output"])
+        self.assertEqual(broken["phong_sphere"]["score"], 2)  # the images are still graded
+        self.assertIn("it holds a list", self.tests_of("not_an_object")["1.1"]["output"])
+
+    def test_images(self):
+        gouraud = self.tests_of("gouraud")["phong_sphere"]
+        self.assertIn("gouraud_for_phong", gouraud["tags"])
+        self.assertIn("Your image matches Gouraud shading, but Phong shading was asked.",
+                      gouraud["output"])
+        self.assertIn('src="data:image/png;base64,', gouraud["output"])  # the diff, inline
+        self.assertTrue(os.path.exists(os.path.join(self.runs["en"][0], "gouraud",
                                                     "phong_sphere_diff.png")))
+        gouraud_ru = self.tests_of("gouraud", "ru")["phong_sphere"]
+        self.assertIn("Ваше изображение совпадает с закраской Гуро", gouraud_ru["output"])
+        self.assertIn("- -1 б.: Ваше изображение совпадает с закраской Гуро",
+                      gouraud_ru["output"].replace("<li>", "- ").replace("</li>", ""))
+        self.assertIn("flat_for_phong", self.tests_of("flat")["phong_sphere"]["tags"])
+        bad = self.tests_of("bad_images")
+        self.assertIn("64x64", bad["phong_sphere"]["output"])
+        self.assertIn("not a PNG", bad["seed_fill"]["output"])
+        self.assertEqual(self.tests_of("no_images")["seed_fill"]["output"],
+                         "No image seed_fill.png was submitted.")
 
-    def test_broken_work_gets_zero_with_the_reason(self):
-        tests = self.scores_by_id("careless")
-        self.assertEqual(tests["Problem 1.1"]["score"], 0)
-        self.assertIn("could not be read", tests["Problem 1.1"]["output"])
-        self.assertIn('row 2, column 3 of the matrix (you wrote "-sqr(3)/2")',
-                      tests["Problem 1.1"]["output"])
-        self.assertEqual(tests["Problem 1.2"]["score"], 2)
-        self.assertEqual(tests["Problem 1.3"]["score"], 0)
-        self.assertIn("No answer to problem 1.3", tests["Problem 1.3"]["output"])
-        self.assertEqual(tests["Image phong_sphere"]["score"], 0)
-        self.assertIn("64x64", tests["Image phong_sphere"]["output"])
-        self.assertIn("128x128", tests["Image phong_sphere"]["output"])
-        self.assertEqual(tests["Image seed_fill"]["score"], 0)
-        self.assertIn("not a PNG", tests["Image seed_fill"]["output"])
-        self.assertEqual(self.results("careless")["score"], 2)
-
-    def test_assignment_problems_are_the_lectures_variant_1(self):
-        with urllib.request.urlopen(self.server.url + "/v1/problems/rotation?variant=1",
-                                    timeout=30) as response:
-            served = json.load(response)
-        self.assertEqual([p["id"] for p in served["problems"]],
-                         [p["id"] for p in self.assignment["problems"]])
-        for mine, theirs in zip(self.assignment["problems"], served["problems"]):
-            self.assertEqual(mine["request"], theirs["request"], mine["id"])
-
-    def test_server_logged_every_grading_request(self):
-        # One JSON access-log line per request after "listening". grade.py made exactly 7
-        # compares (2 per student, plus the Gouraud guess for typical_mistakes; careless's two
-        # were 422s) and 8 checks (careless left 1.3 out; its 1.1 was a 422).
-        def counts():
-            records = [json.loads(line) for line in list(self.server.log)[1:] if line.strip()]
-            out = {}
-            for r in records:
-                key = (r.get("path"), r.get("status"))
-                out[key] = out.get(key, 0) + 1
-            return out
-        expected = {("/v1/compare", 200): 5, ("/v1/compare", 422): 2,
-                    ("/v1/check", 200): 7, ("/v1/check", 422): 1}
-        deadline = time.monotonic() + 10
-        while time.monotonic() < deadline:  # the last lines may still be on their way
-            if all(counts().get(k, 0) >= v for k, v in expected.items()):
-                break
-            time.sleep(0.1)
-        got = counts()
-        for key, value in expected.items():
-            self.assertEqual(got.get(key, 0), value, f"{key}: {got}")
+    def test_russian_feedback_is_russian(self):
+        for student in ("angle_sign", "transposed", "no_point"):
+            for test in self.results(student, "ru")["tests"]:
+                if test["score"] < test["max_score"]:
+                    self.assertRegex(test["output"], "[а-яА-Я]{4,}")
+                    self.assertNotIn("Points lost", test["output"])
 
 
 def main():

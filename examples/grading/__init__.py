@@ -1,0 +1,1 @@
+"""Grading with the shadelab service: the assignment, the class, the platforms."""

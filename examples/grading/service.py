@@ -1,0 +1,139 @@
+"""The HTTP client of the shadelab service: JSON in and out, one keep-alive connection per
+thread, bounded retries of 429/503 after their Retry-After. Standard library only."""
+
+import email.utils
+import http.client
+import json
+import socket
+import sys
+import threading
+import time
+import urllib.parse
+
+
+class ServiceError(Exception):
+    """The service cannot be used (unreachable, overloaded for too long, or misbehaving)."""
+
+
+def retry_after_seconds(value, default, cap):
+    """Seconds to wait from a Retry-After header (delta-seconds or an HTTP date), capped."""
+    if value is None:
+        return min(default, cap)
+    value = value.strip()
+    try:
+        return max(0.0, min(float(int(value)), cap))
+    except ValueError:
+        pass
+    try:
+        when = email.utils.parsedate_to_datetime(value)
+        return max(0.0, min(when.timestamp() - time.time(), cap))
+    except (TypeError, ValueError, OverflowError):
+        return min(default, cap)
+
+
+class Client:
+    """A small JSON client for the shadelab API, safe to share between threads."""
+
+    def __init__(self, url, retries=5, max_wait=30.0, timeout=120.0, log=None, sleep=time.sleep):
+        parsed = urllib.parse.urlsplit(url.rstrip("/"))
+        if parsed.scheme not in ("http", "https") or not parsed.hostname:
+            raise ServiceError(f"{url!r} is not an http:// or https:// URL")
+        self.url = url.rstrip("/")
+        self._scheme = parsed.scheme
+        self._host = parsed.hostname
+        self._port = parsed.port
+        self._base = parsed.path.rstrip("/")
+        self.retries = retries
+        self.max_wait = max_wait
+        self.timeout = timeout
+        self.log = log or (lambda message: print(message, file=sys.stderr))
+        self.sleep = sleep
+        self._local = threading.local()
+
+    def _connection(self, fresh=False):
+        conn = getattr(self._local, "conn", None)
+        if conn is not None and fresh:
+            conn.close()
+            conn = None
+        if conn is None:
+            cls = (http.client.HTTPSConnection if self._scheme == "https"
+                   else http.client.HTTPConnection)
+            conn = cls(self._host, self._port, timeout=self.timeout)
+            self._local.conn = conn
+        return conn
+
+    def close(self):
+        conn = getattr(self._local, "conn", None)
+        if conn is not None:
+            conn.close()
+            self._local.conn = None
+
+    def call(self, method, path, body=None, headers=None):
+        """Returns (status, parsed JSON body or None) for any answer the service gives, after
+        retrying 503 and 429 answers. Raises ServiceError when the service cannot be reached."""
+        data = None
+        sent_headers = {"Accept": "application/json"}
+        if body is not None:
+            data = json.dumps(body, separators=(",", ":")).encode("utf-8")
+            sent_headers["Content-Type"] = "application/json"
+        sent_headers.update(headers or {})
+        attempt = 0
+        resets = 0
+        while True:
+            try:
+                conn = self._connection(fresh=resets > 0)
+                conn.request(method, self._base + path, body=data, headers=sent_headers)
+                response = conn.getresponse()
+                status = response.status
+                raw = response.read()
+                retry_after = response.getheader("Retry-After")
+                if response.will_close:
+                    self.close()
+            except (ConnectionResetError, BrokenPipeError, http.client.RemoteDisconnected,
+                    http.client.BadStatusLine) as error:
+                # A kept-alive connection closed by the server, a restart, a proxy: once on a
+                # fresh connection, then twice more after a short pause.
+                self.close()
+                if resets < 3:
+                    resets += 1
+                    if resets > 1:
+                        self.sleep(0.5 * resets)
+                    continue
+                raise ServiceError(f"the connection to {self.url} was lost during "
+                                   f"{method} {path}: {error}") from None
+            except ConnectionRefusedError:
+                self.close()
+                raise ServiceError(
+                    f"cannot reach the shadelab service at {self.url} (connection refused). "
+                    f"Is it running? Start it with `shadelab serve --port 8080` and pass "
+                    f"--url http://127.0.0.1:8080.") from None
+            except (socket.timeout, TimeoutError):
+                self.close()
+                raise ServiceError(f"{method} {self.url}{path} got no answer within "
+                                   f"{self.timeout:g} s") from None
+            except OSError as error:
+                self.close()
+                raise ServiceError(f"cannot reach the shadelab service at {self.url} "
+                                   f"({error})") from None
+            if status in (429, 503):
+                if attempt < self.retries:
+                    attempt += 1
+                    wait = retry_after_seconds(retry_after, default=2.0 ** attempt,
+                                               cap=self.max_wait)
+                    self.log(f"grade.py: {method} {path} answered {status}; retry "
+                             f"{attempt}/{self.retries} in {wait:g} s")
+                    self.sleep(wait)
+                    continue
+                raise ServiceError(
+                    f"the service at {self.url} is overloaded: {method} {path} still "
+                    f"answered {status} after {self.retries} retries. Try again later, "
+                    f"or allow more with --retries.")
+            return status, self._parse(raw, path, strict=200 <= status < 300)
+
+    def _parse(self, raw, path, strict=True):
+        try:
+            return json.loads(raw.decode("utf-8")) if raw else None
+        except (UnicodeDecodeError, json.JSONDecodeError):
+            if strict:
+                raise ServiceError(f"{self.url}{path} did not answer JSON") from None
+            return None

@@ -131,18 +131,11 @@ def grade_one(client, assignment, shared, student, args):
     return graded
 
 
-def print_table(rows):
-    """rows: [(student, graded)] -> an aligned table on stdout."""
-    if not rows:
-        return
-    names = [t["name"].split(":")[0] for t in rows[0][1]["tests"]]
-    table = [["student"] + names + ["total"]]
-    for student, graded in rows:
-        cells = [student] + [f"{core.fmt(t['score'], 2)}/{core.fmt(t['max_score'], 2)}"
-                             for t in graded["tests"]]
-        cells.append(f"{core.fmt(graded['score'], 2)}/{core.fmt(graded['max_score'], 2)}")
-        table.append(cells + [""] * (len(table[0]) - len(cells)))
-    widths = [max(len(r[i]) for r in table) for i in range(len(table[0]))]
+def print_table(table):
+    """An aligned table on stdout (the first row is the header)."""
+    width = max(len(r) for r in table)
+    table = [r + [""] * (width - len(r)) for r in table]
+    widths = [max(len(r[i]) for r in table) for i in range(width)]
     for k, r in enumerate(table):
         print("  ".join(c.ljust(widths[0]) if i == 0 else c.rjust(widths[i])
                         for i, c in enumerate(r)))
@@ -162,6 +155,9 @@ def run(argv):
                         help="language of the feedback (default: the assignment's, else en)")
     parser.add_argument("--jobs", type=int, default=8,
                         help="students graded at the same time (default 8)")
+    parser.add_argument("--processes", type=int, default=1,
+                        help="worker processes, each grading --jobs students at a time "
+                             "(default 1; 2 or more spread the client's work over cores)")
     parser.add_argument("--sheets", action="store_true",
                         help="also write each student's problem sheet (sheet_en.tex, "
                              "sheet_ru.tex, sheet.json)")
@@ -182,8 +178,8 @@ def run(argv):
     except UsageError as error:
         print(f"grade.py: {error}\n{parser.format_usage().strip()}", file=sys.stderr)
         return EXIT_USAGE
-    if not 1 <= args.jobs <= 256:
-        print("grade.py: --jobs must be 1..256", file=sys.stderr)
+    if not 1 <= args.jobs <= 256 or not 1 <= args.processes <= 64:
+        print("grade.py: --jobs must be 1..256 and --processes 1..64", file=sys.stderr)
         return EXIT_USAGE
 
     assignment, errors = core.load_assignment(args.assignment)
@@ -247,15 +243,25 @@ def run(argv):
         return EXIT_ASSIGNMENT
 
 
-def grade_class(client, assignment, shared, students, args):
-    rows = {}
-    summary = None
+def summary_row(student, graded):
+    """(the test names, the summary.csv row, the table cells) of a graded student."""
+    names = [t["name"].split(":")[0] for t in graded["tests"]]
+    row = [student] + [core.fmt(t["score"], 2) for t in graded["tests"]] + \
+        [core.fmt(graded["score"], 2), core.fmt(graded["max_score"], 2)]
+    cells = [student] + [f"{core.fmt(t['score'], 2)}/{core.fmt(t['max_score'], 2)}"
+                         for t in graded["tests"]] + \
+        [f"{core.fmt(graded['score'], 2)}/{core.fmt(graded['max_score'], 2)}"]
+    return names, row, cells
+
+
+def grade_many(client, assignment, shared, students, args, on_done):
+    """Grades `students` args.jobs at a time, calling on_done(student, names, row, cells) as
+    each finishes; raises the first ServiceError or AssignmentError after the others stop."""
     failure = []
     with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
         futures = {pool.submit(grade_one, client, assignment, shared, s, args): s
                    for s in students}
         for future in concurrent.futures.as_completed(futures):
-            student = futures[future]
             try:
                 graded = future.result()
             except (ServiceError, core.AssignmentError) as error:
@@ -264,21 +270,73 @@ def grade_class(client, assignment, shared, students, args):
                     for other in futures:
                         other.cancel()
                 continue
-            rows[student] = graded
-            if summary is None:
-                names = [t["name"].split(":")[0] for t in graded["tests"]]
-                summary = Summary(args.out, ["student"] + names + ["score", "max_score"])
-            summary.add([student] + [core.fmt(t["score"], 2) for t in graded["tests"]] +
-                        [core.fmt(graded["score"], 2), core.fmt(graded["max_score"], 2)])
-    if summary:
-        summary.finish()
+            on_done(futures[future], *summary_row(futures[future], graded))
     if failure:
-        if rows:
-            print(f"grade.py: graded {len(rows)} of {len(students)} students before the error "
-                  f"below (their results are written)", file=sys.stderr)
         raise failure[0]
+
+
+_WORKER = {}
+
+
+def _worker_init(assignment, shared, args):
+    _WORKER.update(assignment=assignment, shared=shared, args=args,
+                   client=Client(args.url, retries=args.retries, max_wait=args.max_wait,
+                                 timeout=args.timeout))
+
+
+def _worker_chunk(students):
+    rows = []
+    try:
+        grade_many(_WORKER["client"], _WORKER["assignment"], _WORKER["shared"], students,
+                   _WORKER["args"], lambda *row: rows.append(row))
+    except (ServiceError, core.AssignmentError) as error:
+        return rows, (type(error).__name__, str(error), getattr(error, "errors", []))
+    return rows, None
+
+
+def grade_class(client, assignment, shared, students, args):
+    done = {}
+    summary = []
+    lock = threading.Lock()
+
+    def on_done(student, names, row, cells):
+        with lock:
+            if not summary:
+                summary.append(Summary(args.out, ["student"] + names + ["score", "max_score"]))
+            summary[0].add(row)
+            done[student] = (names, cells)
+
+    try:
+        if args.processes <= 1:
+            grade_many(client, assignment, shared, students, args, on_done)
+        else:
+            # Worker processes (fork), each grading chunks of students args.jobs at a time:
+            # the client's JSON and base64 work then uses more than one core.
+            import multiprocessing
+            context = multiprocessing.get_context("fork")
+            chunks = [students[i:i + 20] for i in range(0, len(students), 20)]
+            with context.Pool(args.processes, _worker_init, (assignment, shared, args)) as pool:
+                for rows, error in pool.imap_unordered(_worker_chunk, chunks):
+                    for row in rows:
+                        on_done(*row)
+                    if error:
+                        pool.terminate()
+                        kind, message, errors = error
+                        if kind == "ServiceError":
+                            raise ServiceError(message)
+                        raise core.AssignmentError(message, errors)
+    except (ServiceError, core.AssignmentError):
+        if done:
+            print(f"grade.py: graded {len(done)} of {len(students)} students before the error "
+                  f"below (their results are written)", file=sys.stderr)
+        raise
+    finally:
+        if summary:
+            summary[0].finish()
     if not args.quiet:
-        print_table([(s, rows[s]) for s in sorted(rows)])
+        first = done[min(done)][0]
+        table = [["student"] + first + ["total"]] + [done[s][1] for s in sorted(done)]
+        print_table(table)
     return EXIT_OK
 
 

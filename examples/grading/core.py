@@ -420,7 +420,6 @@ def grade_scene(client, scene, student_dir, lang):
             credit = float(mistake.get("credit", 0.0))
             score = credit * points
             codes.append(mistake["code"])
-            lines.append("- " + message)
             lost.append({"code": mistake["code"], "points": round(points - score, 4),
                          "message": message})
             break

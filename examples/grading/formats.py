@@ -11,10 +11,10 @@ def _md_block(output):
     """Plain feedback lines as Markdown: lists stay lists, other lines become paragraphs."""
     lines = []
     for line in output.splitlines():
-        if line.startswith("  - "):
-            lines.append("    " + line[2:])
-        elif line.startswith("- "):
-            lines.append(line)
+        if line.startswith("- ") or line.startswith("  - "):
+            if lines and not lines[-1].startswith("- "):
+                lines.append("")
+            lines.append(line.lstrip())
         else:
             if lines and not lines[-1].startswith("#"):
                 lines.append("")

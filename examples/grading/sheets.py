@@ -28,7 +28,7 @@ def _vector(values):
     return r"\begin{pmatrix}" + r" \\ ".join(_num(v) for v in values) + r"\end{pmatrix}"
 
 
-def problem_formula(request):
+def problem_formula(request, lang="en"):
     """The data of a /v1/transform request as a LaTeX formula (point, axis, centre, angle)."""
     parts = []
     if "point" in request:
@@ -37,7 +37,7 @@ def problem_formula(request):
     if isinstance(rotation, dict):
         axis = rotation.get("axis")
         if isinstance(axis, str):
-            parts.append(r"\text{axis } " + axis.upper())
+            parts.append(r"\text{" + text(lang, "sheet_axis") + "} " + axis.upper())
         elif isinstance(axis, list):
             parts.append("u = " + _vector(axis))
         if "through" in rotation:
@@ -60,7 +60,7 @@ def sheet_latex(student, problems, assignment, lang):
         statement = p.get("text_ru" if lang == "ru" else "text_en") or p.get("text_en", "")
         body.append(r"\item[" + latex_escape(p["id"]) + "] (" + _num(p.get("points", 1)) + " "
                     + latex_escape(text(lang, "sheet_points")) + ") " + latex_escape(statement))
-        formula = problem_formula(p["request"])
+        formula = problem_formula(p["request"], lang)
         if formula:
             body.append(formula)
     body.append(r"\end{enumerate}")

@@ -41,8 +41,9 @@ TEXTS = {
         "kind_number": "a number", "kind_null": "null", "kind_boolean": "true/false",
         "sheet_title": "Problems for {student}",
         "sheet_intro": "Answer each problem in answers.json: the 4x4 matrix (rows, column vectors p' = M p) and, where asked, the point. Entries may be numbers or expressions such as \"sqrt(3)/2\", \"cos(pi/3)\", \"sin(60deg)\".",
-        "sheet_points": "points",
+        "sheet_points": "pt",
         "sheet_images": "Images to submit",
+        "sheet_axis": "axis",
     },
     "ru": {
         "problem": "Задача {id}",
@@ -81,8 +82,9 @@ TEXTS = {
         "kind_number": "число", "kind_null": "null", "kind_boolean": "true/false",
         "sheet_title": "Задачи для {student}",
         "sheet_intro": "Ответ на каждую задачу запишите в answers.json: матрицу 4x4 (по строкам, векторы-столбцы p' = M p) и, где требуется, точку. Элементы — числа или выражения, например \"sqrt(3)/2\", \"cos(pi/3)\", \"sin(60deg)\".",
-        "sheet_points": "баллов",
+        "sheet_points": "б.",
         "sheet_images": "Изображения для сдачи",
+        "sheet_axis": "ось",
     },
 }
 

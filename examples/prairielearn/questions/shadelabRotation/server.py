@@ -50,7 +50,7 @@ def generate(data):
         "seed": None if seed is None else str(seed),
         "intro": texts.text(lang, "sheet_intro"),
         "problems": [dict(p, text=p.get("text_ru" if lang == "ru" else "text_en", ""),
-                          latex=sheets.problem_formula(p["request"])) for p in problems],
+                          latex=sheets.problem_formula(p["request"], lang)) for p in problems],
         "scenes": [{"file": s["file"], "name": s.get("name_ru" if lang == "ru" else "name", "")}
                    for s in assignment.get("scenes") or []],
         "files": ",".join(s["file"] for s in assignment.get("scenes") or []),

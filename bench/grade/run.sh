@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Grading benchmark: a class with a variant per student, the sample mistakes mixed in, graded by
+# examples/grade.py against a `shadelab serve` on this machine. Only the grading run is timed
+# (/usr/bin/time); making the class is not.
+#   bench/grade/run.sh [STUDENTS (10000)] [JOBS (16)]      SHADELAB=path/to/shadelab to choose the binary
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+students=${1:-10000}
+jobs=${2:-16}
+shadelab=${SHADELAB:-}
+if [[ -z "$shadelab" ]]; then
+  for candidate in build/release/server/shadelab build/ci/server/shadelab; do
+    [[ -x "$candidate" ]] && { shadelab=$candidate; break; }
+  done
+fi
+[[ -x "$shadelab" ]] || { echo "run.sh: build shadelab first (scripts/build.sh release shadelab)" >&2; exit 1; }
+assignment=examples/assignment_variants.json
+tmp=$(mktemp -d /tmp/shadelab-grade-bench.XXXXXX)
+
+coproc SERVER { exec "$shadelab" serve --port 0 --no-access-log 2>"$tmp/server.err"; }
+server_pid=$SERVER_PID
+trap 'kill "$server_pid" 2>/dev/null || true; wait "$server_pid" 2>/dev/null || true; rm -rf "$tmp"' EXIT
+read -r listening <&"${SERVER[0]}"
+port=$(python3 -c 'import json, sys; print(json.loads(sys.argv[1])["port"])' "$listening")
+url="http://127.0.0.1:$port"
+echo "run.sh: $shadelab at $url; making $students students (not timed)"
+python3 bench/grade/make_class.py --url "$url" --shadelab "$shadelab" --assignment "$assignment" \
+  --students "$students" --out "$tmp/class"
+
+echo "run.sh: grading (load average before: $(cut -d' ' -f1-3 /proc/loadavg))"
+/usr/bin/time -f "run.sh: %e s wall, %U s user, %S s sys (the client), %M KiB max RSS" \
+  python3 examples/grade.py --url "$url" --assignment "$assignment" \
+  --submissions "$tmp/class" --out "$tmp/out" --jobs "$jobs" --quiet
+python3 - "$tmp/out/summary.csv" <<'PY'
+import collections, csv, sys
+rows = list(csv.DictReader(open(sys.argv[1], encoding="utf-8")))
+totals = collections.Counter(r["score"] for r in rows)
+print(f"run.sh: {len(rows)} students graded; totals: " +
+      ", ".join(f"{k}: {v}" for k, v in sorted(totals.items(), key=lambda kv: -kv[1])[:8]))
+PY

@@ -31,6 +31,121 @@ def retry_after_seconds(value, default, cap):
         return min(default, cap)
 
 
+class _Response:
+    def __init__(self, status, headers, body):
+        self.status = status
+        self.headers = headers
+        self.body = body
+
+    def getheader(self, name):
+        return self.headers.get(name.lower())
+
+    @property
+    def will_close(self):
+        return self.headers.get("connection", "").lower() == "close"
+
+
+class _PlainConnection:
+    """HTTP/1.1 over one kept-alive TCP socket, the request in one write. Enough for the
+    service's answers (Content-Length or chunked bodies); used for http:// URLs, because
+    http.client parses every header with the email package and sends a request in two
+    writes, which together cost more than the JSON work at thousands of requests a second."""
+
+    MAX_HEADER = 64 * 1024
+
+    def __init__(self, host, port, timeout):
+        self.sock = socket.create_connection((host, port or 80), timeout=timeout)
+        self.sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+        self.host = host if port in (None, 80) else f"{host}:{port}"
+        self.buffer = b""
+
+    def close(self):
+        self.sock.close()
+
+    def _fill(self):
+        chunk = self.sock.recv(262144)
+        if not chunk:
+            raise http.client.RemoteDisconnected("the service closed the connection")
+        self.buffer += chunk
+
+    def _take(self, n):
+        while len(self.buffer) < n:
+            self._fill()
+        out, self.buffer = self.buffer[:n], self.buffer[n:]
+        return out
+
+    def _line(self):
+        while True:
+            end = self.buffer.find(b"\r\n")
+            if end >= 0:
+                out, self.buffer = self.buffer[:end], self.buffer[end + 2:]
+                return out
+            if len(self.buffer) > self.MAX_HEADER:
+                raise http.client.BadStatusLine("header too long")
+            self._fill()
+
+    def request(self, method, path, body, headers):
+        lines = [f"{method} {path} HTTP/1.1", f"Host: {self.host}"]
+        lines += [f"{k}: {v}" for k, v in headers.items()]
+        if body is not None:
+            lines.append(f"Content-Length: {len(body)}")
+        self.sock.sendall("\r\n".join(lines).encode("latin-1") + b"\r\n\r\n" + (body or b""))
+        status_line = self._line()
+        parts = status_line.split(b" ", 2)
+        if len(parts) < 2 or not parts[0].startswith(b"HTTP/1.") or not parts[1].isdigit():
+            raise http.client.BadStatusLine(repr(status_line[:80]))
+        found = {}
+        while True:
+            line = self._line()
+            if not line:
+                break
+            name, _, value = line.partition(b":")
+            found[name.strip().lower().decode("latin-1")] = value.strip().decode("latin-1")
+        status = int(parts[1])
+        if parts[0] == b"HTTP/1.0" and found.get("connection", "").lower() != "keep-alive":
+            found["connection"] = "close"
+        if method == "HEAD" or status in (204, 304) or 100 <= status < 200:
+            data = b""
+        elif found.get("transfer-encoding", "").lower() == "chunked":
+            pieces = []
+            while True:
+                size = int(self._line().split(b";")[0], 16)
+                if size == 0:
+                    while self._line():
+                        pass
+                    break
+                pieces.append(self._take(size))
+                self._take(2)
+            data = b"".join(pieces)
+        elif "content-length" in found:
+            data = self._take(int(found["content-length"]))
+        else:  # the body runs to the end of the connection
+            found["connection"] = "close"
+            while True:
+                try:
+                    self._fill()
+                except http.client.RemoteDisconnected:
+                    break
+            data, self.buffer = self.buffer, b""
+        return _Response(status, found, data)
+
+
+class _HTTPSConnection:
+    """http.client for https:// URLs, behind the same small interface."""
+
+    def __init__(self, host, port, timeout):
+        self.conn = http.client.HTTPSConnection(host, port, timeout=timeout)
+
+    def close(self):
+        self.conn.close()
+
+    def request(self, method, path, body, headers):
+        self.conn.request(method, path, body=body, headers=headers)
+        response = self.conn.getresponse()
+        headers = {k.lower(): v for k, v in response.getheaders()}
+        return _Response(response.status, headers, response.read())
+
+
 class Client:
     """A small JSON client for the shadelab API, safe to share between threads."""
 
@@ -56,9 +171,10 @@ class Client:
             conn.close()
             conn = None
         if conn is None:
-            cls = (http.client.HTTPSConnection if self._scheme == "https"
-                   else http.client.HTTPConnection)
-            conn = cls(self._host, self._port, timeout=self.timeout)
+            if self._scheme == "https":
+                conn = _HTTPSConnection(self._host, self._port, self.timeout)
+            else:
+                conn = _PlainConnection(self._host, self._port, self.timeout)
             self._local.conn = conn
         return conn
 
@@ -82,10 +198,9 @@ class Client:
         while True:
             try:
                 conn = self._connection(fresh=resets > 0)
-                conn.request(method, self._base + path, body=data, headers=sent_headers)
-                response = conn.getresponse()
+                response = conn.request(method, self._base + path, data, sent_headers)
                 status = response.status
-                raw = response.read()
+                raw = response.body
                 retry_after = response.getheader("Retry-After")
                 if response.will_close:
                     self.close()

@@ -321,6 +321,71 @@ class RetryTest(unittest.TestCase):
         self.assertIn("connection refused", str(ctx.exception))
 
 
+class RawServer:
+    """A loopback TCP server answering each request with the next of `answers` (raw bytes),
+    closing the connection after an answer marked close=True."""
+
+    def __init__(self, answers):
+        self.answers = list(answers)
+        self.connections = 0
+        self.listener = socket.socket()
+        self.listener.bind(("127.0.0.1", 0))
+        self.listener.listen(4)
+        self.url = f"http://127.0.0.1:{self.listener.getsockname()[1]}"
+        threading.Thread(target=self._serve, daemon=True).start()
+
+    def _serve(self):
+        while self.answers:
+            conn, _ = self.listener.accept()
+            self.connections += 1
+            with conn:
+                while self.answers:
+                    data = b""
+                    while b"\r\n\r\n" not in data:
+                        chunk = conn.recv(65536)
+                        if not chunk:
+                            break
+                        data += chunk
+                    if not data:
+                        break
+                    head, _, body = data.partition(b"\r\n\r\n")
+                    length = [int(line.split(b":")[1]) for line in head.split(b"\r\n")
+                              if line.lower().startswith(b"content-length:")]
+                    while length and len(body) < length[0]:
+                        body += conn.recv(65536)
+                    answer, close = self.answers.pop(0)
+                    conn.sendall(answer)
+                    if close:
+                        break
+        self.listener.close()
+
+
+class PlainHttpTest(unittest.TestCase):
+    def test_chunked_bodies_keep_alive_and_close(self):
+        chunked = (b"HTTP/1.1 200 OK\r\nContent-Type: application/json\r\n"
+                   b"Transfer-Encoding: chunked\r\n\r\n4\r\n{\"a\"\r\n3\r\n: 1\r\n1\r\n}\r\n0\r\n\r\n")
+        sized = b"HTTP/1.1 200 OK\r\nContent-Length: 8\r\n\r\n{\"b\": 2}"
+        closing = b"HTTP/1.1 200 OK\r\nConnection: close\r\nContent-Length: 8\r\n\r\n{\"c\": 3}"
+        old = b"HTTP/1.0 200 OK\r\nContent-Length: 8\r\n\r\n{\"d\": 4}"
+        server = RawServer([(chunked, False), (sized, False), (closing, True), (old, True),
+                            (sized, True)])
+        client = Client(server.url, log=lambda m: None)
+        self.assertEqual(client.call("POST", "/v1/check", {"x": 1}), (200, {"a": 1}))
+        self.assertEqual(client.call("GET", "/x"), (200, {"b": 2}))
+        self.assertEqual(client.call("GET", "/x"), (200, {"c": 3}))
+        self.assertEqual(client.call("GET", "/x"), (200, {"d": 4}))
+        self.assertEqual(client.call("GET", "/x"), (200, {"b": 2}))
+        self.assertEqual(server.connections, 3)  # kept alive until told otherwise
+
+    def test_a_connection_the_server_dropped_is_opened_again(self):
+        sized = b"HTTP/1.1 200 OK\r\nContent-Length: 8\r\n\r\n{\"b\": 2}"
+        server = RawServer([(sized, True), (sized, True)])  # closes without saying so
+        client = Client(server.url, log=lambda m: None, sleep=lambda s: None)
+        self.assertEqual(client.call("GET", "/x"), (200, {"b": 2}))
+        self.assertEqual(client.call("GET", "/x"), (200, {"b": 2}))
+        self.assertEqual(server.connections, 2)
+
+
 class SeedTest(unittest.TestCase):
     def test_documented_derivation(self):
         # SHA-256("2026-hw3\nalice") = 5d4b2a72... : its first 8 bytes, big-endian.

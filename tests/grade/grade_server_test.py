@@ -173,6 +173,12 @@ class GradeClass(unittest.TestCase):
                  cls.assignment_path, "--submissions", cls.subs, "--out", out, "--lang", lang,
                  "--jobs", "4"], capture_output=True, text=True, timeout=300))
 
+        cls.sample_out = os.path.join(cls.tmp, "out_sample")
+        cls.sample_run = subprocess.run(
+            [sys.executable, cls.grade_py, "--url", cls.server.url, "--assignment",
+             cls.assignment_path, "--submissions", os.path.join(examples, "submissions"),
+             "--out", cls.sample_out], capture_output=True, text=True, timeout=300)
+
     @classmethod
     def tearDownClass(cls):
         cls.server.stop()
@@ -193,6 +199,12 @@ class GradeClass(unittest.TestCase):
                 rows = f.read().splitlines()
             self.assertEqual(len(rows), 1 + len(self.fixture.students))
             self.assertEqual(sorted(rows[1:]), rows[1:])  # sorted by student at the end
+
+    def test_the_sample_class_gets_the_grades_its_readme_gives(self):
+        self.assertEqual(self.sample_run.returncode, 0, self.sample_run.stderr)
+        totals = {s: load(os.path.join(self.sample_out, s, "results.json"))["score"]
+                  for s in ("perfect", "typical_mistakes", "careless")}
+        self.assertEqual(totals, {"perfect": 10, "typical_mistakes": 7, "careless": 4.5})
 
     def test_every_grade_is_the_instructors(self):
         for lang in ("en", "ru"):

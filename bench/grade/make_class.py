@@ -21,12 +21,13 @@ import subprocess
 import sys
 import tempfile
 import urllib.parse
-import urllib.request
 import zlib
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "..", "tests", "grade"))
+sys.path.insert(0, os.path.join(HERE, "..", "..", "examples"))
 import reference  # noqa: E402
+from grading.service import Client  # noqa: E402
 
 
 def read_png(data):
@@ -124,12 +125,15 @@ def main():
             with open(path + ".png", "rb") as f:
                 images[name] = read_png(f.read())
     os.makedirs(args.out, exist_ok=True)
+    client = Client(args.url)
     for i in range(args.students):
         student = f"s{i:05d}"
         seed = student_seed(variants["salt"], student)
-        url = f"{args.url}/v1/problems/rotation?" + urllib.parse.urlencode(dict(query, seed=seed))
-        with urllib.request.urlopen(url, timeout=30) as r:
-            problems = json.load(r)["problems"]
+        status, result = client.call(
+            "GET", "/v1/problems/rotation?" + urllib.parse.urlencode(dict(query, seed=seed)))
+        if status != 200:
+            raise SystemExit(f"make_class.py: GET /v1/problems/rotation answered {status}: {result}")
+        problems = result["problems"]
         answers = {f"{variants.get('id_prefix', 'v')}{k}": reference.answer(p["request"])
                    for k, p in enumerate(problems, 1)}
         if i % 10 == 1:

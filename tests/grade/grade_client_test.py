@@ -388,7 +388,7 @@ class PlainHttpTest(unittest.TestCase):
 
 class SeedTest(unittest.TestCase):
     def test_documented_derivation(self):
-        # SHA-256("2026-hw3\nalice") = 5d4b2a72... : its first 8 bytes, big-endian.
+        # The first 8 bytes, big-endian, of SHA-256("2026-hw3\nalice"), and a pinned value.
         digest = hashlib.sha256(b"2026-hw3\nalice").hexdigest()
         self.assertEqual(core.student_seed("2026-hw3", "alice"), int(digest[:16], 16))
         self.assertEqual(core.student_seed("2026-hw3", "alice"), PINNED_ALICE_SEED)
@@ -418,7 +418,41 @@ class SeedTest(unittest.TestCase):
             self.assertIn("angles=30%2C60%2C120", path)
 
 
-PINNED_ALICE_SEED = int(hashlib.sha256(b"2026-hw3\nalice").hexdigest()[:16], 16)
+class SheetsTest(unittest.TestCase):
+    def test_sheets_for_a_roster_before_anyone_submits(self):
+        problem = {"id": "r1.1", "kind": "point", "text_en": "Rotate 100% of it by 30°",
+                   "text_ru": "Повернуть на 30°", "request": {
+                       "point": [1, 2, 3], "rotation": {"axis": "x", "angle_deg": 30,
+                                                         "through": [5, 5, 5]}}}
+        routes = {"/v1/problems/rotation": [(200, {}, {"problems": [problem]})]}
+        with Stub(routes) as stub, tempfile.TemporaryDirectory() as tmp:
+            path = os.path.join(tmp, "a.json")
+            with open(path, "w") as f:
+                json.dump(VARIANTS, f)
+            out = io.StringIO()
+            with contextlib.redirect_stdout(out):
+                code = grade.main(["--url", stub.url, "--assignment", path, "--sheets",
+                                   "--students", "alice,bob", "--out", tmp])
+            self.assertEqual(code, 0)
+            seeds = sorted(p.split("seed=")[1].split("&")[0] for _, p, _ in stub.seen)
+            self.assertEqual(seeds, sorted(str(core.student_seed("2026-hw3", s))
+                                           for s in ("alice", "bob")))
+            with open(os.path.join(tmp, "alice", "sheet_en.tex"), encoding="utf-8") as f:
+                en = f.read()
+            self.assertIn(r"\item[v1] (2 pt) Rotate 100\% of it by 30\ensuremath{^\circ}", en)
+            self.assertIn(r"\[ p = \begin{pmatrix}1 \\ 2 \\ 3\end{pmatrix},\quad \text{axis} X,"
+                          r"\quad c = \begin{pmatrix}5 \\ 5 \\ 5\end{pmatrix},\quad "
+                          r"\theta = 30^\circ \]", en)
+            with open(os.path.join(tmp, "bob", "sheet_ru.tex"), encoding="utf-8") as f:
+                ru = f.read()
+            self.assertIn(r"\usepackage[russian]{babel}", ru)
+            self.assertIn("Повернуть на 30", ru)
+            sheet = load(os.path.join(tmp, "bob", "sheet.json"))
+            self.assertEqual(sheet["seed"], str(core.student_seed("2026-hw3", "bob")))
+            self.assertEqual(list(sheet["answers_template"]), ["v1"])
+
+
+PINNED_ALICE_SEED = 10459581349676710729  # pinned: a change of the derivation changes every variant
 
 
 def check_stub(body):

@@ -109,10 +109,17 @@ def main():
     args = parser.parse_args()
     with open(args.assignment, encoding="utf-8") as f:
         assignment = json.load(f)
-    variants = assignment["variants"]
-    filters = variants["filters"]
-    query = {"kinds": ",".join(f"{k}:{n}" for k, n in filters["counts"].items()),
-             "angles": ",".join(str(a) for a in filters["angles_deg"])}
+    # A variant per student (variants), or the same seeded set for all (problem_set).
+    variants = assignment.get("variants") or {"salt": None, "id_prefix": None,
+                                              **assignment["problem_set"]}
+    filters = variants.get("filters") or {}
+    query = {}
+    if "counts" in filters:
+        query["kinds"] = ",".join(f"{k}:{n}" for k, n in filters["counts"].items())
+    if "angles_deg" in filters:
+        query["angles"] = ",".join(str(a) for a in filters["angles_deg"])
+    if "count" in variants:
+        query["count"] = variants["count"]
     sphere, fill = assignment["scenes"]
     images = {}
     with tempfile.TemporaryDirectory() as tmp:
@@ -128,22 +135,24 @@ def main():
     client = Client(args.url)
     for i in range(args.students):
         student = f"s{i:05d}"
-        seed = student_seed(variants["salt"], student)
+        seed = student_seed(variants["salt"], student) if variants["salt"] else variants["seed"]
         status, result = client.call(
             "GET", "/v1/problems/rotation?" + urllib.parse.urlencode(dict(query, seed=seed)))
         if status != 200:
             raise SystemExit(f"make_class.py: GET /v1/problems/rotation answered {status}: {result}")
         problems = result["problems"]
-        answers = {f"{variants.get('id_prefix', 'v')}{k}": reference.answer(p["request"])
-                   for k, p in enumerate(problems, 1)}
+        ids = [f"{variants.get('id_prefix') or 'v'}{k}" if variants["salt"] else p["id"]
+               for k, p in enumerate(problems, 1)]
+        answers = {i: reference.answer(p["request"]) for i, p in zip(ids, problems)}
+        v1, v2 = ids[0], ids[1]
         if i % 10 == 1:
-            answers["v2"] = reference.answer(problems[1]["request"], ["transposed"])
+            answers[v2] = reference.answer(problems[1]["request"], ["transposed"])
         if i % 10 == 2:
-            answers["v1"] = reference.answer(problems[0]["request"], ["angle_sign"])
+            answers[v1] = reference.answer(problems[0]["request"], ["angle_sign"])
         if i % 20 == 3:
-            del answers["v1"]["point"]
-        if i % 20 == 4:
-            answers["v1"] = notation(problems[0]["request"])
+            del answers[v1]["point"]
+        if i % 20 == 4 and problems[0]["request"]["rotation"]["axis"] == "x":
+            answers[v1] = notation(problems[0]["request"])
         folder = os.path.join(args.out, student)
         os.makedirs(folder, exist_ok=True)
         with open(os.path.join(folder, "answers.json"), "w") as f:

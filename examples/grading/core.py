@@ -282,7 +282,9 @@ def grade_problem(client, assignment, item, answers, answers_error, lang):
         return test_result("problem", item["id"], name, points, 0.0, notes, [code], lost,
                            lang=lang)
     body = {"problem": item["request"], "answer": sent,
-            "tolerance": float(assignment.get("tolerance", 1e-3)), "lang": lang}
+            "tolerance": float(assignment.get("tolerance", 1e-3))}
+    if lang != "en":  # the service's default
+        body["lang"] = lang
     if item.get("credit"):
         body["credit"] = item["credit"]
     unreadable = []

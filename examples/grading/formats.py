@@ -5,6 +5,7 @@ import base64
 import html
 import json
 import os
+import threading
 
 
 def _md_block(output):
@@ -96,10 +97,11 @@ def prairielearn_results(graded, gradable=True, message=None):
             "tests": tests}
 
 
-def write_json(path, document):
-    """Writes atomically (a reader never sees half a file)."""
-    tmp = f"{path}.tmp{os.getpid()}"
+def write_json(path, document, indent=None):
+    """Writes atomically (a reader never sees half a file). Compact by default: json's C
+    encoder serves only unindented output, and a class writes thousands of these."""
+    tmp = f"{path}.tmp{os.getpid()}.{threading.get_ident()}"
     with open(tmp, "w", encoding="utf-8") as f:
-        json.dump(document, f, indent=2, ensure_ascii=False)
+        f.write(json.dumps(document, indent=indent, ensure_ascii=False))
         f.write("\n")
     os.replace(tmp, path)

@@ -105,7 +105,7 @@ def main(argv=None):
     if seed is not None:
         extra["seed"] = str(seed)
     results = formats.gradescope_results(graded, time.monotonic() - started, extra or None)
-    formats.write_json(os.path.join(results_dir, "results.json"), results)
+    formats.write_json(os.path.join(results_dir, "results.json"), results, indent=2)
     print(f"run_autograder: {graded['output']}", flush=True)
     return 0
 

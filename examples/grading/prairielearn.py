@@ -88,7 +88,7 @@ def main(argv=None):
                    "tests": []}
         status = 3
     os.makedirs(os.path.join(args.root, "results"), exist_ok=True)
-    formats.write_json(os.path.join(args.root, "results", "results.json"), results)
+    formats.write_json(os.path.join(args.root, "results", "results.json"), results, indent=2)
     print(results.get("message", ""))
     return status
 

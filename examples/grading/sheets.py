@@ -92,4 +92,4 @@ def write_sheets(out_dir, student, problems, assignment, seed):
                                        **({"point": ["", "", ""]} if "point" in p["request"]
                                           else {})}
                              for p in problems},
-    })
+    }, indent=2)

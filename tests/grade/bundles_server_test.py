@@ -33,7 +33,7 @@ import jsonschema
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import reference  # noqa: E402
-from server_helper import Server  # noqa: E402
+from server_helper import Server, missing_service_features  # noqa: E402
 
 ARGS = None
 
@@ -63,6 +63,10 @@ class Bundles(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         cls.server = Server(ARGS.shadelab)
+        missing = missing_service_features(cls.server.url)
+        if missing:  # this build's service predates the grading API: say so, run nothing
+            cls.server.stop()
+            raise unittest.SkipTest("the service does not offer " + ", ".join(missing))
         cls.tmp = tempfile.mkdtemp(prefix="shadelab-bundles-")
         cls.examples = os.path.join(ARGS.source, "examples")
         cls.gradescope_schema = load(os.path.join(HERE, "schemas",
@@ -129,6 +133,8 @@ class Bundles(unittest.TestCase):
     def test_gradescope_unreachable_service_writes_no_results(self):
         root = self.gradescope_root("gs_down", os.path.join(self.examples, "assignment.json"),
                                     "http://127.0.0.1:9", "bob@example.org")
+        shutil.copy(os.path.join(self.examples, "submissions", "perfect", "answers.json"),
+                    os.path.join(root, "submission"))
         run = self.run_autograder(root)
         self.assertEqual(run.returncode, 2)
         self.assertIn("cannot reach the shadelab service", run.stdout)
@@ -239,6 +245,10 @@ class Bundles(unittest.TestCase):
         os.makedirs(os.path.join(root, "student"))
         with open(os.path.join(root, "data", "data.json"), "w") as f:
             json.dump(data, f)
+        answers = {p["id"]: reference.answer(p["request"])
+                   for p in data["params"]["shadelab"]["problems"]}
+        with open(os.path.join(root, "student", "answers.json"), "w") as f:
+            json.dump(answers, f)
         run = subprocess.run([os.path.join(grader, "run.sh")],
                              env=dict(os.environ, GRADE_ROOT=root), capture_output=True,
                              text=True, timeout=60)

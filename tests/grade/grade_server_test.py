@@ -27,7 +27,7 @@ import unittest
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import reference  # noqa: E402
-from server_helper import Server, tiny_png  # noqa: E402
+from server_helper import Server, missing_service_features, tiny_png  # noqa: E402
 
 ARGS = None
 
@@ -63,7 +63,7 @@ class ClassFixture:
         def with_(**changes):
             answers = json.loads(json.dumps(good))
             for pid, value in changes.items():
-                pid = pid.replace("_", ".")
+                pid = pid[1:].replace("_", ".")  # p1_2 -> 1.2
                 if value is None:
                     del answers[pid]
                 else:
@@ -89,7 +89,7 @@ class ClassFixture:
         share = per_entry_share(p["1.3"], ["axis_not_normalized"])
         add("axis_not_normalized",
             with_(p1_3=reference.answer(p["1.3"], ["axis_not_normalized"])),
-            {"1.3": round(2 * share, 2)})
+            {"1.3": round(2 * share, 4)})
         # Two at once never score more than one of them alone.
         add("transposed_and_angle_sign",
             with_(p1_2=reference.answer(p["1.2"], ["transposed", "angle_sign"])), {"1.2": 0})
@@ -156,6 +156,10 @@ class GradeClass(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         cls.server = Server(ARGS.shadelab)
+        missing = missing_service_features(cls.server.url)
+        if missing:  # this build's service predates the grading API: say so, run nothing
+            cls.server.stop()
+            raise unittest.SkipTest("the service does not offer " + ", ".join(missing))
         cls.tmp = tempfile.mkdtemp(prefix="shadelab-class-")
         examples = os.path.join(ARGS.source, "examples")
         cls.grade_py = os.path.join(examples, "grade.py")
@@ -187,7 +191,7 @@ class GradeClass(unittest.TestCase):
     def results(self, student, lang="en"):
         return load(os.path.join(self.runs[lang][0], student, "results.json"))
 
-    def tests_of(self, student, lang="en"):
+    def graded_tests(self, student, lang="en"):
         ids = ["1.1", "1.2", "1.3", "phong_sphere", "seed_fill"]
         return dict(zip(ids, self.results(student, lang)["tests"]))
 
@@ -209,7 +213,7 @@ class GradeClass(unittest.TestCase):
     def test_every_grade_is_the_instructors(self):
         for lang in ("en", "ru"):
             for student, expected in self.fixture.expected.items():
-                tests = self.tests_of(student, lang)
+                tests = self.graded_tests(student, lang)
                 got = {k: t["score"] for k, t in tests.items()}
                 self.assertEqual(got, {k: float(v) for k, v in expected.items()},
                                  f"{student} ({lang}): " +
@@ -234,62 +238,62 @@ class GradeClass(unittest.TestCase):
                  "axis_not_normalized": ("1.3", "axis_not_normalized", ["3", "4"])}
         for student, (pid, code, numbers) in cases.items():
             for lang in ("en", "ru"):
-                test = self.tests_of(student, lang)[pid]
+                test = self.graded_tests(student, lang)[pid]
                 self.assertIn(code, test["tags"], test)
                 for number in numbers:
                     self.assertIn(number, test["output"])
         # The other problems of the same student are untouched.
-        self.assertEqual(self.tests_of("radians")["1.2"]["tags"], [])
+        self.assertEqual(self.graded_tests("radians")["1.2"]["tags"], [])
 
     def test_pairs_are_both_named(self):
-        test = self.tests_of("transposed_and_angle_sign")["1.2"]
+        test = self.graded_tests("transposed_and_angle_sign")["1.2"]
         self.assertIn("transposed", test["tags"])
         self.assertIn("angle_sign", test["tags"])
 
     def test_missing_parts_and_shapes(self):
-        self.assertIn("point_missing", self.tests_of("no_point")["1.1"]["tags"])
-        self.assertIn("matrix_missing", self.tests_of("no_matrix")["1.2"]["tags"])
-        self.assertIn("matrix_shape", self.tests_of("three_by_three")["1.1"]["tags"])
+        self.assertIn("point_missing", self.graded_tests("no_point")["1.1"]["tags"])
+        self.assertIn("matrix_missing", self.graded_tests("no_matrix")["1.2"]["tags"])
+        self.assertIn("matrix_shape", self.graded_tests("three_by_three")["1.1"]["tags"])
         self.assertEqual(
-            self.tests_of("no_answer")["1.3"]["output"],
+            self.graded_tests("no_answer")["1.3"]["output"],
             'answers.json has no answer to problem 1.3 (expected {"1.3": {"matrix": [...], '
             '"point": [...]}}).')
         self.assertEqual(
-            self.tests_of("no_answer", "ru")["1.3"]["output"],
+            self.graded_tests("no_answer", "ru")["1.3"]["output"],
             'В answers.json нет ответа на задачу 1.3 (ожидается {"1.3": {"matrix": [...], '
             '"point": [...]}}).')
 
     def test_unreadable_work_is_shown_as_read(self):
-        out = self.tests_of("typo")["1.1"]["output"]
+        out = self.graded_tests("typo")["1.1"]["output"]
         self.assertIn("The matrix of problem 1.1 could not be read, so it was graded as missing:",
                       out)
         self.assertIn('row 2, column 3 of the matrix (you wrote "-sqr(3)/2")', out)
-        out_ru = self.tests_of("typo", "ru")["1.1"]["output"]
+        out_ru = self.graded_tests("typo", "ru")["1.1"]["output"]
         self.assertIn("Матрица в задаче 1.1 не прочитана, поэтому засчитана как отсутствующая:",
                       out_ru)
-        broken = self.tests_of("broken_json")
+        broken = self.graded_tests("broken_json")
         self.assertIn("answers.json is not valid JSON (", broken["1.1"]["output"])
         self.assertEqual(broken["phong_sphere"]["score"], 2)  # the images are still graded
-        self.assertIn("it holds a list", self.tests_of("not_an_object")["1.1"]["output"])
+        self.assertIn("it holds a list", self.graded_tests("not_an_object")["1.1"]["output"])
 
     def test_images(self):
-        gouraud = self.tests_of("gouraud")["phong_sphere"]
+        gouraud = self.graded_tests("gouraud")["phong_sphere"]
         self.assertIn("gouraud_for_phong", gouraud["tags"])
         self.assertIn("Your image matches Gouraud shading, but Phong shading was asked.",
                       gouraud["output"])
         self.assertIn('src="data:image/png;base64,', gouraud["output"])  # the diff, inline
         self.assertTrue(os.path.exists(os.path.join(self.runs["en"][0], "gouraud",
                                                     "phong_sphere_diff.png")))
-        gouraud_ru = self.tests_of("gouraud", "ru")["phong_sphere"]
+        gouraud_ru = self.graded_tests("gouraud", "ru")["phong_sphere"]
         self.assertIn("Ваше изображение совпадает с закраской Гуро", gouraud_ru["output"])
         self.assertIn("- -1 б.: Ваше изображение совпадает с закраской Гуро",
                       gouraud_ru["output"].replace("<li>", "- ").replace("</li>", ""))
-        self.assertIn("flat_for_phong", self.tests_of("flat")["phong_sphere"]["tags"])
-        bad = self.tests_of("bad_images")
+        self.assertIn("flat_for_phong", self.graded_tests("flat")["phong_sphere"]["tags"])
+        bad = self.graded_tests("bad_images")
         self.assertIn("64x64", bad["phong_sphere"]["output"])
         self.assertIn("not a PNG", bad["seed_fill"]["output"])
-        self.assertEqual(self.tests_of("no_images")["seed_fill"]["output"],
-                         "No image seed_fill.png was submitted.")
+        self.assertEqual(self.graded_tests("no_images")["seed_fill"]["output"],
+                         "No image seed\\_fill.png was submitted.")  # Markdown
 
     def test_russian_feedback_is_russian(self):
         for student in ("angle_sign", "transposed", "no_point"):

@@ -68,3 +68,19 @@ class Server:
             except subprocess.TimeoutExpired:
                 self.process.kill()
                 self.process.wait(timeout=5)
+
+
+def missing_service_features(url):
+    """What the grading client needs from the API that this service's OpenAPI document does not
+    describe yet (lang and credit on POST /v1/check, kinds and angles on GET
+    /v1/problems/rotation), as a list of names; empty when all are there."""
+    import urllib.request
+    with urllib.request.urlopen(url + "/openapi.json", timeout=30) as response:
+        document = json.load(response)
+    check = document["components"]["schemas"]["CheckRequest"]["properties"]
+    rotation = [p["name"] for p in document["paths"]["/v1/problems/rotation"]["get"]
+                .get("parameters", [])]
+    wanted = {"POST /v1/check lang": "lang" in check, "POST /v1/check credit": "credit" in check,
+              "GET /v1/problems/rotation kinds": "kinds" in rotation,
+              "GET /v1/problems/rotation angles": "angles" in rotation}
+    return [name for name, present in wanted.items() if not present]

@@ -2,11 +2,13 @@
 # Grading benchmark: a class with a variant per student, the sample mistakes mixed in, graded by
 # examples/grade.py against a `shadelab serve` on this machine. Only the grading run is timed
 # (/usr/bin/time); making the class is not.
-#   bench/grade/run.sh [STUDENTS (10000)] [JOBS (16)]      SHADELAB=path/to/shadelab to choose the binary
+#   bench/grade/run.sh [STUDENTS (10000)] [JOBS (8)] [PROCESSES (2)]
+#   SHADELAB=path/to/shadelab chooses the binary, ASSIGNMENT=file the assignment.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 students=${1:-10000}
-jobs=${2:-16}
+jobs=${2:-8}
+processes=${3:-2}
 shadelab=${SHADELAB:-}
 if [[ -z "$shadelab" ]]; then
   for candidate in build/release/server/shadelab build/ci/server/shadelab; do
@@ -14,7 +16,7 @@ if [[ -z "$shadelab" ]]; then
   done
 fi
 [[ -x "$shadelab" ]] || { echo "run.sh: build shadelab first (scripts/build.sh release shadelab)" >&2; exit 1; }
-assignment=examples/assignment_variants.json
+assignment=${ASSIGNMENT:-examples/assignment_variants.json}
 tmp=$(mktemp -d /tmp/shadelab-grade-bench.XXXXXX)
 
 coproc SERVER { exec "$shadelab" serve --port 0 --no-access-log 2>"$tmp/server.err"; }
@@ -30,7 +32,7 @@ python3 bench/grade/make_class.py --url "$url" --shadelab "$shadelab" --assignme
 echo "run.sh: grading (load average before: $(cut -d' ' -f1-3 /proc/loadavg))"
 /usr/bin/time -f "run.sh: %e s wall, %U s user, %S s sys (the client), %M KiB max RSS" \
   python3 examples/grade.py --url "$url" --assignment "$assignment" \
-  --submissions "$tmp/class" --out "$tmp/out" --jobs "$jobs" --quiet
+  --submissions "$tmp/class" --out "$tmp/out" --jobs "$jobs" --processes "$processes" --quiet
 python3 - "$tmp/out/summary.csv" <<'PY'
 import collections, csv, sys
 rows = list(csv.DictReader(open(sys.argv[1], encoding="utf-8")))

@@ -6,6 +6,7 @@ import base64
 import copy
 import hashlib
 import json
+import math
 import os
 import urllib.parse
 
@@ -18,6 +19,7 @@ SCHEMA_PATH = os.path.join(HERE, "assignment.schema.json")
 COMPARE_OPTIONS = ("threshold", "fail_percent", "hard_fail", "aliasing_tolerance")
 ANSWERS_FILE = "answers.json"
 MAX_ANSWERS_BYTES = 1 << 20
+MAX_SIDE = 8  # the longest row and matrix the service reads (it names other shapes)
 
 
 class AssignmentError(Exception):
@@ -257,19 +259,39 @@ def _answer_for(item, answers, answers_error, lang):
     for part in ("matrix", "point"):
         if part not in answer:
             continue
-        value = answer[part]
-        if part == "matrix" and isinstance(value, list) and not all(
-                isinstance(row, list) for row in value):
-            value = None  # rows that are not lists: the service would refuse the whole check
         if part == "point" and "point" not in item["request"]:
             continue  # the problem asks for no point; nothing to grade
-        if not isinstance(value, list):
-            notes.append(text(lang, "part_not_list", part=text(lang, part), id=item["id"],
-                              kind=kind_of(answer[part], lang)))
+        problem = _shape_problem(part, answer[part], lang)
+        if problem:
+            notes.append(text(lang, "part_unreadable", part=text(lang, part), id=item["id"],
+                              reason=problem))
             broken = True
             continue
-        sent[part] = value
+        sent[part] = answer[part]
     return sent, notes, broken
+
+
+def _is_entry(value):
+    return isinstance(value, str) or (isinstance(value, (int, float)) and
+                                      not isinstance(value, bool) and math.isfinite(value))
+
+
+def _shape_problem(part, value, lang):
+    """Why a part cannot even be sent (not a list of entries), or None. Other shapes (3x3 where
+    4x4 is asked) are sent: the service names them."""
+    if not isinstance(value, list):
+        return text(lang, "not_a_list", kind=kind_of(value, lang))
+    rows = value if part == "matrix" else [value]
+    if len(rows) > MAX_SIDE or any(not isinstance(r, list) or len(r) > MAX_SIDE for r in rows):
+        return text(lang, "rows_not_lists" if part == "matrix" else "not_a_list",
+                    kind=kind_of(value, lang), side=MAX_SIDE)
+    for i, row in enumerate(rows):
+        for j, entry in enumerate(row):
+            if not _is_entry(entry):
+                where = (f"/answer/matrix/{i}/{j}" if part == "matrix" else f"/answer/point/{j}")
+                return text(lang, "entry_kind", where=describe_pointer(where, lang),
+                            kind=kind_of(entry, lang))
+    return None
 
 
 def grade_problem(client, assignment, item, answers, answers_error, lang):
@@ -441,6 +463,10 @@ def grade_scene(client, scene, student_dir, lang):
 # ---- A student ------------------------------------------------------------------------------
 
 
+def _not_json_constant(name):
+    raise ValueError(f"{name} is not a number JSON allows")
+
+
 def load_answers(student_dir, lang):
     """(answers, None) or ({}, the reason no answer can be read)."""
     path = os.path.join(student_dir, ANSWERS_FILE)
@@ -454,7 +480,7 @@ def load_answers(student_dir, lang):
     try:
         if len(raw) > MAX_ANSWERS_BYTES:
             raise ValueError(f"larger than {MAX_ANSWERS_BYTES} bytes")
-        answers = json.loads(raw.decode("utf-8"))
+        answers = json.loads(raw.decode("utf-8"), parse_constant=_not_json_constant)
     except UnicodeDecodeError:
         return {}, text(lang, "answers_not_json", error="not UTF-8")
     except json.JSONDecodeError as error:

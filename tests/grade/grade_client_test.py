@@ -497,14 +497,22 @@ class AnswersTest(unittest.TestCase):
     def test_wrong_types_are_told_and_not_sent(self):
         t, seen = self.grade({"1.1": {"matrix": "identity", "point": [0, 1, 0], "pt": 1}})
         self.assertEqual(seen[0][2]["answer"], {"point": [0, 1, 0]})
-        self.assertIn("The matrix of problem 1.1 must be a list; it is a string.", t["output"])
+        self.assertIn("The matrix of problem 1.1 could not be read (it must be a list of "
+                      "numbers or expressions, and it is a string), so it was graded as missing.",
+                      t["output"])
         self.assertIn('keys that are not graded: "pt"', t["output"])
         t, seen = self.grade({"1.1": [1, 2]})
         self.assertEqual(seen, [])
         self.assertEqual(t["score"], 0)
         self.assertIn("must be an object", t["output"])
         t, _ = self.grade({"1.1": {"matrix": [1, 2, 3]}}, lang="ru")
-        self.assertIn("Матрица в задаче 1.1 должна быть списком", t["output"])
+        self.assertIn("Матрица в задаче 1.1 не прочитана (нужен список не более чем из 8 строк",
+                      t["output"])
+        t, seen = self.grade({"1.1": {"matrix": [[1, {"x": 1}]], "point": [0, True, 0]}})
+        self.assertEqual(seen[0][2]["answer"], {})  # both parts graded as missing
+        self.assertIn("(row 1, column 2 of the matrix is an object, not a number or an "
+                      "expression)", t["output"])
+        self.assertIn("(coordinate y of the point is true/false, not a number", t["output"])
 
     def test_missing_and_malformed_files(self):
         with tempfile.TemporaryDirectory() as tmp:
@@ -514,6 +522,9 @@ class AnswersTest(unittest.TestCase):
             answers, error = core.load_answers(tmp, "en")
             self.assertIn("answers.json is not valid JSON (Expecting ',' delimiter, line 1",
                           error)
+            with open(os.path.join(tmp, "answers.json"), "w") as f:
+                f.write('{"1.1": {"point": [NaN, 0, 0]}}')
+            self.assertIn("NaN is not a number JSON allows", core.load_answers(tmp, "en")[1])
             with open(os.path.join(tmp, "answers.json"), "w") as f:
                 f.write("[1, 2]")
             self.assertIn("it holds a list", core.load_answers(tmp, "en")[1])

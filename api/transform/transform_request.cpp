@@ -2,6 +2,8 @@
 // (Task::run) for rotation and transform problems.
 #include <array>
 #include <cmath>
+#include <map>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -104,6 +106,12 @@ Prepared prepare_transform(const nlohmann::json& body, const Limits&) {
 
 namespace {
 
+/// The keys `credit.deductions` accepts: every diagnosis code.
+constexpr std::string_view kDeductionCodes[] = {
+    "transposed",         "angle_sign",     "radians_for_degrees",   "translation_order",
+    "axis_not_normalized", "inverse",       "translation_misplaced", "through_point_ignored",
+    "matrix_missing",     "point_missing",  "matrix_shape",          "point_shape"};
+
 /// One entry of a student's answer: a finite number or a string in the exact syntax.
 std::optional<double> read_entry(const json& v, const std::string& pointer, Errors& errors) {
     if (v.is_string()) {
@@ -139,6 +147,47 @@ std::string pointer_of_entry(int index) {
     if (index < 16)
         return "/answer/matrix/" + std::to_string(index / 4) + "/" + std::to_string(index % 4);
     return "/answer/point/" + std::to_string(index - 16);
+}
+
+/// The `credit` object: a policy and, for per_mistake, deductions per code.
+struct CreditOptions {
+    std::string policy = "per_entry";
+    std::map<std::string, double> deductions;
+};
+
+std::optional<CreditOptions> read_credit(const json& v, const std::string& pointer,
+                                         Errors& errors) {
+    ObjectReader r(v, pointer, errors);
+    if (!r.valid()) return std::nullopt;
+    CreditOptions out;
+    const auto policy =
+        r.one_of("policy", {"per_entry", "all_or_nothing", "per_mistake"}, "per_entry");
+    bool ok = policy.has_value();
+    if (policy) out.policy = *policy;
+    if (const json* d = r.find("deductions")) {
+        const std::string dp = pointer + "/deductions";
+        if (policy && *policy != "per_mistake") {
+            errors.add(dp, "only with policy per_mistake");
+            ok = false;
+        }
+        ObjectReader dr(*d, dp, errors);
+        if (!dr.valid()) ok = false;
+        for (std::string_view code : kDeductionCodes) {
+            if (!dr.has(code)) continue;
+            const auto x = dr.number(code, 0.0, 1.0);
+            if (x)
+                out.deductions[std::string(code)] = *x;
+            else
+                ok = false;
+        }
+        dr.finish();
+        if (d->is_object())
+            for (auto it = d->begin(); it != d->end(); ++it)
+                if (!out.deductions.contains(it.key())) ok = false;
+    }
+    r.finish();
+    if (!ok) return std::nullopt;
+    return out;
 }
 
 class CheckTask final : public Task {
@@ -205,6 +254,9 @@ Prepared prepare_check(const nlohmann::json& body, const Limits&) {
             problem = read_transform_problem(*p, "/problem", errors);
     }
     const auto tolerance = r.number("tolerance", 0.0, 1e9, 1e-3);
+    const auto lang = r.one_of("lang", {"en", "ru"}, "en");
+    std::optional<CreditOptions> credit = CreditOptions{};
+    if (const json* c = r.find("credit")) credit = read_credit(*c, "/credit", errors);
 
     core::StudentAnswer answer;
     if (const json* a = r.require("answer")) {
@@ -254,7 +306,8 @@ Prepared prepare_check(const nlohmann::json& body, const Limits&) {
         ar.finish();
     }
     r.finish();
-    if (!errors.empty() || !problem || !tolerance) return std::unexpected(errors.problem());
+    if (!errors.empty() || !problem || !tolerance || !lang || !credit)
+        return std::unexpected(errors.problem());
     return std::make_unique<CheckTask>(std::move(*problem), answer, *tolerance);
 }
 

@@ -71,16 +71,38 @@ class Server:
 
 
 def missing_service_features(url):
-    """What the grading client needs from the API that this service's OpenAPI document does not
-    describe yet (lang and credit on POST /v1/check, kinds and angles on GET
-    /v1/problems/rotation), as a list of names; empty when all are there."""
+    """What the grading client needs from the service that this build does not do yet, probed
+    by behaviour: lang and credit on POST /v1/check (missing parts graded, not refused), kinds
+    and angles on GET /v1/problems/rotation. A list of names, empty when all are there."""
+    import urllib.error
     import urllib.request
-    with urllib.request.urlopen(url + "/openapi.json", timeout=30) as response:
-        document = json.load(response)
-    check = document["components"]["schemas"]["CheckRequest"]["properties"]
-    rotation = [p["name"] for p in document["paths"]["/v1/problems/rotation"]["get"]
-                .get("parameters", [])]
-    wanted = {"POST /v1/check lang": "lang" in check, "POST /v1/check credit": "credit" in check,
-              "GET /v1/problems/rotation kinds": "kinds" in rotation,
-              "GET /v1/problems/rotation angles": "angles" in rotation}
-    return [name for name, present in wanted.items() if not present]
+
+    def call(path, body=None):
+        data = json.dumps(body).encode() if body is not None else None
+        request = urllib.request.Request(url + path, data=data, method="POST" if data else "GET",
+                                         headers={"Content-Type": "application/json"})
+        try:
+            with urllib.request.urlopen(request, timeout=30) as response:
+                return response.status, json.load(response)
+        except urllib.error.HTTPError as error:
+            return error.code, None
+
+    missing = []
+    status, answer = call("/v1/check", {
+        "problem": {"point": [1, 0, 0], "rotation": {"axis": "z", "angle_deg": 90}},
+        "answer": {"matrix": [[0, -1, 0, 0], [1, 0, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]},
+        "lang": "ru", "credit": {"policy": "per_mistake"}})
+    if status != 200 or not isinstance(answer, dict):
+        missing.append("POST /v1/check with lang, credit and a part left out")
+    else:
+        if answer.get("lang") != "ru":
+            missing.append("POST /v1/check lang")
+        if not (answer.get("credit") or {}).get("lost"):
+            missing.append("POST /v1/check credit.lost")
+        if "point_missing" not in [d.get("code") for d in answer.get("diagnosis") or []]:
+            missing.append("POST /v1/check point_missing")
+    status, answer = call("/v1/problems/rotation?seed=1&kinds=x:1,point:1&angles=30")
+    if status != 200 or [p.get("kind") for p in (answer or {}).get("problems", [])] != \
+            ["x", "point"]:
+        missing.append("GET /v1/problems/rotation kinds and angles")
+    return missing

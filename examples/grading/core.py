@@ -94,7 +94,7 @@ def filters_query(filters):
     query = {}
     filters = filters or {}
     if "counts" in filters:
-        query["kinds"] = ",".join(f"{k}:{n}" for k, n in filters["counts"].items() if n > 0)
+        query["kinds"] = ",".join(f"{k}:{n}" for k, n in filters["counts"].items())
     elif "kinds" in filters:
         query["kinds"] = ",".join(filters["kinds"])
     if "angles_deg" in filters:

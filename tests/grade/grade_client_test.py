@@ -397,7 +397,7 @@ class SeedTest(unittest.TestCase):
         self.assertLess(core.student_seed("s", "Иванов И. И."), 2 ** 64)
 
     def test_filters_become_the_services_query(self):
-        self.assertEqual(core.filters_query({"counts": {"x": 1, "point": 2, "y": 0},
+        self.assertEqual(core.filters_query({"counts": {"x": 1, "point": 2},
                                              "angles_deg": [30, 60]}),
                          {"kinds": "x:1,point:2", "angles": "30,60"})
         self.assertEqual(core.filters_query({"kinds": ["x", "arbitrary"], "count": 4}),

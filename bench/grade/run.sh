@@ -29,10 +29,15 @@ echo "run.sh: $shadelab at $url; making $students students (not timed)"
 python3 bench/grade/make_class.py --url "$url" --shadelab "$shadelab" --assignment "$assignment" \
   --students "$students" --out "$tmp/class"
 
-echo "run.sh: grading (load average before: $(cut -d' ' -f1-3 /proc/loadavg))"
+# CPU seconds of the server (utime + stime in clock ticks, /proc/PID/stat fields 14 and 15).
+server_cpu() { awk -v hz="$(getconf CLK_TCK)" '{printf "%.2f", ($14 + $15) / hz}' "/proc/$server_pid/stat"; }
+echo "run.sh: grading with --jobs $jobs --processes $processes (load average before: $(cut -d' ' -f1-3 /proc/loadavg))"
+before=$(server_cpu)
 /usr/bin/time -f "run.sh: %e s wall, %U s user, %S s sys (the client), %M KiB max RSS" \
   python3 examples/grade.py --url "$url" --assignment "$assignment" \
   --submissions "$tmp/class" --out "$tmp/out" --jobs "$jobs" --processes "$processes" --quiet
+after=$(server_cpu)
+echo "run.sh: the server used $(python3 -c "print(f'{$after - $before:.2f}')") s of CPU; load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
 python3 - "$tmp/out/summary.csv" <<'PY'
 import collections, csv, sys
 rows = list(csv.DictReader(open(sys.argv[1], encoding="utf-8")))

@@ -1,0 +1,155 @@
+#include "core/render/span_shading.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/shading/lanes.h"
+
+#include "core/render/avx2_paths.h"
+#include "core/render/span_loops.h"
+#include "core/shading/illumination.h"
+
+namespace shadelab::core::pipeline {
+
+void FaceShader::begin_band(int y0, int y1) {
+    y0_ = y0;
+    y1_ = y1;
+    depth_.assign(static_cast<std::size_t>(y1 - y0) * static_cast<std::size_t>(frame_.width),
+                  std::numeric_limits<double>::infinity());
+}
+
+void FaceShader::begin_face(const ScreenFace& face, const glm::dvec3& face_normal) {
+    face_ = &face;
+    kernel_ = &frame_.kernels[face.material];
+    face_normal_ = face_normal;
+    n_ = face.count;
+    screen_.resize(n_);
+    rows_.resize(n_);
+    attr_.resize(static_cast<std::size_t>(n_) * frame_.stride);
+}
+
+void FaceShader::begin_triangle(const ScreenFace& face, const glm::dvec3& face_normal) {
+    face_ = &face;  // flat reads its colour; only Phong reads the kernel
+    kernel_ = frame_.options->shading == Shading::kPhong ? &frame_.kernels[face.material]
+                                                         : nullptr;
+    face_normal_ = face_normal;
+    n_ = 3;
+}
+
+void FaceShader::span(int y, int x0, int x1, const EdgeCrossing& left,
+                      const EdgeCrossing& right) {
+    if (y < y0_ || y >= y1_) return;
+    double zl, zr;
+    std::array<double, kMaxAttributes> al{}, ar{};
+    at_crossing(left, zl, al);
+    at_crossing(right, zr, ar);
+    shade_run(y, x0, x1, left.x, right.x, zl, zr, al, ar);
+}
+
+void FaceShader::shade_pixels(int y, int x0, int x1, double xl, double inv_width, double zl,
+                              double zr, const std::array<double, kMaxAttributes>& al,
+                              const std::array<double, kMaxAttributes>& ar) {
+    filled_ += x1 - x0;
+    const auto width = static_cast<std::size_t>(frame_.width);
+    // The depth buffer holds the band's rows only (it stays in cache).
+    const SpanRow row{x0,
+                      x1,
+                      xl,
+                      inv_width,
+                      zl,
+                      zr - zl,
+                      depth_.data() + static_cast<std::size_t>(y - y0_) * width,
+                      image_.rgb.data() + static_cast<std::size_t>(y) * width * 3,
+                      frame_.options->gamma};
+    std::array<double, kMaxAttributes> da{};
+    for (std::size_t j = 0; j < frame_.stride; ++j) da[j] = ar[j] - al[j];
+    switch (frame_.options->shading) {
+        case Shading::kFlat:
+            shaded_ += flat_span<Lane1>(row, face_->flat);
+            return;
+        case Shading::kGouraud:
+            // Quads only where a span fills one: on shorter spans (tiny faces) the masked lanes
+            // cost more than one lane.
+            if (frame_.simd == Simd::kAvx2 && x1 - x0 >= 4)
+                shaded_ += avx2::gouraud_span4(row, al, da);
+            else
+                shaded_ += gouraud_span<Lane1>(row, al, da);
+            return;
+        case Shading::kPhong:
+            // An odd last pixel runs as a pair or quad too, its other lanes masked off (a lane
+            // costs as much as a pair).
+            if (frame_.simd == Simd::kAvx2)
+                shaded_ += avx2::phong_span4(row, al, da, *kernel_, face_normal_);
+            else if (frame_.simd == Simd::kSse2)
+                shaded_ += phong_span<Lane2>(row, al, da, *kernel_, face_normal_);
+            else
+                shaded_ += phong_span<Lane1>(row, al, da, *kernel_, face_normal_);
+            return;
+    }
+}
+
+void shade_seed_row(FaceShader& shader, const RowSpan* spans, std::size_t count, int y,
+                    std::vector<EdgeCrossing>& crossings) {
+    const glm::dvec3* s = shader.screen_data();
+    const std::uint32_t n = shader.vertex_count();
+    // The row's crossings, computed as the parity fill computes them.
+    crossings.clear();
+    const double yc = y + 0.5;
+    for (std::uint32_t k = 0; k < n; ++k) {
+        const glm::dvec3& a = s[k];
+        const glm::dvec3& b = s[k + 1 == n ? 0 : k + 1];
+        if (a.y == b.y) continue;
+        const bool a_low = a.y < b.y;
+        const glm::dvec3& lo = a_low ? a : b;
+        const glm::dvec3& hi = a_low ? b : a;
+        if (!(lo.y <= yc && yc < hi.y)) continue;
+        const double x = lo.x + (yc - lo.y) * (hi.x - lo.x) / (hi.y - lo.y);
+        const double t = (yc - a.y) / (b.y - a.y);
+        crossings.push_back({x, k, t});
+    }
+    std::sort(crossings.begin(), crossings.end(),
+              [](const EdgeCrossing& p, const EdgeCrossing& r) { return p.x < r.x; });
+    std::array<double, kMaxAttributes> al{}, ar{};
+    double zl = 0, zr = 0;
+    for (std::size_t i = 0; i < count; ++i) {
+        const RowSpan& span = spans[i];
+        if (crossings.size() < 2) {
+            // No crossing on this row: every pixel takes the nearest vertex.
+            for (int x = span.x0; x < span.x1; ++x) {
+                std::uint32_t best = 0;
+                double best_d = std::numeric_limits<double>::infinity();
+                for (std::uint32_t k = 0; k < n; ++k) {
+                    const double dx = s[k].x - (x + 0.5), dy = s[k].y - yc;
+                    const double d = dx * dx + dy * dy;
+                    if (d < best_d) {
+                        best_d = d;
+                        best = k;
+                    }
+                }
+                shader.at_vertex(best, zl, al);
+                shader.shade_run(y, x, x + 1, 0.0, 0.0, zl, zl, al, al);
+            }
+            continue;
+        }
+        // Each pixel: the crossing pair (xl, xr) holding its centre, else the pair nearest it.
+        for (int x = span.x0; x < span.x1; ++x) {
+            const double c = x + 0.5;
+            std::size_t best = 0;
+            double best_d = std::numeric_limits<double>::infinity();
+            for (std::size_t p = 0; p + 1 < crossings.size(); p += 2) {
+                const double xl = crossings[p].x, xr = crossings[p + 1].x;
+                const double d = c < xl ? xl - c : (c >= xr ? c - xr : 0.0);
+                if (d < best_d) {
+                    best_d = d;
+                    best = p;
+                }
+            }
+            shader.at_crossing(crossings[best], zl, al);
+            shader.at_crossing(crossings[best + 1], zr, ar);
+            shader.shade_run(y, x, x + 1, crossings[best].x, crossings[best + 1].x, zl, zr, al, ar);
+        }
+    }
+}
+
+}  // namespace shadelab::core::pipeline

@@ -272,8 +272,11 @@ def _answer_for(item, answers, answers_error, lang):
 
 
 def _is_entry(value):
-    return isinstance(value, str) or (isinstance(value, (int, float)) and
-                                      not isinstance(value, bool) and math.isfinite(value))
+    if isinstance(value, bool):
+        return False
+    if isinstance(value, int):
+        return abs(value) <= 10 ** 15  # JSON numbers a double holds exactly
+    return isinstance(value, str) or (isinstance(value, float) and math.isfinite(value))
 
 
 def _shape_problem(part, value, lang):
@@ -289,8 +292,9 @@ def _shape_problem(part, value, lang):
         for j, entry in enumerate(row):
             if not _is_entry(entry):
                 where = (f"/answer/matrix/{i}/{j}" if part == "matrix" else f"/answer/point/{j}")
-                return text(lang, "entry_kind", where=describe_pointer(where, lang),
-                            kind=kind_of(entry, lang))
+                too_large = isinstance(entry, (int, float)) and not isinstance(entry, bool)
+                return text(lang, "entry_too_large" if too_large else "entry_kind",
+                            where=describe_pointer(where, lang), kind=kind_of(entry, lang))
     return None
 
 

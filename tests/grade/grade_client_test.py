@@ -508,6 +508,9 @@ class AnswersTest(unittest.TestCase):
         t, _ = self.grade({"1.1": {"matrix": [1, 2, 3]}}, lang="ru")
         self.assertIn("Матрица в задаче 1.1 не прочитана (нужен список не более чем из 8 строк",
                       t["output"])
+        t, _ = self.grade({"1.1": {"matrix": [[10 ** 400]]}})
+        self.assertIn("(row 1, column 1 of the matrix is not a finite number of at most 15 "
+                      "digits)", t["output"])
         t, seen = self.grade({"1.1": {"matrix": [[1, {"x": 1}]], "point": [0, True, 0]}})
         self.assertEqual(seen[0][2]["answer"], {})  # both parts graded as missing
         self.assertIn("(row 1, column 2 of the matrix is an object, not a number or an "
@@ -534,6 +537,48 @@ class AnswersTest(unittest.TestCase):
             with open(os.path.join(tmp, "answers.json"), "w") as f:
                 f.write("[" * 100000)
             self.assertIn("answers.json is not valid JSON", core.load_answers(tmp, "en")[1])
+
+
+class RandomAnswersTest(unittest.TestCase):
+    """Whatever a student's answers.json holds, the client grades it without an exception and
+    sends the service only lists of numbers and strings."""
+
+    def test_random_documents(self):
+        rng = random.Random(7)
+        leaves = [0, 1.5, -2, "1/2", "sqrt(3)/2", "?", "", None, True, float("inf"), {}, [],
+                  "x" * 300, 10 ** 400]
+
+        def value(depth):
+            roll = rng.random()
+            if depth > 3 or roll < 0.4:
+                return rng.choice(leaves)
+            if roll < 0.8:
+                return [value(depth + 1) for _ in range(rng.randrange(0, 6))]
+            return {rng.choice(["matrix", "point", "m", "1.1"]): value(depth + 1)
+                    for _ in range(rng.randrange(0, 3))}
+
+        sent = []
+
+        def route(body):
+            sent.append(body["answer"])
+            return check_stub(body)
+        with Stub({"/v1/check": [(200, {}, route)]}) as stub:
+            client = StatusClient(Client(stub.url, log=lambda m: None))
+            for n in range(300):
+                answers = {"1.1": value(0)} if rng.random() < 0.9 else value(0)
+                if not isinstance(answers, dict):
+                    answers = {"1.1": answers}
+                t = core.grade_problem(client, {}, AnswersTest.ITEM, answers, None,
+                                       rng.choice(["en", "ru"]))
+                self.assertTrue(t["output"], answers)
+                self.assertTrue(0 <= t["score"] <= 2)
+        for answer in sent:
+            for part, rows in answer.items():
+                cells = [c for r in rows for c in r] if part == "matrix" else rows
+                self.assertTrue(all(isinstance(c, str) or (isinstance(c, (int, float)) and
+                                                           not isinstance(c, bool))
+                                    for c in cells), answer)
+        self.assertGreater(len(sent), 20)
 
 
 class StatusClient:

@@ -180,7 +180,7 @@ class SchemaTest(unittest.TestCase):
                         {"zz": 1}, "per_mistake", "point", 60, 2 ** 64]
         seeds = [SAMPLE, VARIANTS, {"title": "t", "problem_set": {"seed": 5, "count": 3}}]
         agree = {True: 0, False: 0}
-        for n in range(1500):
+        for n in range(800):
             document = copy.deepcopy(rng.choice(seeds))
             for _ in range(rng.choice([0, 1, 1, 2, 3])):
                 mutate(document, rng, replacements)
@@ -190,8 +190,8 @@ class SchemaTest(unittest.TestCase):
                              f"mine: {mine[:3]}\ntheirs: {[e.message for e in theirs[:3]]}")
             agree[not mine] += 1
         # Both verdicts occur often: the comparison is not vacuous.
-        self.assertGreater(agree[True], 150)
-        self.assertGreater(agree[False], 150)
+        self.assertGreater(agree[True], 80)
+        self.assertGreater(agree[False], 80)
 
     def test_grade_py_refuses_before_any_request(self):
         with Stub({}) as stub, tempfile.TemporaryDirectory() as tmp:

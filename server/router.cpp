@@ -8,6 +8,7 @@
 #include "api/json_parse.h"
 #include "api/json_reader.h"
 #include "api/png_codec.h"
+#include "api/transform/check_text.h"
 #include "api/transform/problems.h"
 #include "server/execution.h"
 #include "server/openapi_document.h"
@@ -368,6 +369,12 @@ private:
         if (!read_query(query, image, png)) return;
         auto body = read_body();
         if (!body) return;
+        // A check without `lang` speaks the language of Accept-Language, if it names one.
+        if (const auto al = req_.find(http::field::accept_language);
+            kind == api::Kind::kCheck && al != req_.end() && body->is_object() &&
+            (!body->contains("lang") || (*body)["lang"].is_null()))
+            if (const auto lang = api::language_from_accept(al->value()))
+                (*body)["lang"] = *lang == api::Lang::kRu ? "ru" : "en";
         auto task = app_.config.prepare(kind, *body, app_.config.limits);
         if (!task) return answer(problem_response(task.error()));
         if (app_.draining) return answer(overload_response(true));

@@ -1,5 +1,6 @@
 // POST /v1/transform and POST /v1/check: validation of the request (prepare_*) and the work
 // (Task::run) for rotation and transform problems.
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <map>
@@ -8,6 +9,7 @@
 #include <vector>
 
 #include "api/kinds.h"
+#include "api/transform/check_text.h"
 #include "api/transform/problem_json.h"
 #include "core/transform/check.h"
 #include "core/transform/expression.h"
@@ -112,42 +114,8 @@ constexpr std::string_view kDeductionCodes[] = {
     "axis_not_normalized", "inverse",       "translation_misplaced", "through_point_ignored",
     "matrix_missing",     "point_missing",  "matrix_shape",          "point_shape"};
 
-/// One entry of a student's answer: a finite number or a string in the exact syntax.
-std::optional<double> read_entry(const json& v, const std::string& pointer, Errors& errors) {
-    if (v.is_string()) {
-        auto value = core::evaluate_expression(v.get_ref<const std::string&>());
-        if (!value) {
-            errors.add(pointer,
-                       "is not a number in the exact syntax (integers, rationals, "
-                       "sqrt(k), + - * / and parentheses): " +
-                           value.error().message);
-            return std::nullopt;
-        }
-        return *value;
-    }
-    if (v.is_number()) return read_number(v, pointer, errors, -1e300, 1e300);
-    errors.add(pointer,
-               "must be a number or a string such as \"sqrt(3)/2\", got " + type_phrase(v));
-    return std::nullopt;
-}
-
-/// A JSON array of exactly `n` entries; reports and returns nullptr otherwise.
-const json* fixed_array(const json& v, const std::string& pointer, std::size_t n,
-                        const std::string& what, Errors& errors) {
-    if (!v.is_array() || v.size() != n) {
-        errors.add(pointer,
-                   "must be " + what + ", got " +
-                       (v.is_array() ? std::to_string(v.size()) + " elements" : type_phrase(v)));
-        return nullptr;
-    }
-    return &v;
-}
-
-std::string pointer_of_entry(int index) {
-    if (index < 16)
-        return "/answer/matrix/" + std::to_string(index / 4) + "/" + std::to_string(index % 4);
-    return "/answer/point/" + std::to_string(index - 16);
-}
+/// Most rows, and entries per row, a mis-shaped matrix (or point) may have.
+constexpr std::size_t kMaxShape = 8;
 
 /// The `credit` object: a policy and, for per_mistake, deductions per code.
 struct CreditOptions {
@@ -190,44 +158,136 @@ std::optional<CreditOptions> read_credit(const json& v, const std::string& point
     return out;
 }
 
+/// One entry of a student's answer: a finite number or a string in the students' syntax.
+std::optional<double> read_entry(const json& v, const std::string& pointer, Errors& errors) {
+    if (v.is_string()) {
+        const auto& text = v.get_ref<const std::string&>();
+        auto value = core::read_expression(text);
+        if (!value) {
+            const std::string shown = text.size() > 64 ? text.substr(0, 64) + "…" : text;
+            errors.add(pointer, "cannot read \"" + shown + "\": " + value.error().message);
+            return std::nullopt;
+        }
+        return value->value;
+    }
+    if (v.is_number()) return read_number(v, pointer, errors, -1e300, 1e300);
+    errors.add(pointer,
+               "must be a number or a string such as \"sqrt(3)/2\" or \"cos(60deg)\", got " +
+                   type_phrase(v));
+    return std::nullopt;
+}
+
+/// A JSON array of at most kMaxShape elements; reports and returns nullptr otherwise.
+const json* bounded_array(const json& v, const std::string& pointer, const std::string& what,
+                          Errors& errors) {
+    if (!v.is_array()) {
+        errors.add(pointer, "must be " + what + ", got " + type_phrase(v));
+        return nullptr;
+    }
+    if (v.size() > kMaxShape) {
+        errors.add(pointer, "has " + std::to_string(v.size()) + " elements, more than " +
+                                std::to_string(kMaxShape) + " (" + what + " is asked)");
+        return nullptr;
+    }
+    return &v;
+}
+
+core::CreditRules to_rules(const CreditOptions& c) {
+    core::CreditRules r;
+    r.policy = c.policy == "all_or_nothing" ? core::CreditPolicy::kAllOrNothing
+               : c.policy == "per_mistake"  ? core::CreditPolicy::kPerMistake
+                                            : core::CreditPolicy::kPerEntry;
+    for (const auto& [k, v] : c.deductions) r.deductions.emplace(k, v);
+    return r;
+}
+
 class CheckTask final : public Task {
   public:
-    CheckTask(core::TransformProblem problem, core::StudentAnswer answer, double tolerance)
-        : problem_(std::move(problem)), answer_(answer), tolerance_(tolerance) {}
+    CheckTask(core::TransformProblem problem, core::StudentAnswer answer, double tolerance,
+              Lang lang, core::CreditRules rules, ShapeNotes shape)
+        : problem_(std::move(problem)),
+          answer_(answer),
+          tolerance_(tolerance),
+          lang_(lang),
+          rules_(std::move(rules)),
+          shape_(std::move(shape)) {}
 
     std::expected<Output, Problem> run(core::RunControl& control) const override {
         if (control.canceled()) return std::unexpected(canceled_problem());
         const core::Solution solution = core::solve(problem_);
         const core::NumericAnswer reference{solution.matrix, solution.point};
         const core::CheckResult r = core::check_answer(problem_, reference, answer_, tolerance_);
+        const core::Credit credit =
+            core::grade(problem_, reference, answer_, r, tolerance_, rules_);
+        const CheckContext ctx{problem_, solution, r, tolerance_, shape_};
         // Keys in sorted order (see json_writer.h).
         JsonWriter w;
         w.begin_object();
         w.key("correct").value(r.correct);
+        w.key("credit").begin_object();
+        w.key("entries_right").value(static_cast<double>(credit.entries_right));
+        w.key("entries_total").value(static_cast<double>(credit.entries_total));
+        w.key("lost").begin_array();
+        for (const auto& loss : credit.lost) {
+            w.begin_object();
+            w.key("code").value(loss_code(loss));
+            w.key("message").value(loss_message(lang_, ctx, credit, loss));
+            w.key("pointers").begin_array();
+            if (loss.kind == core::LossKind::kPart) {
+                w.value(*loss.part == core::Part::kMatrixMissing ||
+                                *loss.part == core::Part::kMatrixShape
+                            ? "/answer/matrix"
+                            : "/answer/point");
+            } else {
+                for (int i : loss.entries) w.value(entry_pointer(i));
+            }
+            w.end_array();
+            w.key("points").value(loss.points);
+            w.end_object();
+        }
+        w.end_array();
+        w.key("policy").value(rules_.policy == core::CreditPolicy::kAllOrNothing ? "all_or_nothing"
+                              : rules_.policy == core::CreditPolicy::kPerMistake ? "per_mistake"
+                                                                                 : "per_entry");
+        w.end_object();
         w.key("diagnosis").begin_array();
         for (auto m : r.diagnosis)
             w.begin_object()
                 .key("code")
                 .value(core::mistake_code(m))
                 .key("message")
-                .value(core::mistake_message(m))
+                .value(mistake_message(lang_, ctx, m))
+                .end_object();
+        for (auto p : r.parts)
+            w.begin_object()
+                .key("code")
+                .value(core::part_code(p))
+                .key("message")
+                .value(part_message(lang_, ctx, p))
                 .end_object();
         w.end_array();
         w.key("entries_wrong").begin_array();
-        for (const auto& e : r.wrong)
-            w.begin_object()
-                .key("expected")
-                .value(e.expected == 0.0 ? 0.0 : e.expected)
-                .key("got")
+        for (const auto& e : r.wrong) {
+            w.begin_object().key("expected").value(e.expected == 0.0 ? 0.0 : e.expected);
+            w.key("expected_exact");
+            const bool exact = e.index < 16 ? solution.exact.has_value()
+                                            : solution.point_exact.has_value();
+            if (exact)
+                w.value(right_value_text(solution, e.index));
+            else
+                w.null();
+            w.key("got")
                 .value(e.got == 0.0 ? 0.0 : e.got)
                 .key("pointer")
-                .value(pointer_of_entry(e.index))
+                .value(entry_pointer(e.index))
                 .end_object();
+        }
         w.end_array();
         w.key("expected");
         write_solution(w, problem_, solution);
+        w.key("lang").value(lang_ == Lang::kRu ? "ru" : "en");
         w.key("max_abs_error").value(r.max_abs_error);
-        w.key("score").value(r.score);
+        w.key("score").value(credit.score);
         w.end_object();
         control.set_progress(1.0);
         return Output{JsonText{std::move(w).take()}};
@@ -237,7 +297,25 @@ class CheckTask final : public Task {
     core::TransformProblem problem_;
     core::StudentAnswer answer_;
     double tolerance_;
+    Lang lang_;
+    core::CreditRules rules_;
+    ShapeNotes shape_;
 };
+
+/// "3 rows of 3 entries", "4 rows of 4, 3, 4, 4 entries" (and the Russian).
+void describe_matrix_shape(const std::vector<std::size_t>& rows, ShapeNotes& out) {
+    const bool same = std::all_of(rows.begin(), rows.end(), [&](std::size_t n) { return n == rows[0]; });
+    std::string sizes;
+    if (!rows.empty() && same) {
+        sizes = std::to_string(rows[0]);
+    } else {
+        for (std::size_t i = 0; i < rows.size(); ++i)
+            sizes += (i ? ", " : "") + std::to_string(rows[i]);
+    }
+    const std::string n = std::to_string(rows.size());
+    out.matrix = rows.empty() ? "no rows" : n + " rows of " + sizes + " entries";
+    out.matrix_ru = rows.empty() ? "нет строк" : "строк: " + n + ", элементов в строке: " + sizes;
+}
 
 }  // namespace
 
@@ -259,56 +337,71 @@ Prepared prepare_check(const nlohmann::json& body, const Limits&) {
     if (const json* c = r.find("credit")) credit = read_credit(*c, "/credit", errors);
 
     core::StudentAnswer answer;
+    ShapeNotes shape;
     if (const json* a = r.require("answer")) {
         ObjectReader ar(*a, "/answer", errors);
         if (const json* m = ar.find("matrix")) {
-            if (const json* rows =
-                    fixed_array(*m, "/answer/matrix", 4, "4 rows of 4 entries", errors)) {
+            if (const json* rows = bounded_array(*m, "/answer/matrix", "4 rows of 4 entries", errors)) {
                 std::array<double, 16> values{};
+                std::vector<std::size_t> sizes;
                 bool ok = true;
-                for (std::size_t i = 0; i < 4; ++i) {
+                for (std::size_t i = 0; i < rows->size(); ++i) {
                     const std::string rp = pointer_join("/answer/matrix", i);
-                    const json* row = fixed_array((*rows)[i], rp, 4, "a row of 4 entries", errors);
+                    const json* row = bounded_array((*rows)[i], rp, "a row of 4 entries", errors);
                     if (!row) {
                         ok = false;
                         continue;
                     }
-                    for (std::size_t j = 0; j < 4; ++j) {
+                    sizes.push_back(row->size());
+                    for (std::size_t j = 0; j < row->size(); ++j) {
                         auto v = read_entry((*row)[j], pointer_join(rp, j), errors);
-                        if (v)
-                            values[i * 4 + j] = *v;
-                        else
+                        if (!v)
                             ok = false;
+                        else if (i < 4 && j < 4)
+                            values[i * 4 + j] = *v;
                     }
                 }
-                if (ok) answer.matrix = values;
+                const bool square4 = sizes.size() == 4 &&
+                                     std::all_of(sizes.begin(), sizes.end(),
+                                                 [](std::size_t n) { return n == 4; });
+                if (ok && square4) {
+                    answer.matrix = values;
+                } else if (ok) {
+                    answer.matrix_shape_wrong = true;
+                    describe_matrix_shape(sizes, shape);
+                }
             }
         }
         if (const json* pt = ar.find("point")) {
-            if (const json* arr = fixed_array(*pt, "/answer/point", 3, "[x, y, z]", errors)) {
+            if (const json* arr = bounded_array(*pt, "/answer/point", "[x, y, z]", errors)) {
                 glm::dvec3 v(0.0);
                 bool ok = true;
-                for (std::size_t i = 0; i < 3; ++i) {
+                for (std::size_t i = 0; i < arr->size(); ++i) {
                     auto e = read_entry((*arr)[i], pointer_join("/answer/point", i), errors);
-                    if (e)
-                        v[static_cast<glm::length_t>(i)] = *e;
-                    else
+                    if (!e)
                         ok = false;
+                    else if (i < 3)
+                        v[static_cast<glm::length_t>(i)] = *e;
                 }
-                if (ok) answer.point = v;
+                if (ok && arr->size() == 3) {
+                    answer.point = v;
+                } else if (ok) {
+                    answer.point_shape_wrong = true;
+                    shape.point_size = arr->size();
+                }
             }
             if (problem && !problem->point)
                 errors.add("/answer/point",
                            "the problem has no point to transform (give problem.point)");
         }
-        if (ar.valid() && !ar.has("matrix") && !ar.has("point"))
-            errors.add("/answer", "give matrix and/or point");
         ar.finish();
     }
     r.finish();
     if (!errors.empty() || !problem || !tolerance || !lang || !credit)
         return std::unexpected(errors.problem());
-    return std::make_unique<CheckTask>(std::move(*problem), answer, *tolerance);
+    return std::make_unique<CheckTask>(std::move(*problem), answer, *tolerance,
+                                       *lang == "ru" ? Lang::kRu : Lang::kEn, to_rules(*credit),
+                                       std::move(shape));
 }
 
 }  // namespace shadelab::api

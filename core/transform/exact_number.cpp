@@ -244,6 +244,18 @@ Surd cos_15_multiple(long long k) {
 
 Surd sin_15_multiple(long long k) { return cos_15_multiple(k - 6); }
 
+std::optional<Surd> inverse(const Surd& x) {
+    if (!x.exact() || x.is_zero()) return std::nullopt;
+    const Surd s2(x.coef(0), -x.coef(1), x.coef(2), -x.coef(3));
+    const Surd y = x * s2;  // p + q·√3
+    const Surd s3(y.coef(0), 0, -y.coef(2), 0);
+    const Surd z = y * s3;  // rational
+    if (!z.exact() || z.is_zero()) return std::nullopt;
+    const Surd out = s2 * s3 * Surd(Rational(1) / z.coef(0));
+    if (!out.exact()) return std::nullopt;
+    return out;
+}
+
 std::optional<Surd> inverse_sqrt(const Rational& r) {
     if (!r.exact() || r.num() <= 0) return std::nullopt;
     // 1/√(n/d) = √(n·d)/n, and n·d = m²·k with k square-free in {1, 2, 3, 6}.

@@ -91,6 +91,11 @@ class Surd {
     std::array<Rational, 4> c_{};
 };
 
+/// 1/x in the field (through the conjugates x → σ₂(x) flipping √2 and σ₃ flipping √3: x·σ₂(x) is
+/// p + q√3, and (p + q√3)(p − q√3) = p² − 3q² is rational); nullopt for 0, an inexact x, or on
+/// overflow.
+std::optional<Surd> inverse(const Surd& x);
+
 /// cos(k·15°) exactly.
 Surd cos_15_multiple(long long k);
 /// sin(k·15°) exactly.

@@ -114,6 +114,22 @@ TEST_F(Integration, CheckAcceptsTheServicesOwnAnswerAndRefusesATransposedOne) {
     EXPECT_EQ(r.json()["correct"], false);
 }
 
+TEST_F(Integration, CheckSpeaksTheLanguageOfAcceptLanguageUnlessLangIsGiven) {
+    nlohmann::json check = {{"problem", nlohmann::json::parse(kLectureProblem)},
+                            {"answer", {{"point", {1, 2, 3}}}}};
+    Reply r = client_.post("/v1/check", check.dump(), {{"Accept-Language", "ru-RU,ru;q=0.9,en;q=0.5"}});
+    ASSERT_EQ(r.status, 200) << r.body;
+    EXPECT_EQ(r.json()["lang"], "ru");
+    EXPECT_EQ(r.json()["diagnosis"][0]["message"].get<std::string>().rfind("В задаче", 0), 0u)
+        << r.body;
+    check["lang"] = "en";
+    r = client_.post("/v1/check", check.dump(), {{"Accept-Language", "ru"}});
+    EXPECT_EQ(r.json()["lang"], "en");
+    check.erase("lang");
+    r = client_.post("/v1/check", check.dump(), {{"Accept-Language", "de"}});
+    EXPECT_EQ(r.json()["lang"], "en");
+}
+
 TEST_F(Integration, RotationProblemsAreSolvableThroughTransform) {
     const Reply set = client_.get("/v1/problems/rotation?variant=1");
     ASSERT_EQ(set.status, 200) << set.body;

@@ -247,7 +247,9 @@ TEST(CheckRequest, WrongEntriesHavePointers) {
     EXPECT_EQ(a["entries_wrong"][1]["pointer"], "/answer/point/2");
     EXPECT_NEAR(a["entries_wrong"][0]["expected"].get<double>(), 2.5 - 2.5 * kS3, 1e-12);
     EXPECT_EQ(a["entries_wrong"][0]["got"], 0.0);
-    EXPECT_NEAR(a["score"].get<double>(), 1.0 / 3.0, 1e-15);
+    // The matrix is asked too: missing, its 12 entries count as wrong (1 of 15 right).
+    EXPECT_NEAR(a["score"].get<double>(), 1.0 / 15.0, 1e-15);
+    EXPECT_EQ(a["diagnosis"][0]["code"], "matrix_missing");
 }
 
 TEST(CheckRequest, DiagnosesMistakesByCode) {
@@ -255,20 +257,21 @@ TEST(CheckRequest, DiagnosesMistakesByCode) {
     json a = run_ok(Kind::kCheck, check_body(R"({"matrix": [
         [1, 0, 0, 0], [0, 0.5, "sqrt(3)/2", 0], [0, "-sqrt(3)/2", 0.5, 0],
         [0, "5/2 + 5*sqrt(3)/2", "5/2 - 5*sqrt(3)/2", 1]]})"));
-    ASSERT_EQ(a["diagnosis"].size(), 1u);
+    ASSERT_EQ(a["diagnosis"].size(), 2u);
     EXPECT_EQ(a["diagnosis"][0]["code"], "transposed");
+    EXPECT_EQ(a["diagnosis"][1]["code"], "point_missing");
     EXPECT_FALSE(a["diagnosis"][0]["message"].get<std::string>().empty());
     // Angle sign: R_x(−60) about (5,5,5) moves (10,0,10) to (10, 5/2 + 5√3/2, 15/2 + 5√3/2)
     // (p − c = (5,−5,5): y = −5/2 + 5√3/2, z = 5√3/2 + 5/2, then + c).
     a = run_ok(Kind::kCheck,
                check_body(R"({"point": [10, "5/2 + 5*sqrt(3)/2", "15/2 + 5*sqrt(3)/2"]})"));
-    ASSERT_EQ(a["diagnosis"].size(), 1u);
+    ASSERT_EQ(a["diagnosis"].size(), 2u);  // and matrix_missing
     EXPECT_EQ(a["diagnosis"][0]["code"], "angle_sign");
     // Translation order: T(−c)·R·T(c) rotates about −c = (−5,−5,−5): p + c = (15, 5, 15),
     // R_x: y = 5/2 − 15√3/2, z = 5√3/2 + 15/2; − c -> (10, −5/2 − 15√3/2, 5/2 + 5√3/2).
     a = run_ok(Kind::kCheck,
                check_body(R"({"point": [10, "-5/2 - 15*sqrt(3)/2", "5/2 + 5*sqrt(3)/2"]})"));
-    ASSERT_EQ(a["diagnosis"].size(), 1u);
+    ASSERT_EQ(a["diagnosis"].size(), 2u);  // and matrix_missing
     EXPECT_EQ(a["diagnosis"][0]["code"], "translation_order");
     // Radians for degrees: R_x(60 rad) of (10, 0, 10) about the origin.
     const std::string p11 = R"({"point": [10, 0, 10], "rotation": {"axis": "x", "angle_deg": 60}})";
@@ -276,7 +279,7 @@ TEST(CheckRequest, DiagnosesMistakesByCode) {
     a = run_ok(Kind::kCheck, check_body("{\"point\": [10, " + std::to_string(-10 * s) + ", " +
                                             std::to_string(10 * c) + "]}",
                                         p11.c_str()));
-    ASSERT_EQ(a["diagnosis"].size(), 1u);
+    ASSERT_EQ(a["diagnosis"].size(), 2u);  // and matrix_missing
     EXPECT_EQ(a["diagnosis"][0]["code"], "radians_for_degrees");
     // Axis not normalized, lecture 1.3: with u = (0, 3, 4) raw, u·p = 40 and u×p = (30, 40, −30):
     // p' = (5, 0, 5) + (15√3, 20√3, −15√3) + (0, 3, 4)·40·1/2 = (5 + 15√3, 60 + 20√3, 85 − 15√3).
@@ -286,11 +289,12 @@ TEST(CheckRequest, DiagnosesMistakesByCode) {
         Kind::kCheck,
         check_body(R"J({"point": ["5 + 15*sqrt(3)", "60 + 20*sqrt(3)", "85 - 15*sqrt(3)"]})J",
                    p13.c_str()));
-    ASSERT_EQ(a["diagnosis"].size(), 1u);
+    ASSERT_EQ(a["diagnosis"].size(), 2u);  // and matrix_missing
     EXPECT_EQ(a["diagnosis"][0]["code"], "axis_not_normalized");
-    // Nothing known: no diagnosis.
+    // Nothing known: no mistake, only the missing matrix.
     a = run_ok(Kind::kCheck, check_body(R"({"point": [1, 2, 3]})"));
-    EXPECT_EQ(a["diagnosis"], json::array());
+    ASSERT_EQ(a["diagnosis"].size(), 1u);
+    EXPECT_EQ(a["diagnosis"][0]["code"], "matrix_missing");
 }
 
 TEST(CheckRequest, ValidationPointers) {
@@ -301,23 +305,35 @@ TEST(CheckRequest, ValidationPointers) {
     };
     EXPECT_EQ(rejected(Kind::kCheck, check_body(matrix_with("\"sqrt(3)**2\""))),
               std::make_pair(422, Pointers{"/answer/matrix/1/2"}));
-    EXPECT_EQ(rejected(Kind::kCheck, check_body(matrix_with(R"J("cos(60)")J"))),
+    EXPECT_EQ(rejected(Kind::kCheck, check_body(matrix_with(R"J("tan(60)")J"))),
               std::make_pair(422, Pointers{"/answer/matrix/1/2"}));
     EXPECT_EQ(rejected(Kind::kCheck, check_body(matrix_with("true"))),
               std::make_pair(422, Pointers{"/answer/matrix/1/2"}));
     EXPECT_EQ(rejected(Kind::kCheck, check_body(matrix_with("\"1/0\""))),
               std::make_pair(422, Pointers{"/answer/matrix/1/2"}));
-    EXPECT_EQ(
-        rejected(Kind::kCheck, check_body(R"({"matrix": [[1, 0, 0], [0, 1, 0], [0, 0, 1]]})")),
-        std::make_pair(422, Pointers{"/answer/matrix"}));
-    EXPECT_EQ(rejected(Kind::kCheck,
-                       check_body(
-                           R"({"matrix": [[1, 0, 0, 0], [0, 1, 0], [0, 0, 1, 0], [0, 0, 0, 1]]})")),
+    // Shapes are diagnoses (matrix_shape, point_shape), not errors; a row that is no array, or
+    // more than 8 rows, is.
+    EXPECT_EQ(rejected(Kind::kCheck, check_body(R"({"matrix": [[1, 0, 0, 0], 5, [0, 0, 1, 0], [0, 0, 0, 1]]})")),
               std::make_pair(422, Pointers{"/answer/matrix/1"}));
-    EXPECT_EQ(rejected(Kind::kCheck, check_body(R"({"point": [1, 2]})")),
-              std::make_pair(422, Pointers{"/answer/point"}));
-    EXPECT_EQ(rejected(Kind::kCheck, check_body(R"({})")),
-              std::make_pair(422, Pointers{"/answer"}));
+    EXPECT_EQ(rejected(Kind::kCheck, check_body(R"({"matrix": [[1], [1], [1], [1], [1], [1], [1], [1], [1]]})")),
+              std::make_pair(422, Pointers{"/answer/matrix"}));
+    EXPECT_EQ(rejected(Kind::kCheck, check_body(R"({"matrix": 4})")),
+              std::make_pair(422, Pointers{"/answer/matrix"}));
+    EXPECT_EQ(rejected(Kind::kCheck, check_body(R"({"point": [1, 2, 3]})", kLecture12,
+                                                R"(, "lang": "de")")),
+              std::make_pair(422, Pointers{"/lang"}));
+    EXPECT_EQ(rejected(Kind::kCheck, check_body(R"({"point": [1, 2, 3]})", kLecture12,
+                                                R"(, "credit": {"policy": "half"})")),
+              std::make_pair(422, Pointers{"/credit/policy"}));
+    EXPECT_EQ(rejected(Kind::kCheck, check_body(R"({"point": [1, 2, 3]})", kLecture12,
+                                                R"(, "credit": {"policy": "per_mistake", "deductions": {"transposd": 0.5}})")),
+              std::make_pair(422, Pointers{"/credit/deductions/transposd"}));
+    EXPECT_EQ(rejected(Kind::kCheck, check_body(R"({"point": [1, 2, 3]})", kLecture12,
+                                                R"(, "credit": {"policy": "per_mistake", "deductions": {"transposed": 1.5}})")),
+              std::make_pair(422, Pointers{"/credit/deductions/transposed"}));
+    EXPECT_EQ(rejected(Kind::kCheck, check_body(R"({"point": [1, 2, 3]})", kLecture12,
+                                                R"(, "credit": {"deductions": {"transposed": 0.5}})")),
+              std::make_pair(422, Pointers{"/credit/deductions"}));
     EXPECT_EQ(rejected(Kind::kCheck, check_body(R"({"point": [1, 2, 3], "matrx": 1})")),
               std::make_pair(422, Pointers{"/answer/matrx"}));
     EXPECT_EQ(rejected(Kind::kCheck,

@@ -85,15 +85,21 @@ TEST(Check, RightAnswerScoresOne) {
     const glm::dmat4 m = translation({5, 5, 5}) * rx_by_hand(60 * kDeg) * translation({-5, -5, -5});
     const CheckResult r = run(p, {rows_of(m), apply(m, {10, 0, 10})});
     EXPECT_TRUE(r.correct);
-    EXPECT_EQ(r.score, 1.0);
+    EXPECT_EQ(grade(p, solve_numeric(p), {rows_of(m), apply(m, {10, 0, 10})}, r, 1e-3, {}).score,
+              1.0);
     EXPECT_TRUE(r.wrong.empty());
     EXPECT_TRUE(r.diagnosis.empty());
     EXPECT_LT(r.max_abs_error, 1e-12);
     // Rounded to 3 decimals as students do: still right at tolerance 1e-3.
     auto rounded = rows_of(m);
     for (auto& v : rounded) v = std::round(v * 1000) / 1000;
-    EXPECT_TRUE(run(p, {rounded, std::nullopt}).correct);
-    EXPECT_FALSE(run(p, {rounded, std::nullopt}, 1e-6).correct);
+    EXPECT_TRUE(run(p, {rounded, apply(m, {10, 0, 10})}).correct);
+    EXPECT_FALSE(run(p, {rounded, apply(m, {10, 0, 10})}, 1e-6).correct);
+    // The problem asks for the point: a right matrix alone is not correct.
+    const CheckResult no_point = run(p, {rows_of(m), std::nullopt});
+    EXPECT_FALSE(no_point.correct);
+    EXPECT_EQ(no_point.parts, std::vector<Part>{Part::kPointMissing});
+    EXPECT_TRUE(no_point.diagnosis.empty());
 }
 
 TEST(Check, WrongEntriesAndScore) {
@@ -101,12 +107,18 @@ TEST(Check, WrongEntriesAndScore) {
     const glm::dmat4 m = translation({5, 5, 5}) * rx_by_hand(60 * kDeg) * translation({-5, -5, -5});
     auto a = rows_of(m);
     a[1 * 4 + 2] += 1.0;  // row 1, column 2
-    const CheckResult r = run(p, {a, apply(m, {10, 0, 10})});
+    const StudentAnswer answer{a, apply(m, {10, 0, 10})};
+    const CheckResult r = run(p, answer);
     EXPECT_FALSE(r.correct);
     ASSERT_EQ(r.wrong.size(), 1u);
     EXPECT_EQ(r.wrong[0].index, 6);
     EXPECT_NEAR(r.wrong[0].expected, -std::sqrt(3.0) / 2, 1e-12);
-    EXPECT_NEAR(r.score, 18.0 / 19.0, 1e-15);
+    // Per entry over the 15 that carry information (the fixed row left out).
+    const Credit c = grade(p, solve_numeric(p), answer, r, 1e-3, {});
+    EXPECT_NEAR(c.score, 14.0 / 15.0, 1e-15);
+    EXPECT_EQ(c.entries_right, 14);
+    ASSERT_EQ(c.lost.size(), 1u);
+    EXPECT_EQ(c.lost[0].kind, LossKind::kEntriesWrong);
     EXPECT_NEAR(r.max_abs_error, 1.0, 1e-12);
     EXPECT_TRUE(r.diagnosis.empty()) << "an arbitrary error matches no known mistake";
 }
@@ -118,8 +130,9 @@ TEST(Check, Transposed) {
     EXPECT_FALSE(r.correct);
     EXPECT_EQ(codes(r), std::vector<std::string_view>{"transposed"});
     // The same answer is right in the row convention.
-    EXPECT_TRUE(
-        run(lecture_1_2(Convention::kRow), {rows_of(glm::transpose(m)), std::nullopt}).correct);
+    EXPECT_TRUE(run(lecture_1_2(Convention::kRow),
+                    {rows_of(glm::transpose(m)), apply(m, {10, 0, 10})})
+                    .correct);
 }
 
 TEST(Check, AngleSign) {

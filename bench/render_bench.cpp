@@ -10,6 +10,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
+#include <optional>
 #include <vector>
 
 #ifdef SHADELAB_HAVE_OSMESA
@@ -26,6 +27,8 @@
 #include "core/common/run_control.h"
 #include "core/geometry/mesh.h"
 #include "core/geometry/primitives.h"
+#include "core/common/thread_pool.h"
+#include "core/render/render_arena.h"
 #include "core/render/renderer.h"
 
 namespace {
@@ -53,9 +56,15 @@ core::Scene sphere_scene(int segments) {
 
 void bm_render(benchmark::State& state, int segments, core::Shading shading, int threads) {
     const core::Scene scene = sphere_scene(segments);
+    // As the server runs renders: one pool made once (none for one thread) and one arena.
+    core::InlineExecutor one_thread;
+    std::optional<core::ThreadPool> pool;
+    if (threads > 1) pool.emplace(static_cast<std::size_t>(threads));
+    core::RenderArena arena;
     core::RenderOptions options;
     options.shading = shading;
-    options.threads = threads;
+    options.executor = pool ? static_cast<core::Executor*>(&*pool) : &one_thread;
+    options.arena = &arena;
     std::int64_t pixels = 0;
     for (auto _ : state) {
         core::RunControl control;

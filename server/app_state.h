@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <string_view>
 
+#include "core/common/thread_pool.h"
 #include "server/access_log.h"
 #include "server/config.h"
 #include "server/job_store.h"
@@ -22,10 +23,14 @@ inline constexpr std::string_view kVersionHeader = "X-Shadelab-Version";
 struct AppState {
     explicit AppState(ServerConfig c)
         : config(std::move(c)),
+          compute(static_cast<std::size_t>(config.compute_threads)),
           jobs(config.job_ttl, config.job_memory),
-          queue(config.queue_depth, config.workers) {}
+          queue(config.queue_depth, config.workers, &compute, config.simd) {}
 
     const ServerConfig config;
+    /// The one pool that runs the parallel loops of every render: however many workers render
+    /// at once, at most compute_threads threads compute (the workers wait on it).
+    core::ThreadPool compute;
     JobStore jobs;   ///< before `queue`: the workers' closures point into it
     WorkQueue queue;
     Metrics metrics;

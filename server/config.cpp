@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <memory>
 #include <thread>
 
@@ -51,6 +52,23 @@ void add_server_options(CLI::App& command, ServerConfig& c) {
         ->envname("SHADELAB_WORKERS")
         ->check(CLI::Range(0, 256))
         ->capture_default_str();
+    command.add_option("--compute-threads", c.compute_threads,
+                       "threads of the one pool every render runs on (0: the core count)")
+        ->envname("SHADELAB_COMPUTE_THREADS")
+        ->check(CLI::Range(0, 256))
+        ->capture_default_str();
+    command
+        .add_option("--simd", c.simd,
+                    "the renderer's loops: auto (the widest this CPU runs), avx2 (sse2 on a CPU "
+                    "without it), sse2 or scalar (the reference); all give the same bytes")
+        ->envname("SHADELAB_SIMD")
+        ->transform(CLI::CheckedTransformer(
+            std::map<std::string, core::Simd>{{"auto", core::Simd::kAuto},
+                                              {"avx2", core::Simd::kAvx2},
+                                              {"sse2", core::Simd::kSse2},
+                                              {"scalar", core::Simd::kScalar}},
+            CLI::ignore_case))
+        ->default_str("auto");
     command.add_option("--queue-depth", c.queue_depth, "work items waiting for a worker")
         ->envname("SHADELAB_QUEUE_DEPTH")
         ->check(CLI::Range(1, 1'000'000))
@@ -107,6 +125,7 @@ void resolve_thread_counts(ServerConfig& c) {
     // behind the I/O thread (on 2 cores under wrk -c64, 2 I/O threads gave 23,300-25,300 req/s
     // and p99 4.8-5.2 ms against 19,200-23,000 and 4.5-7.2 ms; idle I/O threads cost nothing).
     if (c.workers <= 0) c.workers = cores;
+    if (c.compute_threads <= 0) c.compute_threads = cores;
     if (c.io_threads <= 0) c.io_threads = std::max(2, cores / 4);
 }
 

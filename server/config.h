@@ -14,6 +14,7 @@
 
 #include "api/limits.h"
 #include "api/operation.h"
+#include "core/common/simd.h"
 
 namespace shadelab::server {
 
@@ -27,6 +28,8 @@ struct ServerConfig {
     std::uint16_t port = 8080;       ///< 0 picks an ephemeral port
     int io_threads = 0;              ///< 0: from the core count
     int workers = 0;                 ///< 0: from the core count
+    int compute_threads = 0;         ///< threads of the render pool; 0: the core count
+    core::Simd simd = core::Simd::kAuto;  ///< the renderer's loops (`--simd`)
     std::size_t queue_depth = 64;    ///< waiting work items (running ones not counted)
     std::uint64_t body_limit = 8ull << 20;   ///< bytes of one request body
     std::uint32_t header_limit = 16u << 10;  ///< bytes of the request line and all headers

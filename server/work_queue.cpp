@@ -4,7 +4,8 @@
 
 namespace shadelab::server {
 
-WorkQueue::WorkQueue(std::size_t capacity, int workers) : capacity_(capacity) {
+WorkQueue::WorkQueue(std::size_t capacity, int workers, core::Executor* compute, core::Simd simd)
+    : capacity_(capacity), compute_(compute), simd_(simd) {
     workers_.reserve(static_cast<std::size_t>(workers));
     for (int i = 0; i < workers; ++i) workers_.emplace_back([this] { worker_loop(); });
     watchdog_ = std::thread([this] { watchdog_loop(); });
@@ -88,6 +89,8 @@ void WorkQueue::worker_loop() {
         // run() is the closure of the route or the job store; both catch everything, but a
         // worker must never die, so catch here too.
         try {
+            item->control().set_executor(compute_);
+            item->control().set_simd(simd_);
             item->run();
         } catch (...) {
         }

@@ -47,7 +47,10 @@ private:
 class WorkQueue {
 public:
     /// Starts `workers` threads and the deadline watchdog. `capacity` bounds the waiting items.
-    WorkQueue(std::size_t capacity, int workers);
+    /// Every item runs with `compute` (not owned; the pool its parallel loops share, null: none)
+    /// and `simd` in its RunControl.
+    WorkQueue(std::size_t capacity, int workers, core::Executor* compute = nullptr,
+              core::Simd simd = core::Simd::kAuto);
     /// Runs close() and join().
     ~WorkQueue();
     WorkQueue(const WorkQueue&) = delete;
@@ -75,6 +78,8 @@ private:
     void watchdog_loop();
 
     const std::size_t capacity_;
+    core::Executor* const compute_;
+    const core::Simd simd_;
     mutable std::mutex mutex_;
     std::condition_variable work_ready_;
     std::condition_variable watchdog_wake_;

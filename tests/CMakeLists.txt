@@ -27,6 +27,7 @@ shadelab_test(NAME foundation_test LABEL unit SOURCES
   LIBS OpenImageIO::OpenImageIO)
 
 add_subdirectory(core/raster)      # fill issue
+add_subdirectory(core/common)      # executor and thread pool
 add_subdirectory(core/render)      # renderer issue
 add_subdirectory(core/transform)   # transform issue
 add_subdirectory(core/compare)     # grading issue

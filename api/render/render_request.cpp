@@ -29,6 +29,7 @@
 #include "api/kinds.h"
 #include "api/json_reader.h"
 #include "api/transform/transform_json.h"
+#include "core/common/executor.h"
 #include "core/geometry/obj.h"
 #include "core/geometry/primitives.h"
 #include "core/render/renderer.h"
@@ -56,7 +57,12 @@ public:
     [[nodiscard]] std::expected<Output, Problem> run(core::RunControl& control) const override {
         const auto start = std::chrono::steady_clock::now();
         core::RenderOptions options = options_;
-        options.threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+        // The runner's pool and choice of loops (the server's); else a pool of the cores.
+        options.executor = control.executor();
+        options.simd = control.simd();
+        options.threads = options.executor != nullptr
+                              ? static_cast<int>(options.executor->workers())
+                              : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
         auto result = core::render(scene_, options, control);
         if (!result) {
             if (result.error().code == core::ErrorCode::kCanceled) return std::unexpected(canceled_problem());

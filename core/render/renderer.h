@@ -25,9 +25,16 @@
 /// its centre; outside the row's parity spans they are those at the nearest crossing of the row,
 /// and on rows the face's edges do not cross, those of the nearest vertex.
 ///
-/// Threads: rows are cut into bands of a fixed height (independent of the thread count); each
-/// band is drawn by one thread with all faces touching it, in scene order, so the bytes never
-/// depend on how many threads ran.
+/// Threads: every stage runs its items on the options' Executor (the server's one pool), or on a
+/// pool of `threads` made for the render. Rows are cut into bands of a fixed height (independent
+/// of the thread count); each band is drawn by one worker with all faces touching it, in scene
+/// order, so the bytes never depend on how many threads ran.
+///
+/// Loops: the options' Simd picks the width of the pixel and vertex loops once per render (one
+/// lane, two, four: core/shading/lanes.h); every width gives the same bytes.
+///
+/// The stages live in files of their own (README.md beside this file): world.h, vertex_stage.h,
+/// face_stage.h, binning.h, rasterize.h with span_shading.h / span_loops.h.
 
 #include "core/common/result.h"
 #include "core/common/run_control.h"

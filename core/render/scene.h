@@ -9,6 +9,7 @@
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
+#include "core/common/simd.h"
 #include "core/geometry/mesh.h"
 #include "core/render/camera.h"
 #include "core/shading/illumination.h"
@@ -46,15 +47,6 @@ enum class FaceFill { kParity, kSeed };
 class Executor;
 class RenderArena;
 
-/// Which pixel and vertex loops a render runs. Every choice gives the same bytes (the tests hold
-/// them to it); they differ in speed only. kScalar is the reference: one pixel at a time, the
-/// loops a reader can follow against the lecture.
-enum class Simd {
-    kAuto,    ///< the widest this CPU runs: kAvx2 where available, else kSse2
-    kAvx2,    ///< four lanes (x86-64 CPUs with AVX2; elsewhere kSse2 runs)
-    kSse2,    ///< two lanes (the x86-64 baseline; GCC vectors on other CPUs)
-    kScalar,  ///< one lane
-};
 
 struct RenderOptions {
     Shading shading = Shading::kPhong;

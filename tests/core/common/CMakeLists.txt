@@ -1,0 +1,2 @@
+# Tests of core/common: the executor and its thread pool (with renders under load).
+shadelab_test(NAME core_common_test LABEL unit SOURCES thread_pool_test.cpp)

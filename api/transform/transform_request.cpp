@@ -8,7 +8,7 @@
 #include <utility>
 #include <vector>
 
-#include "api/kinds.h"
+#include "api/prepare_by_kind.h"
 #include "api/transform/check_text.h"
 #include "api/transform/problem_json.h"
 #include "core/transform/check.h"

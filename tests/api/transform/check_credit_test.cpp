@@ -9,7 +9,7 @@
 #include <set>
 #include <string>
 
-#include "api/kinds.h"
+#include "api/prepare_by_kind.h"
 #include "api/operation.h"
 #include "api/transform/check_text.h"
 #include "api/transform/problem_json.h"

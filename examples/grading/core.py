@@ -370,8 +370,11 @@ def _problem_feedback(item, name, points, result, notes, lang):
             amount = float(entry.get("points", 0.0)) * points
             lost.append({"code": entry.get("code"), "points": round(amount, 4),
                          "message": entry.get("message", "")})
-            lines.append(text(lang, "lost_line", points="-" + fmt(amount, 2),
-                              message=entry.get("message", "")))
+            if amount > 0:
+                lines.append(text(lang, "lost_line", points="-" + fmt(amount, 2),
+                                  message=entry.get("message", "")))
+            else:  # named without costing anything (e.g. a wrong fixed row)
+                lines.append("- " + str(entry.get("message", "")))
     wrong = result.get("entries_wrong") or []
     if wrong:
         lines.append(text(lang, "entries"))

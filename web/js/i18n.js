@@ -1,0 +1,352 @@
+// Russian and English texts. The page starts in the browser's language (Russian for any ru-*,
+// English otherwise) unless the link names one; the switch changes every text at once.
+
+const en = {
+  skip: 'Skip to the panel',
+  subtitle: 'The lecture “Shading”, live: every picture is drawn by the service',
+  panels: 'Panels',
+  language: 'Language',
+  'tab.shading': 'Shading',
+  'tab.mach': 'Mach bands',
+  'tab.parity': 'Parity fill',
+  'tab.seed': 'Seed fill',
+  'tab.rotation': 'Rotations',
+  controls: 'Controls',
+  reset: 'Reset',
+  copy: 'Copy image link',
+  copied: 'Image link copied: {url}',
+  'copy.manual': 'Copy this image link:',
+  clear: 'Clear',
+  preset: 'Preset',
+  'preset.choose': '— choose —',
+  steps: 'Steps',
+  'step.first': 'First step',
+  'step.prev': 'Previous step',
+  'step.play': 'Play',
+  'step.pause': 'Pause',
+  'step.next': 'Next step',
+  'step.last': 'Last step',
+  'step.row': 'Row',
+  'step.step': 'Step',
+  loading: 'Drawing…',
+  error: 'The service answered: {msg}',
+  footer: 'Every picture on this page is the service’s answer to a request; the page uses the public API only.',
+  time: 'service {server} ms · round trip {total} ms',
+
+  'shading.title': 'One scene: flat, Gouraud and Phong shading',
+  'shading.lead': 'Flat shading evaluates the model once per face, so the faces stay visible; Gouraud interpolates the intensities computed at the vertices, so the highlight smears or vanishes on coarse meshes; Phong interpolates the normals and evaluates the model at every pixel.',
+  'shading.model': 'Illumination model',
+  'shading.n': 'Specular exponent n',
+  'shading.w': 'Reflection curve W(θ)',
+  'shading.w.const': 'constant, W = Ks',
+  'shading.w.mirror': 'mirror-like (a)',
+  'shading.w.shiny': 'shiny (b)',
+  'shading.w.dull': 'dull (c)',
+  'shading.att': 'Attenuation Ip / (d + K)',
+  'shading.light': 'Point light (or drag on an image)',
+  'shading.geometry': 'Scene and geometry',
+  'shading.object': 'Object',
+  'shading.obj.sphere': 'sphere',
+  'shading.obj.torus': 'torus',
+  'shading.obj.row': 'four spheres in depth',
+  'shading.seg': 'Tessellation (segments)',
+  'shading.proj': 'Projection',
+  'shading.proj.perspective': 'perspective',
+  'shading.proj.parallel': 'parallel',
+  'shading.normals': 'Normals',
+  'shading.normals.vertex': 'at the vertices (smooth)',
+  'shading.normals.face': 'of the faces',
+  'shading.flat': 'Flat',
+  'shading.gouraud': 'Gouraud',
+  'shading.phong': 'Phong',
+  'shading.alt': '{method} shading of the scene, n = {n}',
+  'shading.formula': 'I = Ia·Ka + Ip/(d + K) · (Kd·(L·N) + W(θ)·(R·V)ⁿ)',
+  'shading.ks.curve': 'Ks is replaced by the curve W(θ)',
+  'plot.cosn.title': 'cosⁿ(φ): the specular term against the angle φ between R and V',
+  'plot.cosn.x': 'φ, degrees',
+  'plot.cosn.y': 'cosⁿ(φ)',
+  'plot.current': 'n = {n} (current)',
+  'plot.w.title': 'Reflection curve W(θ)',
+  'plot.w.x': 'angle of incidence θ, degrees',
+  'plot.w.y': 'W(θ)',
+
+  'mach.title': 'The Mach effect',
+  'mach.lead': 'At a sharp change of intensity the eye sees the edge lighter on the light side and darker on the dark side than it is. The strips are flat-shaded faces; the plot under them is the intensity the service wrote along the middle row of this very image: a plain staircase. The bands you see are not in the data.',
+  'mach.steps': 'Number of strips',
+  'mach.contrast': 'Contrast',
+  'mach.low': 'Darkest strip',
+  'mach.alt': '{steps} flat-shaded strips from {low} to {high}',
+  'mach.plot.title': 'Intensity along the middle row of the image above',
+  'mach.plot.x': 'x, pixels',
+  'mach.plot.y': 'intensity',
+  'mach.plot.data': 'in the image (read from the PNG)',
+  'mach.plot.seen': 'as seen (lateral inhibition model)',
+
+  'parity.title': 'Parity fill (even-odd rule), row by row',
+  'parity.lead': 'For every row of pixel centres: compute the x of its crossings with all edges, sort them, fill between pairs. Several contours make holes; self-intersections follow the same rule.',
+  'parity.help': 'Click to add vertices; “Close contour” (or Enter) starts a new contour. Keyboard: arrows move the cursor, Space adds a vertex.',
+  'parity.preset.triangle': 'triangle',
+  'parity.preset.star': 'self-intersecting star',
+  'parity.preset.hole': 'square with a hole',
+  'parity.preset.bowtie': 'bow tie',
+  'parity.contours': 'Contours (x,y pairs; one contour per line)',
+  'parity.close': 'Close contour',
+  'parity.row': 'Row y = {y} (centres at y = {yc})',
+  'parity.crossings': 'Crossings, sorted',
+  'parity.parity': 'Parity after each crossing',
+  'parity.spans': 'Spans filled',
+  'parity.none': 'none',
+  'parity.summary': '{rows} rows with crossings, {pixels} pixels filled',
+  'parity.alt': 'The polygon filled by the parity rule',
+  'parity.edge': 'edge {e}',
+
+  'seed.title': 'Seed fill (connectivity), step by step',
+  'seed.lead': 'Push the seed; while the stack is not empty: pop a pixel, repaint it, push its neighbours that are neither repainted nor boundary. With 8 neighbours the fill leaks through a diagonal gap that stops the 4-connected one.',
+  'seed.help': 'Click a pixel to draw or erase a wall, or to place the seed (choose below). Keyboard: arrows move the cursor, Space toggles a wall, Enter places the seed.',
+  'seed.preset.gap': 'two rooms, a diagonal gap',
+  'seed.preset.ring': 'ring',
+  'seed.preset.maze': 'small maze',
+  'seed.preset.empty': 'empty raster',
+  'seed.conn': 'Connectivity',
+  'seed.method': 'Algorithm',
+  'seed.method.stack': 'pixel stack (the lecture)',
+  'seed.method.span': 'span fill',
+  'seed.tool': 'A click',
+  'seed.tool.wall': 'draws or erases a wall',
+  'seed.tool.seed': 'places the seed',
+  'seed.zoom': 'Zoom (pixels per cell)',
+  'seed.step': 'Step {k} of {total}: repainted ({x}, {y})',
+  'seed.step0': 'The seed ({x}, {y}) is pushed.',
+  'seed.stack': 'Stack, top first ({count})',
+  'seed.stack.empty': 'empty',
+  'seed.stack.none': 'The span fill keeps seeds of runs, not pixels: the order below is run by run.',
+  'seed.summary': '{filled} pixels repainted, largest stack {max}',
+  'seed.alt': 'The raster with the repainted pixels',
+
+  'rot.title': 'Rotations in matrix form',
+  'rot.lead': 'Pick a problem: every step with its matrix, their product, the rotated point, and the checker for your own answer.',
+  'rot.set': 'Problem set',
+  'rot.set.v1': 'variant 1',
+  'rot.set.v2': 'variant 2',
+  'rot.set.seed': 'random, by seed',
+  'rot.seed': 'Seed',
+  'rot.convention': 'Convention',
+  'rot.conv.column': 'column vectors, p′ = M·p',
+  'rot.conv.row': 'row vectors, p′ = p·M',
+  'rot.problems': 'Problems',
+  'rot.steps': 'Steps, in the order they act on the point',
+  'rot.composite': 'Composite',
+  'rot.point': 'Rotated point',
+  'rot.view.help': 'Grey: the axes; orange: the rotation axis; blue: the point before, red: after, with its path. Drag or use the arrow keys to turn the view.',
+  'rot.answer': 'Your answer',
+  'rot.answer.help': 'Write entries as you would on paper: 0.5, 1/2, sqrt(3)/2, cos(60deg), -sin(pi/3).',
+  'rot.matrix': 'Matrix',
+  'rot.point.in': 'Point',
+  'rot.check': 'Check',
+  'rot.identity': 'Fill with the identity',
+  'rot.correct': 'Correct.',
+  'rot.wrong': 'Not correct: score {score}, largest error {err}.',
+  'rot.wrong.entries': 'Entries off: {list}',
+  'rot.expected': 'expected {e}, got {g}',
+};
+
+const ru = {
+  skip: 'К панели',
+  subtitle: 'Лекция «Закраска» вживую: каждую картинку рисует сервис',
+  panels: 'Панели',
+  language: 'Язык',
+  'tab.shading': 'Закраска',
+  'tab.mach': 'Эффект Маха',
+  'tab.parity': 'Контроль чётности',
+  'tab.seed': 'Контроль связности',
+  'tab.rotation': 'Повороты',
+  controls: 'Параметры',
+  reset: 'Сбросить',
+  copy: 'Скопировать ссылку на картинку',
+  copied: 'Ссылка на картинку скопирована: {url}',
+  'copy.manual': 'Скопируйте ссылку на картинку:',
+  clear: 'Очистить',
+  preset: 'Пример',
+  'preset.choose': '— выберите —',
+  steps: 'Шаги',
+  'step.first': 'Первый шаг',
+  'step.prev': 'Предыдущий шаг',
+  'step.play': 'Пуск',
+  'step.pause': 'Пауза',
+  'step.next': 'Следующий шаг',
+  'step.last': 'Последний шаг',
+  'step.row': 'Строка',
+  'step.step': 'Шаг',
+  loading: 'Рисуем…',
+  error: 'Ответ сервиса: {msg}',
+  footer: 'Каждая картинка на странице — ответ сервиса на запрос; страница пользуется только открытым API.',
+  time: 'сервис {server} мс · всего {total} мс',
+
+  'shading.title': 'Одна сцена: однотонная закраска, метод Гуро и метод Фонга',
+  'shading.lead': 'Однотонная закраска вычисляет модель один раз на грань — грани различимы; метод Гуро интерполирует интенсивности, вычисленные в вершинах, — на грубой сетке блик размазывается или пропадает; метод Фонга интерполирует нормали и вычисляет модель в каждом пикселе.',
+  'shading.model': 'Модель освещения',
+  'shading.n': 'Показатель отражения n',
+  'shading.w': 'Кривая отражения W(θ)',
+  'shading.w.const': 'постоянная, W = Ks',
+  'shading.w.mirror': 'зеркальное отражение (а)',
+  'shading.w.shiny': 'блестящая поверхность (б)',
+  'shading.w.dull': 'тусклая поверхность (в)',
+  'shading.att': 'Учёт расстояния Ip / (d + K)',
+  'shading.light': 'Точечный источник (или тяните по картинке)',
+  'shading.geometry': 'Сцена и геометрия',
+  'shading.object': 'Объект',
+  'shading.obj.sphere': 'сфера',
+  'shading.obj.torus': 'тор',
+  'shading.obj.row': 'четыре сферы вглубь',
+  'shading.seg': 'Разбиение (сегменты)',
+  'shading.proj': 'Проекция',
+  'shading.proj.perspective': 'центральная',
+  'shading.proj.parallel': 'параллельная',
+  'shading.normals': 'Нормали',
+  'shading.normals.vertex': 'в вершинах (гладкие)',
+  'shading.normals.face': 'граней',
+  'shading.flat': 'Однотонная',
+  'shading.gouraud': 'Гуро',
+  'shading.phong': 'Фонг',
+  'shading.alt': 'Сцена, закраска: {method}, n = {n}',
+  'shading.formula': 'I = Ir·Pr + Ip/(d + K) · (Pd·⟨L·N⟩ + W(θ)·⟨R·V⟩ⁿ)',
+  'shading.ks.curve': 'Вместо Ks — кривая W(θ)',
+  'plot.cosn.title': 'cosⁿ(φ): зеркальная составляющая в зависимости от угла φ между R и V',
+  'plot.cosn.x': 'φ, градусы',
+  'plot.cosn.y': 'cosⁿ(φ)',
+  'plot.current': 'n = {n} (текущее)',
+  'plot.w.title': 'Кривая отражения W(θ)',
+  'plot.w.x': 'угол падения θ, градусы',
+  'plot.w.y': 'W(θ)',
+
+  'mach.title': 'Эффект Маха',
+  'mach.lead': 'При резких изменениях интенсивности кажущееся значение интенсивности на границах больше реального. Полосы — грани с однотонной закраской; график под ними — интенсивность, которую сервис записал вдоль средней строки этой самой картинки: просто лестница. Видимых полос в данных нет.',
+  'mach.steps': 'Число полос',
+  'mach.contrast': 'Контраст',
+  'mach.low': 'Самая тёмная полоса',
+  'mach.alt': '{steps} полос с однотонной закраской от {low} до {high}',
+  'mach.plot.title': 'Интенсивность вдоль средней строки картинки выше',
+  'mach.plot.x': 'x, пиксели',
+  'mach.plot.y': 'интенсивность',
+  'mach.plot.data': 'в картинке (прочитано из PNG)',
+  'mach.plot.seen': 'как видит глаз (модель латерального торможения)',
+
+  'parity.title': 'Контроль чётности, строка за строкой',
+  'parity.lead': 'Для каждой строки центров пикселов: вычисляются X-координаты пересечений со всеми рёбрами, сортируются, закраска ведётся между парами. Несколько контуров дают дыры; самопересечения подчиняются тому же правилу.',
+  'parity.help': 'Щелчок добавляет вершину; «Замкнуть контур» (или Enter) начинает новый контур. С клавиатуры: стрелки двигают курсор, пробел добавляет вершину.',
+  'parity.preset.triangle': 'треугольник',
+  'parity.preset.star': 'самопересекающаяся звезда',
+  'parity.preset.hole': 'квадрат с дырой',
+  'parity.preset.bowtie': 'бабочка',
+  'parity.contours': 'Контуры (пары x,y; один контур в строке)',
+  'parity.close': 'Замкнуть контур',
+  'parity.row': 'Строка y = {y} (центры при y = {yc})',
+  'parity.crossings': 'Пересечения, по возрастанию',
+  'parity.parity': 'Чётность после каждого пересечения',
+  'parity.spans': 'Закрашенные отрезки',
+  'parity.none': 'нет',
+  'parity.summary': 'строк с пересечениями: {rows}, закрашено пикселов: {pixels}',
+  'parity.alt': 'Многоугольник, закрашенный по правилу чётности',
+  'parity.edge': 'ребро {e}',
+
+  'seed.title': 'Контроль связности (затравочное заполнение), шаг за шагом',
+  'seed.lead': 'Занести затравочный пиксел в стек; пока стек не пуст: взять пиксел, перекрасить, занести соседей, которые не закрашены и не граничные. С 8 соседями заливка протекает через диагональную щель, которая останавливает 4-связную.',
+  'seed.help': 'Щелчок по пикселу рисует или стирает стенку либо ставит затравку (выберите ниже). С клавиатуры: стрелки двигают курсор, пробел — стенка, Enter — затравка.',
+  'seed.preset.gap': 'две комнаты, диагональная щель',
+  'seed.preset.ring': 'кольцо',
+  'seed.preset.maze': 'маленький лабиринт',
+  'seed.preset.empty': 'пустой растр',
+  'seed.conn': 'Связность',
+  'seed.method': 'Алгоритм',
+  'seed.method.stack': 'стек пикселов (как в лекции)',
+  'seed.method.span': 'заливка отрезками',
+  'seed.tool': 'Щелчок',
+  'seed.tool.wall': 'рисует или стирает стенку',
+  'seed.tool.seed': 'ставит затравку',
+  'seed.zoom': 'Масштаб (точек на пиксел)',
+  'seed.step': 'Шаг {k} из {total}: перекрашен ({x}, {y})',
+  'seed.step0': 'Затравка ({x}, {y}) занесена в стек.',
+  'seed.stack': 'Стек, сверху вниз ({count})',
+  'seed.stack.empty': 'пуст',
+  'seed.stack.none': 'Заливка отрезками хранит затравки отрезков, а не пикселы: порядок ниже — отрезок за отрезком.',
+  'seed.summary': 'перекрашено пикселов: {filled}, наибольший стек: {max}',
+  'seed.alt': 'Растр с перекрашенными пикселами',
+
+  'rot.title': 'Повороты в матричной форме',
+  'rot.lead': 'Выберите задачу: каждый шаг с матрицей, их произведение, повёрнутая точка — и проверка вашего ответа.',
+  'rot.set': 'Набор задач',
+  'rot.set.v1': 'вариант 1',
+  'rot.set.v2': 'вариант 2',
+  'rot.set.seed': 'случайные, по зерну',
+  'rot.seed': 'Зерно',
+  'rot.convention': 'Запись',
+  'rot.conv.column': 'вектор-столбец, p′ = M·p',
+  'rot.conv.row': 'вектор-строка, p′ = p·M',
+  'rot.problems': 'Задачи',
+  'rot.steps': 'Шаги в том порядке, в каком они действуют на точку',
+  'rot.composite': 'Итоговая матрица',
+  'rot.point': 'Повёрнутая точка',
+  'rot.view.help': 'Серые — оси; оранжевая — ось поворота; синяя — точка до, красная — после, с траекторией. Тяните мышью или нажимайте стрелки, чтобы повернуть вид.',
+  'rot.answer': 'Ваш ответ',
+  'rot.answer.help': 'Пишите как на бумаге: 0.5, 1/2, sqrt(3)/2, cos(60deg), -sin(pi/3).',
+  'rot.matrix': 'Матрица',
+  'rot.point.in': 'Точка',
+  'rot.check': 'Проверить',
+  'rot.identity': 'Заполнить единичной',
+  'rot.correct': 'Верно.',
+  'rot.wrong': 'Неверно: оценка {score}, наибольшая ошибка {err}.',
+  'rot.wrong.entries': 'Неверные элементы: {list}',
+  'rot.expected': 'ожидалось {e}, получено {g}',
+};
+
+export const LANGS = { en, ru };
+
+let current = 'en';
+const listeners = new Set();
+
+export function browserLang() {
+  const langs = navigator.languages?.length ? navigator.languages : [navigator.language || 'en'];
+  for (const l of langs) {
+    const base = String(l).toLowerCase().split('-')[0];
+    if (base in LANGS) return base;
+  }
+  return 'en';
+}
+
+export function lang() {
+  return current;
+}
+
+/** The text of `key` in the current language with {name} replaced from params. */
+export function t(key, params = {}) {
+  const text = LANGS[current][key] ?? LANGS.en[key] ?? key;
+  return text.replace(/\{(\w+)\}/g, (_, name) => (name in params ? String(params[name]) : `{${name}}`));
+}
+
+/** Rewrites every [data-i18n] text and [data-i18n-attr] attribute under root. */
+export function translate(root = document) {
+  for (const node of root.querySelectorAll('[data-i18n]')) {
+    const key = node.dataset.i18n;
+    if (key in LANGS[current] || key in LANGS.en) node.textContent = t(key);
+  }
+  for (const node of root.querySelectorAll('[data-i18n-attr]')) {
+    for (const pair of node.dataset.i18nAttr.split(';')) {
+      const [attr, key] = pair.split(':');
+      node.setAttribute(attr, t(key));
+    }
+  }
+}
+
+export function setLang(code) {
+  current = code in LANGS ? code : 'en';
+  document.documentElement.lang = current;
+  translate();
+  for (const button of document.querySelectorAll('[data-lang]')) {
+    button.setAttribute('aria-pressed', String(button.dataset.lang === current));
+  }
+  for (const fn of listeners) fn(current);
+}
+
+export function onLangChange(fn) {
+  listeners.add(fn);
+}

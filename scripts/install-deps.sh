@@ -15,6 +15,7 @@ build_pkgs=(
   libbenchmark-dev
   libosmesa6-dev          # optional: the render benchmark draws the same mesh with Mesa (llvmpipe)
   python3 curl wrk
+  libjs-katex             # KaTeX (and fonts-katex) compiled into the binary for the page at /
   clang-16 libclang-rt-16-dev   # libFuzzer + ASan/UBSan for fuzz/ (clang 14 cannot compile <expected>)
 )
 runtime_pkgs=(libopenimageio2.4 ca-certificates curl)

@@ -10,6 +10,8 @@ add_custom_command(
           -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/openapi.json ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
   COMMENT "Embedding server/openapi.json")
+# The page and KaTeX, compiled in (GET /, GET /static/{path}).
+include(static_assets.cmake)
 
 add_library(shadelab_server STATIC
   access_log.cpp
@@ -23,8 +25,10 @@ add_library(shadelab_server STATIC
   responses.cpp
   router.cpp
   server.cpp
+  static_files.cpp
   work_queue.cpp
   ${OPENAPI_CPP}
+  ${SHADELAB_STATIC_SOURCES}
 )
 add_library(shadelab::server ALIAS shadelab_server)
 target_include_directories(shadelab_server PUBLIC ${PROJECT_SOURCE_DIR})

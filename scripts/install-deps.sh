@@ -16,6 +16,7 @@ build_pkgs=(
   libosmesa6-dev          # optional: the render benchmark draws the same mesh with Mesa (llvmpipe)
   python3 curl wrk
   libjs-katex             # KaTeX (and fonts-katex) compiled into the binary for the page at /
+  chromium                # the page's end-to-end tests (tests/web) drive it headless with Playwright
   clang-16 libclang-rt-16-dev   # libFuzzer + ASan/UBSan for fuzz/ (clang 14 cannot compile <expected>)
 )
 runtime_pkgs=(libopenimageio2.4 ca-certificates curl)
@@ -24,6 +25,9 @@ if [[ "${1:-}" == "--runtime" ]]; then
   want=("${runtime_pkgs[@]}")
 else
   want=("${build_pkgs[@]}")
+  # Node.js and npm run the page's tests (tests/web, playwright-core needs Node >= 20); machines
+  # that come with a Node.js keep theirs, others get Debian's.
+  if ! command -v node >/dev/null || ! command -v npm >/dev/null; then want+=(nodejs npm); fi
 fi
 
 missing=()

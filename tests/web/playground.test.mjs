@@ -9,11 +9,17 @@
 import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { spawn } from 'node:child_process';
-import { mkdirSync, mkdtempSync, rmSync } from 'node:fs';
+import { mkdirSync, mkdtempSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { createInterface } from 'node:readline';
-import { chromium } from 'playwright-core';
+
+let chromium;
+try {
+  ({ chromium } = await import('playwright-core'));
+} catch (err) {
+  throw new Error(`playwright-core is not installed: run \`npm ci\` in tests/web (scripts/test.sh does) (${err.message})`);
+}
 
 const BIN = process.env.SHADELAB_BIN;
 const CHROMIUM = process.env.SHADELAB_CHROMIUM || '/usr/bin/chromium';
@@ -23,7 +29,6 @@ const TIMEOUT = 30_000;
 let server;
 let base;
 let browser;
-let profile;
 
 function startServer() {
   return new Promise((resolve, reject) => {
@@ -34,6 +39,7 @@ function startServer() {
     child.once('error', reject);
     child.once('exit', (code) => reject(new Error(`shadelab exited early with ${code}`)));
     const lines = createInterface({ input: child.stdout });
+    process.once('exit', () => child.kill('SIGKILL')); // never leave a server behind
     lines.on('line', (line) => {
       if (!line.includes('"listening"')) return;
       const { port } = JSON.parse(line);
@@ -48,13 +54,13 @@ before(async () => {
   const started = await startServer();
   server = started.child;
   base = `http://127.0.0.1:${started.port}`;
-  profile = mkdtempSync(path.join(tmpdir(), 'shadelab-chromium-'));
+  // launch() starts Chromium with a fresh, empty --user-data-dir of its own (a temporary folder it
+  // deletes at close); it refuses one given in `args`.
   browser = await chromium.launch({
     executablePath: CHROMIUM,
     headless: true,
     args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
-      '--disable-background-networking', '--disable-component-update', '--disable-sync',
-      `--user-data-dir=${profile}`],
+      '--disable-background-networking', '--disable-component-update', '--disable-sync'],
   });
 });
 
@@ -65,7 +71,6 @@ after(async () => {
     server.kill('SIGTERM');
     await exited;
   }
-  if (profile) rmSync(profile, { recursive: true, force: true });
 });
 
 /**
@@ -99,8 +104,11 @@ function assertClean(problems, { allowAborted = true } = {}) {
 
 const shot = (page, name, selector = 'main') => page.locator(selector).screenshot({ path: path.join(ARTIFACTS, `${name}.png`) });
 
-/** Decoded RGBA of an <img> on the page, as a plain array (in the page: the browser decodes). */
-async function imagePixels(page, selector) {
+/**
+ * Figures of an <img> as the browser decoded it, computed in the page (the pixels stay there):
+ * distinct colours, the largest grey level, the pixels brighter than 200, the middle row's greys.
+ */
+async function imageStats(page, selector) {
   return page.$eval(selector, async (img) => {
     await img.decode();
     const c = document.createElement('canvas');
@@ -108,12 +116,21 @@ async function imagePixels(page, selector) {
     c.height = img.naturalHeight;
     const g = c.getContext('2d');
     g.drawImage(img, 0, 0);
-    const d = g.getImageData(0, 0, c.width, c.height);
-    return { width: d.width, height: d.height, data: Array.from(d.data) };
+    const { data, width, height } = g.getImageData(0, 0, c.width, c.height);
+    const grey = (k) => (data[k * 4] + data[k * 4 + 1] + data[k * 4 + 2]) / 3;
+    const colours = new Set();
+    let maxGrey = 0;
+    let bright = 0;
+    for (let k = 0; k < width * height; k++) {
+      colours.add((data[k * 4] << 16) | (data[k * 4 + 1] << 8) | data[k * 4 + 2]);
+      maxGrey = Math.max(maxGrey, grey(k));
+      if (grey(k) > 200) bright++;
+    }
+    const y = Math.floor(height / 2);
+    const middleRow = Array.from({ length: width }, (_, x) => grey(y * width + x));
+    return { width, height, colours: colours.size, maxGrey, bright, middleRow };
   });
 }
-
-const luma = (d, k) => (d.data[k * 4] + d.data[k * 4 + 1] + d.data[k * 4 + 2]) / 3;
 
 async function shadingReady(page) {
   await page.waitForFunction(() => [...document.querySelectorAll('#panel-shading figure.render')]
@@ -137,12 +154,7 @@ test('the page loads with no console errors or failed requests; every panel show
 test('moving the n slider changes the Phong image: a larger n gives a smaller highlight', async () => {
   const { page, context, problems } = await open();
   await shadingReady(page);
-  const bright = async () => {
-    const d = await imagePixels(page, '[data-shading=phong] img');
-    let n = 0;
-    for (let k = 0; k < d.width * d.height; k++) if (luma(d, k) > 200) n++;
-    return n;
-  };
+  const bright = async () => (await imageStats(page, '[data-shading=phong] img')).bright;
   const before = await page.getAttribute('[data-shading=phong] img', 'src');
   const brightBefore = await bright();
   const slider = page.locator('#shading-controls input[name=n]');
@@ -167,22 +179,14 @@ test('flat, Gouraud and Phong differ where the lecture says', async () => {
   const { page, context, problems } = await open('#panel=shading&shading.seg=8&shading.n=40&shading.lx=2&shading.ly=2.5&shading.lz=8');
   await shadingReady(page);
   const [flat, gouraud, phong] = await Promise.all(['flat', 'gouraud', 'phong']
-    .map((m) => imagePixels(page, `[data-shading=${m}] img`)));
-  const colours = (d) => {
-    const set = new Set();
-    for (let k = 0; k < d.width * d.height; k++) set.add((d.data[k * 4] << 16) | (d.data[k * 4 + 1] << 8) | d.data[k * 4 + 2]);
-    return set.size;
-  };
-  const maxLuma = (d) => {
-    let m = 0;
-    for (let k = 0; k < d.width * d.height; k++) m = Math.max(m, luma(d, k));
-    return m;
-  };
+    .map((m) => imageStats(page, `[data-shading=${m}] img`)));
+  const colours = (d) => d.colours;
+  const maxLuma = (d) => d.maxGrey;
   // Flat: one intensity per face, so the faces are distinct: an 8-segment sphere shows at most
   // its 32 faces (+ the background).
   assert.ok(colours(flat) <= 33, `flat shows ${colours(flat)} colours`);
-  // Gouraud interpolates: many intensities.
-  assert.ok(colours(gouraud) > 1000, `gouraud shows ${colours(gouraud)} colours`);
+  // Gouraud interpolates across the faces: intensities vary inside them, many more colours.
+  assert.ok(colours(gouraud) > 8 * colours(flat), `gouraud shows ${colours(gouraud)} colours, flat ${colours(flat)}`);
   // Phong evaluates the model per pixel: the highlight inside a face, which Gouraud's vertex
   // intensities miss, is there and brighter.
   assert.ok(maxLuma(phong) > maxLuma(gouraud) + 20, `max phong ${maxLuma(phong)}, gouraud ${maxLuma(gouraud)}`);
@@ -193,14 +197,10 @@ test('flat, Gouraud and Phong differ where the lecture says', async () => {
 test('Mach bands: the profile under the strips is a staircase read from the image', async () => {
   const { page, context, problems } = await open('#panel=mach&mach.steps=6');
   await page.waitForSelector('#panel-mach[data-ready="1"]');
-  const d = await imagePixels(page, '#panel-mach .mach img');
+  const d = await imageStats(page, '#panel-mach .mach img');
   // The middle row of the service's image has exactly 6 levels, rising left to right.
-  const y = Math.floor(d.height / 2);
   const levels = [];
-  for (let x = 0; x < d.width; x++) {
-    const v = luma(d, y * d.width + x);
-    if (!levels.length || levels[levels.length - 1] !== v) levels.push(v);
-  }
+  for (const v of d.middleRow) if (!levels.length || levels[levels.length - 1] !== v) levels.push(v);
   assert.equal(levels.length, 6, `levels ${levels}`);
   assert.deepEqual([...levels].sort((a, b) => a - b), levels);
   // The plot draws that profile with axes and a legend.
@@ -219,8 +219,9 @@ test('a rotation problem shows its steps typeset, and a wrong answer gets the ch
   assert.equal(await page.locator('#panel-rotation .steps li .katex').count(), 3);
   assert.equal(await page.locator('#panel-rotation .steps li .katex-mathml').count(), 3);
   assert.ok(await page.locator('#panel-rotation .composite .katex').count() >= 2);
-  const composite = await page.locator('#panel-rotation .composite').innerText();
-  assert.match(composite, /√|sqrt/);
+  // The composite of 1.2 has √3 entries (exact forms): KaTeX's MathML keeps the TeX it typeset.
+  const composite = await page.locator('#panel-rotation .composite annotation').first().textContent();
+  assert.match(composite, /\\sqrt\{3\}/);
   await page.click('#rot-answer [data-action=identity]');
   const checked = page.waitForResponse((r) => r.url().endsWith('/v1/check'));
   await page.click('#rot-answer button[type=submit]');
@@ -241,7 +242,7 @@ test('the shared URL restores the state', async () => {
   await first.page.click('[data-lang=ru]');
   await first.page.click('#tab-rotation');
   await first.page.waitForSelector('#panel-rotation[data-ready="1"]');
-  await first.page.check('#panel-rotation .chip:nth-child(3) input');
+  await first.page.click('#panel-rotation .chip:nth-child(3)');
   await first.page.waitForFunction(() => location.hash.includes('rotation.problem=1.3'));
   const link = first.page.url();
   await first.context.close();

@@ -133,6 +133,7 @@ export async function imageLink(kind, body) {
 export function describeError(err) {
   if (!(err instanceof ApiError)) return String(err.message || err);
   const p = err.problem;
-  const fields = (p.errors || []).map((e) => `${e.pointer}: ${e.message}`).join('; ');
+  const fields = (p.errors || []).map((e) => `${e.pointer}: ${e.message}`)
+    .filter((f) => !(p.detail || '').includes(f)).join('; ');
   return `${err.status} ${p.title || ''}${p.detail ? ` — ${p.detail}` : ''}${fields ? ` (${fields})` : ''}`;
 }

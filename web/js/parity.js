@@ -45,7 +45,8 @@ export function createParityPanel(root, ctx) {
   let contours = PRESETS.star.map((c) => c.map((p) => [...p]));
   let open = []; // the contour being clicked, not yet closed
   let step = 0;
-  let rows = []; // the steps: [{ j, y, crossings: [{x, edge}], spans: [[i0, i1]] }]
+  let rows = []; // the steps: [{ j, y, crossings: [{x, edge, count}], spans: [[i0, i1]] }]
+  let edges = []; // [{edge, contour, from, to}] as the service numbered them
   let summary = null;
   let pending = true;
   let cursor = { i: 20, j: 15, on: false };
@@ -99,6 +100,17 @@ export function createParityPanel(root, ctx) {
         }
       }
       if (row) {
+        // The edges this row crosses, in the colour of their crossing
+        g.lineWidth = 5;
+        row.crossings.forEach((c, k) => {
+          const e = edges.find((x) => x.edge === c.edge);
+          if (!e) return;
+          g.strokeStyle = k % 2 ? 'rgba(201, 42, 42, 0.55)' : 'rgba(43, 138, 62, 0.55)';
+          g.beginPath();
+          g.moveTo(e.from[0] * z, e.from[1] * z);
+          g.lineTo(e.to[0] * z, e.to[1] * z);
+          g.stroke();
+        });
         // The scanline through the pixel centres and its crossings, numbered in sorted order
         const yc = row.y * z;
         g.strokeStyle = '#e8590c';
@@ -149,7 +161,10 @@ export function createParityPanel(root, ctx) {
         dl.append(dt, dd);
       };
       add(t('parity.crossings'), row.crossings.map((c, k) => `${k + 1}: x = ${fmt(c.x)}${c.edge !== undefined ? ` (${t('parity.edge', { e: c.edge })})` : ''}`).join(', ') || t('parity.none'));
-      add(t('parity.parity'), row.crossings.map((_, k) => ((k + 1) % 2 ? '1' : '0')).join(' → ') || t('parity.none'));
+      add(t('parity.parity'), row.crossings.map((c, k) => {
+        const count = c.count ?? k + 1;
+        return `${count} (${t(count % 2 ? 'parity.in' : 'parity.out')})`;
+      }).join(' → ') || t('parity.none'));
       add(t('parity.spans'), row.spans.map(([a, b]) => `[${a}, ${b})`).join(', ') || t('parity.none'));
       info.append(h, dl);
     }
@@ -181,8 +196,9 @@ export function createParityPanel(root, ctx) {
       },
       ({ img, steps, el }) => {
         view.setImage(el || null);
-        const norm = steps ? normalizeParitySteps(steps) : { rows: [], summary: null };
+        const norm = steps ? normalizeParitySteps(steps) : { rows: [], edges: [], summary: null };
         rows = norm.rows;
+        edges = norm.edges || [];
         summary = norm.summary;
         step = Math.min(step, Math.max(0, rows.length - 1));
         canvas.setAttribute('aria-label', t('parity.alt'));
@@ -272,7 +288,7 @@ export function createParityPanel(root, ctx) {
     clearInterval(playing);
     playing = 0;
     const play = form.querySelector('[data-action=play]');
-    play.textContent = '▶';
+    play.classList.remove('playing');
     play.setAttribute('aria-label', t('step.play'));
   }
   form.querySelector('[data-action=first]').addEventListener('click', () => { stop(); go(0); });
@@ -282,7 +298,7 @@ export function createParityPanel(root, ctx) {
   form.querySelector('[data-action=play]').addEventListener('click', (e) => {
     if (playing) return stop();
     if (step >= rows.length - 1) go(0);
-    e.currentTarget.textContent = '⏸';
+    e.currentTarget.classList.add('playing');
     e.currentTarget.setAttribute('aria-label', t('step.pause'));
     playing = setInterval(() => (step >= rows.length - 1 ? stop() : go(step + 1)), 350);
     return undefined;

@@ -31,8 +31,10 @@ function fmt(v) {
  */
 export function linePlot(figure, spec) {
   const W = spec.width || 520;
-  const H = spec.height || 300;
-  const m = { left: 56, right: 16, top: 34, bottom: 46 };
+  const below = spec.legend === 'below';
+  const legendRows = below ? Math.ceil(spec.series.length / 2) : 0;
+  const H = (spec.height || 300) + legendRows * 20;
+  const m = { left: 56, right: 16, top: 34, bottom: 46 + legendRows * 20 };
   const [x0, x1] = spec.x;
   const [y0, y1] = spec.y;
   const sx = (x) => m.left + ((x - x0) / (x1 - x0)) * (W - m.left - m.right);
@@ -57,7 +59,7 @@ export function linePlot(figure, spec) {
   // Axes
   svg.append(el('line', { x1: sx(x0), x2: sx(x1), y1: sy(y0), y2: sy(y0), class: 'axis' }));
   svg.append(el('line', { x1: sx(x0), x2: sx(x0), y1: sy(y0), y2: sy(y1), class: 'axis' }));
-  svg.append(el('text', { x: (sx(x0) + sx(x1)) / 2, y: H - 8, 'text-anchor': 'middle', class: 'axis-label' }, spec.xLabel));
+  svg.append(el('text', { x: (sx(x0) + sx(x1)) / 2, y: H - 8 - legendRows * 20, 'text-anchor': 'middle', class: 'axis-label' }, spec.xLabel));
   svg.append(el('text', {
     x: 14, y: (sy(y0) + sy(y1)) / 2, 'text-anchor': 'middle', class: 'axis-label',
     transform: `rotate(-90 14 ${(sy(y0) + sy(y1)) / 2})`,
@@ -89,11 +91,20 @@ export function linePlot(figure, spec) {
   const legend = el('g', { class: 'legend' });
   const lx = W - m.right - 8;
   spec.series.forEach((s, i) => {
+    const stroke = { stroke: s.color, 'stroke-width': s.width || 2, 'stroke-dasharray': s.dash || 'none' };
+    if (below) {
+      // Two columns under the x axis label, each entry: sample line, then the label
+      const x = m.left + (i % 2) * ((W - m.left - m.right) / 2);
+      const y = H - legendRows * 20 + Math.floor(i / 2) * 20 + 8;
+      legend.append(el('line', { x1: x, x2: x + 26, y1: y - 4, y2: y - 4, ...stroke }));
+      legend.append(el('text', { x: x + 32, y }, s.label));
+      return;
+    }
     const y = m.top + 12 + i * 18;
-    legend.append(el('line', { x1: lx - 26, x2: lx, y1: y - 4, y2: y - 4, stroke: s.color, 'stroke-width': s.width || 2, 'stroke-dasharray': s.dash || 'none' }));
+    legend.append(el('line', { x1: lx - 26, x2: lx, y1: y - 4, y2: y - 4, ...stroke }));
     legend.append(el('text', { x: lx - 32, y, 'text-anchor': 'end' }, s.label));
   });
-  const box = el('rect', { class: 'legend-box' });
+  const box = el('rect', { class: below ? 'legend-box plain' : 'legend-box' });
   svg.append(legend);
   legend.prepend(box);
 

@@ -6,7 +6,7 @@ import { Latest, describeError, postJson } from './api.js';
 import { fromParams, readForm, toParams, updateOutputs, writeForm } from './form.js';
 import { t } from './i18n.js';
 import { createRasterView } from './raster.js';
-import { normalizeSeedOrder } from './steps.js';
+import { normalizeSeedSteps } from './steps.js';
 
 const W = 32;
 const H = 24;
@@ -96,7 +96,7 @@ export function createSeedPanel(root, ctx) {
 
   let state = { ...DEFAULTS };
   let { walls, seed } = preset('gap');
-  let record = null; // { order: [[i, j]...], stacks: [[[i, j]...] per step] | null, maxStack }
+  let record = null; // the service's steps (normalizeSeedSteps)
   let step = 0;
   let pending = true;
   let cursor = { i: seed[0], j: seed[1], on: false };
@@ -117,9 +117,13 @@ export function createSeedPanel(root, ctx) {
     return b;
   }
 
+  const total = () => record?.steps.length || 0;
+
   function draw() {
-    const order = record?.order || [];
-    const shown = Math.min(step, order.length);
+    const n = total();
+    const shown = Math.min(step, n);
+    const stack = record ? record.stackAfter(shown) : [];
+    const current = shown > 0 ? record.steps[shown - 1] : null;
     view.draw((g, z, layer) => {
       if (layer === 'under-grid') {
         g.fillStyle = '#ffffff';
@@ -129,28 +133,35 @@ export function createSeedPanel(root, ctx) {
           g.fillStyle = '#1b1f24';
           g.fillRect((k % W) * z, Math.floor(k / W) * z, z, z);
         });
-        // Repainted so far, coloured by when (first blue, later lighter), the latest outlined
+        // Repainted so far, coloured by when (first deep blue, last light teal)
         for (let k = 0; k < shown; k++) {
-          const [i, j] = order[k];
-          const f = order.length > 1 ? k / (order.length - 1) : 0;
-          g.fillStyle = `hsl(${215 - 180 * f}, 75%, ${52 + 10 * f}%)`;
-          g.fillRect(i * z, j * z, z, z);
+          const r = record.steps[k].repaint;
+          if (!r) continue;
+          const f = n > 1 ? k / (n - 1) : 0;
+          g.fillStyle = `hsl(${225 - 60 * f}, 70%, ${42 + 28 * f}%)`;
+          g.fillRect(r.x0 * z, r.y * z, (r.x1 - r.x0) * z, z);
         }
         return;
       }
-      // Stack contents after this step: outlined cells, the top one thicker
-      const stack = record?.stacks?.[shown] || [];
+      // The stack after this step: outlined cells, the top one thicker
       stack.forEach(([i, j], k) => {
         const top = k === stack.length - 1;
-        g.strokeStyle = top ? '#e8590c' : 'rgba(232, 89, 12, 0.75)';
+        g.strokeStyle = top ? '#e8590c' : 'rgba(232, 89, 12, 0.8)';
         g.lineWidth = top ? 4 : 2;
         g.strokeRect(i * z + 3, j * z + 3, z - 6, z - 6);
       });
-      if (shown > 0) {
-        const [i, j] = order[shown - 1];
+      if (current?.repaint) {
+        const r = current.repaint;
         g.strokeStyle = '#c92a2a';
         g.lineWidth = 3;
-        g.strokeRect(i * z + 1.5, j * z + 1.5, z - 3, z - 3);
+        g.strokeRect(r.x0 * z + 1.5, r.y * z + 1.5, (r.x1 - r.x0) * z - 3, z - 3);
+      }
+      if (current?.pop) {
+        const [i, j] = current.pop;
+        g.fillStyle = '#c92a2a';
+        g.beginPath();
+        g.arc((i + 0.5) * z, (j + 0.5) * z, z * 0.16, 0, 2 * Math.PI);
+        g.fill();
       }
       // The seed: a ring with a cross
       const [si, sj] = seed;
@@ -173,39 +184,40 @@ export function createSeedPanel(root, ctx) {
     });
   }
 
+  const xy = ([x, y]) => `(${x}, ${y})`;
+
   function showStep() {
-    const order = record?.order || [];
-    stepInput.max = String(order.length);
+    const n = total();
+    stepInput.max = String(n);
     stepInput.value = String(step);
     const out = stepInput.parentElement.querySelector('output');
-    out.textContent = `${step} / ${order.length}`;
+    out.textContent = `${step} / ${n}`;
     stepInput.setAttribute('aria-valuetext', out.textContent);
+    root.dataset.step = String(step);
     info.replaceChildren();
     const h = document.createElement('h3');
-    if (step === 0) h.textContent = t('seed.step0', { x: seed[0], y: seed[1] });
-    else {
-      const [x, y] = order[step - 1];
-      h.textContent = t('seed.step', { k: step, total: order.length, x, y });
-    }
+    const current = step > 0 && record ? record.steps[step - 1] : null;
+    if (!current) h.textContent = t('seed.step0', { x: seed[0], y: seed[1] });
+    else if (!current.pop) h.textContent = t('seed.step.seed', { k: step, total: n, p: xy(current.push[0] || seed) });
+    else if (current.repaint) {
+      const r = current.repaint;
+      h.textContent = t('seed.step.repaint', {
+        k: step, total: n, p: xy(current.pop), run: r.x1 - r.x0 === 1 ? xy([r.x0, r.y]) : `[${r.x0}, ${r.x1}) × ${r.y}`, pushed: current.push.length,
+      });
+    } else h.textContent = t('seed.step.skip', { k: step, total: n, p: xy(current.pop) });
     info.append(h);
-    if (record?.stacks) {
-      const stack = record.stacks[Math.min(step, record.stacks.length - 1)] || [];
+    if (record) {
+      const stack = record.stackAfter(step);
       const p = document.createElement('p');
       p.className = 'stack';
       const label = document.createElement('strong');
       label.textContent = `${t('seed.stack', { count: stack.length })}: `;
-      p.append(label, stack.length ? [...stack].reverse().slice(0, 24).map(([i, j]) => `(${i}, ${j})`).join(' ') + (stack.length > 24 ? ' …' : '') : t('seed.stack.empty'));
+      const top = [...stack].reverse();
+      p.append(label, stack.length ? top.slice(0, 24).map(xy).join(' ') + (stack.length > 24 ? ' …' : '') : t('seed.stack.empty'));
       info.append(p);
-    } else if (record) {
-      const p = document.createElement('p');
-      p.className = 'stack';
-      p.textContent = t('seed.stack.none');
-      info.append(p);
-    }
-    if (record) {
       const s = document.createElement('p');
       s.className = 'summary';
-      s.textContent = t('seed.summary', { filled: order.length, max: record.maxStack ?? '–' });
+      s.textContent = t('seed.summary', { filled: record.filled, max: record.maxStack, steps: n });
       info.append(s);
     }
     draw();
@@ -221,12 +233,13 @@ export function createSeedPanel(root, ctx) {
     runner.run(
       (signal) => postJson('v1/fill', orderBody, { signal }),
       (answer) => {
-        record = normalizeSeedOrder(answer);
-        step = Math.min(step, record.order.length);
+        record = normalizeSeedSteps(answer);
+        step = Math.min(step, record.steps.length);
         status.textContent = record.timeMs !== undefined ? t('time', { server: Number(record.timeMs).toFixed(1), total: '–' }) : '';
         canvas.setAttribute('aria-label', t('seed.alt'));
         root.dataset.ready = '1';
-        root.dataset.filled = String(record.order.length);
+        root.dataset.filled = String(record.filled);
+        root.dataset.total = String(record.steps.length);
         showStep();
       },
       (err) => {
@@ -316,7 +329,7 @@ export function createSeedPanel(root, ctx) {
   });
 
   function go(to) {
-    const n = record?.order.length || 0;
+    const n = total();
     step = Math.max(0, Math.min(n, to));
     showStep();
   }
@@ -324,22 +337,22 @@ export function createSeedPanel(root, ctx) {
     clearInterval(playing);
     playing = 0;
     const play = form.querySelector('[data-action=play]');
-    play.textContent = '▶';
+    play.classList.remove('playing');
     play.setAttribute('aria-label', t('step.play'));
   }
   form.querySelector('[data-action=first]').addEventListener('click', () => { stop(); go(0); ctx.changed(); });
   form.querySelector('[data-action=prev]').addEventListener('click', () => { stop(); go(step - 1); ctx.changed(); });
   form.querySelector('[data-action=next]').addEventListener('click', () => { stop(); go(step + 1); ctx.changed(); });
-  form.querySelector('[data-action=last]').addEventListener('click', () => { stop(); go(record?.order.length || 0); ctx.changed(); });
+  form.querySelector('[data-action=last]').addEventListener('click', () => { stop(); go(total()); ctx.changed(); });
   form.querySelector('[data-action=play]').addEventListener('click', (e) => {
     if (playing) {
       stop();
       ctx.changed();
       return;
     }
-    const n = record?.order.length || 0;
+    const n = total();
     if (step >= n) go(0);
-    e.currentTarget.textContent = '⏸';
+    e.currentTarget.classList.add('playing');
     e.currentTarget.setAttribute('aria-label', t('step.pause'));
     // About four seconds for any fill, at most 60 steps a second.
     const per = Math.max(1, Math.ceil(n / 240));

@@ -131,6 +131,9 @@ export function createShadingPanel(root, ctx) {
       x: [0, 90],
       y: [0, 1],
       xTicks: [0, 15, 30, 45, 60, 75, 90],
+      legend: 'below',
+      width: 420,
+      height: 260,
       series,
     });
   }

@@ -1,22 +1,49 @@
-// The service's records of a fill's work (POST /v1/fill with `visualize: "steps"`), in the form
-// the panels draw. Only shapes described in the OpenAPI document are read.
+// The service's record of a fill's work (POST /v1/fill with `visualize: "steps"`, described in
+// the OpenAPI document), in the form the panels draw. Spans and repaints are half-open [x0, x1).
 
-/** Parity fill: { rows: [{ j, y, crossings: [{ x, edge }], spans: [[i0, i1]] }], summary }. */
+/**
+ * Parity fill of the first shape: { edges: [{edge, contour, from, to}], rows: [{ j, y,
+ * crossings: [{ x, edge, count }], spans: [[x0, x1]] }], summary: { rows, pixels } }.
+ */
 export function normalizeParitySteps(answer) {
-  const rows = (answer.rows || answer.steps || []).map((r) => ({
-    j: r.row ?? r.j ?? Math.floor(r.y),
-    y: r.y ?? (r.row ?? r.j) + 0.5,
-    crossings: (r.crossings || []).map((c) => (typeof c === 'number' ? { x: c } : { x: c.x, edge: c.edge })),
-    spans: (r.spans || []).map((s) => (Array.isArray(s) ? [s[0], s[1]] : [s.x0 ?? s.begin, s.x1 ?? s.end])),
+  const fill = (answer.fills || [])[0] || { rows: [], edges: [] };
+  const rows = (fill.rows || []).map((r) => ({
+    j: r.y,
+    y: r.scanline ?? r.y + 0.5,
+    crossings: (r.crossings || []).map((c) => ({ x: c.x, edge: c.edge, count: c.count })),
+    spans: (r.spans || []).map((s) => [s.x0, s.x1]),
   }));
   const pixels = rows.reduce((n, r) => n + r.spans.reduce((m, [a, b]) => m + (b - a), 0), 0);
-  return { rows, summary: { rows: rows.length, pixels } };
+  return { edges: fill.edges || [], rows, summary: { rows: rows.length, pixels } };
 }
 
-/** Seed fill: { order: [[i, j]...], stacks: [[[i, j]...] before each step] | null, maxStack }. */
-export function normalizeSeedOrder(answer) {
-  const steps = answer.steps || answer.order || [];
-  const order = steps.map((s) => (Array.isArray(s) ? s : s.pixel || [s.x, s.y]));
-  const stacks = steps.length && !Array.isArray(steps[0]) && steps[0].stack ? steps.map((s) => s.stack) : null;
-  return { order, stacks, maxStack: answer.stats?.max_stack, timeMs: answer.stats?.time_ms };
+/**
+ * Seed fill of the first seed: { seed, steps: [{ pop, repaint: {y, x0, x1} | null, push, size }],
+ * filled, maxStack, timeMs }. `stackAfter(k)` replays the stack after the first k steps: the
+ * stack before a step, minus the popped top, plus the step's pushes in order.
+ */
+export function normalizeSeedSteps(answer) {
+  const fill = (answer.fills || []).find((f) => (f.steps || []).length) || { steps: [] };
+  const steps = fill.steps.map((s) => ({ pop: s.pop, repaint: s.repaint || null, push: s.push || [], size: s.stack_size }));
+  let filled = 0;
+  let maxStack = 0;
+  for (const s of steps) {
+    if (s.repaint) filled += s.repaint.x1 - s.repaint.x0;
+    maxStack = Math.max(maxStack, s.size ?? 0);
+  }
+  return {
+    seed: fill.seed,
+    steps,
+    filled,
+    maxStack: answer.stats?.max_stack ?? maxStack,
+    timeMs: answer.stats?.time_ms,
+    stackAfter(k) {
+      const stack = [];
+      for (let i = 0; i < Math.min(k, steps.length); i++) {
+        if (steps[i].pop) stack.pop();
+        stack.push(...steps[i].push);
+      }
+      return stack;
+    },
+  };
 }

@@ -43,6 +43,10 @@ function columnTex(values) {
   return `\\begin{pmatrix}${values.join('\\\\')}\\end{pmatrix}`;
 }
 
+function rowTex(values) {
+  return `\\begin{pmatrix}${values.join(' & ')}\\end{pmatrix}`;
+}
+
 function labelTex(label) {
   // Labels are like "R_x(60)", "T(-5,-5,-5)", "R_u(60)": valid TeX already.
   return String(label)
@@ -194,11 +198,10 @@ export function createRotationPanel(root, ctx) {
       const exact = answer.point_exact;
       const after = exact ? exact.map(exactTex) : answer.point.map(num);
       const pt = [...request.point.map(num), '1'];
-      const lhs = request.convention === 'row'
-        ? `\\begin{pmatrix}${pt.join(' & ')}\\end{pmatrix} M`
-        : `M ${columnTex(pt)}`;
-      const approx = exact ? ` \\approx ${columnTex([...answer.point.map(num), '1'])}` : '';
-      jobs.push(typeset(p, `${lhs} = ${columnTex([...after, '1'])}${approx}`));
+      const lhs = request.convention === 'row' ? `${rowTex(pt)} M` : `M ${columnTex(pt)}`;
+      const vec = request.convention === 'row' ? rowTex : columnTex;
+      const approx = exact ? ` \\approx ${vec([...answer.point.map(num), '1'])}` : '';
+      jobs.push(typeset(p, `${lhs} = ${vec([...after, '1'])}${approx}`));
     } else {
       ph.remove();
       p.remove();

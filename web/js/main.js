@@ -1,6 +1,6 @@
 // The playground: five panels (tabs), the language switch and the state in the URL fragment.
 
-import { browserLang, lang, onLangChange, setLang, t } from './i18n.js';
+import { browserLang, onLangChange, setLang, t } from './i18n.js';
 import { readFragment, writeFragment, onFragmentChange } from './state.js';
 import { imageLink } from './api.js';
 import { createShadingPanel } from './shading.js';
@@ -122,4 +122,3 @@ function init() {
 }
 
 init();
-export { lang };

@@ -46,20 +46,3 @@ window.addEventListener('hashchange', () => {
   const state = readFragment();
   for (const fn of listeners) fn(state);
 });
-
-// Readers that clamp what a link says to what a control allows.
-export function num(value, fallback, min, max) {
-  const x = Number(value);
-  if (value === undefined || value === null || value === '' || !Number.isFinite(x)) return fallback;
-  return Math.min(max, Math.max(min, x));
-}
-
-export function oneOf(value, allowed, fallback) {
-  return allowed.includes(value) ? value : fallback;
-}
-
-export function bool(value, fallback) {
-  if (value === '1' || value === 'true') return true;
-  if (value === '0' || value === 'false') return false;
-  return fallback;
-}

@@ -13,6 +13,7 @@ import { mkdirSync, mkdtempSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { createInterface } from 'node:readline';
+import { inflateSync } from 'node:zlib';
 
 let chromium;
 try {
@@ -174,6 +175,27 @@ test('moving the n slider changes the Phong image: a larger n gives a smaller hi
   await context.close();
 });
 
+test('renders follow the controls without flooding: 30 slider moves make one request per image', async () => {
+  const { page, context, problems } = await open();
+  await shadingReady(page);
+  const sent = [];
+  page.on('request', (r) => { if (r.url().endsWith('/v1/render')) sent.push(r.postDataJSON()); });
+  // 30 input events in one task, as a fast drag produces them: the debounce keeps the last.
+  await page.$eval('#shading-controls input[name=n]', (input) => {
+    for (let n = 101; n <= 130; n++) {
+      input.value = String(n);
+      input.dispatchEvent(new Event('input', { bubbles: true }));
+    }
+  });
+  await page.waitForFunction(() => [...document.querySelectorAll('#panel-shading figure.render img')]
+    .every((img) => img.alt.endsWith('n = 130')));
+  await shadingReady(page);
+  assert.deepEqual(sent.map((b) => [b.shading, b.materials.m.shininess]).sort(),
+    [['flat', 130], ['gouraud', 130], ['phong', 130]]);
+  assertClean(problems);
+  await context.close();
+});
+
 test('flat, Gouraud and Phong differ where the lecture says', async () => {
   // A coarse sphere (8 segments) lit so that the highlight falls inside a face.
   const { page, context, problems } = await open('#panel=shading&shading.seg=8&shading.n=40&shading.lx=2&shading.ly=2.5&shading.lz=8');
@@ -290,6 +312,144 @@ test('the tabs work from the keyboard', async () => {
   await page.keyboard.press('End');
   assert.equal(await page.evaluate(() => document.activeElement.id), 'tab-rotation');
   await page.waitForSelector('#panel-rotation[data-ready="1"]');
+  assertClean(problems);
+  await context.close();
+});
+
+/** Pixel centres inside the polygon by the even-odd rule with the API's half-open conventions. */
+function bruteForceParity(contours, width, height) {
+  let n = 0;
+  for (let j = 0; j < height; j++) {
+    const y = j + 0.5;
+    for (let i = 0; i < width; i++) {
+      const x = i + 0.5;
+      let inside = false;
+      for (const c of contours) {
+        for (let k = 0; k < c.length; k++) {
+          let [x0, y0] = c[k];
+          let [x1, y1] = c[(k + 1) % c.length];
+          if (y0 > y1) [x0, y0, x1, y1] = [x1, y1, x0, y0];
+          if (y0 <= y && y < y1 && x0 + ((y - y0) * (x1 - x0)) / (y1 - y0) <= x) inside = !inside;
+        }
+      }
+      if (inside) n++;
+    }
+  }
+  return n;
+}
+
+/** The colour the canvas shows at the centre of raster pixel (i, j) of a W×H raster view. */
+async function canvasCell(page, selector, i, j, W, H) {
+  return page.$eval(selector, (c, [ci, cj, cw, ch]) => {
+    const g = c.getContext('2d');
+    const x = Math.floor(((ci + 0.5) / cw) * c.width);
+    const y = Math.floor(((cj + 0.5) / ch) * c.height);
+    return Array.from(g.getImageData(x, y, 1, 1).data.slice(0, 3));
+  }, [i, j, W, H]);
+}
+
+test('parity fill: a clicked polygon fills and its steps advance row by row', async () => {
+  const { page, context, problems } = await open('#panel=parity');
+  await page.waitForSelector('#panel-parity[data-ready="1"]');
+  await page.click('#parity-controls [data-action=clear]');
+  const canvas = page.locator('#parity-canvas');
+  const box = await canvas.boundingBox();
+  const quad = [[5, 5], [35, 8], [30, 26], [8, 22]];
+  for (const [x, y] of quad) {
+    await canvas.click({ position: { x: (x / 40) * box.width, y: (y / 30) * box.height } });
+  }
+  const stepsAnswer = page.waitForResponse((r) => r.url().endsWith('/v1/fill') && r.request().postDataJSON().visualize === 'steps'
+    && r.request().postDataJSON().shapes[0]?.contours[0]?.length === 4);
+  await page.click('#parity-controls [data-action=close]');
+  const record = await (await stepsAnswer).json();
+  assert.deepEqual(JSON.parse((await stepsAnswer).request().postData()).shapes[0].contours, [quad]);
+  await page.waitForFunction(() => Number(document.querySelector('#panel-parity').dataset.steps) > 0);
+  // The service's rows are the rows the polygon spans: a convex quad crosses every row twice,
+  // and the spans add up to the even-odd count of pixel centres, computed here by brute force.
+  const rows = record.fills[0].rows;
+  assert.equal(rows.length, 26 - 5);
+  assert.ok(rows.every((r) => r.crossings.length === 2));
+  const spanPixels = rows.reduce((n, r) => n + r.spans.reduce((m, s) => m + s.x1 - s.x0, 0), 0);
+  assert.equal(spanPixels, bruteForceParity([quad], 40, 30));
+  // What the page shows: the first row, its two crossings; then the next row.
+  const heading = page.locator('#panel-parity .step-info h3');
+  assert.match(await heading.innerText(), /y = 5\b/);
+  assert.match(await page.locator('#panel-parity .step-info dl').innerText(), /1: x = .*2: x = /s);
+  await page.click('#parity-controls [data-action=next]');
+  assert.match(await heading.innerText(), /y = 6\b/);
+  await page.click('#parity-controls [data-action=last]');
+  assert.match(await heading.innerText(), /y = 25\b/);
+  // The service's image is on the canvas: an inside pixel off the current row is the fill colour.
+  const [r, g, b] = await canvasCell(page, '#parity-canvas', 20, 15, 40, 30);
+  assert.ok(b > 200 && r < 120, `inside pixel ${r},${g},${b}`);
+  assert.match(page.url(), /parity\.c=5%2C5/);
+  await shot(page, 'parity');
+  assertClean(problems);
+  await context.close();
+});
+
+test('seed fill: the animation runs for 4- and 8-connectivity and differs at the diagonal gap', async () => {
+  const { page, context, problems } = await open('#panel=seed&seed.conn=4&seed.method=stack');
+  const panel = page.locator('#panel-seed');
+  const run = async () => {
+    await page.waitForSelector('#panel-seed[data-ready="1"]');
+    const total = Number(await panel.getAttribute('data-total'));
+    assert.ok(total > 0);
+    await page.click('#seed-controls [data-action=play]');
+    await page.waitForFunction((n) => document.querySelector('#panel-seed').dataset.step === String(n), total, { timeout: 60_000 });
+    return { total, filled: Number(await panel.getAttribute('data-filled')) };
+  };
+  // The preset: a 32×24 frame, a wall at x = 15 (rows 0..11) and x = 16 (rows 12..23); the open
+  // pixels (15, 12) and (16, 11) touch only at a corner.
+  const four = await run();
+  assert.equal(four.filled, 14 * 22 + 11); // the left room alone
+  const other = await canvasCell(page, '#seed-canvas', 25, 5, 32, 24);
+  assert.deepEqual(other, [255, 255, 255], 'the right room stays unfilled with 4 neighbours');
+  assert.match(await page.locator('#panel-seed .step-info .stack').innerText(), /\(0\)|empty/);
+  await shot(page, 'seed-4');
+
+  const answered = page.waitForResponse((r) => r.url().endsWith('/v1/fill') && r.request().postDataJSON().connectivity === 8);
+  await page.check('#seed-controls input[name=conn][value="8"]');
+  await answered;
+  await page.waitForFunction(() => document.querySelector('#panel-seed').dataset.step === '0');
+  const eight = await run();
+  assert.equal(eight.filled, 30 * 22 - 22); // through the gap: every open pixel
+  const leaked = await canvasCell(page, '#seed-canvas', 25, 5, 32, 24);
+  assert.notDeepEqual(leaked, [255, 255, 255], 'the 8-connected fill leaks into the right room');
+  assert.ok(eight.total > four.total);
+  // Half way, the stack holds pixels: the lecture's pixel stack.
+  await page.locator('#seed-controls input[name=step]').fill(String(Math.floor(eight.total / 2)));
+  assert.doesNotMatch(await page.locator('#panel-seed .step-info .stack').innerText(), /\(0\)/);
+  await shot(page, 'seed');
+  assertClean(problems);
+  await context.close();
+});
+
+test('"copy image link" gives a GET URL answering the same bytes as the POST', async () => {
+  const { page, context, problems } = await open();
+  await context.grantPermissions(['clipboard-read', 'clipboard-write'], { origin: base });
+  await shadingReady(page);
+  const posted = [];
+  page.on('request', (r) => { if (r.url().endsWith('/v1/render')) posted.push(r.postDataJSON()); });
+  await page.locator('#shading-controls input[name=n]').fill('64');
+  await shadingReady(page);
+  await page.click('[data-shading=phong] [data-action=copy]');
+  await page.waitForFunction(() => document.body.dataset.lastImageLink);
+  const link = await page.evaluate(() => document.body.dataset.lastImageLink);
+  assert.equal(await page.evaluate(() => navigator.clipboard.readText()), link);
+  const url = new URL(link);
+  assert.equal(url.pathname, '/v1/render.png');
+  // The scene is the POST body, deflated (zlib) and base64url-encoded, as the browser made it.
+  const scene = JSON.parse(inflateSync(Buffer.from(url.searchParams.get('scene'), 'base64url')).toString());
+  const phongBody = posted.filter((b) => b.shading === 'phong').at(-1);
+  assert.deepEqual(scene, phongBody);
+  const viaGet = await page.request.get(link);
+  assert.equal(viaGet.status(), 200);
+  assert.equal(viaGet.headers()['content-type'], 'image/png');
+  assert.match(viaGet.headers()['cache-control'], /immutable/);
+  const viaPost = await page.request.post(`${base}/v1/render`, { data: scene, headers: { Accept: 'image/png' } });
+  assert.ok(Buffer.compare(await viaGet.body(), await viaPost.body()) === 0, 'GET and POST bytes differ');
+  assert.equal(viaGet.headers().etag, viaPost.headers().etag);
   assertClean(problems);
   await context.close();
 });

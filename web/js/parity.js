@@ -10,7 +10,7 @@ import { normalizeParitySteps } from './steps.js';
 
 const W = 40;
 const H = 30;
-const ZOOM = 16;
+const ZOOM = 18;
 
 const PRESETS = {
   triangle: [[[4, 3], [36, 9], [15, 27]]],

@@ -2,6 +2,7 @@
 // English otherwise) unless the link names one; the switch changes every text at once.
 
 const en = {
+  title: 'shadelab: the lecture “Shading”, live',
   skip: 'Skip to the panel',
   subtitle: 'The lecture “Shading”, live: every picture is drawn by the service',
   panels: 'Panels',
@@ -154,6 +155,7 @@ const en = {
 };
 
 const ru = {
+  title: 'shadelab: лекция «Закраска» вживую',
   skip: 'К панели',
   subtitle: 'Лекция «Закраска» вживую: каждую картинку рисует сервис',
   panels: 'Панели',
@@ -346,6 +348,7 @@ export function translate(root = document) {
 export function setLang(code) {
   current = code in LANGS ? code : 'en';
   document.documentElement.lang = current;
+  document.title = t('title');
   translate();
   for (const button of document.querySelectorAll('[data-lang]')) {
     button.setAttribute('aria-pressed', String(button.dataset.lang === current));

@@ -115,6 +115,12 @@ function init() {
     for (const name of PANELS) panels[name]?.relang();
   });
 
+  // The skip link: focus the panel without following "#main" (that would be a new fragment).
+  document.querySelector('.skip').addEventListener('click', (e) => {
+    e.preventDefault();
+    document.getElementById('main').focus();
+  });
+
   onFragmentChange(applyFragment);
   applyFragment(readFragment());
   saveState();

@@ -43,6 +43,15 @@ function columnTex(values) {
   return `\\begin{pmatrix}${values.join('\\\\')}\\end{pmatrix}`;
 }
 
+/** "/answer/matrix/1/2" as a person reads it, 1-based: "M[2,3]"; "/answer/point/1" as "y′". */
+function entryName(pointer) {
+  const m = /^\/answer\/matrix\/(\d+)\/(\d+)$/.exec(pointer);
+  if (m) return `M[${Number(m[1]) + 1},${Number(m[2]) + 1}]`;
+  const p = /^\/answer\/point\/(\d)$/.exec(pointer);
+  if (p) return `${'xyz'[Number(p[1])]}′`;
+  return pointer;
+}
+
 function rowTex(values) {
   return `\\begin{pmatrix}${values.join(' & ')}\\end{pmatrix}`;
 }
@@ -315,7 +324,7 @@ export function createRotationPanel(root, ctx) {
       const p = document.createElement('p');
       p.className = 'entries';
       p.textContent = t('rot.wrong.entries', {
-        list: wrong.slice(0, 6).map((w) => `${w.pointer.replace('/answer/', '')}: ${t('rot.expected', { e: num(w.expected), g: typeof w.got === 'number' ? num(w.got) : w.got })}`).join('; ') + (wrong.length > 6 ? '; …' : ''),
+        list: wrong.slice(0, 6).map((w) => `${entryName(w.pointer)}: ${t('rot.expected', { e: num(w.expected), g: typeof w.got === 'number' ? num(w.got) : w.got })}`).join('; ') + (wrong.length > 6 ? '; …' : ''),
       });
       feedback.append(p);
     }

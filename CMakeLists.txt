@@ -35,6 +35,7 @@ add_library(OpenImageIO::OpenImageIO ALIAS PkgConfig::OIIO)
 find_package(Boost 1.74 REQUIRED CONFIG)
 find_package(CLI11 REQUIRED CONFIG)
 find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)  # the GET image routes' scene parameter (api/scene_url.h)
 
 # The version string every response carries; also part of image ETags.
 set(SHADELAB_RENDERER_VERSION "${PROJECT_VERSION}")

@@ -6,12 +6,13 @@ add_library(shadelab_api STATIC
   png_codec.cpp
   operation.cpp
   json_writer.cpp
+  scene_url.cpp
 )
 add_library(shadelab::api ALIAS shadelab_api)
 target_include_directories(shadelab_api PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(shadelab_api
   PUBLIC shadelab::core nlohmann_json::nlohmann_json
-  PRIVATE OpenImageIO::OpenImageIO shadelab_warnings)
+  PRIVATE OpenImageIO::OpenImageIO ZLIB::ZLIB shadelab_warnings)
 target_compile_definitions(shadelab_api PRIVATE SHADELAB_VERSION="${SHADELAB_RENDERER_VERSION}")
 
 add_subdirectory(fill)        # POST /v1/fill

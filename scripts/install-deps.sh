@@ -8,6 +8,7 @@ build_pkgs=(
   build-essential cmake ninja-build ccache pkg-config git
   libboost-dev            # Boost 1.74 headers: Beast, Asio, Multiprecision
   nlohmann-json3-dev
+  zlib1g-dev              # inflate of the scene in GET /v1/render.png and /v1/fill.png
   libopenimageio-dev
   libglm-dev
   libcli11-dev
@@ -18,7 +19,7 @@ build_pkgs=(
   libjs-katex             # KaTeX (and fonts-katex) compiled into the binary for the page at /
   clang-16 libclang-rt-16-dev   # libFuzzer + ASan/UBSan for fuzz/ (clang 14 cannot compile <expected>)
 )
-runtime_pkgs=(libopenimageio2.4 ca-certificates curl)
+runtime_pkgs=(libopenimageio2.4 zlib1g ca-certificates curl)
 
 if [[ "${1:-}" == "--runtime" ]]; then
   want=("${runtime_pkgs[@]}")

@@ -24,7 +24,8 @@ shadelab_test(NAME foundation_test LABEL unit SOURCES
   api/json_reader_test.cpp
   api/json_writer_test.cpp
   api/png_codec_test.cpp
-  LIBS OpenImageIO::OpenImageIO)
+  api/scene_url_test.cpp
+  LIBS OpenImageIO::OpenImageIO ZLIB::ZLIB)
 
 add_subdirectory(core/raster)      # fill issue
 add_subdirectory(core/render)      # renderer issue

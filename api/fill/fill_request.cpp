@@ -9,6 +9,7 @@
 #include <cmath>
 #include <string>
 
+#include "api/fill/fill_steps.h"
 #include "api/json_reader.h"
 #include "api/kinds.h"
 #include "api/png_codec.h"
@@ -142,12 +143,15 @@ std::optional<std::vector<core::Contour>> read_contours(ObjectReader& sr) {
 /// Runs a validated fill.
 class FillTask : public Task {
   public:
-    explicit FillTask(core::FillScene scene) : scene_(std::move(scene)) {}
+    FillTask(core::FillScene scene, bool steps) : scene_(std::move(scene)), steps_(steps) {}
 
     std::expected<Output, Problem> run(core::RunControl& control) const override {
         const auto start = std::chrono::steady_clock::now();
         ImageOutput out;
-        const auto r = core::fill_scene(scene_, out.image, &control);
+        std::optional<StepsRecorder> recorder;
+        if (steps_) recorder.emplace(scene_);
+        const auto r = core::fill_scene(scene_, out.image, &control,
+                                        recorder ? &*recorder : nullptr);
         if (!r) {
             if (r.error().code == core::ErrorCode::kCanceled)
                 return std::unexpected(canceled_problem());
@@ -180,6 +184,15 @@ class FillTask : public Task {
             out.stats["shapes"] = scene_.shapes.size();
             out.stats["edges"] = r->edges;
         }
+        if (recorder) {
+            if (recorder->overflowed())
+                return std::unexpected(too_large(
+                    "the steps of this fill pass " + std::to_string(kStepsMaxEvents) +
+                        " events (edges, crossings, spans, pushes, pops); draw a smaller canvas "
+                        "or fewer shapes",
+                    "/visualize"));
+            return recorder->document(std::move(out.stats));
+        }
         return out;
     }
 
@@ -189,6 +202,7 @@ class FillTask : public Task {
 
   private:
     core::FillScene scene_;
+    bool steps_ = false;
 };
 
 }  // namespace
@@ -272,7 +286,8 @@ std::expected<core::FillScene, Problem> parse_fill_request(const nlohmann::json&
     if (const auto m = r.one_of("seed_method", {"span", "stack"}, std::string("span")))
         scene.seed_options.method =
             *m == "stack" ? core::SeedFillMethod::kPixelStack : core::SeedFillMethod::kSpan;
-    if (const auto vis = r.one_of("visualize", {"result", "order"}, std::string("result")))
+    if (const auto vis =
+            r.one_of("visualize", {"result", "order", "steps"}, std::string("result")))
         scene.visualize_order = *vis == "order";
     if (const auto c = r.color("fill_color", glm::dvec3(1, 0, 0))) scene.fill_color = to_rgb8(*c);
     if (const auto c = r.color("boundary_color", glm::dvec3(0, 0, 0)))
@@ -351,7 +366,20 @@ std::expected<core::FillScene, Problem> parse_fill_request(const nlohmann::json&
 Prepared prepare_fill(const nlohmann::json& body, const Limits& limits) {
     auto scene = parse_fill_request(body, limits);
     if (!scene) return std::unexpected(std::move(scene.error()));
-    return std::make_unique<FillTask>(std::move(*scene));
+    const auto vis = body.find("visualize");
+    const bool steps = vis != body.end() && *vis == "steps";
+    if (steps) {
+        const std::int64_t pixels =
+            scene->image ? std::int64_t{scene->image->width} * scene->image->height
+                         : std::int64_t{scene->width} * scene->height;
+        if (pixels > kStepsMaxPixels)
+            return std::unexpected(too_large(
+                "visualize: \"steps\" records a canvas of at most " +
+                    std::to_string(kStepsMaxPixels) + " pixels; this one has " +
+                    std::to_string(pixels),
+                scene->image ? "/image" : "/width"));
+    }
+    return std::make_unique<FillTask>(std::move(*scene), steps);
 }
 
 }  // namespace shadelab::api

@@ -58,7 +58,8 @@ void add(FillSceneStats& s, const SeedFillStats& f) {
     s.largest_stack = std::max(s.largest_stack, f.largest_stack);
 }
 
-Result<FillSceneStats> parity_shapes(const FillScene& scene, Image8& out, RunControl* control) {
+Result<FillSceneStats> parity_shapes(const FillScene& scene, Image8& out, RunControl* control,
+                                     FillObserver* observer) {
     FillSceneStats stats;
     std::vector<std::uint32_t> order;
     std::vector<std::uint32_t>* rec = scene.visualize_order ? &order : nullptr;
@@ -68,7 +69,11 @@ Result<FillSceneStats> parity_shapes(const FillScene& scene, Image8& out, RunCon
             return fail(ErrorCode::kCanceled, "canceled");
         const FillShape& shape = scene.shapes[k];
         PaintSink sink(out, shape.color, rec);
-        const ParityStats st = parity_fill(shape.contours, out.width, out.height, sink);
+        if (observer != nullptr) observer->begin(k, std::nullopt);
+        const ParityStats st =
+            observer != nullptr
+                ? parity_fill(shape.contours, out.width, out.height, sink, *observer)
+                : parity_fill(shape.contours, out.width, out.height, sink);
         stats.pixels_filled += st.pixels;
         stats.spans += st.spans;
         stats.edges += st.edges;
@@ -85,7 +90,8 @@ Result<FillSceneStats> parity_shapes(const FillScene& scene, Image8& out, RunCon
     return stats;
 }
 
-Result<FillSceneStats> seed_shapes(const FillScene& scene, Image8& out, RunControl* control) {
+Result<FillSceneStats> seed_shapes(const FillScene& scene, Image8& out, RunControl* control,
+                                   FillObserver* observer) {
     FillSceneStats stats;
     const Connectivity outline_conn = sealing_outline(scene.seed_options.connectivity);
     // One mask for all shapes: each shape blocks its outline, fills, and then resets exactly the
@@ -111,13 +117,15 @@ Result<FillSceneStats> seed_shapes(const FillScene& scene, Image8& out, RunContr
             if (seed) ++stats.seeds_chosen;
         }
         filled.clear();
+        if (observer != nullptr) observer->begin(k, seed);
         if (seed) {
             Result<SeedFillStats> r =
                 scene.region == FillRegion::kBoundary
-                    ? seed_fill(mask, *seed, scene.seed_options, control, &filled)
+                    ? seed_fill(mask, *seed, scene.seed_options, control, &filled, observer)
                     // The seed's colour on the canvas as it is now; the mask only marks taken
                     // cells (its blocked outline cells do not matter to a colour region).
-                    : seed_fill_colour(out, mask, *seed, scene.seed_options, control, &filled);
+                    : seed_fill_colour(out, mask, *seed, scene.seed_options, control, &filled,
+                                       observer);
             if (!r) {
                 if (r.error().code == ErrorCode::kCanceled) return std::unexpected(r.error());
                 // A given seed on this shape's outline (api rejects it in boundary mode): the
@@ -143,7 +151,8 @@ Result<FillSceneStats> seed_shapes(const FillScene& scene, Image8& out, RunContr
     return stats;
 }
 
-Result<FillSceneStats> seed_image(const FillScene& scene, Image8& out, RunControl* control) {
+Result<FillSceneStats> seed_image(const FillScene& scene, Image8& out, RunControl* control,
+                                  FillObserver* observer) {
     FillSceneStats stats;
     const Image8& image = *scene.image;
     std::vector<std::uint32_t> order;
@@ -156,6 +165,7 @@ Result<FillSceneStats> seed_image(const FillScene& scene, Image8& out, RunContro
         if (control != nullptr && control->canceled())
             return fail(ErrorCode::kCanceled, "canceled");
         const glm::ivec2 seed = scene.seeds[k];
+        if (observer != nullptr) observer->begin(k, seed);
         if (mask.at(seed.x, seed.y) != RegionMask::kOpen) {
             // Already repainted by an earlier seed of this request (or, defensively, boundary).
             ++stats.seeds_skipped;
@@ -163,8 +173,8 @@ Result<FillSceneStats> seed_image(const FillScene& scene, Image8& out, RunContro
         }
         Result<SeedFillStats> r =
             scene.region == FillRegion::kBoundary
-                ? seed_fill(mask, seed, scene.seed_options, control, rec)
-                : seed_fill_colour(image, mask, seed, scene.seed_options, control, rec);
+                ? seed_fill(mask, seed, scene.seed_options, control, rec, observer)
+                : seed_fill_colour(image, mask, seed, scene.seed_options, control, rec, observer);
         if (!r) return std::unexpected(r.error());
         add(stats, *r);
         advance(control, static_cast<double>(k + 1) / static_cast<double>(n));
@@ -191,14 +201,15 @@ Rgb8 order_ramp(double t) noexcept {
     return c;
 }
 
-Result<FillSceneStats> fill_scene(const FillScene& scene, Image8& out, RunControl* control) {
+Result<FillSceneStats> fill_scene(const FillScene& scene, Image8& out, RunControl* control,
+                                  FillObserver* observer) {
     if (scene.image) {
         out = *scene.image;
-        return seed_image(scene, out, control);
+        return seed_image(scene, out, control, observer);
     }
     out = Image8(scene.width, scene.height, scene.background);
-    return scene.algorithm == FillAlgorithm::kParity ? parity_shapes(scene, out, control)
-                                                     : seed_shapes(scene, out, control);
+    return scene.algorithm == FillAlgorithm::kParity ? parity_shapes(scene, out, control, observer)
+                                                     : seed_shapes(scene, out, control, observer);
 }
 
 }  // namespace shadelab::core

@@ -60,14 +60,26 @@ struct FillSceneStats {
     std::int64_t seeds_skipped = 0;    ///< image seeds inside an area an earlier seed filled
 };
 
+/// Watches a whole scene for teaching (`visualize: "steps"`): which shape or image seed is being
+/// filled, then that fill's rows (parity) or stack (seed) through the base observers.
+class FillObserver : public ScanlineObserver, public SeedFillObserver {
+  public:
+    /// Shape `index` (shapes) or image seed `index` (seeds) starts. `seed` is the seed pixel used
+    /// (given or chosen); nullopt in parity mode and for a shape with no interior pixel. An image
+    /// seed that an earlier seed already repainted begins and records nothing.
+    virtual void begin(std::size_t index, std::optional<glm::ivec2> seed) = 0;
+};
+
 /// Runs the scene. Preconditions (api validates them): canvas size within the caller's limits;
 /// given seeds on the canvas, and in boundary mode not on a boundary pixel. Shapes in seed mode
 /// are drawn one after another: its outline (sealing_outline of the connectivity), then the
 /// fill; in boundary mode the region is bounded by this shape's outline only, in interior mode it
 /// is the seed's colour on the canvas as it is at that moment. Seeds on an image all work on the
 /// uploaded pixels (so their order does not matter) and paint `fill_color`.
-/// Errors: kCanceled (polled per shape, per seed and inside fills).
-Result<FillSceneStats> fill_scene(const FillScene& scene, Image8& out, RunControl* control);
+/// `observer` (may be null) sees every step of every fill. Errors: kCanceled (polled per shape,
+/// per seed and inside fills).
+Result<FillSceneStats> fill_scene(const FillScene& scene, Image8& out, RunControl* control,
+                                  FillObserver* observer = nullptr);
 
 /// The order colour ramp, t in [0, 1]: blue, cyan, green, yellow, red (first to last filled).
 Rgb8 order_ramp(double t) noexcept;

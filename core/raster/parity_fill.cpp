@@ -93,10 +93,16 @@ std::pmr::vector<Edge> build_edge_table(std::span<const Contour> contours, int h
     return edges;
 }
 
+/// No observer: the fills' own path.
+struct NoRowHook {
+    void operator()(int, std::span<const Active>) const {}
+};
+
 /// Walks the scanlines and calls emit(y, x0, x1, left, right) for every non-empty clipped span,
-/// where left/right are the Active entries bounding it.
-template <class Emit>
-ParityStats walk(std::span<const Contour> contours, int width, int height, Emit&& emit) {
+/// where left/right are the Active entries bounding it, after on_row(y, sorted active edges).
+template <class Emit, class OnRow = NoRowHook>
+ParityStats walk(std::span<const Contour> contours, int width, int height, Emit&& emit,
+                 OnRow&& on_row = {}) {
     ParityStats stats;
     if (width <= 0 || height <= 0) return stats;
     // Small polygons (most calls: a renderer's triangles) keep their tables on the stack.
@@ -144,6 +150,7 @@ ParityStats walk(std::span<const Contour> contours, int width, int height, Emit&
             }
             ael[k] = v;
         }
+        on_row(row, std::span<const Active>(ael));
         // Fill between pairs: centres with xl <= i + 0.5 < xr, clipped to [0, width).
         for (std::size_t i = 0; i + 1 < ael.size(); i += 2) {
             const int x0 = first_centre_at_or_after(ael[i].x, 0, width);
@@ -166,6 +173,22 @@ EdgeCrossing crossing(const Active& a, int row) {
 }
 
 }  // namespace
+
+ParityStats parity_fill(std::span<const Contour> contours, int width, int height, SpanSink& sink,
+                        ScanlineObserver& observer) {
+    std::vector<EdgeCrossing> crossings;
+    return walk(
+        contours, width, height,
+        [&](int y, int x0, int x1, const Active& l, const Active& r) {
+            sink.span(y, x0, x1);
+            observer.span(y, x0, x1, crossing(l, y), crossing(r, y));
+        },
+        [&](int y, std::span<const Active> ael) {
+            crossings.clear();
+            for (const Active& a : ael) crossings.push_back(crossing(a, y));
+            observer.row(y, crossings);
+        });
+}
 
 ParityStats parity_fill(std::span<const Contour> contours, int width, int height, SpanSink& sink) {
     return walk(

@@ -37,6 +37,16 @@ class CrossingSink {
                       const EdgeCrossing& right) = 0;
 };
 
+/// Watches the scanline walk of a parity fill, for teaching (the steps `visualize: "steps"`
+/// answers): each row's crossings as the fill paired them, then the row's spans (CrossingSink).
+class ScanlineObserver : public CrossingSink {
+  public:
+    /// Row y = `y` + 0.5 crosses the edges at `crossings`, sorted by (x, edge) as the fill pairs
+    /// them (1st-2nd, 3rd-4th, ...), unclipped. Called for every row with at least one active
+    /// edge, in increasing y, before the row's spans.
+    virtual void row(int y, std::span<const EdgeCrossing> crossings) = 0;
+};
+
 /// What a fill did.
 struct ParityStats {
     std::int64_t spans = 0;
@@ -51,5 +61,8 @@ ParityStats parity_fill(std::span<const Contour> contours, int width, int height
 /// The same spans, with their bounding crossings.
 ParityStats parity_fill(std::span<const Contour> contours, int width, int height,
                         CrossingSink& sink);
+/// The spans to `sink`, and every row's crossings and spans to `observer` too.
+ParityStats parity_fill(std::span<const Contour> contours, int width, int height, SpanSink& sink,
+                        ScanlineObserver& observer);
 
 }  // namespace shadelab::core

@@ -189,23 +189,40 @@ class PixelStack {
     std::size_t size_ = 0;
 };
 
-template <class Cells, std::size_t N>
+/// The observer calls: none on the fills' own path (no branch in their loops), virtual calls when
+/// someone watches.
+struct NoWatch {
+    void push(std::uint32_t) const {}
+    void pop(std::uint32_t) const {}
+    void repaint(std::uint32_t, std::uint32_t) const {}
+};
+struct Watch {
+    SeedFillObserver* o;
+    void push(std::uint32_t p) const { o->push(p); }
+    void pop(std::uint32_t p) const { o->pop(p); }
+    void repaint(std::uint32_t a, std::uint32_t b) const { o->repaint(a, b); }
+};
+
+template <class Cells, std::size_t N, class W>
 Result<SeedFillStats> pixel_stack(Cells cells, int w, int h, std::uint32_t seed,
                                   const std::array<Step, N>& neighbours, Poller& poll,
-                                  std::vector<std::uint32_t>* order) {
+                                  std::vector<std::uint32_t>* order, W watch) {
     SeedFillStats stats;
     PixelStack stack;
     // 1. Push the seed.
     stack.push(seed);
+    watch.push(seed);
     stats.pushes = 1;
     stats.largest_stack = 1;
     // 2. While the stack is not empty:
     while (!stack.empty()) {
         // 3. Take a pixel from the stack.
         const std::uint32_t p = stack.pop();
+        watch.pop(p);
         if (cells.filled(p)) continue;  // pushed twice, already repainted
         // 4. Repaint it.
         cells.fill(p);
+        watch.repaint(p, p + 1);
         ++stats.pixels;
         if (order != nullptr) order->push_back(p);
         if (!poll.tick(stats.pixels)) return fail(ErrorCode::kCanceled, "seed fill canceled");
@@ -219,6 +236,7 @@ Result<SeedFillStats> pixel_stack(Cells cells, int w, int h, std::uint32_t seed,
                                     static_cast<std::uint32_t>(nx);
             if (!cells.open(q)) continue;
             stack.push(q);
+            watch.push(q);
             ++stats.pushes;
         }
         if (static_cast<std::int64_t>(stack.size()) > stats.largest_stack)
@@ -227,18 +245,20 @@ Result<SeedFillStats> pixel_stack(Cells cells, int w, int h, std::uint32_t seed,
     return stats;
 }
 
-template <class Cells>
+template <class Cells, class W>
 Result<SeedFillStats> span_fill(Cells cells, int w, int h, std::uint32_t seed, bool eight,
-                                Poller& poll, std::vector<std::uint32_t>* order) {
+                                Poller& poll, std::vector<std::uint32_t>* order, W watch) {
     SeedFillStats stats;
     const auto uw = static_cast<std::uint32_t>(w);
     PixelStack stack;
     stack.push(seed);
+    watch.push(seed);
     stats.pushes = 1;
     stats.largest_stack = 1;
     const std::uint32_t widen = eight ? 1 : 0;
     while (!stack.empty()) {
         const std::uint32_t p = stack.pop();
+        watch.pop(p);
         if (!cells.open(p)) continue;  // filled since it was pushed
         const std::uint32_t y = p / uw;
         const std::uint32_t row = y * uw;
@@ -247,6 +267,7 @@ Result<SeedFillStats> span_fill(Cells cells, int w, int h, std::uint32_t seed, b
         const std::uint32_t xr = cells.run_end(p + 1, row + uw);
         // Repaint it, left to right.
         cells.fill_run(xl, xr);
+        watch.repaint(xl, xr);
         if (order != nullptr)
             for (std::uint32_t i = xl; i < xr; ++i) order->push_back(i);
         stats.pixels += xr - xl;
@@ -263,6 +284,7 @@ Result<SeedFillStats> span_fill(Cells cells, int w, int h, std::uint32_t seed, b
             std::uint32_t i = cells.next_open(base + lo, base + hi);
             while (i < base + hi) {
                 stack.push(i);
+                watch.push(i);
                 ++stats.pushes;
                 i = cells.next_open(cells.run_end(i + 1, base + hi), base + hi);
             }
@@ -273,10 +295,10 @@ Result<SeedFillStats> span_fill(Cells cells, int w, int h, std::uint32_t seed, b
     return stats;
 }
 
-template <class Cells>
+template <class Cells, class W>
 Result<SeedFillStats> run(Cells cells, int w, int h, glm::ivec2 seed,
                           const SeedFillOptions& options, RunControl* control,
-                          std::vector<std::uint32_t>* order) {
+                          std::vector<std::uint32_t>* order, W watch) {
     const auto start = static_cast<std::uint32_t>(seed.y) * static_cast<std::uint32_t>(w) +
                        static_cast<std::uint32_t>(seed.x);
     if (!cells.open(start))
@@ -284,9 +306,18 @@ Result<SeedFillStats> run(Cells cells, int w, int h, glm::ivec2 seed,
     Poller poll(control, std::int64_t{w} * h);
     const bool eight = options.connectivity == Connectivity::k8;
     if (options.method == SeedFillMethod::kSpan)
-        return span_fill(cells, w, h, start, eight, poll, order);
-    return eight ? pixel_stack(cells, w, h, start, kNeighbours8, poll, order)
-                 : pixel_stack(cells, w, h, start, kNeighbours4, poll, order);
+        return span_fill(cells, w, h, start, eight, poll, order, watch);
+    return eight ? pixel_stack(cells, w, h, start, kNeighbours8, poll, order, watch)
+                 : pixel_stack(cells, w, h, start, kNeighbours4, poll, order, watch);
+}
+
+template <class Cells>
+Result<SeedFillStats> run(Cells cells, int w, int h, glm::ivec2 seed,
+                          const SeedFillOptions& options, RunControl* control,
+                          std::vector<std::uint32_t>* order, SeedFillObserver* observer) {
+    if (observer != nullptr)
+        return run(cells, w, h, seed, options, control, order, Watch{observer});
+    return run(cells, w, h, seed, options, control, order, NoWatch{});
 }
 
 std::optional<Error> check_size(int w, int h, glm::ivec2 seed) {
@@ -300,19 +331,22 @@ std::optional<Error> check_size(int w, int h, glm::ivec2 seed) {
 }  // namespace
 
 Result<SeedFillStats> seed_fill(RegionMask& region, glm::ivec2 seed, const SeedFillOptions& options,
-                                RunControl* control, std::vector<std::uint32_t>* order) {
+                                RunControl* control, std::vector<std::uint32_t>* order,
+                                SeedFillObserver* observer) {
     if (auto e = check_size(region.width, region.height, seed)) return std::unexpected(*e);
-    return run(MaskCells(region), region.width, region.height, seed, options, control, order);
+    return run(MaskCells(region), region.width, region.height, seed, options, control, order,
+               observer);
 }
 
 Result<SeedFillStats> seed_fill_colour(const Image8& image, RegionMask& taken, glm::ivec2 seed,
                                        const SeedFillOptions& options, RunControl* control,
-                                       std::vector<std::uint32_t>* order) {
+                                       std::vector<std::uint32_t>* order,
+                                       SeedFillObserver* observer) {
     if (auto e = check_size(image.width, image.height, seed)) return std::unexpected(*e);
     if (taken.width != image.width || taken.height != image.height)
         return fail(ErrorCode::kInvalidArgument, "the mask and the image differ in size");
     return run(ColourCells(image, taken, image.at(seed.x, seed.y)), image.width, image.height, seed,
-               options, control, order);
+               options, control, order, observer);
 }
 
 }  // namespace shadelab::core

@@ -67,6 +67,11 @@ export function createParityPanel(root, ctx) {
     const row = rows[step];
     view.draw((g, z, layer) => {
       if (layer === 'under-grid') {
+        if (row && step < rows.length - 1) {
+          // Rows the walk has not reached yet: veiled, so the fill grows row by row.
+          g.fillStyle = 'rgba(255, 255, 255, 0.82)';
+          g.fillRect(0, (row.j + 1) * z, W * z, (H - row.j - 1) * z);
+        }
         if (row) {
           g.fillStyle = 'rgba(255, 212, 59, 0.35)';
           g.fillRect(0, row.j * z, W * z, z);

@@ -231,11 +231,16 @@ export function createSeedPanel(root, ctx) {
     pending = false;
     const orderBody = body('steps');
     runner.run(
-      (signal) => postJson('v1/fill', orderBody, { signal }),
+      async (signal) => {
+        const t0 = performance.now();
+        const answer = await postJson('v1/fill', orderBody, { signal });
+        answer.roundTripMs = performance.now() - t0;
+        return answer;
+      },
       (answer) => {
         record = normalizeSeedSteps(answer);
         step = Math.min(step, record.steps.length);
-        status.textContent = record.timeMs !== undefined ? t('time', { server: Number(record.timeMs).toFixed(1), total: '–' }) : '';
+        status.textContent = t('time', { server: Number(record.timeMs ?? 0).toFixed(1), total: answer.roundTripMs.toFixed(0) });
         canvas.setAttribute('aria-label', t('seed.alt'));
         root.dataset.ready = '1';
         root.dataset.filled = String(record.filled);

@@ -133,13 +133,17 @@ export function createSeedPanel(root, ctx) {
           g.fillStyle = '#1b1f24';
           g.fillRect((k % W) * z, Math.floor(k / W) * z, z, z);
         });
-        // Repainted so far, coloured by when (first deep blue, last light teal)
+        // Repainted so far, each pixel coloured by when it was repainted (first deep blue, last
+        // light green): the order of filling
+        const last = Math.max(1, record ? record.filled - 1 : 1);
         for (let k = 0; k < shown; k++) {
-          const r = record.steps[k].repaint;
+          const { repaint: r, rank } = record.steps[k];
           if (!r) continue;
-          const f = n > 1 ? k / (n - 1) : 0;
-          g.fillStyle = `hsl(${225 - 60 * f}, 70%, ${42 + 28 * f}%)`;
-          g.fillRect(r.x0 * z, r.y * z, (r.x1 - r.x0) * z, z);
+          for (let x = r.x0; x < r.x1; x++) {
+            const f = (rank + x - r.x0) / last;
+            g.fillStyle = `hsl(${228 - 95 * f}, 68%, ${36 + 34 * f}%)`;
+            g.fillRect(x * z, r.y * z, z, z);
+          }
         }
         return;
       }

@@ -18,7 +18,7 @@ export function normalizeParitySteps(answer) {
 }
 
 /**
- * Seed fill of the first seed: { seed, steps: [{ pop, repaint: {y, x0, x1} | null, push, size }],
+ * Seed fill of the first seed: { seed, steps: [{ pop, repaint: {y, x0, x1} | null, push, size, rank }],
  * filled, maxStack, timeMs }. `stackAfter(k)` replays the stack after the first k steps: the
  * stack before a step, minus the popped top, plus the step's pushes in order.
  */
@@ -28,6 +28,7 @@ export function normalizeSeedSteps(answer) {
   let filled = 0;
   let maxStack = 0;
   for (const s of steps) {
+    s.rank = filled; // pixels repainted before this step: the colour ramp follows the repaints
     if (s.repaint) filled += s.repaint.x1 - s.repaint.x0;
     maxStack = Math.max(maxStack, s.size ?? 0);
   }

@@ -26,6 +26,13 @@ function say(text) {
 /** Copies the GET URL of an image (render or fill) to the clipboard, or shows it to copy by hand. */
 async function copyImageLink(kind, body) {
   const url = await imageLink(kind, body);
+  // Fetched once (the answer is immutable, so the browser keeps it for an <img> of the link): a
+  // scene too large for a URL is a 414, and the service says to POST instead.
+  const head = await fetch(url).catch(() => null);
+  if (head && head.status === 414) {
+    say(t('copy.toolong', { n: url.length }));
+    return;
+  }
   document.body.dataset.lastImageLink = url;
   try {
     await navigator.clipboard.writeText(url);

@@ -11,6 +11,7 @@ std::string title_for(int status) {
         case 408: return "Request timeout";
         case 409: return "Conflict";
         case 413: return "Payload too large";
+        case 414: return "URI too long";
         case 415: return "Unsupported media type";
         case 422: return "Invalid request";
         case 429: return "Too many requests";

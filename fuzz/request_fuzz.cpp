@@ -2,12 +2,18 @@
 // api::prepare(kind) -> Task::run, for every kind. The first input byte picks the kind; the rest
 // is the body. Limits are small so that a valid request runs in milliseconds; any crash,
 // sanitizer report, uncaught exception or 5xx problem is a finding.
+//
+// First bytes 5 and 6 are GET /v1/render.png and /v1/fill.png: the rest is the `scene` text
+// (base64url of deflate), decoded by api::decode_scene before the same path; 7 and 8 the same
+// routes with the rest taken as the compressed stream itself (base64url-encoded here), so the
+// fuzzer reaches inflate without having to find valid base64 first.
 #include <cstdint>
 #include <cstdlib>
 #include <string_view>
 
 #include "api/json_parse.h"
 #include "api/operation.h"
+#include "api/scene_url.h"
 
 namespace {
 
@@ -25,13 +31,50 @@ shadelab::api::Limits small_limits() {
     return l;
 }
 
+/// base64url without padding, written out here (the decoder under test is the other side).
+std::string base64url(std::string_view bytes) {
+    static constexpr char kA[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_";
+    std::string out;
+    unsigned acc = 0;
+    int bits = 0;
+    for (const char ch : bytes) {
+        acc = ((acc << 8) | static_cast<unsigned char>(ch)) & 0xffffu;
+        bits += 8;
+        while (bits >= 6) {
+            bits -= 6;
+            out += kA[(acc >> bits) & 63];
+        }
+    }
+    if (bits > 0) out += kA[(acc << (6 - bits)) & 63];
+    return out;
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     if (size == 0) return 0;
-    const shadelab::api::Kind kind = kKinds[data[0] % std::size(kKinds)];
-    const std::string_view text(reinterpret_cast<const char*>(data + 1), size - 1);
+    const unsigned route = data[0] % 9u;
+    const shadelab::api::Kind kind = route < 5 ? kKinds[route]
+                                     : route % 2 == 1 ? shadelab::api::Kind::kRender
+                                                      : shadelab::api::Kind::kFill;
+    std::string_view text(reinterpret_cast<const char*>(data + 1), size - 1);
     static const shadelab::api::Limits limits = small_limits();
+
+    std::string scene_text;
+    if (route >= 5) {
+        std::string encoded(text);
+        if (route >= 7) encoded = base64url(text);
+        auto decoded = shadelab::api::decode_scene(encoded, 64 << 10);
+        if (!decoded) {
+            const int status = decoded.error().status;
+            if (status != 413 && status != 422) std::abort();  // bad scenes are 413 or 422
+            if (decoded.error().errors.empty() || decoded.error().errors[0].pointer != "/scene")
+                std::abort();
+            return 0;
+        }
+        scene_text = std::move(*decoded);
+        text = scene_text;
+    }
 
     auto body = shadelab::api::parse_json_strict(text);
     if (!body) {

@@ -35,6 +35,17 @@ for f in examples/*/*.json; do
 done
 printf '\x02{"point":[10,0,10],"rotation":{"axis":"x","angle_deg":60,"through":[5,5,5]}}' > "$corpus/transform"
 printf '\x00{"width":16,"height":16,"camera":{"eye":[0,0,5],"target":[0,0,0],"up":[0,1,0]},"objects":[{"type":"sphere","segments":8}],"shading":"phong"}' > "$corpus/render"
+# The GET image routes: \x05 render.png / \x06 fill.png with a scene (base64url of zlib), \x07 /
+# \x08 with the compressed stream itself.
+python3 - "$corpus" <<'PY'
+import base64, sys, zlib
+render = b'{"width":16,"height":16,"objects":[{"type":"sphere","segments":8}],"shading":"gouraud"}'
+fill = b'{"width":16,"height":12,"shapes":[{"contours":[[[2,2],[14,3],[6,11]]]}],"visualize":"steps"}'
+for name, byte, body in (("render_png", 5, render), ("fill_png", 6, fill)):
+    z = zlib.compress(body, 9)
+    open(f"{sys.argv[1]}/{name}", "wb").write(bytes([byte]) + base64.urlsafe_b64encode(z))
+    open(f"{sys.argv[1]}/{name}_raw", "wb").write(bytes([byte + 2]) + z)
+PY
 
 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 LSAN_OPTIONS=suppressions=fuzz/lsan.supp \
   "$build/fuzz/request_fuzz" -artifact_prefix="$build/artifacts/" -max_total_time="$seconds" -max_len=4096 -timeout=10 \

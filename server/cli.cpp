@@ -13,6 +13,7 @@
 #include "api/json_parse.h"
 #include "api/operation.h"
 #include "api/png_codec.h"
+#include "api/scene_url.h"
 
 namespace shadelab::server {
 
@@ -111,6 +112,38 @@ void add_offline_commands(CLI::App& app, const api::Limits& limits, int& exit_co
         {api::Kind::kCheck, "Check a student's answer (POST /v1/check body)"},
         {api::Kind::kCompare, "Compare a PNG with a reference render (POST /v1/compare body)"},
     };
+    // `shadelab url render REQ.json`: the GET image URL of a request, for <img src>.
+    {
+        struct UrlOptions {
+            std::string kind, request_path, base;
+        };
+        auto opts = std::make_shared<UrlOptions>();
+        CLI::App* sub = app.add_subcommand(
+            "url", "Print the GET /v1/render.png or /v1/fill.png URL of a request, for <img src>");
+        sub->add_option("kind", opts->kind, "render or fill")
+            ->required()
+            ->check(CLI::IsMember({"render", "fill"}));
+        sub->add_option("request", opts->request_path, "request JSON file, or - for stdin")
+            ->required();
+        sub->add_option("--base", opts->base, "prefix, e.g. http://127.0.0.1:8080");
+        sub->callback([opts, &exit_code] {
+            std::string text;
+            if (!read_all(opts->request_path, text)) {
+                std::cerr << "shadelab: cannot read " << opts->request_path << "\n";
+                exit_code = 2;
+                return;
+            }
+            auto body = api::parse_json_strict(text);
+            if (!body) {
+                exit_code = fail(body.error());
+                return;
+            }
+            // Compact text: the shortest URL; the ETag is of the parsed body either way.
+            std::cout << opts->base << "/v1/" << opts->kind
+                      << ".png?scene=" << api::encode_scene(body->dump()) << "\n";
+            exit_code = 0;
+        });
+    }
     for (const Entry& e : kEntries) {
         auto opts = std::make_shared<OfflineOptions>();
         CLI::App* sub = app.add_subcommand(std::string(api::kind_name(e.kind)), e.help);

@@ -57,6 +57,8 @@ void add_server_options(CLI::App& command, ServerConfig& c) {
         ->capture_default_str();
     add_size(command, "--body-limit", "SHADELAB_BODY_LIMIT", c.body_limit, "request body bytes (suffixes KiB, MiB)");
     add_size(command, "--header-limit", "SHADELAB_HEADER_LIMIT", c.header_limit, "request header bytes, all together");
+    add_size(command, "--url-limit", "SHADELAB_URL_LIMIT", c.url_limit,
+             "bytes of the request target of the GET image routes (414 past it: POST instead)");
     add_seconds(command, "--header-timeout", "SHADELAB_HEADER_TIMEOUT", c.header_timeout,
                 "a request's header must arrive within this time of its first byte");
     add_seconds(command, "--body-timeout", "SHADELAB_BODY_TIMEOUT", c.body_timeout,

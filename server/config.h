@@ -30,6 +30,7 @@ struct ServerConfig {
     std::size_t queue_depth = 64;    ///< waiting work items (running ones not counted)
     std::uint64_t body_limit = 8ull << 20;   ///< bytes of one request body
     std::uint32_t header_limit = 16u << 10;  ///< bytes of the request line and all headers
+    std::uint32_t url_limit = 8u << 10;  ///< bytes of the target of GET /v1/render.png, fill.png
     std::chrono::milliseconds header_timeout{10'000};  ///< whole header, from its first byte
     std::chrono::milliseconds body_timeout{30'000};    ///< whole body, after the header
     std::chrono::milliseconds idle_timeout{30'000};    ///< keep-alive wait for the next request

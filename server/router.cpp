@@ -8,10 +8,12 @@
 #include "api/json_parse.h"
 #include "api/json_reader.h"
 #include "api/png_codec.h"
+#include "api/scene_url.h"
 #include "api/transform/problems.h"
 #include "server/execution.h"
 #include "server/openapi_document.h"
 #include "server/responses.h"
+#include "server/static_files.h"
 
 namespace shadelab::server {
 
@@ -23,6 +25,9 @@ constexpr std::string_view kRetryAfterBusy = "1";
 constexpr std::string_view kRetryAfterDraining = "5";
 /// While a job is unfinished its status says when to look again.
 constexpr std::string_view kRetryAfterJob = "1";
+/// GET /v1/render.png and /v1/fill.png: the answer depends only on the URL and the renderer
+/// version, which is part of the ETag (RFC 8246 immutable: never revalidated while fresh).
+constexpr std::string_view kImmutable = "public, max-age=31536000, immutable";
 
 // ---- Small text helpers -------------------------------------------------------------------
 
@@ -77,8 +82,8 @@ bool percent_decode(std::string_view in, std::string& out) {
 // ---- Route table ----------------------------------------------------------------------------
 
 enum class RouteId {
-    kIndex, kHealthz, kReadyz, kMetrics, kOpenapi, kVersion,
-    kRender, kFill, kTransform, kCheck, kCompare, kProblems,
+    kIndex, kStatic, kHealthz, kReadyz, kMetrics, kOpenapi, kVersion,
+    kRender, kFill, kRenderPng, kFillPng, kTransform, kCheck, kCompare, kProblems,
     kJobsSubmit, kJobStatus, kJobDelete, kJobResult, kJobCancel,
 };
 
@@ -91,6 +96,7 @@ struct RouteEntry {
 const std::vector<RouteEntry>& table() {
     static const std::vector<RouteEntry> kTable = {
         {http::verb::get, "/", RouteId::kIndex},
+        {http::verb::get, "/static/{path}", RouteId::kStatic},
         {http::verb::get, "/healthz", RouteId::kHealthz},
         {http::verb::get, "/readyz", RouteId::kReadyz},
         {http::verb::get, "/metrics", RouteId::kMetrics},
@@ -98,6 +104,8 @@ const std::vector<RouteEntry>& table() {
         {http::verb::get, "/version", RouteId::kVersion},
         {http::verb::post, "/v1/render", RouteId::kRender},
         {http::verb::post, "/v1/fill", RouteId::kFill},
+        {http::verb::get, "/v1/render.png", RouteId::kRenderPng},
+        {http::verb::get, "/v1/fill.png", RouteId::kFillPng},
         {http::verb::post, "/v1/transform", RouteId::kTransform},
         {http::verb::post, "/v1/check", RouteId::kCheck},
         {http::verb::post, "/v1/compare", RouteId::kCompare},
@@ -121,9 +129,23 @@ const std::vector<std::vector<std::string_view>>& table_segments() {
     return kSegments;
 }
 
-/// Matches the segments of a path against a pattern's; `{id}` matches one non-empty segment.
+/// Matches the segments of a path against a pattern's; `{id}` matches one non-empty segment, a
+/// final `{path}` one or more non-empty segments (their text, joined by '/', goes to `id`).
 bool match(const std::vector<std::string_view>& pattern,
            const std::vector<std::string_view>& path, std::string& id) {
+    if (!pattern.empty() && pattern.back() == "{path}") {
+        const std::size_t fixed = pattern.size() - 1;
+        if (path.size() <= fixed) return false;
+        for (std::size_t i = 0; i < fixed; ++i)
+            if (pattern[i] != path[i]) return false;
+        id.clear();
+        for (std::size_t i = fixed; i < path.size(); ++i) {
+            if (path[i].empty()) return false;
+            if (i > fixed) id += '/';
+            id += path[i];
+        }
+        return true;
+    }
     if (pattern.size() != path.size()) return false;
     for (std::size_t i = 0; i < pattern.size(); ++i) {
         if (pattern[i] == "{id}") {
@@ -189,27 +211,6 @@ std::string representation_etag(const WorkResult& result, ImageFormat format) {
     return tag;
 }
 
-Response index_page() {
-    Response res{http::status::ok, 11};
-    res.set(http::field::content_type, "text/html; charset=utf-8");
-    res.body() = R"(<!doctype html>
-<html lang="en"><head><meta charset="utf-8"><title>shadelab</title>
-<style>body{font-family:sans-serif;max-width:46em;margin:2em auto;line-height:1.5}
-code{background:#eee;padding:0 .2em}</style></head>
-<body><h1>shadelab</h1>
-<p>The lecture's shading (flat, Gouraud, Phong), area filling (parity and seed fill) and rotation
-matrices as an HTTP service.</p>
-<ul>
-<li><a href="/openapi.json">/openapi.json</a> &mdash; the OpenAPI 3.1 document of every route</li>
-<li><a href="/v1/problems/rotation?variant=1">/v1/problems/rotation?variant=1</a> &mdash; the lecture's rotation problems</li>
-<li><a href="/version">/version</a>, <a href="/healthz">/healthz</a>, <a href="/readyz">/readyz</a>, <a href="/metrics">/metrics</a></li>
-</ul>
-<p>Try: <code>curl -X POST http://HOST/v1/fill -H 'Content-Type: application/json' -d @examples/fill/triangle.json -o fill.png</code></p>
-</body></html>
-)";
-    return res;
-}
-
 // ---- The handlers -----------------------------------------------------------------------------
 
 class Handler {
@@ -224,7 +225,8 @@ public:
 
     void dispatch(RouteId id, std::string_view query) {
         switch (id) {
-            case RouteId::kIndex: return answer(index_page());
+            case RouteId::kIndex: return static_file("/");
+            case RouteId::kStatic: return static_file("/static/" + id_);
             case RouteId::kHealthz: return answer(json_response(http::status::ok, {{"status", "ok"}}));
             case RouteId::kReadyz: return readyz();
             case RouteId::kMetrics: return metrics();
@@ -242,6 +244,8 @@ public:
                                        {"api_version", "v1"}}));
             case RouteId::kRender: return run_sync(api::Kind::kRender, query);
             case RouteId::kFill: return run_sync(api::Kind::kFill, query);
+            case RouteId::kRenderPng: return image_get(api::Kind::kRender, query);
+            case RouteId::kFillPng: return image_get(api::Kind::kFill, query);
             case RouteId::kTransform: return run_sync(api::Kind::kTransform, query);
             case RouteId::kCheck: return run_sync(api::Kind::kCheck, query);
             case RouteId::kCompare: return run_sync(api::Kind::kCompare, query);
@@ -316,9 +320,11 @@ private:
         return std::move(*body);
     }
 
-    /// `?png_compression=0..9` (image routes; POST /v1/jobs for image kinds). Other parameters
-    /// are refused, as unknown body fields are.
-    bool read_query(std::string_view query, bool image, api::PngOptions& png) {
+    /// `?png_compression=0..9` (image routes; POST /v1/jobs for image kinds), and `scene` when
+    /// `scene` is given (the GET image routes). Other parameters are refused, as unknown body
+    /// fields are.
+    bool read_query(std::string_view query, bool image, api::PngOptions& png,
+                    std::optional<std::string>* scene = nullptr) {
         std::map<std::string, std::string> params;
         std::string bad;
         if (!parse_query(query, params, bad)) {
@@ -337,6 +343,8 @@ private:
                     return false;
                 }
                 png.compression_level = level;
+            } else if (name == "scene" && scene != nullptr) {
+                *scene = value;
             } else {
                 answer(problem_response(query_problem(name, "unknown query parameter")));
                 return false;
@@ -368,16 +376,85 @@ private:
         if (!read_query(query, image, png)) return;
         auto body = read_body();
         if (!body) return;
-        auto task = app_.config.prepare(kind, *body, app_.config.limits);
+        submit_sync(kind, *body, png, format, false);
+    }
+
+    /// The static files: 200 with a strong ETag, or 304 for a matching If-None-Match.
+    void static_file(const std::string& url) {
+        const StaticFile* file = find_static_file(url);
+        if (file == nullptr) return answer(problem_response(404, "no such file; see /"));
+        Response res{http::status::ok, 11};
+        res.set(http::field::etag, file->etag);
+        res.set(http::field::cache_control, file->cache_control);
+        if (auto inm = req_.find(http::field::if_none_match);
+            inm != req_.end() && if_none_match(inm->value(), file->etag)) {
+            res.result(http::status::not_modified);
+            return answer(std::move(res));
+        }
+        res.set(http::field::content_type, file->content_type);
+        res.set("X-Content-Type-Options", "nosniff");
+        res.body() = std::string(file->bytes);
+        answer(std::move(res));
+    }
+
+    /// GET /v1/render.png?scene=S and /v1/fill.png?scene=S: the POST of the body S encodes
+    /// (api/scene_url.h), with an immutable cache lifetime; 414 past --url-limit.
+    void image_get(api::Kind kind, std::string_view query) {
+        const std::string_view target = req_.target();
+        if (target.size() > app_.config.url_limit)
+            return answer(problem_response(
+                414, "the URL has " + std::to_string(target.size()) + " bytes, over the limit of " +
+                         std::to_string(app_.config.url_limit) + "; POST the JSON body to /v1/" +
+                         std::string(api::kind_name(kind)) + " instead"));
+        auto format = image_format();
+        if (!format) return;
+        api::PngOptions png;
+        std::optional<std::string> scene;
+        if (!read_query(query, true, png, &scene)) return;
+        if (!scene)
+            return answer(problem_response(api::invalid_field(
+                std::string(api::kScenePointer),
+                "scene is required: the JSON body, deflated (zlib) and base64url-encoded")));
+        auto text = api::decode_scene(*scene, app_.config.body_limit);
+        if (!text) return answer(problem_response(text.error()));
+        auto body = api::parse_json_strict(*text);
+        if (!body) return answer(problem_response(body.error()));
+        if (kind == api::Kind::kFill && body->is_object()) {
+            if (auto v = body->find("visualize"); v != body->end() && *v == "steps")
+                return answer(problem_response(api::invalid_field(
+                    "/visualize", "\"steps\" answers JSON: POST it to /v1/fill")));
+        }
+        submit_sync(kind, *body, png, *format, true);
+    }
+
+    /// Prepares `body` and runs it through the queue; `immutable` for the GET image routes (a
+    /// matching If-None-Match is a 304 at once, success carries kImmutable).
+    void submit_sync(api::Kind kind, const json& body, const api::PngOptions& png,
+                     ImageFormat format, bool immutable) {
+        const bool image = api::is_image_kind(kind);
+        auto task = app_.config.prepare(kind, body, app_.config.limits);
         if (!task) return answer(problem_response(task.error()));
         if (app_.draining) return answer(overload_response(true));
 
-        const std::string etag = image ? image_etag(kind, *body, png) : std::string();
+        const std::string etag = image ? image_etag(kind, body, png) : std::string();
+        if (immutable) {
+            WorkResult probe;
+            probe.etag = etag;
+            const std::string tag = representation_etag(probe, format);
+            if (auto inm = req_.find(http::field::if_none_match);
+                inm != req_.end() && if_none_match(inm->value(), tag)) {
+                Response res{http::status::not_modified, 11};
+                res.set(http::field::etag, tag);
+                res.set(http::field::vary, "Accept");
+                res.set(http::field::cache_control, kImmutable);
+                return answer(std::move(res));
+            }
+        }
         std::shared_ptr<const api::Task> shared_task(std::move(*task));
         // The reply is moved into the work item; the item answers from the worker.
         auto item = std::make_shared<WorkItem>(
             WorkItem::Clock::now() + app_.config.job_deadline,
-            [&app = app_, kind, shared_task, png, etag, format, reply = reply_,
+            [&app = app_, kind, shared_task, png, etag, format, immutable, reply = reply_,
              route = route_](WorkItem& self) {
                 auto outcome = execute(*shared_task, self, png, etag);
                 Answer a;
@@ -386,6 +463,8 @@ private:
                     app.metrics.observe_work(std::string(api::kind_name(kind)),
                                              (*outcome)->pixels);
                     a.response = result_response(**outcome, format);
+                    if (immutable && (*outcome)->is_image)
+                        a.response.set(http::field::cache_control, kImmutable);
                 } else {
                     a.response = problem_response(outcome.error());
                     if (outcome.error().status == 503)

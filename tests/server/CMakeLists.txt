@@ -11,7 +11,8 @@ shadelab_test(NAME server_test LABEL server SOURCES
   hostile_test.cpp
   integration_test.cpp
   openapi_fields_test.cpp
-  LIBS shadelab_server_test_support OpenImageIO::OpenImageIO)
+  playground_test.cpp
+  LIBS shadelab_server_test_support OpenImageIO::OpenImageIO ZLIB::ZLIB)
 
 shadelab_test(NAME server_process_test LABEL server SOURCES process_test.cpp
   LIBS shadelab_server_test_support)

@@ -41,3 +41,4 @@ add_subdirectory(api/compare)
 add_subdirectory(server)           # HTTP service issue
 add_subdirectory(grade)            # grading issue: examples/grade.py end to end
 add_subdirectory(golden)           # golden images of examples/fill and examples/render
+add_subdirectory(web)              # playground issue: the page in Chromium (Playwright)

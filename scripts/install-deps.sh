@@ -10,6 +10,7 @@ build_pkgs=(
   nlohmann-json3-dev
   zlib1g-dev              # inflate of the scene in GET /v1/render.png and /v1/fill.png
   libopenimageio-dev
+  libdeflate-dev libpng-dev   # PNG encoding (libdeflate); libpng reads it back in the tests
   libglm-dev
   libcli11-dev
   libgtest-dev libgmock-dev
@@ -19,7 +20,7 @@ build_pkgs=(
   libjs-katex             # KaTeX (and fonts-katex) compiled into the binary for the page at /
   clang-16 libclang-rt-16-dev   # libFuzzer + ASan/UBSan for fuzz/ (clang 14 cannot compile <expected>)
 )
-runtime_pkgs=(libopenimageio2.4 zlib1g ca-certificates curl)
+runtime_pkgs=(libopenimageio2.4 libdeflate0 zlib1g ca-certificates curl)
 
 if [[ "${1:-}" == "--runtime" ]]; then
   want=("${runtime_pkgs[@]}")

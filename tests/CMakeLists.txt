@@ -1,4 +1,5 @@
 find_package(GTest REQUIRED)
+find_package(PNG REQUIRED)   # libpng: an independent reader of the PNG encoder's output
 include(GoogleTest)
 
 # shadelab_test(NAME n LABEL unit|golden|server SOURCES ... [LIBS ...])
@@ -25,9 +26,11 @@ shadelab_test(NAME foundation_test LABEL unit SOURCES
   api/json_writer_test.cpp
   api/png_codec_test.cpp
   api/scene_url_test.cpp
-  LIBS OpenImageIO::OpenImageIO ZLIB::ZLIB)
+  LIBS OpenImageIO::OpenImageIO PNG::PNG ZLIB::ZLIB)
 
 add_subdirectory(core/raster)      # fill issue
+add_subdirectory(core/geometry)
+add_subdirectory(core/shading)
 add_subdirectory(core/render)      # renderer issue
 add_subdirectory(core/transform)   # transform issue
 add_subdirectory(core/compare)     # grading issue
@@ -35,7 +38,6 @@ add_subdirectory(api/fill)
 add_subdirectory(api/render)
 add_subdirectory(api/transform)
 add_subdirectory(api/compare)
-add_subdirectory(golden/fill)
 add_subdirectory(server)           # HTTP service issue
 add_subdirectory(grade)            # grading issue: examples/grade.py end to end
-add_subdirectory(golden/render)    # renderer issue: golden images of examples/render
+add_subdirectory(golden)           # golden images of examples/fill and examples/render

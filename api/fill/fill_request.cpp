@@ -11,7 +11,7 @@
 
 #include "api/fill/fill_steps.h"
 #include "api/json_reader.h"
-#include "api/kinds.h"
+#include "api/prepare_by_kind.h"
 #include "api/png_codec.h"
 #include "core/raster/outline.h"
 

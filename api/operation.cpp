@@ -3,8 +3,8 @@
 #include <array>
 #include <cstdio>
 
-#include "api/kinds.h"
 #include "api/png_codec.h"
+#include "api/prepare_by_kind.h"
 
 #ifndef SHADELAB_VERSION
 #error "SHADELAB_VERSION must be defined by the build"

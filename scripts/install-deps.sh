@@ -21,7 +21,7 @@ build_pkgs=(
   chromium                # the page's end-to-end tests (tests/web) drive it headless with Playwright
   clang-16 libclang-rt-16-dev   # libFuzzer + ASan/UBSan for fuzz/ (clang 14 cannot compile <expected>)
 )
-runtime_pkgs=(libopenimageio2.4 zlib1g libdeflate0 ca-certificates curl)
+runtime_pkgs=(libopenimageio2.4 libdeflate0 zlib1g ca-certificates curl)
 
 if [[ "${1:-}" == "--runtime" ]]; then
   want=("${runtime_pkgs[@]}")

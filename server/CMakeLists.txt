@@ -23,7 +23,15 @@ add_library(shadelab_server STATIC
   listener.cpp
   metrics.cpp
   responses.cpp
+  exchange.cpp
+  gauges.cpp
+  http_text.cpp
+  job_routes.cpp
+  playground_routes.cpp
+  route_table.cpp
   router.cpp
+  service_routes.cpp
+  work_routes.cpp
   server.cpp
   static_files.cpp
   work_queue.cpp

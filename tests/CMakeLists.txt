@@ -26,7 +26,7 @@ shadelab_test(NAME foundation_test LABEL unit SOURCES
   api/json_writer_test.cpp
   api/png_codec_test.cpp
   api/scene_url_test.cpp
-  LIBS OpenImageIO::OpenImageIO ZLIB::ZLIB PNG::PNG)
+  LIBS OpenImageIO::OpenImageIO PNG::PNG ZLIB::ZLIB)
 
 add_subdirectory(core/raster)      # fill issue
 add_subdirectory(core/geometry)

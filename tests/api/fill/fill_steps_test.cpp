@@ -8,11 +8,12 @@
 
 #include <algorithm>
 #include <deque>
+#include <fstream>
 #include <random>
 #include <set>
 
 #include "api/fill/fill_request.h"
-#include "api/kinds.h"
+#include "api/prepare_by_kind.h"
 #include "api/png_codec.h"
 
 namespace shadelab::api {
@@ -290,6 +291,27 @@ TEST(FillSteps, LimitsAre413) {
     ASSERT_FALSE(out.has_value());
     EXPECT_EQ(out.error().status, 413);
     EXPECT_EQ(out.error().errors.at(0).pointer, "/visualize");
+}
+
+TEST(FillSteps, TheOpenApiExamplesAreWhatTheServiceAnswers) {
+    std::ifstream in(std::string(SHADELAB_SOURCE_DIR) + "/server/openapi.json");
+    const json doc = json::parse(in);
+    const json& examples = doc["components"]["schemas"]["FillSteps"]["examples"];
+    ASSERT_EQ(examples.size(), 2u);
+    const json parity = run_steps(
+        {{"width", 8}, {"height", 4}, {"visualize", "steps"},
+         {"shapes", {{{"contours", {{{1, 0}, {7, 1}, {2, 4}}}}, {"color", {1, 0, 0}}}}}});
+    const core::Image8 white(3, 1, core::Rgb8{255, 255, 255});
+    const json seed = run_steps({{"image", base64_encode(encode_png(white))},
+                                 {"seeds", {{1, 0}}},
+                                 {"seed_method", "stack"},
+                                 {"visualize", "steps"}});
+    for (const auto& [example, actual] : {std::pair{examples[0], parity}, {examples[1], seed}}) {
+        json a = actual, e = example;
+        a["stats"].erase("time_ms");
+        e["stats"].erase("time_ms");
+        EXPECT_EQ(a, e) << a.dump();
+    }
 }
 
 TEST(FillSteps, UnknownVisualizeIsStill422) {

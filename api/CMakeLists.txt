@@ -8,6 +8,7 @@ add_library(shadelab_api STATIC
   png_codec.cpp
   operation.cpp
   json_writer.cpp
+  image_envelope.cpp
   scene_url.cpp
 )
 add_library(shadelab::api ALIAS shadelab_api)

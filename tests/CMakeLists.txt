@@ -25,7 +25,8 @@ shadelab_test(NAME foundation_test LABEL unit SOURCES
   api/json_reader_test.cpp
   api/json_writer_test.cpp
   api/png_codec_test.cpp
-  LIBS OpenImageIO::OpenImageIO PNG::PNG)
+  api/scene_url_test.cpp
+  LIBS OpenImageIO::OpenImageIO PNG::PNG ZLIB::ZLIB)
 
 add_subdirectory(core/raster)      # fill issue
 add_subdirectory(core/geometry)
@@ -41,3 +42,4 @@ add_subdirectory(api/compare)
 add_subdirectory(server)           # HTTP service issue
 add_subdirectory(grade)            # grading issue: examples/grade.py end to end
 add_subdirectory(golden)           # golden images of examples/fill and examples/render
+add_subdirectory(web)              # playground issue: the page in Chromium (Playwright)

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <string_view>
 
+#include "core/common/thread_pool.h"
 #include "server/access_log.h"
 #include "server/admission.h"
 #include "server/config.h"
@@ -24,12 +25,16 @@ struct AppState {
     explicit AppState(ServerConfig c)
         : config(std::move(c)),
           budget(config.memory_budget, [this] { return jobs.result_bytes(); }),
+          compute(static_cast<std::size_t>(config.compute_threads)),
           jobs(config.job_ttl, config.job_memory),
-          queue(config.queue_depth, config.workers) {}
+          queue(config.queue_depth, config.workers, &compute, config.simd) {}
 
     const ServerConfig config;
     /// Before `jobs` and `queue`: their work items hold reservations of it. Kept results count.
     MemoryBudget budget;
+    /// The one pool that runs the parallel loops of every render: however many workers render
+    /// at once, at most compute_threads threads compute (the workers wait on it).
+    core::ThreadPool compute;
     JobStore jobs;   ///< before `queue`: the workers' closures point into it
     WorkQueue queue;
     Metrics metrics;

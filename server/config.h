@@ -14,6 +14,7 @@
 
 #include "api/limits.h"
 #include "api/operation.h"
+#include "core/common/simd.h"
 
 namespace shadelab::server {
 
@@ -27,9 +28,12 @@ struct ServerConfig {
     std::uint16_t port = 8080;       ///< 0 picks an ephemeral port
     int io_threads = 0;              ///< 0: from the core count
     int workers = 0;                 ///< 0: from the core count
+    int compute_threads = 0;         ///< threads of the render pool; 0: the core count
+    core::Simd simd = core::Simd::kAuto;  ///< the renderer's loops (`--simd`)
     std::size_t queue_depth = 64;    ///< waiting work items (running ones not counted)
     std::uint64_t body_limit = 8ull << 20;   ///< bytes of one request body
     std::uint32_t header_limit = 16u << 10;  ///< bytes of the request line and all headers
+    std::uint32_t url_limit = 8u << 10;  ///< bytes of the target of GET /v1/render.png, fill.png
     std::chrono::milliseconds header_timeout{10'000};  ///< whole header, from its first byte
     std::chrono::milliseconds body_timeout{30'000};    ///< whole body, after the header
     std::chrono::milliseconds idle_timeout{30'000};    ///< keep-alive wait for the next request

@@ -19,7 +19,8 @@ using RouteHandler = void (*)(Exchange& ex, std::string_view query);
 
 struct Route {
     http::verb method;
-    std::string_view pattern;  ///< "/v1/jobs/{id}": `{id}` matches one non-empty segment
+    std::string_view pattern;  ///< "/v1/jobs/{id}": `{id}` matches one non-empty segment; a final
+                               ///< `{path}` one or more ("/static/{path}")
     RouteHandler handler;
 };
 

@@ -33,6 +33,7 @@
 #include "api/prepare_by_kind.h"
 #include "api/json_reader.h"
 #include "api/transform/transform_json.h"
+#include "core/common/executor.h"
 #include "core/geometry/obj.h"
 #include "core/geometry/primitives.h"
 #include "core/render/renderer.h"
@@ -92,7 +93,12 @@ public:
             scene.objects.push_back({std::move(*mesh), o.world_from_model, o.material});
         }
         core::RenderOptions options = options_;
-        options.threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+        // The runner's pool and choice of loops (the server's); else a pool of the cores.
+        options.executor = control.executor();
+        options.simd = control.simd();
+        options.threads = options.executor != nullptr
+                              ? static_cast<int>(options.executor->workers())
+                              : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
         auto result = core::render(scene, options, control);
         if (!result) {
             if (result.error().code == core::ErrorCode::kCanceled) return std::unexpected(canceled_problem());

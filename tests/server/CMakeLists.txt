@@ -23,6 +23,11 @@ add_test(NAME openapi.validates_every_response
           --exe $<TARGET_FILE:shadelab> --source ${PROJECT_SOURCE_DIR})
 set_tests_properties(openapi.validates_every_response PROPERTIES LABELS server TIMEOUT 600)
 
+# The playground's routes (the embedded page, the GET image URLs): a binary of its own, so a
+# change to the page or the URL scheme rebuilds one test file.
+shadelab_test(NAME playground_test LABEL server SOURCES playground_test.cpp
+  LIBS shadelab_server_test_support ZLIB::ZLIB)
+
 shadelab_test(NAME server_process_test LABEL server SOURCES process_test.cpp
   LIBS shadelab_server_test_support)
 target_compile_definitions(server_process_test PRIVATE SHADELAB_EXE="$<TARGET_FILE:shadelab>")

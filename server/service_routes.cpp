@@ -12,33 +12,6 @@
 
 namespace shadelab::server {
 
-namespace {
-
-Response index_page() {
-    Response res{http::status::ok, 11};
-    res.set(http::field::content_type, "text/html; charset=utf-8");
-    res.body() = R"(<!doctype html>
-<html lang="en"><head><meta charset="utf-8"><title>shadelab</title>
-<style>body{font-family:sans-serif;max-width:46em;margin:2em auto;line-height:1.5}
-code{background:#eee;padding:0 .2em}</style></head>
-<body><h1>shadelab</h1>
-<p>The lecture's shading (flat, Gouraud, Phong), area filling (parity and seed fill) and rotation
-matrices as an HTTP service.</p>
-<ul>
-<li><a href="/openapi.json">/openapi.json</a> &mdash; the OpenAPI 3.1 document of every route</li>
-<li><a href="/v1/problems/rotation?variant=1">/v1/problems/rotation?variant=1</a> &mdash; the lecture's rotation problems</li>
-<li><a href="/version">/version</a>, <a href="/healthz">/healthz</a>, <a href="/readyz">/readyz</a>, <a href="/metrics">/metrics</a></li>
-</ul>
-<p>Try: <code>curl -X POST http://HOST/v1/fill -H 'Content-Type: application/json' -d @examples/fill/triangle.json -o fill.png</code></p>
-</body></html>
-)";
-    return res;
-}
-
-}  // namespace
-
-void serve_index(Exchange& ex, std::string_view) { ex.answer(index_page()); }
-
 void serve_healthz(Exchange& ex, std::string_view) {
     ex.answer(json_response(http::status::ok, {{"status", "ok"}}));
 }

@@ -6,9 +6,22 @@
 
 #include <string_view>
 
+#include <nlohmann/json.hpp>
+
+#include "api/operation.h"
+#include "api/png_codec.h"
+#include "server/http_text.h"
+
 namespace shadelab::server {
 
 class Exchange;
+
+/// Prepares `body` as a request of `kind` and runs it through the queue, answering from the
+/// worker (the second half of every work route, after its checks). `immutable` is for the GET
+/// image routes: a matching If-None-Match is a 304 at once, and an image answer carries
+/// `Cache-Control: public, max-age=31536000, immutable`.
+void submit_work(Exchange& ex, api::Kind kind, const nlohmann::json& body,
+                 const api::PngOptions& png, ImageFormat format, bool immutable);
 
 void run_render(Exchange& ex, std::string_view query);     ///< POST /v1/render
 void run_fill(Exchange& ex, std::string_view query);       ///< POST /v1/fill

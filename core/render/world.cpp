@@ -14,11 +14,6 @@
 
 namespace shadelab::core::pipeline {
 
-bool degenerate_newell(const glm::dvec3& newell) {
-    const double len2 = glm::dot(newell, newell);
-    return !(len2 > 0.0) || !std::isfinite(len2);
-}
-
 void build_world(const Scene& scene, bool all_unit_normals, Executor& executor, World& w) {
     struct Span {
         std::size_t vertex, index, face;  // first slots of the object

@@ -49,7 +49,10 @@ inline glm::dvec3 unit_face_normal(const glm::dvec3& newell) { return normalized
 /// unit_face_normal(newell) == 0, without the normalization: normalized_or_zero gives zero
 /// exactly when the squared length is not a positive finite number (otherwise its largest
 /// component times the inverse length is about 1/sqrt(3) or more, never zero).
-bool degenerate_newell(const glm::dvec3& newell);
+inline bool degenerate_newell(const glm::dvec3& newell) {
+    const double len2 = glm::dot(newell, newell);
+    return !(len2 > 0.0) || !std::isfinite(len2);
+}
 
 /// Builds `w` from `scene` on the executor: vertices and faces in fixed chunks (each writes only
 /// its own slots, so the result is the same for any thread count); derived normals per object.

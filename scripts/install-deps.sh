@@ -8,6 +8,7 @@ build_pkgs=(
   build-essential cmake ninja-build ccache pkg-config git
   libboost-dev            # Boost 1.74 headers: Beast, Asio, Multiprecision
   nlohmann-json3-dev
+  zlib1g-dev              # inflate of the scene in GET /v1/render.png and /v1/fill.png
   libopenimageio-dev
   libdeflate-dev libpng-dev   # PNG encoding (libdeflate); libpng reads it back in the tests
   libglm-dev
@@ -16,14 +17,20 @@ build_pkgs=(
   libbenchmark-dev
   libosmesa6-dev          # optional: the render benchmark draws the same mesh with Mesa (llvmpipe)
   python3 curl wrk
+  python3-jsonschema      # the grading tests check results against the platforms' formats
+  libjs-katex             # KaTeX (and fonts-katex) compiled into the binary for the page at /
+  chromium                # the page's end-to-end tests (tests/web) drive it headless with Playwright
   clang-16 libclang-rt-16-dev   # libFuzzer + ASan/UBSan for fuzz/ (clang 14 cannot compile <expected>)
 )
-runtime_pkgs=(libopenimageio2.4 libdeflate0 ca-certificates curl)
+runtime_pkgs=(libopenimageio2.4 libdeflate0 zlib1g ca-certificates curl)
 
 if [[ "${1:-}" == "--runtime" ]]; then
   want=("${runtime_pkgs[@]}")
 else
   want=("${build_pkgs[@]}")
+  # Node.js and npm run the page's tests (tests/web, playwright-core needs Node >= 20); machines
+  # that come with a Node.js keep theirs, others get Debian's.
+  if ! command -v node >/dev/null || ! command -v npm >/dev/null; then want+=(nodejs npm); fi
 fi
 
 missing=()

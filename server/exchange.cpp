@@ -33,7 +33,8 @@ std::optional<nlohmann::json> Exchange::read_body() {
     return std::move(*body);
 }
 
-bool Exchange::read_query(std::string_view query, bool image, api::PngOptions& png) {
+bool Exchange::read_query(std::string_view query, bool image, api::PngOptions& png,
+                          std::optional<std::string>* scene) {
     std::map<std::string, std::string> params;
     std::string bad;
     if (!parse_query(query, params, bad)) {
@@ -52,6 +53,8 @@ bool Exchange::read_query(std::string_view query, bool image, api::PngOptions& p
                 return false;
             }
             png.compression_level = level;
+        } else if (name == "scene" && scene != nullptr) {
+            *scene = value;
         } else {
             answer(problem_response(query_problem(name, "unknown query parameter")));
             return false;

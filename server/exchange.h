@@ -27,6 +27,9 @@ inline constexpr std::string_view kRetryAfterBusy = "1";
 inline constexpr std::string_view kRetryAfterDraining = "5";
 /// While a job is unfinished its status says when to look again.
 inline constexpr std::string_view kRetryAfterJob = "1";
+/// GET /v1/render.png and /v1/fill.png: the answer depends only on the URL and the renderer
+/// version, which is part of the ETag (RFC 8246 immutable: never revalidated while fresh).
+inline constexpr std::string_view kImmutableCache = "public, max-age=31536000, immutable";
 
 class Exchange {
 public:
@@ -50,9 +53,11 @@ public:
 
     /// Content-Type and body: the checks of every POST with a JSON body. nullopt after answering.
     std::optional<nlohmann::json> read_body();
-    /// `?png_compression=0..9` (image routes; POST /v1/jobs for image kinds). Other parameters
-    /// are refused, as unknown body fields are. False after answering.
-    bool read_query(std::string_view query, bool image, api::PngOptions& png);
+    /// `?png_compression=0..9` (image routes; POST /v1/jobs for image kinds), and `scene` when
+    /// `scene` is given (the GET image routes). Other parameters are refused, as unknown body
+    /// fields are. False after answering.
+    bool read_query(std::string_view query, bool image, api::PngOptions& png,
+                    std::optional<std::string>* scene = nullptr);
     /// The image representation `Accept` asks for; nullopt after answering 406.
     std::optional<ImageFormat> image_format();
 

@@ -2,6 +2,7 @@
 
 #include "server/http_text.h"
 #include "server/job_routes.h"
+#include "server/playground_routes.h"
 #include "server/service_routes.h"
 #include "server/work_routes.h"
 
@@ -19,9 +20,24 @@ const std::vector<std::vector<std::string_view>>& table_segments() {
     return kSegments;
 }
 
-/// Matches the segments of a path against a pattern's; `{id}` matches one non-empty segment.
+/// Matches the segments of a path against a pattern's; `{id}` matches one non-empty segment, a
+/// final `{path}` one or more non-empty segments (their text, joined by '/', goes to `id`).
 bool match(const std::vector<std::string_view>& pattern,
            const std::vector<std::string_view>& path, std::string& id) {
+    if (!pattern.empty() && pattern.back() == "{path}") {
+        const std::size_t fixed = pattern.size() - 1;
+        if (path.size() <= fixed) return false;
+        for (std::size_t i = 0; i < fixed; ++i)
+            if (pattern[i] != path[i]) return false;
+        std::string rest;
+        for (std::size_t i = fixed; i < path.size(); ++i) {
+            if (path[i].empty()) return false;
+            if (i > fixed) rest += '/';
+            rest += path[i];
+        }
+        id = std::move(rest);
+        return true;
+    }
     if (pattern.size() != path.size()) return false;
     for (std::size_t i = 0; i < pattern.size(); ++i) {
         if (pattern[i] == "{id}") {
@@ -40,6 +56,7 @@ const std::vector<Route>& route_table() {
     using enum http::verb;
     static const std::vector<Route> kTable = {
         {get, "/", serve_index},
+        {get, "/static/{path}", serve_static},
         {get, "/healthz", serve_healthz},
         {get, "/readyz", serve_readyz},
         {get, "/metrics", serve_metrics},
@@ -47,6 +64,8 @@ const std::vector<Route>& route_table() {
         {get, "/version", serve_version},
         {post, "/v1/render", run_render},
         {post, "/v1/fill", run_fill},
+        {get, "/v1/render.png", run_render_png},
+        {get, "/v1/fill.png", run_fill_png},
         {post, "/v1/transform", run_transform},
         {post, "/v1/check", run_check},
         {post, "/v1/compare", run_compare},

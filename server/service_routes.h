@@ -1,8 +1,8 @@
 #pragma once
 /// \file
-/// The routes that answer on the I/O thread from the process's own state: the index page,
-/// liveness and readiness, metrics, the OpenAPI document, the version, the rotation problem
-/// sets. (Route table: route_table.cpp.)
+/// The routes that answer on the I/O thread from the process's own state: liveness and
+/// readiness, metrics, the OpenAPI document, the version, the rotation problem sets. (Route
+/// table: route_table.cpp; the page: playground_routes.h.)
 
 #include <string_view>
 
@@ -10,7 +10,6 @@ namespace shadelab::server {
 
 class Exchange;
 
-void serve_index(Exchange& ex, std::string_view query);              ///< GET /
 void serve_healthz(Exchange& ex, std::string_view query);            ///< GET /healthz
 void serve_readyz(Exchange& ex, std::string_view query);             ///< GET /readyz
 void serve_metrics(Exchange& ex, std::string_view query);            ///< GET /metrics

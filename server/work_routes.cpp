@@ -11,7 +11,6 @@ namespace shadelab::server {
 namespace {
 
 void run_sync(Exchange& ex, api::Kind kind, std::string_view query) {
-    AppState& app = ex.app();
     const bool image = api::is_image_kind(kind);
     ImageFormat format = ImageFormat::kPng;
     if (image) {
@@ -29,16 +28,38 @@ void run_sync(Exchange& ex, api::Kind kind, std::string_view query) {
         (!body->contains("lang") || (*body)["lang"].is_null()))
         if (const auto lang = api::language_from_accept(al->value()))
             (*body)["lang"] = *lang == api::Lang::kRu ? "ru" : "en";
-    auto task = app.config.prepare(kind, *body, app.config.limits);
+    submit_work(ex, kind, *body, png, format, false);
+}
+
+}  // namespace
+
+void submit_work(Exchange& ex, api::Kind kind, const nlohmann::json& body,
+                 const api::PngOptions& png, ImageFormat format, bool immutable) {
+    AppState& app = ex.app();
+    const bool image = api::is_image_kind(kind);
+    auto task = app.config.prepare(kind, body, app.config.limits);
     if (!task) return ex.answer(problem_response(task.error()));
     if (app.draining) return ex.answer(overload_response(true));
 
-    const std::string etag = image ? image_etag(kind, *body, png) : std::string();
+    const std::string etag = image ? image_etag(kind, body, png) : std::string();
+    if (immutable && image) {
+        WorkResult probe;
+        probe.etag = etag;
+        const std::string tag = representation_etag(probe, format);
+        if (auto inm = ex.request().find(http::field::if_none_match);
+            inm != ex.request().end() && if_none_match(inm->value(), tag)) {
+            Response res{http::status::not_modified, 11};
+            res.set(http::field::etag, tag);
+            res.set(http::field::vary, "Accept");
+            res.set(http::field::cache_control, kImmutableCache);
+            return ex.answer(std::move(res));
+        }
+    }
     std::shared_ptr<const api::Task> shared_task(std::move(*task));
     // The reply is copied into the work item; the item answers from the worker.
     auto item = std::make_shared<WorkItem>(
         WorkItem::Clock::now() + app.config.job_deadline,
-        [&app, kind, shared_task, png, etag, format, reply = ex.reply(),
+        [&app, kind, shared_task, png, etag, format, immutable, reply = ex.reply(),
          route = ex.route()](WorkItem& self) {
             auto outcome = execute(*shared_task, self, png, etag);
             Answer a;
@@ -46,6 +67,8 @@ void run_sync(Exchange& ex, api::Kind kind, std::string_view query) {
             if (outcome) {
                 app.metrics.observe_work(std::string(api::kind_name(kind)), (*outcome)->pixels);
                 a.response = result_response(**outcome, format);
+                if (immutable && (*outcome)->is_image)
+                    a.response.set(http::field::cache_control, kImmutableCache);
             } else {
                 a.response = problem_response(outcome.error());
                 if (outcome.error().status == 503)
@@ -55,8 +78,6 @@ void run_sync(Exchange& ex, api::Kind kind, std::string_view query) {
         });
     if (!app.queue.try_submit(item)) return ex.answer(overload_response(false));
 }
-
-}  // namespace
 
 void run_render(Exchange& ex, std::string_view query) { run_sync(ex, api::Kind::kRender, query); }
 void run_fill(Exchange& ex, std::string_view query) { run_sync(ex, api::Kind::kFill, query); }

@@ -13,6 +13,11 @@ shadelab_test(NAME server_test LABEL server SOURCES
   openapi_fields_test.cpp
   LIBS shadelab_server_test_support OpenImageIO::OpenImageIO)
 
+# The playground's routes (the embedded page, the GET image URLs): a binary of its own, so a
+# change to the page or the URL scheme rebuilds one test file.
+shadelab_test(NAME playground_test LABEL server SOURCES playground_test.cpp
+  LIBS shadelab_server_test_support ZLIB::ZLIB)
+
 shadelab_test(NAME server_process_test LABEL server SOURCES process_test.cpp
   LIBS shadelab_server_test_support)
 target_compile_definitions(server_process_test PRIVATE SHADELAB_EXE="$<TARGET_FILE:shadelab>")

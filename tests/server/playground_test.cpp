@@ -35,7 +35,9 @@ void expect_problem(const Reply& r, int status, const std::string& words = "") {
     if (r.header("content-type") != "application/problem+json") return;
     const auto j = r.json();
     EXPECT_EQ(j["status"], status);
-    if (!words.empty()) EXPECT_NE(j["detail"].get<std::string>().find(words), std::string::npos) << r.body;
+    if (!words.empty()) {
+        EXPECT_NE(j["detail"].get<std::string>().find(words), std::string::npos) << r.body;
+    }
 }
 
 constexpr const char* kTriangle =

@@ -61,7 +61,11 @@ TEST_F(ServerTest, IndexPageLinksToTheDocument) {
     const Reply r = client_.get("/");
     EXPECT_EQ(r.status, 200);
     EXPECT_NE(r.header("content-type").find("text/html"), std::string::npos);
-    EXPECT_NE(r.body.find("href=\"/openapi.json\""), std::string::npos);
+    // The playground links the document relative to its <base href="/">, or absolutely.
+    EXPECT_TRUE(r.body.find("href=\"/openapi.json\"") != std::string::npos ||
+                (r.body.find("<base href=\"/\">") != std::string::npos &&
+                 r.body.find("href=\"openapi.json\"") != std::string::npos))
+        << r.body.substr(0, 400);
 }
 
 TEST_F(ServerTest, EveryResponseCarriesTheVersionHeaderErrorsToo) {

@@ -17,6 +17,7 @@ build_pkgs=(
   libbenchmark-dev
   libosmesa6-dev          # optional: the render benchmark draws the same mesh with Mesa (llvmpipe)
   python3 curl wrk
+  python3-jsonschema      # the grading tests check results against the platforms' formats
   libjs-katex             # KaTeX (and fonts-katex) compiled into the binary for the page at /
   chromium                # the page's end-to-end tests (tests/web) drive it headless with Playwright
   clang-16 libclang-rt-16-dev   # libFuzzer + ASan/UBSan for fuzz/ (clang 14 cannot compile <expected>)

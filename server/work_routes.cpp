@@ -2,6 +2,7 @@
 
 #include <memory>
 
+#include "api/transform/check_text.h"
 #include "server/exchange.h"
 #include "server/responses.h"
 
@@ -21,6 +22,12 @@ void run_sync(Exchange& ex, api::Kind kind, std::string_view query) {
     if (!ex.read_query(query, image, png)) return;
     auto body = ex.read_body();
     if (!body) return;
+    // A check without `lang` speaks the language of Accept-Language, if it names one.
+    if (const auto al = ex.request().find(http::field::accept_language);
+        kind == api::Kind::kCheck && al != ex.request().end() && body->is_object() &&
+        (!body->contains("lang") || (*body)["lang"].is_null()))
+        if (const auto lang = api::language_from_accept(al->value()))
+            (*body)["lang"] = *lang == api::Lang::kRu ? "ru" : "en";
     submit_work(ex, kind, *body, png, format, false);
 }
 

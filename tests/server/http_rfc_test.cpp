@@ -94,6 +94,8 @@ std::vector<std::string> plain_get_targets() {
             continue;
         std::string target(r.pattern);
         if (target == "/v1/problems/rotation") target += "?variant=1";
+        // The image URLs need a scene: {"width": 4, "height": 4}, deflated and base64url-encoded.
+        if (target.ends_with(".png")) target += "?scene=eNqrVirPTCnJULJSMNFRUMpIzUzPKAFxagFkoweC";
         out.push_back(target);
     }
     return out;

@@ -328,9 +328,9 @@ TEST_F(JobsTest, DuringTheDrainStatusAndResultsStayFetchableOnOpenAndNewConnecti
     // The running job finishes during the drain and its result is served.
     gate_->open();
     // Every answer closes its connection now: one connection per poll.
-    nlohmann::json last;
-    for (int i = 0; i < 2000 && last.value("status", "running") == "running"; ++i) {
-        if (i > 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    // Bounded by count, not by time: each poll is a new connection and a few hundred microseconds.
+    nlohmann::json last = nlohmann::json::object();
+    for (int i = 0; i < 20000 && last.value("status", "running") == "running"; ++i) {
         Client poll(server_.port());
         last = poll.get("/v1/jobs/" + running).json();
     }

@@ -295,11 +295,17 @@ def main():
                     case.setdefault("name", os.path.basename(path) + ": " + case["path"])
                     run_case(svc, chk, case)
         # ---- HEAD on every GET route without a path parameter --------------------------------
+        def head_query(template):
+            if "problems" in template:
+                return "?variant=1"
+            if template.endswith(".png"):  # {"width": 4, "height": 4}, deflated, base64url
+                return "?scene=eNqrVirPTCnJULJSMNFRUMpIzUzPKAFxagFkoweC"
+            return ""
+
         for template, item in spec.doc["paths"].items():
             if "get" in item and "{" not in template:
                 run_case(svc, chk, {"name": "HEAD " + template, "method": "HEAD",
-                                    "path": template + ("?variant=1" if "problems" in template
-                                                        else ""), "status": 200})
+                                    "path": template + head_query(template), "status": 200})
     finally:
         svc.stop()
     # ---- Exchanges other tests recorded -----------------------------------------------------

@@ -223,7 +223,6 @@ TEST_F(Playground, MalformedScenesAre4xxProblemsNever500) {
         {"?scene=eNqrVi%3D", 422},                       // incomplete padding
         {"?scene=%zz", 400},                             // bad percent-encoding of the query
         {"?scene=" + kroki("{\"width\": 4,"), 400},      // valid encoding of malformed JSON
-        {"?scene=" + kroki("{\"width\": 4, \"height\": 4, \"shapez\": []}"), 422},  // unknown field
         {"?scene=" + kroki(std::string(300 << 10, ' ')), 413},  // inflates past the body limit
         {"?scene=" + good + "&scene=" + good, 400},      // repeated parameter
     };
@@ -231,11 +230,15 @@ TEST_F(Playground, MalformedScenesAre4xxProblemsNever500) {
         const Reply r = client_.get("/v1/fill.png" + query);
         expect_problem(r, status);
         EXPECT_EQ(r.header("cache-control").find("immutable"), std::string::npos) << query;
-        if (status == 422 && query.find("shapez") == std::string::npos &&
-            r.header("content-type") == "application/problem+json") {
+        if (status == 422 && r.header("content-type") == "application/problem+json") {
             EXPECT_EQ(r.json()["errors"][0]["pointer"], "/scene") << query;
         }
     }
+    // A well-encoded scene with an unknown field: the pointer is into the decoded body.
+    const std::string unknown_field = R"({"width": 4, "height": 4, "shapez": []})";
+    const Reply unknown = client_.get("/v1/fill.png?scene=" + kroki(unknown_field));
+    expect_problem(unknown, 422);
+    EXPECT_EQ(unknown.json()["errors"][0]["pointer"], "/shapez");
 }
 
 TEST_F(Playground, StepsAreJsonOnThePostAndRefusedByTheImageUrl) {

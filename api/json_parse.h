@@ -12,7 +12,7 @@
 
 namespace shadelab::api {
 
-/// The top-level value is nesting level 1 (API.md); 64 levels are allowed by default.
+/// The top-level value is nesting level 1 (the v1 API); 64 levels are allowed by default.
 inline constexpr int kMaxJsonDepth = 64;
 
 /// Parses `text`. Errors are 400 problems: syntax (with the byte offset), invalid UTF-8, a

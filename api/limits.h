@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// The request limits of API.md ("Default limits"). The server fills them from flags and
+/// The request limits of the v1 API ("Default limits"). The server fills them from flags and
 /// environment variables; api checks untrusted sizes against them before anything is allocated.
 
 #include <cstddef>

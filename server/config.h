@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// The server's configuration: listen address, threads, queue, the limits of API.md ("Default
+/// The server's configuration: listen address, threads, queue, the limits of the v1 API ("Default
 /// limits"). Every field is a flag of `shadelab serve` and the environment variable of the same
 /// name (`--body-limit` / `SHADELAB_BODY_LIMIT`); flags win over the environment.
 

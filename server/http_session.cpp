@@ -138,7 +138,7 @@ void HttpSession::on_header(beast::error_code ec) {
 
     // Request smuggling defenses Beast leaves to us: it accepts a repeated Content-Length with
     // the same value ("5" twice, or "5, 5"), and a Transfer-Encoding whose last coding is not
-    // chunked. API.md: a second Content-Length, or one with Transfer-Encoding, is a 400 and
+    // chunked. the v1 API: a second Content-Length, or one with Transfer-Encoding, is a 400 and
     // the connection closes.
     const auto cl_count = std::distance(req.equal_range(http::field::content_length).first,
                                         req.equal_range(http::field::content_length).second);

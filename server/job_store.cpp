@@ -57,7 +57,7 @@ nlohmann::json JobView::to_json() const {
     auto time_or_null = [](const std::optional<std::chrono::system_clock::time_point>& t) {
         return t ? nlohmann::json(rfc3339(*t)) : nlohmann::json(nullptr);
     };
-    // API.md: progress is 0 while queued and 1 once succeeded.
+    // the v1 API: progress is 0 while queued and 1 once succeeded.
     double p = progress;
     if (state == JobState::kQueued) p = 0.0;
     if (state == JobState::kSucceeded) p = 1.0;

@@ -44,7 +44,7 @@ struct JobView {
     [[nodiscard]] bool finished() const noexcept {
         return state != JobState::kQueued && state != JobState::kRunning;
     }
-    /// The status body of API.md: {"id","kind","status","progress","created_at","started_at",
+    /// The status body of the v1 API: {"id","kind","status","progress","created_at","started_at",
     /// "finished_at","error","result_url"}.
     [[nodiscard]] nlohmann::json to_json() const;
 };

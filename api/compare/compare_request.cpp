@@ -61,7 +61,7 @@ std::optional<long long> integral(const json& object, const char* key) {
 }
 
 /// The canvas size a (valid) render or fill request fixes: a fill's uploaded `image` decides
-/// it (API.md: its `width`/`height`, if given, must match), else the request's `width` and
+/// it (the v1 API: its `width`/`height`, if given, must match), else the request's `width` and
 /// `height`. nullopt when the request leaves it to defaults; the run then checks it.
 std::optional<std::pair<long long, long long>> canvas_size(const json& request) {
     if (!request.is_object()) return std::nullopt;

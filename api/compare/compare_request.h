@@ -19,7 +19,7 @@
 namespace shadelab::api {
 
 /// The answer of POST /v1/compare: `{"pass", "max_error", "mean_error", "rmse", "psnr" (null for
-/// identical images), "pixels_failed", "percent_failed", "diff_png_base64"}` as API.md lists,
+/// identical images), "pixels_failed", "percent_failed", "diff_png_base64"}` as the v1 API lists,
 /// plus `width`, `height`, `max_error_pixel` ([x, y] of the first largest difference, or null),
 /// `pixels_forgiven` (saved by the aliasing tolerance), `hard_failed`, and the options used
 /// (`threshold`, `fail_percent`, `hard_fail`, `aliasing_tolerance`).

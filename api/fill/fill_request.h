@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// POST /v1/fill: the request JSON (API.md) to a core::FillScene, and the Task that runs it.
+/// POST /v1/fill: the request JSON (the v1 API) to a core::FillScene, and the Task that runs it.
 
 #include <expected>
 #include <nlohmann/json.hpp>
@@ -16,9 +16,9 @@ namespace shadelab::api {
 /// the shape count or the seed count exceeds `limits` (checked before anything is allocated or
 /// decoded), else 422. An uploaded `image` is decoded here, so seeds can be checked against it.
 ///
-/// Choices where API.md is silent: fields that do not apply (connectivity/region in parity
+/// Choices where the v1 API is silent: fields that do not apply (connectivity/region in parity
 /// mode, seeds/fill_color/boundary_color without an image, shapes/background with one) are
-/// validated and ignored, so the example body of API.md is accepted as it stands; `algorithm`
+/// validated and ignored, so the example body of the v1 API is accepted as it stands; `algorithm`
 /// defaults to "seed" with an image (and "parity" with one is a 422) and to "parity" without;
 /// `seeds` is required with an image; a shape's `color` defaults to black; the extra field
 /// `seed_method` ("span", the default, or "stack": the lecture's pixel stack) picks the seed

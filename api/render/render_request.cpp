@@ -1,12 +1,12 @@
 /// \file
-/// POST /v1/render: the request body of API.md read into a core::Scene (every field, defaults,
+/// POST /v1/render: the request body of the v1 API read into a core::Scene (every field, defaults,
 /// unknown fields rejected, each bad field named by its JSON pointer), the vertex and face counts
 /// checked against the limits before anything is tessellated, and a Task that renders it.
 /// Preparing only reads and validates (it runs on an I/O thread): primitives are tessellated and
 /// OBJ text is parsed by the task, on a worker; their counts are computed without producing them.
 /// An OBJ text that does not parse is therefore a 422 of the run (a failed job), not of prepare.
 ///
-/// Choices where API.md is silent (also in the OpenAPI document):
+/// Choices where the v1 API is silent (also in the OpenAPI document):
 /// - `width`, `height` are required; `camera` may be omitted (eye [0, 0, 5], target [0, 0, 0],
 ///   up [0, 1, 0]); a parallel camera without `view_height` frames what the perspective one
 ///   would at the target: view_height = 2·|eye − target|·tan(fov_y / 2).
@@ -50,7 +50,7 @@ constexpr long long kMaxSegments = 1'000'000;
 constexpr std::size_t kMaxMaterialName = 256;
 constexpr std::size_t kMaxObjText = 64u << 20;
 
-/// The default white material of API.md.
+/// The default white material of the v1 API.
 core::Material default_material() { return core::Material{}; }
 
 /// Makes an object's mesh on the worker: tessellates a primitive, parses OBJ text, or copies a

@@ -2,7 +2,7 @@
 /// \file
 /// POST /v1/transform in JSON: a request (`point` + `rotation`, or `transforms`, with `convention`
 /// and `handedness`) read into a core::TransformProblem, and a core::Solution written as the
-/// answer of API.md (`steps` with labels, matrices, exact forms and LaTeX; the composite;
+/// answer of the v1 API (`steps` with labels, matrices, exact forms and LaTeX; the composite;
 /// `column_major`; the point). Also the text forms used by the problem sets (labels, numbers).
 
 #include <cstddef>

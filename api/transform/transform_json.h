@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// JSON for transforms: the transform list of API.md (`[{"translate": [x,y,z]}, {"rotate":
+/// JSON for transforms: the transform list of the v1 API (`[{"translate": [x,y,z]}, {"rotate":
 /// {"axis": "x"|"y"|"z"|[ax,ay,az], "angle_deg": a, "through": [cx,cy,cz]}}, {"scale": s or
 /// [sx,sy,sz]}]`) read into core::TransformStep values. Used by POST /v1/transform and by the
 /// renderer for objects' `transform`. Degrees become radians here and nowhere else.

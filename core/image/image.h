@@ -45,7 +45,7 @@ struct Image8 {
     void fill_span(int y, int x0, int x1, Rgb8 c) noexcept;
 };
 
-/// Quantizes a linear intensity in [0, 1] (clamped) to a byte as API.md says:
+/// Quantizes a linear intensity in [0, 1] (clamped) to a byte as the v1 API says:
 /// round_half_up(255 * clamp(v, 0, 1)^(1/gamma)).
 std::uint8_t quantize(double v, double gamma = 1.0) noexcept;
 

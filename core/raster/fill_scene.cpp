@@ -77,7 +77,7 @@ Result<FillSceneStats> parity_shapes(const FillScene& scene, Image8& out, RunCon
         stats.pixels_filled += st.pixels;
         stats.spans += st.spans;
         stats.edges += st.edges;
-        // API.md: in parity mode an outline is drawn on top only when the shape gives one.
+        // the v1 API: in parity mode an outline is drawn on top only when the shape gives one.
         if (shape.outline) draw_outline(shape.contours, Connectivity::k8, *shape.outline, out);
         advance(control, static_cast<double>(k + 1) / static_cast<double>(n));
     }

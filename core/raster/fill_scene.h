@@ -18,7 +18,7 @@
 namespace shadelab::core {
 
 enum class FillAlgorithm { kParity, kSeed };
-/// Seed fill regions (API.md): kBoundary repaints up to the boundary, kInterior repaints the
+/// Seed fill regions (the v1 API): kBoundary repaints up to the boundary, kInterior repaints the
 /// seed's connected colour.
 enum class FillRegion { kBoundary, kInterior };
 

@@ -133,7 +133,7 @@ ParityStats walk(std::span<const Contour> contours, int width, int height, Emit&
             row = table[next].row_first;
             continue;
         }
-        // Crossings, evaluated as written in API.md.
+        // Crossings, evaluated as written in the v1 API.
         const double y = static_cast<double>(row) + 0.5;
         for (Active& a : ael) {
             const Edge& e = *a.edge;

@@ -1,7 +1,7 @@
 #pragma once
 /// \file
 /// The raster a seed fill works on: one byte per pixel saying whether the fill may enter it.
-/// Building the mask is where "boundary" and "interior" regions differ (API.md); the fills
+/// Building the mask is where "boundary" and "interior" regions differ (the v1 API); the fills
 /// themselves only see open and blocked pixels, which lets the renderer reuse them on a mask of
 /// a face's outline.
 

@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// The look-at camera and the projections of API.md: a right-handed world, GLM's lookAt view
+/// The look-at camera and the projections of the v1 API: a right-handed world, GLM's lookAt view
 /// (the camera looks down −z of view space, y up), perspective (vertical field of view) or
 /// parallel (orthographic, `view_height` world units over the image height) projection to
 /// OpenGL clip space (z_ndc in [−1, 1], near plane at −1), and the viewport

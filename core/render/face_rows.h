@@ -4,7 +4,7 @@
 /// renderer's inner loop. It computes exactly what core/raster's parity_fill computes (the same
 /// edges, the same half-open row ranges, the crossing x = x0 + (y − y0)·(x1 − x0)/(y1 − y0) with
 /// (x0, y0) the upper end, pairs sorted by (x, edge), centres xl <= i + 0.5 < xr), so every face
-/// gets the pixels and crossings of API.md's parity rule; a test compares the two span by span.
+/// gets the pixels and crossings of the v1 API's parity rule; a test compares the two span by span.
 /// What it adds is the band: rows outside [y0, y1) are never visited, and the edge table is a
 /// fixed array (faces of up to kMaxFaceRowEdges edges; bigger faces use parity_fill).
 

@@ -162,7 +162,7 @@ ServerConfig parse(std::vector<std::string> args) {
 TEST(ServerOptions, DefaultsAreTheDocumentedLimits) {
     const ServerConfig c = parse({});
     using std::chrono::milliseconds;
-    // API.md's "Default limits", the README and server/README.md say these.
+    // the v1 API's "Default limits", the README and server/README.md say these.
     EXPECT_EQ(c.host, "127.0.0.1");
     EXPECT_EQ(c.port, 8080);
     EXPECT_EQ(c.queue_depth, 64u);

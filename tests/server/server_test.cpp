@@ -1,4 +1,4 @@
-// The HTTP contract of API.md against the real server on an ephemeral loopback port: routes,
+// The HTTP contract of the v1 API against the real server on an ephemeral loopback port: routes,
 // statuses, headers, content negotiation, errors, limits, timeouts, overload.
 #include "server/server.h"
 

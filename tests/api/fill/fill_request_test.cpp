@@ -306,7 +306,7 @@ TEST(FillRequest, EveryBadFieldIsListed) {
 }
 
 TEST(FillRequest, ApiExampleBodyIsAccepted) {
-    // API.md's example, comments removed: fields that do not apply are accepted and ignored.
+    // the v1 API's example, comments removed: fields that do not apply are accepted and ignored.
     const json body = parse(R"({ "width": 64, "height": 48, "background": [1, 1, 1],
       "algorithm": "parity", "connectivity": 4, "region": "boundary",
       "shapes": [ { "contours": [[[4, 4], [60, 10], [30, 44]]], "color": [1, 0, 0],

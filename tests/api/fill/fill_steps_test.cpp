@@ -1,5 +1,5 @@
 // visualize: "steps" against independent references: the even-odd rule evaluated per pixel
-// centre by brute force (every edge, API.md's crossing formula, no edge table), and flood fills
+// centre by brute force (every edge, the v1 API's crossing formula, no edge table), and flood fills
 // by breadth-first search; the pixel stack's record is replayed on a stack and each step checked
 // against the lecture's algorithm (pop the top, repaint it, push its open neighbours in order).
 #include "api/fill/fill_steps.h"
@@ -32,7 +32,7 @@ json run_steps(const json& body) {
     return output_json(*out);
 }
 
-/// Crossings of scanline y with every edge of `contours`, by API.md's rule, sorted.
+/// Crossings of scanline y with every edge of `contours`, by the v1 API's rule, sorted.
 std::vector<double> brute_crossings(const json& contours, double y) {
     std::vector<double> xs;
     for (const auto& c : contours) {

@@ -151,7 +151,7 @@ TEST(RenderRequest, ObjTextIsParsedByTheTaskAndItsErrorsAre422sOfTheRun) {
 
 TEST(RenderRequest, MemoryEstimateCountsPixelsAndWhatPrimitivesWouldMake) {
     // The estimate follows the counts of core's *_counts, computed without tessellating:
-    // a sphere of n segments has n * (n / 2) faces (API.md).
+    // a sphere of n segments has n * (n / 2) faces (the v1 API).
     auto small = prepare(Kind::kRender, scene(R"([{"type": "sphere", "segments": 8}])"), {});
     auto big = prepare(Kind::kRender, scene(R"([{"type": "sphere", "segments": 1400}])"), {});
     ASSERT_TRUE(small && big);

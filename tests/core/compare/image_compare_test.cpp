@@ -35,7 +35,7 @@ Image8 perturbed(const Image8& base, std::mt19937& rng) {
     return out;
 }
 
-/// The definitions of API.md evaluated directly in doubles, pixel by pixel, with a naive
+/// The definitions of the v1 API evaluated directly in doubles, pixel by pixel, with a naive
 /// neighbourhood search: the oracle the implementation is held to.
 struct Direct {
     double max_error = 0, mean_error = 0, rmse = 0;

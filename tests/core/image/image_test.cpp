@@ -8,7 +8,7 @@ namespace shadelab::core {
 namespace {
 
 TEST(Quantize, RoundsHalfUpAfterClamp) {
-    // API.md: round_half_up(255 * clamp(I, 0, 1)^(1/gamma)).
+    // the v1 API: round_half_up(255 * clamp(I, 0, 1)^(1/gamma)).
     EXPECT_EQ(quantize(-0.5), 0);
     EXPECT_EQ(quantize(0.0), 0);
     EXPECT_EQ(quantize(1.0), 255);

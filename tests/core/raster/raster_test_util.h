@@ -46,7 +46,7 @@ class RecordingSink : public SpanSink {
 };
 
 /// Brute force, independent of the scan converter: the centre (px, py) is inside when an odd
-/// number of edges cross its scanline at x <= px (API.md's rule: a pair (xl, xr) of sorted
+/// number of edges cross its scanline at x <= px (the v1 API's rule: a pair (xl, xr) of sorted
 /// crossings fills xl <= px < xr, which is the same as "odd count of crossings at or left of px").
 inline bool even_odd_inside(std::span<const Contour> contours, double px, double py) {
     bool inside = false;

@@ -40,7 +40,7 @@ std::uint8_t byte_of(double v) {
     return static_cast<std::uint8_t>(std::floor(255.0 * v + 0.5));
 }
 
-/// The camera of API.md written out independently of GLM: an orthonormal basis (s, u, −f) and
+/// The camera of the v1 API written out independently of GLM: an orthonormal basis (s, u, −f) and
 /// the projections, mapping a world point to pixel coordinates.
 struct TestCamera {
     glm::dvec3 eye, f, s, u;

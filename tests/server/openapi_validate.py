@@ -215,16 +215,17 @@ def run_case(svc, chk, case):
 
 
 def wait_job(svc, chk, name, job_id):
-    deadline = time.monotonic() + 120
-    while True:
-        path = f"/v1/jobs/{job_id}"
+    # Bounded by count, not by a sleep: each poll is one kept-alive request, well under a
+    # millisecond, and the sample jobs finish in a few.
+    path = f"/v1/jobs/{job_id}"
+    state = None
+    for _ in range(100000):
         status, headers, data = svc.request("GET", path)
         chk.check_response(name + " status", "GET", path, status, headers, data)
         state = json.loads(data).get("status") if status == 200 else None
-        if state in ("succeeded", "failed", "canceled") or time.monotonic() > deadline:
-            return state
-        # The status resource says when to look again; a short poll keeps the test quick.
-        time.sleep(0.05)
+        if state in ("succeeded", "failed", "canceled"):
+            break
+    return state
 
 
 def example_cases(source):

@@ -8,22 +8,20 @@ FROM debian:12 AS build
 WORKDIR /src
 COPY scripts/install-deps.sh scripts/
 RUN scripts/install-deps.sh --ship
-COPY CMakeLists.txt CMakePresets.json ./
-COPY cmake cmake
-COPY core core
-COPY api api
-COPY server server
-COPY bench/load/beast_hello.cpp bench/load/
+# The whole tree (.dockerignore leaves out build trees, .git and node_modules): CMake reads the
+# folders it adds even when their targets are not built, and the page in web/ is compiled in.
+COPY . .
 RUN cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DSHADELAB_BUILD_TESTS=OFF \
     && cmake --build build --target shadelab --parallel "$(nproc)" \
     && strip build/server/shadelab
 # The libraries the binary loads and nothing else (OpenImageIO's packages would bring OpenCV's
 # and FFmpeg's whole runtime, data and plugins with them): the ldd closure, minus what the slim
-# base image has already.
+# base image has already. Each goes to its directory's real path (Debian 12's /lib is a
+# symbolic link to usr/lib: copying through it would replace the link).
 RUN mkdir -p /rootfs/usr/local/bin && cp build/server/shadelab /rootfs/usr/local/bin/ \
     && ldd build/server/shadelab | awk '/=> \// { print $3 }' | while read -r lib; do \
          case "$lib" in */libc.so.*|*/libm.so.*|*/libstdc++.so.*|*/libgcc_s.so.*) continue;; esac; \
-         cp -L --parents "$lib" /rootfs/; \
+         dir=$(readlink -f "$(dirname "$lib")"); mkdir -p "/rootfs$dir"; cp -L "$lib" "/rootfs$dir/"; \
        done
 
 FROM debian:12-slim AS runtime

@@ -29,9 +29,11 @@ ResultCache::Options cache_options(const ServerConfig& c) {
 
 AppState::AppState(ServerConfig c)
     : config(std::move(c)),
+      budget(config.memory_budget, [this] { return jobs ? jobs->retained_bytes() : 0; }),
+      compute(static_cast<std::size_t>(config.compute_threads)),
       redis(make_redis(config)),
       cache(cache_options(config), redis.get()),
-      queue(config.queue_depth, config.workers) {
+      queue(config.queue_depth, config.workers, &compute, config.simd) {
     if (redis) {
         auto backend = std::make_unique<RedisJobBackend>(config, *redis, queue, cache, metrics);
         replica = backend->consumer();

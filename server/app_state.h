@@ -10,7 +10,9 @@
 #include <memory>
 #include <string_view>
 
+#include "core/common/thread_pool.h"
 #include "server/access_log.h"
+#include "server/admission.h"
 #include "server/config.h"
 #include "server/job_backend.h"
 #include "server/metrics.h"
@@ -35,6 +37,12 @@ struct AppState {
     AppState& operator=(const AppState&) = delete;
 
     const ServerConfig config;
+    /// Before `jobs` and `queue`: their work items hold reservations of it. Results kept in
+    /// this process count (the embedded backend's; Redis keeps its results elsewhere).
+    MemoryBudget budget;
+    /// The one pool that runs the parallel loops of every render: however many workers render
+    /// at once, at most compute_threads threads compute (the workers wait on it).
+    core::ThreadPool compute;
     /// Set with --redis: jobs and the cache's fleet tier.
     std::unique_ptr<RedisClient> redis;
     ResultCache cache;

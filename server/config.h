@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// The server's configuration: listen address, threads, queue, the limits of API.md ("Default
+/// The server's configuration: listen address, threads, queue, the limits of the v1 API ("Default
 /// limits"). Every field is a flag of `shadelab serve` and the environment variable of the same
 /// name (`--body-limit` / `SHADELAB_BODY_LIMIT`); flags win over the environment.
 
@@ -14,6 +14,7 @@
 
 #include "api/limits.h"
 #include "api/operation.h"
+#include "core/common/simd.h"
 
 namespace shadelab::server {
 
@@ -27,9 +28,12 @@ struct ServerConfig {
     std::uint16_t port = 8080;       ///< 0 picks an ephemeral port
     int io_threads = 0;              ///< 0: from the core count
     int workers = 0;                 ///< 0: from the core count
+    int compute_threads = 0;         ///< threads of the render pool; 0: the core count
+    core::Simd simd = core::Simd::kAuto;  ///< the renderer's loops (`--simd`)
     std::size_t queue_depth = 64;    ///< waiting work items (running ones not counted)
     std::uint64_t body_limit = 8ull << 20;   ///< bytes of one request body
     std::uint32_t header_limit = 16u << 10;  ///< bytes of the request line and all headers
+    std::uint32_t url_limit = 8u << 10;  ///< bytes of the target of GET /v1/render.png, fill.png
     std::chrono::milliseconds header_timeout{10'000};  ///< whole header, from its first byte
     std::chrono::milliseconds body_timeout{30'000};    ///< whole body, after the header
     std::chrono::milliseconds idle_timeout{30'000};    ///< keep-alive wait for the next request
@@ -37,6 +41,11 @@ struct ServerConfig {
     std::chrono::milliseconds job_deadline{30'000};    ///< from submission to the end of a run
     std::chrono::milliseconds job_ttl{600'000};        ///< finished jobs are kept this long
     std::uint64_t job_memory = 512ull << 20;  ///< bytes of finished jobs' results kept
+    /// Bytes of admitted work (queued and running: inputs, buffers, outputs) and kept results
+    /// together; work that would pass it is a 503 at once. 896 MiB admits the largest render
+    /// the default limits allow (4096 x 4096 and 2 M faces, estimated 921 MB) and keeps the
+    /// process under 1 GiB (server/README.md: the margin).
+    std::uint64_t memory_budget = 896ull << 20;
     std::chrono::milliseconds drain_timeout{30'000};   ///< SIGTERM: finish work within this
     bool access_log = true;          ///< one JSON line per request on stdout
     /// Jobs in Redis (`redis://host:port[/db]`); empty: the embedded in-memory store.

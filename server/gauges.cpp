@@ -22,6 +22,10 @@ std::string gauges_text(AppState& app) {
     gauge("shadelab_draining", "1 while shutting down.", app.draining ? 1.0 : 0.0);
     text += app.jobs->metrics_text();
     text += app.cache.metrics_text();
+    gauge("shadelab_memory_budget_bytes", "The memory budget of admitted work and kept results.",
+          static_cast<double>(app.budget.capacity()));
+    gauge("shadelab_memory_admitted_bytes", "Estimated bytes of queued and running work.",
+          static_cast<double>(app.budget.admitted()));
     return text;
 }
 

@@ -52,6 +52,8 @@ public:
     [[nodiscard]] virtual bool ready() const = 0;
     /// Why not ready, for the /readyz problem.
     [[nodiscard]] virtual std::string not_ready_reason() const { return {}; }
+    /// Bytes of results this process keeps in its memory (they count against the budget).
+    [[nodiscard]] virtual std::uint64_t retained_bytes() { return 0; }
     /// Prometheus gauges and counters of the backend (jobs by state, result bytes, ...).
     [[nodiscard]] virtual std::string metrics_text() = 0;
     /// Starts taking work (Redis: the stream consumer); after the server's queue exists.
@@ -79,6 +81,7 @@ public:
     ChangeStatus forget(const std::string& id) override { return store_.forget(id); }
     void sweep() override { store_.sweep(); }
     [[nodiscard]] bool ready() const override { return true; }
+    [[nodiscard]] std::uint64_t retained_bytes() override { return store_.result_bytes(); }
     [[nodiscard]] std::string metrics_text() override;
 
     JobStore& store() noexcept { return store_; }

@@ -75,10 +75,12 @@ void submit_job(Exchange& ex, std::string_view query) {
         api::is_image_kind(kind) ? image_etag(kind, *request, png) : std::string();
     const std::string fingerprint =
         api::etag_for(kind, *request) + "/z" + std::to_string(png.compression_level);
+    std::shared_ptr<const api::Task> admitted = admit(ex, std::move(*task));
+    if (!admitted) return;
     JobSubmission submission;
     submission.kind = kind;
     submission.request = request;
-    submission.task = std::shared_ptr<const api::Task>(std::move(*task));
+    submission.task = std::move(admitted);
     submission.etag = etag;
     submission.png = png;
     submission.idempotency_key = key;

@@ -19,7 +19,8 @@ using RouteHandler = void (*)(Exchange& ex, std::string_view query);
 
 struct Route {
     http::verb method;
-    std::string_view pattern;  ///< "/v1/jobs/{id}": `{id}` matches one non-empty segment
+    std::string_view pattern;  ///< "/v1/jobs/{id}": `{id}` matches one non-empty segment; a final
+                               ///< `{path}` one or more ("/static/{path}")
     RouteHandler handler;
 };
 
@@ -36,7 +37,8 @@ struct RouteMatch {
     std::string path_pattern;
 };
 
-/// Matches `path` (no query) and `method` against the table.
+/// Matches `path` (no query) and `method` against the table. HEAD matches the GET route of the
+/// path (every GET route takes HEAD; `allow` lists it after GET).
 RouteMatch match_route(http::verb method, std::string_view path);
 
 }  // namespace shadelab::server

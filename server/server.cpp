@@ -56,7 +56,9 @@ void Server::sweep_loop() {
 
 void Server::begin_drain() {
     if (app_->draining.exchange(true)) return;
-    if (listener_) listener_->stop();
+    // The listener stays open until stop(): status and results of jobs stay fetchable on new
+    // connections while the work finishes (new work is 503, every answer closes its connection).
+    // The job backend takes no more work from elsewhere (Redis: the stream).
     app_->jobs->stop_taking();
     app_->queue.close();
 }
@@ -73,6 +75,7 @@ bool Server::wait_drained() {
 void Server::stop() {
     if (stopped_) return;
     stopped_ = true;
+    if (listener_) listener_->stop();
     keep_running_.clear();
     for (auto& loop : loops_) loop->stop();
     for (auto& t : threads_)

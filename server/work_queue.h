@@ -35,7 +35,11 @@ public:
         timed_out_.store(true);
         control_.request_cancel();
     }
-    void run() { run_(*this); }
+    void run() {
+        if (run_) run_(*this);
+    }
+    /// Drops the work and what it holds, for an item taken out of the queue that will not run.
+    void discard() { run_ = nullptr; }
 
 private:
     core::RunControl control_;
@@ -47,7 +51,10 @@ private:
 class WorkQueue {
 public:
     /// Starts `workers` threads and the deadline watchdog. `capacity` bounds the waiting items.
-    WorkQueue(std::size_t capacity, int workers);
+    /// Every item runs with `compute` (not owned; the pool its parallel loops share, null: none)
+    /// and `simd` in its RunControl.
+    WorkQueue(std::size_t capacity, int workers, core::Executor* compute = nullptr,
+              core::Simd simd = core::Simd::kAuto);
     /// Runs close() and join().
     ~WorkQueue();
     WorkQueue(const WorkQueue&) = delete;
@@ -56,6 +63,7 @@ public:
     /// Queues `item`; false (and nothing queued) when the queue is full or closed.
     [[nodiscard]] bool try_submit(std::shared_ptr<WorkItem> item);
     /// Takes a waiting item out of the queue (a canceled job); false when it is not waiting.
+    /// After true no worker will run it.
     bool remove(const std::shared_ptr<WorkItem>& item);
     /// Items waiting for a worker.
     [[nodiscard]] std::size_t depth() const;
@@ -75,6 +83,8 @@ private:
     void watchdog_loop();
 
     const std::size_t capacity_;
+    core::Executor* const compute_;
+    const core::Simd simd_;
     mutable std::mutex mutex_;
     std::condition_variable work_ready_;
     std::condition_variable watchdog_wake_;

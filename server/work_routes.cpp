@@ -2,6 +2,7 @@
 
 #include <memory>
 
+#include "api/transform/check_text.h"
 #include "server/cached_run.h"
 #include "server/exchange.h"
 #include "server/responses.h"
@@ -11,7 +12,6 @@ namespace shadelab::server {
 namespace {
 
 void run_sync(Exchange& ex, api::Kind kind, std::string_view query) {
-    AppState& app = ex.app();
     const bool image = api::is_image_kind(kind);
     ImageFormat format = ImageFormat::kPng;
     if (image) {
@@ -23,29 +23,62 @@ void run_sync(Exchange& ex, api::Kind kind, std::string_view query) {
     if (!ex.read_query(query, image, png)) return;
     auto body = ex.read_body();
     if (!body) return;
-    auto task = app.config.prepare(kind, *body, app.config.limits);
+    // A check without `lang` speaks the language of Accept-Language, if it names one.
+    if (const auto al = ex.request().find(http::field::accept_language);
+        kind == api::Kind::kCheck && al != ex.request().end() && body->is_object() &&
+        (!body->contains("lang") || (*body)["lang"].is_null()))
+        if (const auto lang = api::language_from_accept(al->value()))
+            (*body)["lang"] = *lang == api::Lang::kRu ? "ru" : "en";
+    submit_work(ex, kind, *body, png, format, false);
+}
+
+}  // namespace
+
+void submit_work(Exchange& ex, api::Kind kind, const nlohmann::json& body,
+                 const api::PngOptions& png, ImageFormat format, bool immutable) {
+    AppState& app = ex.app();
+    const bool image = api::is_image_kind(kind);
+    auto task = app.config.prepare(kind, body, app.config.limits);
     if (!task) return ex.answer(problem_response(task.error()));
     if (app.draining) return ex.answer(overload_response(true));
 
-    const std::string etag = image ? image_etag(kind, *body, png) : std::string();
+    const std::string etag = image ? image_etag(kind, body, png) : std::string();
+    if (immutable && image) {
+        WorkResult probe;
+        probe.etag = etag;
+        const std::string tag = representation_etag(probe, format);
+        if (auto inm = ex.request().find(http::field::if_none_match);
+            inm != ex.request().end() && if_none_match(inm->value(), tag)) {
+            Response res{http::status::not_modified, 11};
+            res.set(http::field::etag, tag);
+            res.set(http::field::vary, "Accept");
+            res.set(http::field::cache_control, kImmutableCache);
+            return ex.answer(std::move(res));
+        }
+    }
     CacheKeys keys;
-    if (app.cache.enabled()) keys = cache_keys(kind, *body, png);
-    // An answer computed before, in this process: no queue, no worker.
+    if (app.cache.enabled()) keys = cache_keys(kind, body, png);
+    // An answer computed before, in this process: no queue, no worker, no memory admitted.
     if (keys.any()) {
         if (auto hit = app.cache.get_local(keys.result)) {
             Response res = result_response(*hit, format);
             res.set(kCacheHeader, cache_header_value(CacheTier::kLocal));
+            if (immutable && hit->is_image) res.set(http::field::cache_control, kImmutableCache);
+            if (!app.replica.empty()) res.set(kReplicaHeader, app.replica);
             return ex.answer(std::move(res));
         }
     }
-    std::shared_ptr<const api::Task> shared_task(std::move(*task));
+    std::shared_ptr<const api::Task> shared_task = admit(ex, std::move(*task));
+    if (!shared_task) return;
     // The reply is copied into the work item; the item answers from the worker.
     auto item = std::make_shared<WorkItem>(
         WorkItem::Clock::now() + app.config.job_deadline,
-        [&app, kind, shared_task, png, etag, format, keys = std::move(keys), reply = ex.reply(),
-         route = ex.route()](WorkItem& self) {
+        [&app, kind, shared_task, png, etag, format, immutable, keys = std::move(keys),
+         reply = ex.reply(), route = ex.route()](WorkItem& self) mutable {
             auto run = run_cached(*shared_task, self, png, etag, keys, &app.cache,
                                   app.config.limits);
+            // The task and its admitted memory go before the answer does.
+            shared_task.reset();
             auto& outcome = run.outcome;
             Answer a;
             a.route = route;
@@ -55,6 +88,8 @@ void run_sync(Exchange& ex, api::Kind kind, std::string_view query) {
                                              (*outcome)->pixels);
                 a.response = result_response(**outcome, format);
                 if (run.looked_up) a.response.set(kCacheHeader, cache_header_value(run.tier));
+                if (immutable && (*outcome)->is_image)
+                    a.response.set(http::field::cache_control, kImmutableCache);
             } else {
                 a.response = problem_response(outcome.error());
                 if (outcome.error().status == 503)
@@ -65,8 +100,6 @@ void run_sync(Exchange& ex, api::Kind kind, std::string_view query) {
         });
     if (!app.queue.try_submit(item)) return ex.answer(overload_response(false));
 }
-
-}  // namespace
 
 void run_render(Exchange& ex, std::string_view query) { run_sync(ex, api::Kind::kRender, query); }
 void run_fill(Exchange& ex, std::string_view query) { run_sync(ex, api::Kind::kFill, query); }

@@ -25,11 +25,13 @@ shadelab_test(NAME foundation_test LABEL unit SOURCES
   api/json_reader_test.cpp
   api/json_writer_test.cpp
   api/png_codec_test.cpp
-  LIBS OpenImageIO::OpenImageIO PNG::PNG)
+  api/scene_url_test.cpp
+  LIBS OpenImageIO::OpenImageIO PNG::PNG ZLIB::ZLIB)
 
 add_subdirectory(core/raster)      # fill issue
 add_subdirectory(core/geometry)
 add_subdirectory(core/shading)
+add_subdirectory(core/common)      # executor and thread pool
 add_subdirectory(core/render)      # renderer issue
 add_subdirectory(core/transform)   # transform issue
 add_subdirectory(core/compare)     # grading issue
@@ -41,3 +43,4 @@ add_subdirectory(server)           # HTTP service issue
 add_subdirectory(grade)            # grading issue: examples/grade.py end to end
 add_subdirectory(fleet)            # issue 14: Redis + nginx + three replicas on loopback
 add_subdirectory(golden)           # golden images of examples/fill and examples/render
+add_subdirectory(web)              # playground issue: the page in Chromium (Playwright)

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
+#include <limits>
 #include <cstdlib>
 #include <cstring>
 #include <memory>
@@ -164,15 +166,22 @@ std::vector<std::uint8_t> encode_png(const core::Image8& image, const PngOptions
     return png;
 }
 
-std::expected<core::Image8, Problem> decode_png(std::span<const std::uint8_t> bytes,
-                                                const Limits& limits, const std::string& pointer) {
+namespace {
+std::atomic<std::uint64_t> g_png_decodes{0};
+}  // namespace
+
+std::uint64_t png_decodes() noexcept { return g_png_decodes.load(std::memory_order_relaxed); }
+
+std::expected<PngSize, Problem> check_png_header(std::span<const std::uint8_t> bytes,
+                                                 const Limits& limits, const std::string& pointer) {
     static constexpr unsigned char kMagic[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
     if (bytes.size() < 8 || std::memcmp(bytes.data(), kMagic, 8) != 0)
         return std::unexpected(invalid_field(pointer, "is not a PNG image"));
 
     // Read the header only: the IHDR chunk is the first chunk of every valid PNG, so its
     // dimensions are known before OIIO allocates or inflates anything.
-    if (bytes.size() < 33) return std::unexpected(invalid_field(pointer, "is a truncated PNG"));
+    if (bytes.size() < kPngHeaderBytes)
+        return std::unexpected(invalid_field(pointer, "is a truncated PNG"));
     auto be32 = [&](std::size_t off) {
         return (std::uint32_t(bytes[off]) << 24) | (std::uint32_t(bytes[off + 1]) << 16) |
                (std::uint32_t(bytes[off + 2]) << 8) | std::uint32_t(bytes[off + 3]);
@@ -191,6 +200,20 @@ std::expected<core::Image8, Problem> decode_png(std::span<const std::uint8_t> by
                                              std::to_string(limits.max_pixels) + " pixels)",
                                          pointer));
     }
+    return PngSize{static_cast<int>(w), static_cast<int>(h)};
+}
+
+std::expected<core::Image8, Problem> decode_png(std::span<const std::uint8_t> bytes,
+                                                const Limits& limits, const std::string& pointer) {
+    g_png_decodes.fetch_add(1, std::memory_order_relaxed);
+    auto size = check_png_header(bytes, limits, pointer);
+    if (!size) return std::unexpected(std::move(size.error()));
+    const auto w = static_cast<std::uint32_t>(size->width);
+    const auto h = static_cast<std::uint32_t>(size->height);
+    auto be32 = [&](std::size_t off) {
+        return (std::uint32_t(bytes[off]) << 24) | (std::uint32_t(bytes[off + 1]) << 16) |
+               (std::uint32_t(bytes[off + 2]) << 8) | std::uint32_t(bytes[off + 3]);
+    };
 
     // Walk the chunks to IEND (length, type, data, CRC each). A file cut short is refused here
     // with a clear message, before libpng's read-past-the-end path (a longjmp through OIIO's
@@ -279,7 +302,11 @@ std::string base64_encode(std::span<const std::uint8_t> bytes) {
     return out;
 }
 
-std::optional<std::vector<std::uint8_t>> base64_decode(std::string_view text) {
+namespace {
+
+/// Checks all of `text` as strict base64 (white space skipped; at most two '=', nothing after
+/// them) and decodes its first `max_bytes` bytes; nullopt when any character is refused.
+std::optional<std::vector<std::uint8_t>> base64_scan(std::string_view text, std::size_t max_bytes) {
     static const auto table = [] {
         std::array<int, 256> t{};
         t.fill(-1);
@@ -287,7 +314,7 @@ std::optional<std::vector<std::uint8_t>> base64_decode(std::string_view text) {
         return t;
     }();
     std::vector<std::uint8_t> out;
-    out.reserve(text.size() / 4 * 3);
+    out.reserve(std::min(max_bytes, text.size() / 4 * 3));
     std::uint32_t acc = 0;
     int bits = 0;
     int pad = 0;
@@ -303,11 +330,37 @@ std::optional<std::vector<std::uint8_t>> base64_decode(std::string_view text) {
         bits += 6;
         if (bits >= 8) {
             bits -= 8;
-            out.push_back(static_cast<std::uint8_t>((acc >> bits) & 0xFF));
+            if (out.size() < max_bytes) out.push_back(static_cast<std::uint8_t>((acc >> bits) & 0xFF));
         }
     }
     if (pad > 2) return std::nullopt;
     return out;
+}
+
+Problem base64_problem(std::string_view text, const std::string& pointer) {
+    return invalid_field(pointer, text.starts_with("data:")
+                                      ? "must be bare base64, without a data: URL prefix"
+                                      : "is not valid base64");
+}
+
+}  // namespace
+
+std::optional<std::vector<std::uint8_t>> base64_decode(std::string_view text) {
+    return base64_scan(text, std::numeric_limits<std::size_t>::max());
+}
+
+std::expected<PngSize, Problem> check_png_base64(std::string_view text, const Limits& limits,
+                                                 const std::string& pointer) {
+    auto head = base64_scan(text, kPngHeaderBytes);
+    if (!head) return std::unexpected(base64_problem(text, pointer));
+    return check_png_header(*head, limits, pointer);
+}
+
+std::expected<core::Image8, Problem> decode_png_base64(std::string_view text, const Limits& limits,
+                                                       const std::string& pointer) {
+    auto bytes = base64_decode(text);
+    if (!bytes) return std::unexpected(base64_problem(text, pointer));
+    return decode_png(*bytes, limits, pointer);
 }
 
 }  // namespace shadelab::api

@@ -45,6 +45,36 @@ std::string_view png_encoder_version();
 /// Encodes `image` (8-bit RGB) as PNG bytes. Deterministic: same pixels, same bytes.
 std::vector<std::uint8_t> encode_png(const core::Image8& image, const PngOptions& options = {});
 
+/// The leading bytes of a PNG that hold its size: the signature and the IHDR chunk's fields.
+inline constexpr std::size_t kPngHeaderBytes = 33;
+
+/// A PNG's size as its header (IHDR) gives it.
+struct PngSize {
+    int width = 0;
+    int height = 0;
+};
+
+/// Reads a PNG's size from its first kPngHeaderBytes bytes, without decoding anything: 422 when
+/// they are not a PNG's signature and IHDR, 413 when the size exceeds `limits` (the same checks
+/// and messages decode_png makes first).
+std::expected<PngSize, Problem> check_png_header(std::span<const std::uint8_t> bytes,
+                                                 const Limits& limits, const std::string& pointer);
+
+/// A PNG sent as base64 text, checked the way a request is validated on the I/O thread: the
+/// whole text must be valid base64 (one pass, nothing allocated by its size) and the header's
+/// size within `limits`; only the first kPngHeaderBytes bytes are decoded, and no pixel is.
+/// What only the full decode can tell (a file cut short, a corrupt stream) is left to
+/// decode_png_base64, in the task that runs.
+std::expected<PngSize, Problem> check_png_base64(std::string_view text, const Limits& limits,
+                                                 const std::string& pointer);
+/// base64_decode, then decode_png; the same 422 for bad base64 as check_png_base64.
+std::expected<core::Image8, Problem> decode_png_base64(std::string_view text, const Limits& limits,
+                                                       const std::string& pointer);
+
+/// How many times decode_png ran in this process (a counter for tests: a request's preparation
+/// must not decode an image).
+std::uint64_t png_decodes() noexcept;
+
 /// Decodes PNG bytes to 8-bit RGB (alpha dropped, grey expanded, 16-bit reduced to 8).
 /// 422 when the bytes are not a PNG; 413 when its header's dimensions exceed `limits`.
 /// `pointer` names the request field in errors.

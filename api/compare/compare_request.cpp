@@ -37,20 +37,6 @@ void absorb(Errors& errors, const Problem& p, const std::string& fallback_pointe
     for (const auto& e : p.errors) add(e.pointer, e.message);
 }
 
-/// Width and height from a PNG's IHDR chunk (the first chunk of every valid PNG), or nullopt.
-std::optional<std::pair<long long, long long>> png_header_size(
-    const std::vector<std::uint8_t>& bytes) {
-    static constexpr unsigned char kMagic[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-    if (bytes.size() < 24 || std::memcmp(bytes.data(), kMagic, 8) != 0 ||
-        std::memcmp(bytes.data() + 12, "IHDR", 4) != 0)
-        return std::nullopt;
-    auto be32 = [&](std::size_t off) {
-        return (static_cast<long long>(bytes[off]) << 24) | (static_cast<long long>(bytes[off + 1]) << 16) |
-               (static_cast<long long>(bytes[off + 2]) << 8) | static_cast<long long>(bytes[off + 3]);
-    };
-    return std::pair{be32(16), be32(20)};
-}
-
 /// An integral JSON number, or nullopt.
 std::optional<long long> integral(const json& object, const char* key) {
     auto it = object.find(key);
@@ -63,11 +49,13 @@ std::optional<long long> integral(const json& object, const char* key) {
 /// The canvas size a (valid) render or fill request fixes: a fill's uploaded `image` decides
 /// it (the v1 API: its `width`/`height`, if given, must match), else the request's `width` and
 /// `height`. nullopt when the request leaves it to defaults; the run then checks it.
-std::optional<std::pair<long long, long long>> canvas_size(const json& request) {
+std::optional<std::pair<long long, long long>> canvas_size(const json& request,
+                                                           const Limits& limits) {
     if (!request.is_object()) return std::nullopt;
     if (auto it = request.find("image"); it != request.end() && it->is_string()) {
-        if (auto bytes = base64_decode(it->get_ref<const std::string&>()))
-            return png_header_size(*bytes);
+        // The header only (the fill's own prepare checked it, and decodes nothing either).
+        if (auto size = check_png_base64(it->get_ref<const std::string&>(), limits, "/image"))
+            return std::pair<long long, long long>{size->width, size->height};
         return std::nullopt;
     }
     auto w = integral(request, "width"), h = integral(request, "height");
@@ -90,11 +78,15 @@ Problem size_mismatch(int cw, int ch, long long rw, long long rh) {
 
 class CompareTask final : public Task {
 public:
-    CompareTask(std::unique_ptr<Task> reference, core::Image8 candidate,
-                core::CompareOptions options)
+    /// `candidate` is the checked base64 text (check_png_base64) of a PNG of `size`; it is
+    /// decoded when the task runs, not when it is prepared.
+    CompareTask(std::unique_ptr<Task> reference, std::string candidate, PngSize size,
+                core::CompareOptions options, const Limits& limits)
         : reference_(std::move(reference)),
           candidate_(std::move(candidate)),
-          options_(options) {}
+          size_(size),
+          options_(options),
+          limits_(limits) {}
 
     std::expected<Output, Problem> run(core::RunControl& control) const override {
         // Render the reference: the same task POST /v1/render or /v1/fill would run, sharing
@@ -118,13 +110,22 @@ public:
 
     std::expected<Output, Problem> run_on_reference(const core::Image8& reference,
                                                     core::RunControl& control) const override {
+        // The candidate's pixels: decoded here, on the worker (its header was checked when
+        // the request was prepared; a corrupt or truncated stream is a 422 now).
+        auto candidate = decode_png_base64(candidate_, limits_, kCandidatePointer);
+        if (!candidate) {
+            Errors errors;
+            absorb(errors, candidate.error(), kCandidatePointer);
+            return std::unexpected(errors.problem());
+        }
+        if (control.canceled()) return std::unexpected(canceled_problem());
         // Compare. The sizes were checked at prepare time where the request fixed them; a
         // canvas left to defaults is checked here.
-        auto result = core::compare_images(reference, candidate_, options_, &control);
+        auto result = core::compare_images(reference, *candidate, options_, &control);
         if (!result) {
             if (result.error().code == core::ErrorCode::kCanceled)
                 return std::unexpected(canceled_problem());
-            return std::unexpected(size_mismatch(candidate_.width, candidate_.height,
+            return std::unexpected(size_mismatch(candidate->width, candidate->height,
                                                  reference.width, reference.height));
         }
         control.set_progress(1.0);
@@ -133,18 +134,26 @@ public:
 
     [[nodiscard]] std::int64_t pixels() const override {
         const std::int64_t p = reference_->pixels();
-        return p > 0 ? p : std::int64_t(candidate_.width) * std::int64_t(candidate_.height);
+        return p > 0 ? p : candidate_pixels();
     }
 
-    /// The reference run, the candidate held, the diff image and its PNG.
+    /// The reference run, the diff image and its PNG (12 bytes a pixel), the candidate's text
+    /// and, while it is decoded, its raw rows and RGB pixels (at most 4 + 3 bytes a pixel).
     [[nodiscard]] std::uint64_t memory_bytes() const override {
-        return reference_->memory_bytes() + static_cast<std::uint64_t>(pixels()) * 12;
+        return reference_->memory_bytes() + static_cast<std::uint64_t>(pixels()) * 12 +
+               candidate_.size() + static_cast<std::uint64_t>(candidate_pixels()) * 8;
     }
 
 private:
+    [[nodiscard]] std::int64_t candidate_pixels() const {
+        return std::int64_t(size_.width) * std::int64_t(size_.height);
+    }
+
     std::unique_ptr<Task> reference_;
-    core::Image8 candidate_;
+    std::string candidate_;
+    PngSize size_;
     core::CompareOptions options_;
+    Limits limits_;
 };
 
 }  // namespace
@@ -205,32 +214,25 @@ Prepared prepare_compare(const nlohmann::json& body, const Limits& limits) {
         }
     }
 
-    // The candidate: base64, then the PNG header against the limits, then the pixels.
-    std::optional<core::Image8> candidate;
+    // The candidate: its base64 and PNG header against the limits; its pixels are decoded
+    // by the task, on a worker (check_png_base64).
+    std::optional<PngSize> candidate;
     if (candidate_text) {
         if (!candidate_text->is_string()) {
             errors.add(kCandidatePointer,
                        "must be a string (a PNG as base64), got " + type_phrase(*candidate_text));
         } else {
-            const auto& text = candidate_text->get_ref<const std::string&>();
-            auto bytes = base64_decode(text);
-            if (!bytes) {
-                errors.add(kCandidatePointer,
-                           text.starts_with("data:")
-                               ? "must be bare base64, without a data: URL prefix"
-                               : "is not valid base64");
-            } else {
-                auto decoded = decode_png(*bytes, limits, kCandidatePointer);
-                if (decoded) candidate = std::move(*decoded);
-                else absorb(errors, decoded.error(), kCandidatePointer);
-            }
+            auto size = check_png_base64(candidate_text->get_ref<const std::string&>(), limits,
+                                         kCandidatePointer);
+            if (size) candidate = *size;
+            else absorb(errors, size.error(), kCandidatePointer);
         }
     }
     if (!errors.empty()) return std::unexpected(errors.problem());
 
     // A candidate of another size than the reference is a 422 now, not a failed job later,
     // whenever the request fixes the canvas (see canvas_size), or its pixel count tells.
-    if (auto size = canvas_size(*request)) {
+    if (auto size = canvas_size(*request, limits)) {
         if (size->first != candidate->width || size->second != candidate->height)
             return std::unexpected(
                 size_mismatch(candidate->width, candidate->height, size->first, size->second));
@@ -242,7 +244,9 @@ Prepared prepare_compare(const nlohmann::json& body, const Limits& limits) {
             " image but the reference has " + std::to_string(p) + " pixels"));
     }
 
-    return std::make_unique<CompareTask>(std::move(reference), std::move(*candidate), options);
+    return std::make_unique<CompareTask>(std::move(reference),
+                                         candidate_text->get_ref<const std::string&>(), *candidate,
+                                         options, limits);
 }
 
 }  // namespace shadelab::api

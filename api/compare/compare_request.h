@@ -7,9 +7,9 @@
 /// "threshold": 0.02, "fail_percent": 0.5, "hard_fail": 0.5, "aliasing_tolerance": false}`.
 /// prepare_compare (api/prepare_by_kind.h) validates all of it before anything runs: the inner
 /// request through api::prepare (its errors point under `/request`), the candidate's base64 and PNG
-/// header (checked against the limits before a pixel is decoded), and, where the request fixes the
-/// canvas, that the candidate has the reference's size. The task renders the reference and answers
-/// compare_result_json().
+/// header (checked against the limits; no pixel is decoded), and, where the request fixes the
+/// canvas, that the candidate has the reference's size. The task decodes the candidate (a corrupt
+/// or truncated PNG is its 422), renders the reference and answers compare_result_json().
 
 #include <nlohmann/json.hpp>
 

@@ -140,17 +140,60 @@ std::optional<std::vector<core::Contour>> read_contours(ObjectReader& sr) {
     return contours;
 }
 
-/// Runs a validated fill.
+/// A fill request validated the way the I/O thread validates it: the scene (its canvas from
+/// the uploaded image's header, when there is one) and that image's base64 text, checked
+/// (check_png_base64) but not decoded.
+struct ParsedFill {
+    core::FillScene scene;
+    std::optional<std::string> image;
+};
+
+/// Decodes the uploaded image into `scene` and checks what only its pixels tell: no seed on a
+/// boundary-colour pixel (boundary region). The problem names /image or the seed.
+std::optional<Problem> attach_image(core::FillScene& scene, std::string_view text,
+                                    const Limits& limits) {
+    auto decoded = decode_png_base64(text, limits, "/image");
+    Errors errors;
+    if (!decoded) {
+        merge(decoded.error(), "/image", errors);
+        return errors.problem();
+    }
+    if (scene.region == core::FillRegion::kBoundary) {
+        // Every seed passed validation (or the request was refused), so scene.seeds holds the
+        // request's seeds in order and k is the seed's index in the request.
+        for (std::size_t k = 0; k < scene.seeds.size(); ++k)
+            if (decoded->at(scene.seeds[k].x, scene.seeds[k].y) == scene.boundary_color)
+                errors.add(pointer_join("/seeds", k),
+                           "is on a boundary-colour pixel " + rgb_text(scene.boundary_color));
+    }
+    if (!errors.empty()) return errors.problem();
+    scene.image = std::move(*decoded);
+    return std::nullopt;
+}
+
+/// Runs a validated fill. An uploaded image is decoded here, on the worker.
 class FillTask : public Task {
   public:
-    FillTask(core::FillScene scene, bool steps) : scene_(std::move(scene)), steps_(steps) {}
+    FillTask(ParsedFill parsed, bool steps, const Limits& limits)
+        : scene_(std::move(parsed.scene)),
+          image_(std::move(parsed.image)),
+          steps_(steps),
+          limits_(limits) {}
 
     std::expected<Output, Problem> run(core::RunControl& control) const override {
         const auto start = std::chrono::steady_clock::now();
+        core::FillScene with_image;
+        const core::FillScene* scene = &scene_;
+        if (image_) {
+            with_image = scene_;
+            if (auto p = attach_image(with_image, *image_, limits_)) return std::unexpected(*p);
+            if (control.canceled()) return std::unexpected(canceled_problem());
+            scene = &with_image;
+        }
         ImageOutput out;
         std::optional<StepsRecorder> recorder;
-        if (steps_) recorder.emplace(scene_);
-        const auto r = core::fill_scene(scene_, out.image, &control,
+        if (steps_) recorder.emplace(*scene);
+        const auto r = core::fill_scene(*scene, out.image, &control,
                                         recorder ? &*recorder : nullptr);
         if (!r) {
             if (r.error().code == core::ErrorCode::kCanceled)
@@ -161,27 +204,27 @@ class FillTask : public Task {
         const double ms =
             std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
                 .count();
-        const bool seed = scene_.algorithm == core::FillAlgorithm::kSeed;
+        const bool seed = scene->algorithm == core::FillAlgorithm::kSeed;
         out.stats = {{"algorithm", seed ? "seed" : "parity"},
                      {"pixels_filled", r->pixels_filled},
                      {"spans", r->spans},
                      {"time_ms", ms}};
         if (seed) {
             out.stats["seed_method"] =
-                scene_.seed_options.method == core::SeedFillMethod::kSpan ? "span" : "stack";
-            out.stats["connectivity"] = static_cast<int>(scene_.seed_options.connectivity);
+                scene->seed_options.method == core::SeedFillMethod::kSpan ? "span" : "stack";
+            out.stats["connectivity"] = static_cast<int>(scene->seed_options.connectivity);
             out.stats["largest_stack"] = r->largest_stack;
             out.stats["pushes"] = r->pushes;
-            if (scene_.image) {
-                out.stats["seeds"] = scene_.seeds.size();
+            if (scene->image) {
+                out.stats["seeds"] = scene->seeds.size();
                 out.stats["seeds_skipped"] = r->seeds_skipped;
             } else {
-                out.stats["shapes"] = scene_.shapes.size();
+                out.stats["shapes"] = scene->shapes.size();
                 out.stats["seeds_chosen"] = r->seeds_chosen;
                 out.stats["shapes_unfilled"] = r->shapes_unfilled;
             }
         } else {
-            out.stats["shapes"] = scene_.shapes.size();
+            out.stats["shapes"] = scene->shapes.size();
             out.stats["edges"] = r->edges;
         }
         if (recorder) {
@@ -200,31 +243,57 @@ class FillTask : public Task {
         return std::int64_t{scene_.width} * scene_.height;
     }
 
+    /// The default (canvas, order, PNG), and with an uploaded image its text and, while it is
+    /// decoded, its raw rows and RGB pixels (at most 4 + 3 bytes a pixel).
+    [[nodiscard]] std::uint64_t memory_bytes() const override {
+        std::uint64_t bytes = Task::memory_bytes();
+        if (image_) bytes += image_->size() + static_cast<std::uint64_t>(pixels()) * 8;
+        return bytes;
+    }
+
   private:
     core::FillScene scene_;
+    std::optional<std::string> image_;
     bool steps_ = false;
+    Limits limits_;
 };
+
+std::expected<ParsedFill, Problem> parse_fill(const nlohmann::json& body, const Limits& limits);
 
 }  // namespace
 
 std::expected<core::FillScene, Problem> parse_fill_request(const nlohmann::json& body,
                                                            const Limits& limits) {
+    auto parsed = parse_fill(body, limits);
+    if (!parsed) return std::unexpected(std::move(parsed.error()));
+    if (parsed->image)
+        if (auto p = attach_image(parsed->scene, *parsed->image, limits)) return std::unexpected(*p);
+    return std::move(parsed->scene);
+}
+
+namespace {
+
+std::expected<ParsedFill, Problem> parse_fill(const nlohmann::json& body, const Limits& limits) {
     Errors errors;
     ObjectReader r(body, "", errors);
     if (!r.valid()) return std::unexpected(errors.problem());
     core::FillScene scene;
+    std::optional<std::string> image_text;
+    std::optional<PngSize> image_size;
 
-    // The uploaded image first: its header sets the canvas, and is checked before decoding.
+    // The uploaded image first: its header sets the canvas and is checked against the limits;
+    // its pixels are decoded by the task (attach_image), not here.
     if (const json* image = r.find("image")) {
         if (!image->is_string()) {
             errors.add("/image",
                        "must be a PNG as a base64 string, or null, got " + type_phrase(*image));
-        } else if (auto bytes = base64_decode(image->get_ref<const std::string&>()); !bytes) {
-            errors.add("/image", "is not valid base64");
-        } else if (auto decoded = decode_png(*bytes, limits, "/image"); !decoded) {
-            merge(decoded.error(), "/image", errors);
+        } else if (auto size = check_png_base64(image->get_ref<const std::string&>(), limits,
+                                                "/image");
+                   !size) {
+            merge(size.error(), "/image", errors);
         } else {
-            scene.image = std::move(*decoded);
+            image_size = *size;
+            image_text = image->get_ref<const std::string&>();
         }
     }
     const bool has_image = r.has("image");
@@ -233,9 +302,9 @@ std::expected<core::FillScene, Problem> parse_fill_request(const nlohmann::json&
     const auto width = read_dimension(r, "width", limits);
     const auto height = read_dimension(r, "height", limits);
     bool canvas_ok = false;
-    if (scene.image) {
-        scene.width = scene.image->width;
-        scene.height = scene.image->height;
+    if (image_size) {
+        scene.width = image_size->width;
+        scene.height = image_size->height;
         canvas_ok = true;
         if (width && *width != scene.width) {
             errors.add("/width", "must match the image's width " + std::to_string(scene.width) +
@@ -345,12 +414,10 @@ std::expected<core::FillScene, Problem> parse_fill_request(const nlohmann::json&
             for (std::size_t k = 0; k < seeds->size(); ++k) {
                 const std::string sp = pointer_join("/seeds", k);
                 const auto seed = read_seed((*seeds)[k], sp, errors);
-                if (!seed || !scene.image) continue;
+                if (!seed || !image_size) continue;
+                // A seed on a boundary-colour pixel is found when the image is decoded.
                 if (!on_canvas(*seed, scene.width, scene.height)) {
                     errors.add(sp, canvas_text(scene.width, scene.height));
-                } else if (boundary && scene.image->at(seed->x, seed->y) == scene.boundary_color) {
-                    errors.add(sp,
-                               "is on a boundary-colour pixel " + rgb_text(scene.boundary_color));
                 } else {
                     scene.seeds.push_back(*seed);
                 }
@@ -360,26 +427,26 @@ std::expected<core::FillScene, Problem> parse_fill_request(const nlohmann::json&
     r.finish();
     if (!errors.empty()) return std::unexpected(errors.problem());
     if (has_image) scene.shapes.clear();  // the image is filled instead of drawing shapes
-    return scene;
+    return ParsedFill{std::move(scene), std::move(image_text)};
 }
 
+}  // namespace
+
 Prepared prepare_fill(const nlohmann::json& body, const Limits& limits) {
-    auto scene = parse_fill_request(body, limits);
-    if (!scene) return std::unexpected(std::move(scene.error()));
+    auto parsed = parse_fill(body, limits);
+    if (!parsed) return std::unexpected(std::move(parsed.error()));
     const auto vis = body.find("visualize");
     const bool steps = vis != body.end() && *vis == "steps";
     if (steps) {
-        const std::int64_t pixels =
-            scene->image ? std::int64_t{scene->image->width} * scene->image->height
-                         : std::int64_t{scene->width} * scene->height;
+        const std::int64_t pixels = std::int64_t{parsed->scene.width} * parsed->scene.height;
         if (pixels > kStepsMaxPixels)
             return std::unexpected(too_large(
                 "visualize: \"steps\" records a canvas of at most " +
                     std::to_string(kStepsMaxPixels) + " pixels; this one has " +
                     std::to_string(pixels),
-                scene->image ? "/image" : "/width"));
+                parsed->image ? "/image" : "/width"));
     }
-    return std::make_unique<FillTask>(std::move(*scene), steps);
+    return std::make_unique<FillTask>(std::move(*parsed), steps, limits);
 }
 
 }  // namespace shadelab::api

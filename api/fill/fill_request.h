@@ -15,6 +15,9 @@ namespace shadelab::api {
 /// pointer; 413 when the canvas (width/height, or the uploaded PNG's header), the vertex count,
 /// the shape count or the seed count exceeds `limits` (checked before anything is allocated or
 /// decoded), else 422. An uploaded `image` is decoded here, so seeds can be checked against it.
+/// prepare_fill (api/prepare_by_kind.h) validates the same request without decoding the image:
+/// its base64 and PNG header only (check_png_base64); the task decodes it when it runs, and
+/// answers a corrupt PNG or a seed on a boundary-colour pixel (422) then.
 ///
 /// Choices where the v1 API is silent: fields that do not apply (connectivity/region in parity
 /// mode, seeds/fill_color/boundary_color without an image, shapes/background with one) are

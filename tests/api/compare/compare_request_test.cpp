@@ -75,6 +75,19 @@ Problem refused(const json& body, const Limits& limits = {}) {
     return task.error();
 }
 
+/// The problem of a body refused by prepare or, when only its decoded pixels tell, by the run.
+Problem refused_or_failed(const json& body) {
+    auto task = prepare(Kind::kCompare, body, Limits{});
+    if (!task) return task.error();
+    core::RunControl control;
+    auto out = (*task)->run(control);
+    if (out) {
+        ADD_FAILURE() << "compared: " << body.dump().substr(0, 300);
+        return {};
+    }
+    return out.error();
+}
+
 bool names(const Problem& p, const std::string& pointer) {
     for (const auto& e : p.errors)
         if (e.pointer == pointer) return true;
@@ -252,7 +265,7 @@ TEST(CompareRequest, BrokenCandidatesAre422) {
          {base64_encode(truncated), base64_encode(garbage), base64_encode(flipped),
           std::string("not base64 at all!"), std::string(""),
           "data:image/png;base64," + base64_encode(png)}) {
-        const Problem p = refused(compare_body(rectangle_fill(8), text));
+        const Problem p = refused_or_failed(compare_body(rectangle_fill(8), text));
         EXPECT_EQ(p.status, 422) << text.substr(0, 40);
         EXPECT_TRUE(names(p, "/candidate_png_base64")) << p.to_json().dump();
     }
@@ -283,9 +296,42 @@ TEST(CompareRequest, MangledCandidatesAreRefusedOrCompared) {
             EXPECT_TRUE(names(task.error(), "/candidate_png_base64"));
             continue;
         }
+        // The header passed; the pixels are decoded by the run, which may refuse them.
         core::RunControl control;
-        EXPECT_TRUE((*task)->run(control).has_value());
+        auto out = (*task)->run(control);
+        if (!out) {
+            EXPECT_EQ(out.error().status, 422) << out.error().to_json().dump();
+            EXPECT_TRUE(names(out.error(), "/candidate_png_base64"));
+        }
     }
+}
+
+TEST(CompareRequest, PrepareOfAMaximalCandidateDecodesNothing) {
+    // A 4096 x 4096 candidate (the default pixel limit) against a 4096 x 4096 fill: prepare
+    // checks the candidate's base64 and header and the sizes, but decodes no PNG (png_decodes()
+    // counts every decode in the process), and its memory estimate holds the pixels the run
+    // will decode.
+    const std::string candidate = png64(core::Image8(4096, 4096, {255, 255, 255}));
+    json fill = {{"width", 4096}, {"height", 4096}, {"background", {1, 1, 1}}};
+    const std::uint64_t before = png_decodes();
+    auto task = prepare(Kind::kCompare, compare_body(fill, candidate), Limits{});
+    ASSERT_TRUE(task.has_value()) << task.error().to_json().dump();
+    EXPECT_EQ(png_decodes(), before);
+    EXPECT_GE((*task)->memory_bytes(), candidate.size() + std::uint64_t{4096} * 4096 * (12 + 8));
+    // A wrong size is still known from the header alone.
+    fill["width"] = 4095;
+    const Problem p = refused(compare_body(fill, candidate));
+    EXPECT_EQ(p.status, 422);
+    EXPECT_NE(p.detail.find("4096x4096"), std::string::npos) << p.detail;
+    EXPECT_EQ(png_decodes(), before);
+    // A bad character after the header is found without decoding: the whole text is checked.
+    const Problem q = refused(compare_body(rectangle_fill(8), png64(rectangle_image(8)) + "*"));
+    EXPECT_TRUE(names(q, "/candidate_png_base64"));
+    EXPECT_EQ(png_decodes(), before);
+    // The run decodes the candidate once and compares it.
+    const json out = run_compare(compare_body(rectangle_fill(8), png64(rectangle_image(8))));
+    EXPECT_EQ(png_decodes(), before + 1);
+    EXPECT_EQ(out.value("pass", false), true);
 }
 
 TEST(CompareRequest, DecompressionBombIsRefusedFromItsHeader) {

@@ -254,8 +254,6 @@ TEST(FillRequest, BadRequestsNameTheirField) {
         {R"({"image": )" + img + R"(, "seeds": []})", 422, "/seeds"},
         {R"({"image": )" + img + R"(, "seeds": [[8, 0]]})", 422, "/seeds/0"},
         {R"({"image": )" + img + R"(, "seeds": [[1, 1], [-1, 0]]})", 422, "/seeds/1"},
-        {R"({"image": )" + img + R"(, "seeds": [[1, 1]], "boundary_color": [1, 1, 1]})", 422,
-         "/seeds/0"},
         {R"({"image": )" + img + R"(, "seeds": [[1, 1]], "width": 9})", 422, "/width"},
         {R"({"image": )" + img + R"(, "seeds": [[1, 1]], "height": 9})", 422, "/height"},
         {R"({"image": )" + img + R"(, "seeds": [[1, 1]], "algorithm": "parity"})", 422,
@@ -270,6 +268,62 @@ TEST(FillRequest, BadRequestsNameTheirField) {
         EXPECT_EQ(p.errors.front().pointer, c.pointer)
             << c.body.substr(0, 200) << " -> " << p.to_json().dump();
     }
+}
+
+TEST(FillRequest, PrepareChecksAnUploadedImageWithoutDecodingIt) {
+    // A maximal upload (4096 x 4096, the default pixel limit): prepare reads its header only
+    // (png_decodes() counts every decode in the process), sets the canvas from it and admits
+    // the decoded pixels in its memory estimate; the run decodes it once.
+    const Limits limits;
+    core::Image8 big(4096, 4096, {255, 255, 255});
+    for (int y = 0; y < 4096; ++y) big.set(2048, y, {0, 0, 0});  // a wall
+    const std::string text = png_b64(big);
+    const json body = {{"image", text}, {"seeds", {{3, 3}}}, {"fill_color", {0, 1, 0}}};
+    const std::uint64_t before = png_decodes();
+    auto task = prepare_fill(body, limits);
+    ASSERT_TRUE(task.has_value()) << task.error().to_json().dump();
+    EXPECT_EQ(png_decodes(), before);
+    EXPECT_EQ((*task)->pixels(), std::int64_t{4096} * 4096);
+    EXPECT_GE((*task)->memory_bytes(), text.size() + std::uint64_t{4096} * 4096 * (16 + 8));
+    core::RunControl control;
+    auto out = (*task)->run(control);
+    ASSERT_TRUE(out.has_value()) << out.error().to_json().dump();
+    EXPECT_EQ(png_decodes(), before + 1);
+    const auto& img = std::get<ImageOutput>(*out).image;
+    EXPECT_EQ(img.at(0, 4095), (Rgb8{0, 255, 0}));      // left of the wall: filled
+    EXPECT_EQ(img.at(2048, 7), (Rgb8{0, 0, 0}));        // the wall
+    EXPECT_EQ(img.at(4095, 0), (Rgb8{255, 255, 255}));  // right of it: untouched
+}
+
+TEST(FillRequest, WhatOnlyThePixelsTellIsA422OfTheRun) {
+    // Prepare accepts these (base64 and header are sound); the run decodes the image and
+    // refuses them, naming the field as prepare would.
+    core::Image8 src(8, 6, {255, 255, 255});
+    src.set(1, 1, {0, 0, 0});
+    auto png = encode_png(src);
+    std::vector<std::uint8_t> cut(png.begin(), png.begin() + std::ptrdiff_t(png.size() - 12));
+    struct Case {
+        json body;
+        std::string pointer;
+    };
+    const std::vector<Case> cases = {
+        {{{"image", base64_encode(png)}, {"seeds", {{2, 2}, {1, 1}}}}, "/seeds/1"},  // on black
+        {{{"image", base64_encode(cut)}, {"seeds", {{2, 2}}}}, "/image"},  // no IEND
+    };
+    for (const Case& c : cases) {
+        auto task = prepare_fill(c.body, Limits{});
+        ASSERT_TRUE(task.has_value()) << task.error().to_json().dump();
+        core::RunControl control;
+        auto out = (*task)->run(control);
+        ASSERT_FALSE(out.has_value()) << c.pointer;
+        EXPECT_EQ(out.error().status, 422);
+        ASSERT_FALSE(out.error().errors.empty());
+        EXPECT_EQ(out.error().errors.front().pointer, c.pointer) << out.error().to_json().dump();
+    }
+    // Interior mode: a seed on the boundary colour is allowed (it repaints that region).
+    json interior = cases[0].body;
+    interior["region"] = "interior";
+    EXPECT_EQ(run_ok(interior).at(1, 1), (Rgb8{255, 0, 0}));
 }
 
 TEST(FillRequest, VertexShapeAndSeedLimitsAre413) {

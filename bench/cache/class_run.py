@@ -16,64 +16,16 @@ import json
 import os
 import re
 import shutil
-import struct
 import subprocess
 import sys
 import tempfile
 import time
 import urllib.request
-import zlib
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
-
-
-def chunks(data):
-    pos = 8
-    while pos < len(data):
-        length, kind = struct.unpack(">I4s", data[pos:pos + 8])
-        yield kind, data[pos + 8:pos + 8 + length]
-        pos += 12 + length
-
-
-def chunk(kind, body):
-    return struct.pack(">I", len(body)) + kind + body + struct.pack(">I", zlib.crc32(kind + body))
-
-
-def nudge_png(data, n):
-    """The PNG with pixel n (mod its count) changed by 1 in its red channel; 8-bit RGB only."""
-    ihdr = next(b for k, b in chunks(data) if k == b"IHDR")
-    width, height, depth, color = struct.unpack(">IIBB", ihdr[:10])
-    assert (depth, color) == (8, 2), "8-bit RGB PNGs only"
-    raw = bytearray(zlib.decompress(b"".join(b for k, b in chunks(data) if k == b"IDAT")))
-    stride = 1 + 3 * width
-    # Undo the row filters (None, Sub, Up, Average, Paeth), so the pixel can be changed.
-    prev = bytearray(3 * width)
-    rows = []
-    for y in range(height):
-        f, row = raw[y * stride], bytearray(raw[y * stride + 1:(y + 1) * stride])
-        for i in range(len(row)):
-            a = row[i - 3] if i >= 3 else 0
-            b = prev[i]
-            c = prev[i - 3] if i >= 3 else 0
-            if f == 1:
-                row[i] = (row[i] + a) & 255
-            elif f == 2:
-                row[i] = (row[i] + b) & 255
-            elif f == 3:
-                row[i] = (row[i] + (a + b) // 2) & 255
-            elif f == 4:
-                p = a + b - c
-                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
-                row[i] = (row[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
-        rows.append(row)
-        prev = row
-    p = n % (width * height)
-    y, x = divmod(p, width)
-    v = rows[y][3 * x]
-    rows[y][3 * x] = v + 1 if v < 255 else v - 1
-    out = b"".join(b"\x00" + bytes(r) for r in rows)
-    return (data[:8] + chunk(b"IHDR", ihdr) + chunk(b"IDAT", zlib.compress(out, 6)) +
-            chunk(b"IEND", b""))
+# The PNG reader and the one-pixel nudge of the 10,000-student benchmark (bench/grade).
+sys.path.insert(0, os.path.join(ROOT, "bench", "grade"))
+import make_class as grade_class  # noqa: E402
 
 
 def make_class(students, out):
@@ -88,7 +40,7 @@ def make_class(students, out):
         for f in os.listdir(src):
             data = open(os.path.join(src, f), "rb").read()
             if f.endswith(".png"):
-                data = nudge_png(data, s)
+                data = grade_class.nudged(grade_class.read_png(data), s)
             open(os.path.join(dst, f), "wb").write(data)
     return out
 

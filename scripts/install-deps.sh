@@ -21,6 +21,7 @@ build_pkgs=(
   libosmesa6-dev          # optional: the render benchmark draws the same mesh with Mesa (llvmpipe)
   python3 curl wrk
   python3-jsonschema      # grading tests (platform formats), tests/server/openapi_validate.py
+  python3-yaml            # tests/deploy: reads docker/compose.yaml and deploy/kubernetes/
   libjs-katex             # KaTeX (and fonts-katex) compiled into the binary for the page at /
   chromium                # the page's end-to-end tests (tests/web) drive it headless with Playwright
   redis-server nginx      # the loopback fleet test (tests/fleet/)

@@ -42,5 +42,6 @@ add_subdirectory(api/compare)
 add_subdirectory(server)           # HTTP service issue
 add_subdirectory(grade)            # grading issue: examples/grade.py end to end
 add_subdirectory(fleet)            # issue 14: Redis + nginx + three replicas on loopback
+add_subdirectory(deploy)           # issue 14: docker/ and deploy/kubernetes/ against the service
 add_subdirectory(golden)           # golden images of examples/fill and examples/render
 add_subdirectory(web)              # playground issue: the page in Chromium (Playwright)

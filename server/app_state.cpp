@@ -35,7 +35,8 @@ AppState::AppState(ServerConfig c)
       cache(cache_options(config), redis.get()),
       queue(config.queue_depth, config.workers, &compute, config.simd) {
     if (redis) {
-        auto backend = std::make_unique<RedisJobBackend>(config, *redis, queue, cache, metrics);
+        auto backend = std::make_unique<RedisJobBackend>(config, *redis, queue, cache, metrics,
+                                                          &budget);
         replica = backend->consumer();
         jobs = std::move(backend);
     } else {

@@ -68,7 +68,8 @@ end
 )lua";
 
 /// ARGV: prefix, id, kind, created ms, request, png level, etag, fingerprint, idempotency key
-/// ('' none), key ttl ms, queue bytes cap, counted request bytes.
+/// ('' none), key ttl ms, queue bytes cap, counted request bytes, estimated memory bytes (the
+/// stream entry carries them, so a consumer admits the job before it takes it).
 constexpr std::string_view kSubmit = R"lua(
 if ARGV[9] ~= '' then
   local v = redis.call('GET', P..'idem:'..ARGV[9])
@@ -81,7 +82,7 @@ if ARGV[9] ~= '' then
 end
 local queued = tonumber(redis.call('GET', P..'queued-bytes') or '0')
 if queued + tonumber(ARGV[12]) > tonumber(ARGV[11]) then return {'overloaded'} end
-local entry = redis.call('XADD', P..'jobs', '*', 'id', ARGV[2])
+local entry = redis.call('XADD', P..'jobs', '*', 'id', ARGV[2], 'bytes', ARGV[13])
 redis.call('HSET', P..'job:'..ARGV[2], 'kind', ARGV[3], 'state', 'queued', 'progress', '0',
   'created_at', ARGV[4], 'request', ARGV[5], 'request_len', ARGV[12], 'png', ARGV[6],
   'etag', ARGV[7], 'entry', entry, 'runs', '0', 'writes', '0')
@@ -91,6 +92,19 @@ if ARGV[9] ~= '' then
   redis.call('SET', P..'idem:'..ARGV[9], ARGV[8]..'\n'..ARGV[2], 'PX', ARGV[10])
 end
 return {'created', ARGV[2]}
+)lua";
+
+/// ARGV: prefix, id, entry, estimated bytes. Puts a job a consumer cannot admit back at the
+/// stream's tail: its entry is acked and deleted and a new one added (the job's state, runs and
+/// times do not change). 0 when the entry is not the job's any more (finished, canceled, gone):
+/// that stale entry is removed.
+constexpr std::string_view kRequeue = R"lua(
+local k = P..'job:'..ARGV[2]
+remove_entry(ARGV[3])
+if redis.call('HGET', k, 'entry') ~= ARGV[3] then return 0 end
+local e = redis.call('XADD', P..'jobs', '*', 'id', ARGV[2], 'bytes', ARGV[4])
+redis.call('HSET', k, 'entry', e)
+return 1
 )lua";
 
 /// ARGV: prefix, id, now ms, consumer.
@@ -218,8 +232,9 @@ bool unavailable_reply(const std::expected<RedisReply, std::string>& r) {
 }  // namespace
 
 RedisJobBackend::RedisJobBackend(const ServerConfig& config, RedisClient& redis, WorkQueue& queue,
-                                 ResultCache& cache, Metrics& metrics)
+                                 ResultCache& cache, Metrics& metrics, Admission* admission)
     : config_(config), redis_(redis), queue_(queue), cache_(cache), metrics_(metrics),
+      admission_(admission),
       prefix_(config.redis_prefix),
       consumer_(config.replica_id.empty() ? default_consumer() : config.replica_id),
       rng_(std::random_device{}()) {}
@@ -268,10 +283,13 @@ JobBackend::Submitted RedisJobBackend::submit(JobSubmission s) {
         std::to_string((config_.job_ttl + config_.job_deadline * 4).count());
     const std::string cap = std::to_string(config_.redis_queue_bytes);
     const std::string counted = std::to_string(request.size() + kQueuedOverhead);
+    // What the consumer admits: the task's estimate and its request, as admit() counts here.
+    const std::string estimated =
+        std::to_string(s.task ? s.task->memory_bytes() + request.size() : 0);
     const std::string body = script(kSubmit);
     auto reply = redis_.command({"EVAL", body, "0", prefix_, id, api::kind_name(s.kind), created,
                                  request, png, s.etag, s.fingerprint, s.idempotency_key, key_ttl,
-                                 cap, counted});
+                                 cap, counted, estimated});
     if (unavailable_reply(reply)) return {SubmitStatus::kUnavailable, std::nullopt};
     const std::string& verdict = reply->at(0).str;
     if (verdict == "conflict") return {SubmitStatus::kKeyConflict, std::nullopt};
@@ -386,13 +404,7 @@ bool RedisJobBackend::take_one() {
     }
     for (const auto& e : claimed->at(1).elements) {
         if (e.type != RedisReply::Type::kArray) continue;
-        const auto& fields = e.at(1);
-        for (std::size_t i = 0; i + 1 < fields.elements.size(); i += 2)
-            if (fields.at(i).str == "id") {
-                reclaimed_.fetch_add(1);
-                start_entry(e.at(0).str, fields.at(i + 1).str);
-                return true;
-            }
+        if (auto f = entry_fields(e.at(1))) return admit_entry(e.at(0).str, *f, true);
     }
     // Then new ones; the blocking read returns at once when an entry comes.
     auto fresh = redis_.command({"XREADGROUP", "GROUP", "workers", consumer_, "COUNT", "1",
@@ -406,16 +418,45 @@ bool RedisJobBackend::take_one() {
     if (fresh->nil()) return false;
     const auto& entries = fresh->at(0).at(1);
     for (const auto& e : entries.elements) {
-        const auto& fields = e.at(1);
-        for (std::size_t i = 0; i + 1 < fields.elements.size(); i += 2)
-            if (fields.at(i).str == "id") {
-                start_entry(e.at(0).str, fields.at(i + 1).str);
-                return true;
-            }
+        if (auto f = entry_fields(e.at(1))) return admit_entry(e.at(0).str, *f, false);
         // An entry without an id: not ours to run.
         (void)redis_.command({"XACK", stream, "workers", e.at(0).str});
     }
     return false;
+}
+
+std::optional<RedisJobBackend::EntryFields> RedisJobBackend::entry_fields(const RedisReply& fields) {
+    std::optional<EntryFields> out;
+    std::uint64_t bytes = 0;
+    for (std::size_t i = 0; i + 1 < fields.elements.size(); i += 2) {
+        if (fields.at(i).str == "id") out = EntryFields{fields.at(i + 1).str, 0};
+        else if (fields.at(i).str == "bytes")
+            bytes = std::strtoull(fields.at(i + 1).str.c_str(), nullptr, 10);
+    }
+    if (out) out->bytes = bytes;
+    return out;
+}
+
+bool RedisJobBackend::admit_entry(const std::string& entry, const EntryFields& f, bool reclaimed) {
+    // The job's estimated memory against this replica's budget before it is taken: the run
+    // holds it until the job is finished. An entry of an older version has no estimate and
+    // is taken as it is.
+    std::shared_ptr<Reservation> reservation;
+    if (admission_ != nullptr && f.bytes > 0) {
+        reservation = Reservation::try_take(*admission_, f.bytes);
+        if (!reservation) {
+            // It does not fit now: back to the stream's tail, for this replica once its work
+            // has run or for another with room. The fetch loop waits before it reads again.
+            requeued_.fetch_add(1);
+            (void)redis_.command({"EVAL", script(kRequeue), "0", prefix_, f.id, entry,
+                                  std::to_string(f.bytes)});
+            budget_full_ = true;
+            return false;
+        }
+    }
+    if (reclaimed) reclaimed_.fetch_add(1);
+    start_entry(entry, f.id, std::move(reservation));
+    return true;
 }
 
 void RedisJobBackend::fetch_loop() {
@@ -446,14 +487,24 @@ void RedisJobBackend::fetch_loop() {
             std::unique_lock lock(mutex_);
             wake_.wait_for(lock, std::chrono::milliseconds(200), [this] { return stopping_.load(); });
         }
+        if (budget_full_.exchange(false)) {
+            // A job was put back for want of memory: read again when a run here finishes (it
+            // notifies) or after 100 ms (memory freed by the synchronous routes), not at once.
+            std::unique_lock lock(mutex_);
+            wake_.wait_for(lock, std::chrono::milliseconds(100));
+        }
     }
 }
 
-void RedisJobBackend::start_entry(const std::string& entry, const std::string& id) {
+void RedisJobBackend::start_entry(const std::string& entry, const std::string& id,
+                                  std::shared_ptr<Reservation> reservation) {
     taken_.fetch_add(1);
     auto item = std::make_shared<WorkItem>(
         WorkItem::Clock::now() + config_.job_deadline,
-        [this, entry, id](WorkItem& self) { run_job(entry, id, self); });
+        [this, entry, id, reservation = std::move(reservation)](WorkItem& self) mutable {
+            run_job(entry, id, self);
+            reservation.reset();  // the admitted memory goes back once the job is finished
+        });
     {
         std::lock_guard lock(mutex_);
         running_[entry] = Running{id, entry, item};
@@ -614,6 +665,10 @@ std::string RedisJobBackend::metrics_text() {
          std::to_string(taken_.load() - reclaimed_.load()) + "\n" +
          "shadelab_redis_jobs_taken_total{how=\"reclaimed\"} " + std::to_string(reclaimed_.load()) +
          "\n";
+    t += "# HELP shadelab_redis_jobs_requeued_total Jobs this replica read from the stream but put "
+         "back at its tail: their estimated memory did not fit its budget then.\n"
+         "# TYPE shadelab_redis_jobs_requeued_total counter\nshadelab_redis_jobs_requeued_total " +
+         std::to_string(requeued_.load()) + "\n";
     t += "# HELP shadelab_redis_jobs_finished_total Results this replica wrote, and runs whose "
          "job was finished already (a cancel, or a job run twice: its result was not written "
          "again).\n# TYPE shadelab_redis_jobs_finished_total counter\n"

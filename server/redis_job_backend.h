@@ -31,6 +31,7 @@
 #include <thread>
 #include <unordered_map>
 
+#include "server/admission.h"
 #include "server/config.h"
 #include "server/job_backend.h"
 #include "server/redis_client.h"
@@ -43,9 +44,12 @@ class Metrics;
 
 class RedisJobBackend final : public JobBackend {
 public:
-    /// `redis`, `queue`, `cache` and `metrics` must outlive the backend.
+    /// `redis`, `queue`, `cache`, `metrics` and `admission` must outlive the backend. A job is
+    /// taken from the stream only when its estimated memory (carried by its entry) fits
+    /// `admission` (the replica's memory budget; null: no check); one that does not fit is put
+    /// back at the stream's tail.
     RedisJobBackend(const ServerConfig& config, RedisClient& redis, WorkQueue& queue,
-                    ResultCache& cache, Metrics& metrics);
+                    ResultCache& cache, Metrics& metrics, Admission* admission = nullptr);
     ~RedisJobBackend() override;
 
     Submitted submit(JobSubmission s) override;
@@ -79,7 +83,16 @@ private:
     void housekeeping_loop();
     /// Takes one entry (claimed or new); false when there was none or Redis failed.
     bool take_one();
-    void start_entry(const std::string& entry, const std::string& id);
+    struct EntryFields {
+        std::string id;
+        std::uint64_t bytes = 0;  ///< estimated memory of the job; 0: not given
+    };
+    /// The id and estimate of a stream entry's fields; nullopt without an id.
+    static std::optional<EntryFields> entry_fields(const RedisReply& fields);
+    /// Starts the entry if its estimate fits the budget, else puts it back (false).
+    bool admit_entry(const std::string& entry, const EntryFields& fields, bool reclaimed);
+    void start_entry(const std::string& entry, const std::string& id,
+                     std::shared_ptr<Reservation> reservation);
     void run_job(const std::string& entry, const std::string& id, WorkItem& item);
     void heartbeat();
     void sweep_redis();
@@ -91,6 +104,7 @@ private:
     WorkQueue& queue_;
     ResultCache& cache_;
     Metrics& metrics_;
+    Admission* admission_;
     const std::string prefix_;
     const std::string consumer_;
     std::atomic<bool> group_ready_{false};
@@ -102,6 +116,8 @@ private:
     std::thread fetcher_;
     std::thread housekeeper_;
     std::atomic<std::uint64_t> reclaimed_{0};
+    std::atomic<std::uint64_t> requeued_{0};
+    std::atomic<bool> budget_full_{false};
     std::atomic<std::uint64_t> taken_{0};
     std::atomic<std::uint64_t> finished_here_{0};
     std::atomic<std::uint64_t> duplicate_finishes_{0};

@@ -12,3 +12,12 @@ add_test(NAME fleet.redis_nginx_three_replicas
           --shadelab $<TARGET_FILE:shadelab>)
 set_tests_properties(fleet.redis_nginx_three_replicas PROPERTIES LABELS server TIMEOUT 300
   RUN_SERIAL TRUE)
+
+# A replica takes a job from the stream only when its estimated memory fits the replica's
+# budget (budget_test.py: redis-server and two replicas; about 10 s).
+add_test(NAME fleet.consumer_memory_budget
+  COMMAND ${CMAKE_COMMAND} -E env "PATH=${REDIS_DIR}:$ENV{PATH}"
+          ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/budget_test.py
+          --shadelab $<TARGET_FILE:shadelab>)
+set_tests_properties(fleet.consumer_memory_budget PROPERTIES LABELS server TIMEOUT 180
+  RUN_SERIAL TRUE)

@@ -1,0 +1,128 @@
+#!/usr/bin/env python3
+"""A replica takes a job from the Redis stream only when the job's estimated memory fits its
+memory budget (`--memory-budget`); one that does not fit is put back for a replica with room.
+
+redis-server and two `shadelab serve` replicas on 127.0.0.1 ephemeral ports:
+
+  1. "big" (default budget, one worker) runs a long job L (a maximal render), so it takes
+     nothing else;
+  2. a job J (a 1024 x 1024 render, estimated about 20 MB) is submitted through "big";
+  3. "small" (a budget of 4 MiB) starts: it reads J from the stream, cannot admit it and puts it
+     back (its requeue counter grows, it takes nothing, J stays queued with no run started);
+  4. L is canceled: "big" takes J and runs it.
+
+Checks each step from /metrics and the job's Redis hash. Bounded: every wait is a bounded number
+of requests and a deadline (--deadline, default 120 s). Uses the RESP client and process helpers
+of fleet_test.py beside it.
+"""
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import fleet_test as ft  # noqa: E402
+
+LONG = {"width": 4096, "height": 4096, "lights": [{"type": "point", "position": [5, 5, 5]}],
+        "objects": [{"type": "sphere", "segments": 1400}]}
+SMALL = {"width": 1024, "height": 1024, "lights": [{"type": "point", "position": [5, 5, 5]}],
+         "objects": [{"type": "sphere", "segments": 64}]}
+
+
+def start_replica(fleet, name, extra):
+    log = open(os.path.join(fleet.tmp, name + ".log"), "w")
+    fleet.logs.append(log)
+    proc = subprocess.Popen(
+        [fleet.exe, "serve", "--host", "127.0.0.1", "--port", "0",
+         "--redis", "redis://127.0.0.1:%d" % fleet.redis_port, "--replica-id", name,
+         "--workers", "1", "--io-threads", "1", "--no-access-log"] + extra,
+        stdout=subprocess.PIPE, stderr=log, text=True)
+    event = json.loads(proc.stdout.readline())
+    assert event["event"] == "listening", event
+    fleet.replicas[name] = (proc, event["port"])
+    return ft.Client(event["port"])
+
+
+def metric(client, line_start):
+    status, _, payload = client.request("GET", "/metrics")
+    if status != 200:
+        return None
+    for line in payload.decode().splitlines():
+        if line.startswith(line_start + " "):
+            return float(line.split()[-1])
+    return None
+
+
+def until(deadline, what, probe, tries=20000):
+    """Asks `probe` until it is true, at most `tries` times and until `deadline`."""
+    for _ in range(tries):
+        if probe():
+            return True
+        if time.monotonic() > deadline:
+            break
+    ft.check(False, "timed out waiting for: " + what)
+    return False
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--shadelab", required=True)
+    ap.add_argument("--deadline", type=float, default=120)
+    args = ap.parse_args()
+    deadline = time.monotonic() + args.deadline
+    tmp = tempfile.mkdtemp(prefix="shadelab-budget-")
+    fleet = ft.Fleet(args.shadelab, tmp, 2)
+    try:
+        fleet.start_redis()
+        redis = ft.Redis(fleet.redis_port)
+        big = start_replica(fleet, "big", [])
+
+        def submit(client, request):
+            status, _, payload = client.request("POST", "/v1/jobs",
+                                                {"kind": "render", "request": request})
+            ft.check(status == 202, "submit answered %d: %s" % (status, payload[:200]))
+            return json.loads(payload)["id"] if status == 202 else ""
+
+        def field(job, name):
+            return redis.call("HGET", "shadelab:job:" + job, name)
+
+        long_id = submit(big, LONG)
+        until(deadline, "the long job to run on big",
+              lambda: field(long_id, "state") == b"running")
+        small_id = submit(big, SMALL)
+
+        small = start_replica(fleet, "small", ["--memory-budget", "4MiB"])
+        until(deadline, "small to put the job back twice",
+              lambda: (metric(small, "shadelab_redis_jobs_requeued_total") or 0) >= 2)
+        ft.check(metric(small, 'shadelab_redis_jobs_taken_total{how="new"}') == 0,
+                 "small took no job")
+        ft.check(field(small_id, "state") == b"queued", "the job is still queued")
+        ft.check(field(small_id, "runs") == b"0", "no run of the job was started")
+        ft.check(field(long_id, "state") == b"running", "the long job still runs on big")
+
+        status, _, _ = big.request("POST", "/v1/jobs/%s/cancel" % long_id)
+        ft.check(status == 200, "cancel of the long job answered %d" % status)
+        until(deadline, "the job to succeed",
+              lambda: field(small_id, "state") in (b"succeeded", b"failed"))
+        ft.check(field(small_id, "state") == b"succeeded", "the job succeeded")
+        ft.check(field(small_id, "finished_by") == b"big", "big ran it (%r)"
+                 % field(small_id, "finished_by"))
+        ft.check(field(small_id, "runs") == b"1", "it ran once")
+        ft.check(metric(small, 'shadelab_redis_jobs_taken_total{how="new"}') == 0,
+                 "small never took it")
+        redis.close()
+    finally:
+        fleet.stop_all()
+    if ft.FAILURES:
+        print("%d failure(s)" % len(ft.FAILURES))
+        return 1
+    print("ok: a job past a replica's budget waited for a replica with room")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -10,8 +10,13 @@ each on its own connection, it measures from outside:
   work it cannot outrun).
 
 Usage: bench/load/burst.py [--exe build/release/server/shadelab] [--renders 20]
-                           [--seconds 120] [-- extra serve flags]
-Prints one Markdown table. Needs only python3.
+                           [--seconds 120] [--goals] [--rss-margin-mib 160] [--json FILE]
+                           [-- extra serve flags]
+Prints one Markdown table. Needs only python3. `--goals` adds a line per goal (met or not) and
+makes the exit status 1 when one is missed: /healthz max <= 100 ms and p99 <= 50 ms, the job
+submission's p99 <= 5 ms, the peak RSS (VmHWM) <= the memory budget (read from /metrics) plus
+`--rss-margin-mib`, and every render 200 or 503. `--json FILE` writes the figures as one JSON
+object (for the median of several runs), with the load average at the start and the end.
 """
 
 import argparse
@@ -51,12 +56,20 @@ def main():
     ap.add_argument("--exe", default="build/release/server/shadelab")
     ap.add_argument("--renders", type=int, default=20)
     ap.add_argument("--seconds", type=float, default=120)
+    ap.add_argument("--waves", type=int, default=1,
+                    help="bursts one after the other (each once the previous one is answered)")
+    ap.add_argument("--goals", action="store_true", help="check the goals (exit 1 on a miss)")
+    ap.add_argument("--rss-margin-mib", type=float, default=160,
+                    help="RSS allowed over the memory budget (the mapped libraries, the stacks)")
+    ap.add_argument("--json", help="write the figures to this file as JSON")
     ap.add_argument("serve_args", nargs="*")
     args = ap.parse_args()
 
+    load_before = os.getloadavg()
     server = subprocess.Popen([args.exe, "serve", "--port", "0", "--no-access-log"] +
                               args.serve_args, stdout=subprocess.PIPE)
     port = json.loads(server.stdout.readline())["port"]
+    budget_bytes = metric_value(port, "shadelab_memory_budget_bytes")
     stop = threading.Event()
     deadline = time.monotonic() + args.seconds
     health, submits, rss = [], [], []
@@ -124,12 +137,10 @@ def main():
         t.start()
     time.sleep(0.3)  # the probes' baseline
     start = time.perf_counter()
-    renders = [threading.Thread(target=render) for _ in range(args.renders)]
-    for t in renders:
-        t.start()
-    started.set()
-    for t in renders:
-        t.join(max(0.0, deadline - time.monotonic()))
+    for _ in range(max(1, args.waves)):
+        if time.monotonic() >= deadline:
+            break
+        run_wave(render, args.renders, started, deadline)
     burst_s = time.perf_counter() - start
     # Probe on until the admitted work (a job the probe got in included) has run.
     while admitted_bytes() > 0 and time.monotonic() < deadline:
@@ -141,7 +152,7 @@ def main():
     server.terminate()
     server.wait(timeout=60)
 
-    print(f"{args.renders} renders of 4096x4096, 980,000 faces at once; "
+    print(f"{args.waves} x {args.renders} renders of 4096x4096, 980,000 faces at once; "
           f"`shadelab serve {' '.join(args.serve_args)}`, {os.cpu_count()} cores; "
           f"renders answered within {burst_s:.1f} s, probed {time.perf_counter() - start:.1f} s; "
           f"{time.strftime('%Y-%m-%dT%H:%M:%SZ', time.gmtime())}")
@@ -158,7 +169,77 @@ def main():
     print(f"renders by status: {dict(sorted(render_status.items(), key=str))}; "
           f"job submissions by status: {dict(sorted(submit_status.items(), key=str))}")
     bad = {k: v for k, v in render_status.items() if k not in (200, 503)}
-    return 1 if bad else 0
+    figures = {
+        "renders": args.renders, "waves": args.waves, "serve_args": args.serve_args,
+        "utc": time.strftime('%Y-%m-%dT%H:%M:%SZ', time.gmtime()),
+        "loadavg_start": load_before[0], "loadavg_end": os.getloadavg()[0],
+        "burst_s": burst_s,
+        "healthz_ms": summary(health), "jobs_ms": summary(submits),
+        "rss_mib_p50": statistics.median(rss) / 1024 if rss else None,
+        "vmhwm_mib": peak / 1024, "budget_mib": budget_bytes / 2**20,
+        "render_status": {str(k): v for k, v in render_status.items()},
+        "job_status": {str(k): v for k, v in submit_status.items()},
+    }
+    missed = check_goals(figures, args.rss_margin_mib, bad) if args.goals else []
+    if args.json:
+        figures["goals_missed"] = missed
+        with open(args.json, "w", encoding="utf-8") as f:
+            json.dump(figures, f, indent=1)
+    return 1 if bad or missed else 0
+
+
+def run_wave(render, count, started, deadline):
+    """Sends `count` renders at once, each on its own connection, and waits for their answers."""
+    renders = [threading.Thread(target=render) for _ in range(count)]
+    for t in renders:
+        t.start()
+    started.set()
+    for t in renders:
+        t.join(max(0.0, deadline - time.monotonic()))
+
+
+def metric_value(port, name):
+    """One sample of the server's /metrics (0 when absent)."""
+    c = http.client.HTTPConnection("127.0.0.1", port, timeout=30)
+    c.request("GET", "/metrics")
+    text = c.getresponse().read().decode()
+    c.close()
+    for line in text.splitlines():
+        if line.startswith(name + " "):
+            return float(line.split()[1])
+    return 0.0
+
+
+def summary(values):
+    """n, p50, p90, p99 and max of a list of milliseconds."""
+    if not values:
+        return {"n": 0}
+    return {"n": len(values), "p50": percentile(values, 50), "p90": percentile(values, 90),
+            "p99": percentile(values, 99), "max": max(values)}
+
+
+def check_goals(fig, margin_mib, bad):
+    """Prints one line per goal of the burst; returns the names of those missed."""
+    h, j = fig["healthz_ms"], fig["jobs_ms"]
+    limit = fig["budget_mib"] + margin_mib
+    goals = [
+        ("healthz_max_100ms", h.get("max", 0) <= 100, f"/healthz max {h.get('max', 0):.2f} ms <= 100"),
+        ("healthz_p99_50ms", h.get("p99", 0) <= 50, f"/healthz p99 {h.get('p99', 0):.2f} ms <= 50"),
+        ("jobs_p99_5ms", j.get("p99", 0) <= 5, f"POST /v1/jobs p99 {j.get('p99', 0):.2f} ms <= 5"),
+        ("rss_within_budget", fig["vmhwm_mib"] <= limit,
+         f"VmHWM {fig['vmhwm_mib']:.0f} MiB <= budget {fig['budget_mib']:.0f} + "
+         f"margin {margin_mib:.0f} MiB"),
+        ("renders_200_or_503", not bad, f"renders other than 200/503: {bad or 'none'}"),
+    ]
+    print()
+    missed = []
+    for name, ok, text in goals:
+        print(f"- goal {'met' if ok else 'MISSED'}: {text}")
+        if not ok:
+            missed.append(name)
+    print(f"- load average {fig['loadavg_start']:.2f} at the start, {fig['loadavg_end']:.2f} at the end "
+          f"({os.cpu_count()} cores)")
+    return missed
 
 
 if __name__ == "__main__":

@@ -73,8 +73,11 @@ void submit_job(Exchange& ex, std::string_view query) {
 
     const std::string etag =
         api::is_image_kind(kind) ? image_etag(kind, *request, png) : std::string();
+    // The fingerprint (a hash of the canonical request) matters only with an Idempotency-Key:
+    // without one it is not computed (it grows with the request).
     const std::string fingerprint =
-        api::etag_for(kind, *request) + "/z" + std::to_string(png.compression_level);
+        key.empty() ? std::string()
+                    : api::etag_for(kind, *request) + "/z" + std::to_string(png.compression_level);
     std::shared_ptr<const api::Task> admitted = admit(ex, std::move(*task));
     if (!admitted) return;
     JobSubmission submission;

@@ -61,7 +61,7 @@ void image_from_url(Exchange& ex, api::Kind kind, std::string_view query) {
             return ex.answer(problem_response(api::invalid_field(
                 "/visualize", "\"steps\" answers JSON, not an image: POST it to /v1/fill")));
     }
-    submit_work(ex, kind, *body, png, *format, true);
+    submit_work(ex, kind, std::move(*body), png, *format, true);
 }
 
 }  // namespace

@@ -11,6 +11,33 @@ namespace shadelab::server {
 
 namespace {
 
+/// On the worker: runs the task through the cache and makes the answer. The task (and its
+/// admitted memory) is released before the answer is sent.
+Answer answer_work(AppState& app, api::Kind kind, std::shared_ptr<const api::Task>& task,
+                   WorkItem& item, const api::PngOptions& png, const std::string& etag,
+                   const CacheKeys& keys, ImageFormat format, bool immutable,
+                   const std::string& route) {
+    auto run = run_cached(*task, item, png, etag, keys, &app.cache, app.config.limits);
+    task.reset();
+    auto& outcome = run.outcome;
+    Answer a;
+    a.route = route;
+    if (outcome) {
+        if (run.tier == CacheTier::kNone)
+            app.metrics.observe_work(std::string(api::kind_name(kind)), (*outcome)->pixels);
+        a.response = result_response(**outcome, format);
+        if (run.looked_up) a.response.set(kCacheHeader, cache_header_value(run.tier));
+        if (immutable && (*outcome)->is_image)
+            a.response.set(http::field::cache_control, kImmutableCache);
+    } else {
+        a.response = problem_response(outcome.error());
+        if (outcome.error().status == 503)
+            a.response.set(http::field::retry_after, kRetryAfterBusy);
+    }
+    if (!app.replica.empty()) a.response.set(kReplicaHeader, app.replica);
+    return a;
+}
+
 void run_sync(Exchange& ex, api::Kind kind, std::string_view query) {
     const bool image = api::is_image_kind(kind);
     ImageFormat format = ImageFormat::kPng;
@@ -29,18 +56,41 @@ void run_sync(Exchange& ex, api::Kind kind, std::string_view query) {
         (!body->contains("lang") || (*body)["lang"].is_null()))
         if (const auto lang = api::language_from_accept(al->value()))
             (*body)["lang"] = *lang == api::Lang::kRu ? "ru" : "en";
-    submit_work(ex, kind, *body, png, format, false);
+    submit_work(ex, kind, std::move(*body), png, format, false);
 }
 
 }  // namespace
 
-void submit_work(Exchange& ex, api::Kind kind, const nlohmann::json& body,
-                 const api::PngOptions& png, ImageFormat format, bool immutable) {
+void submit_work(Exchange& ex, api::Kind kind, nlohmann::json body, const api::PngOptions& png,
+                 ImageFormat format, bool immutable) {
     AppState& app = ex.app();
     const bool image = api::is_image_kind(kind);
     auto task = app.config.prepare(kind, body, app.config.limits);
     if (!task) return ex.answer(problem_response(task.error()));
     if (app.draining) return ex.answer(overload_response(true));
+
+    // The ETag and the cache keys hash the request's canonical text, which grows with the
+    // request: for a large body (an uploaded PNG) the worker computes them, and the body moves
+    // into the work item instead. The in-process cache is then looked up there too.
+    if (!immutable && ex.request().body().size() > kKeysOnIoThreadMaxBody) {
+        std::shared_ptr<const api::Task> shared_task = admit(ex, std::move(*task));
+        if (!shared_task) return;
+        auto item = std::make_shared<WorkItem>(
+            WorkItem::Clock::now() + app.config.job_deadline,
+            [&app, kind, shared_task, png, format,
+             body = std::make_shared<const nlohmann::json>(std::move(body)), reply = ex.reply(),
+             route = ex.route()](WorkItem& self) mutable {
+                const std::string etag =
+                    api::is_image_kind(kind) ? image_etag(kind, *body, png) : std::string();
+                CacheKeys keys;
+                if (app.cache.enabled()) keys = cache_keys(kind, *body, png);
+                body.reset();
+                reply(answer_work(app, kind, shared_task, self, png, etag, keys, format, false,
+                                  route));
+            });
+        if (!app.queue.try_submit(item)) return ex.answer(overload_response(false));
+        return;
+    }
 
     const std::string etag = image ? image_etag(kind, body, png) : std::string();
     if (immutable && image) {
@@ -75,28 +125,8 @@ void submit_work(Exchange& ex, api::Kind kind, const nlohmann::json& body,
         WorkItem::Clock::now() + app.config.job_deadline,
         [&app, kind, shared_task, png, etag, format, immutable, keys = std::move(keys),
          reply = ex.reply(), route = ex.route()](WorkItem& self) mutable {
-            auto run = run_cached(*shared_task, self, png, etag, keys, &app.cache,
-                                  app.config.limits);
-            // The task and its admitted memory go before the answer does.
-            shared_task.reset();
-            auto& outcome = run.outcome;
-            Answer a;
-            a.route = route;
-            if (outcome) {
-                if (run.tier == CacheTier::kNone)
-                    app.metrics.observe_work(std::string(api::kind_name(kind)),
-                                             (*outcome)->pixels);
-                a.response = result_response(**outcome, format);
-                if (run.looked_up) a.response.set(kCacheHeader, cache_header_value(run.tier));
-                if (immutable && (*outcome)->is_image)
-                    a.response.set(http::field::cache_control, kImmutableCache);
-            } else {
-                a.response = problem_response(outcome.error());
-                if (outcome.error().status == 503)
-                    a.response.set(http::field::retry_after, kRetryAfterBusy);
-            }
-            if (!app.replica.empty()) a.response.set(kReplicaHeader, app.replica);
-            reply(std::move(a));
+            reply(answer_work(app, kind, shared_task, self, png, etag, keys, format, immutable,
+                              route));
         });
     if (!app.queue.try_submit(item)) return ex.answer(overload_response(false));
 }

@@ -20,8 +20,14 @@ class Exchange;
 /// worker (the second half of every work route, after its checks). `immutable` is for the GET
 /// image routes: a matching If-None-Match is a 304 at once, and an image answer carries
 /// `Cache-Control: public, max-age=31536000, immutable`.
-void submit_work(Exchange& ex, api::Kind kind, const nlohmann::json& body,
-                 const api::PngOptions& png, ImageFormat format, bool immutable);
+/// A body larger than kKeysOnIoThreadMaxBody (an uploaded PNG) has its ETag and cache keys
+/// (hashes of its canonical text) computed on the worker, not on the I/O thread.
+void submit_work(Exchange& ex, api::Kind kind, nlohmann::json body, const api::PngOptions& png,
+                 ImageFormat format, bool immutable);
+
+/// Bodies up to this many bytes have their ETag and cache keys computed on the I/O thread (a
+/// hash of a few KiB: microseconds), so that a hit in the process's cache skips the queue.
+inline constexpr std::size_t kKeysOnIoThreadMaxBody = 64 << 10;
 
 void run_render(Exchange& ex, std::string_view query);     ///< POST /v1/render
 void run_fill(Exchange& ex, std::string_view query);       ///< POST /v1/fill

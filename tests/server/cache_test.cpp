@@ -155,6 +155,36 @@ TEST_F(CacheTest, CompareReusesTheCachedReferenceAndAnswersTheSameBytes) {
     EXPECT_EQ(rendered.body, reference);
 }
 
+TEST_F(CacheTest, ALargeBodyIsKeyedOnTheWorkerAndStillHits) {
+    // A compare body over 64 KiB (the candidate's base64 broken into lines, which base64
+    // allows): its ETag and cache keys are hashed on the worker, not on the I/O thread. The
+    // answer is the bytes of the same compare without the line breaks (from a server without
+    // cache), the second post is a hit, and so is the reference for a render of the request.
+    const std::string request = example("render/sphere_phong.json");
+    const std::string gouraud = example("render/sphere_gouraud.png");
+    const std::string compact = compare_body(request, gouraud);
+    const std::string key = R"("candidate_png_base64":")";
+    const auto start = compact.find(key) + key.size();
+    const auto end = compact.find('"', start);
+    std::string wrapped = compact.substr(0, start);
+    for (auto i = start; i < end; i += 8) {
+        wrapped += compact.substr(i, std::min<std::size_t>(8, end - i));
+        for (int k = 0; k < 12; ++k) wrapped += "\\n";
+    }
+    wrapped += compact.substr(end);
+    ASSERT_GT(wrapped.size(), std::size_t{64} << 10);
+    const Reply plain = plain_client_.post("/v1/compare", compact);
+    ASSERT_EQ(plain.status, 200) << plain.body;
+    const Reply first = cached_client_.post("/v1/compare", wrapped);
+    ASSERT_EQ(first.status, 200) << first.body;
+    EXPECT_EQ(first.header("x-shadelab-cache"), "miss");
+    EXPECT_EQ(first.body, plain.body);
+    const Reply second = cached_client_.post("/v1/compare", wrapped);
+    EXPECT_EQ(second.header("x-shadelab-cache"), "hit");
+    EXPECT_EQ(second.body, plain.body);
+    EXPECT_EQ(cached_client_.post("/v1/render", request).header("x-shadelab-cache"), "hit");
+}
+
 TEST_F(CacheTest, HitsAndMissesAreInMetrics) {
     const std::string request = example("fill/triangle.json");
     for (int i = 0; i < 3; ++i) cached_client_.post("/v1/fill", request);

@@ -4,7 +4,8 @@
 /// inside when a ray from it crosses the boundary an odd number of times (the even-odd rule), so
 /// holes and self-intersections need no special case: all contours' edges are simply pooled.
 ///
-/// Built as the classic scan converter (Foley et al., "Computer Graphics: Principles and
+/// The rule's edges, crossings and row walk are core/raster/edge_walker.h, shared with the
+/// renderer. Built as the classic scan converter (Foley et al., "Computer Graphics: Principles and
 /// Practice", 3.6 "Filling polygons"; the same shape as stb_truetype's and Skia's): an *edge
 /// table* holds the non-horizontal edges sorted by their first scanline; an *active edge list*
 /// (AEL) holds the edges crossing the current scanline, kept sorted by crossing x with an
@@ -21,86 +22,17 @@
 
 #include <algorithm>
 #include <array>
-#include <cmath>
 #include <cstddef>
-#include <limits>
 #include <memory_resource>
+
+#include "core/raster/edge_walker.h"
 
 namespace shadelab::core {
 namespace {
 
-/// An edge of the table, stored top end first.
-struct Edge {
-    double x0, y0;   ///< upper end (smaller y)
-    double dx, dy;   ///< x1 - x0, y1 - y0 (dy > 0)
-    double yk, dyk;  ///< y of the edge's vertex k and (y of vertex k+1) - yk, for EdgeCrossing::t
-    int row_first;   ///< first scanline crossed (clipped to the canvas)
-    int row_end;     ///< one past the last scanline crossed (clipped)
-    std::uint32_t id;
-};
-
-/// An active edge with its crossing on the current scanline.
-struct Active {
-    double x;
-    const Edge* edge;
-};
-
-/// The smallest integer n with n + 0.5 >= v, clamped to [lo, hi]. Decided by the exact
-/// comparison with n + 0.5 (exact in double for the coordinates we see) rather than trusting
-/// ceil(v - 0.5), whose subtraction can round.
-int first_centre_at_or_after(double v, int lo, int hi) {
-    if (!(v > static_cast<double>(lo) - 0.5)) return lo;  // also catches -inf
-    if (v > static_cast<double>(hi) + 0.5) return hi;
-    int n = static_cast<int>(std::ceil(v - 0.5));
-    while (n > lo && static_cast<double>(n - 1) + 0.5 >= v) --n;
-    while (n < hi && static_cast<double>(n) + 0.5 < v) ++n;
-    return std::clamp(n, lo, hi);
-}
-
-bool finite(const glm::dvec2& p) { return std::isfinite(p.x) && std::isfinite(p.y); }
-
-/// Build the edge table: non-horizontal edges crossing at least one canvas row, sorted by first
-/// row (ties by edge number, so the walk is deterministic).
-std::pmr::vector<Edge> build_edge_table(std::span<const Contour> contours, int height,
-                                        std::pmr::memory_resource* memory) {
-    std::pmr::vector<Edge> edges(memory);
-    std::size_t total = 0;
-    for (const Contour& c : contours) total += c.size();
-    edges.reserve(total);
-    std::uint32_t base = 0;
-    for (const Contour& c : contours) {
-        const std::size_t n = c.size();
-        for (std::size_t k = 0; k < n; ++k) {
-            const glm::dvec2 a = c[k];
-            const glm::dvec2 b = c[(k + 1) % n];
-            const auto id = base + static_cast<std::uint32_t>(k);
-            // Horizontal edges never cross a scanline; non-finite ones have no meaning.
-            if (a.y == b.y || !finite(a) || !finite(b)) continue;
-            const glm::dvec2 top = a.y < b.y ? a : b;
-            const glm::dvec2 bottom = a.y < b.y ? b : a;
-            // Rows j with top.y <= j + 0.5 < bottom.y.
-            const int first = first_centre_at_or_after(top.y, 0, height);
-            const int end = first_centre_at_or_after(bottom.y, 0, height);
-            if (first >= end) continue;
-            edges.push_back(Edge{top.x, top.y, bottom.x - top.x, bottom.y - top.y, a.y, b.y - a.y,
-                                 first, end, id});
-        }
-        base += static_cast<std::uint32_t>(n);
-    }
-    std::sort(edges.begin(), edges.end(), [](const Edge& l, const Edge& r) {
-        return l.row_first != r.row_first ? l.row_first < r.row_first : l.id < r.id;
-    });
-    return edges;
-}
-
-/// No observer: the fills' own path.
-struct NoRowHook {
-    void operator()(int, std::span<const Active>) const {}
-};
-
-/// Walks the scanlines and calls emit(y, x0, x1, left, right) for every non-empty clipped span,
-/// where left/right are the Active entries bounding it, after on_row(y, sorted active edges).
-template <class Emit, class OnRow = NoRowHook>
+/// Builds the edge table (edge_walker.h: the kept edges, sorted by first row, ties by edge
+/// number, so the walk is deterministic) and walks every row of the canvas.
+template <EdgeWalk kWalk, class Emit, class OnRow = NoRowHook>
 ParityStats walk(std::span<const Contour> contours, int width, int height, Emit&& emit,
                  OnRow&& on_row = {}) {
     ParityStats stats;
@@ -108,100 +40,69 @@ ParityStats walk(std::span<const Contour> contours, int width, int height, Emit&
     // Small polygons (most calls: a renderer's triangles) keep their tables on the stack.
     std::array<std::byte, 4096> buffer;
     std::pmr::monotonic_buffer_resource memory(buffer.data(), buffer.size());
-    const std::pmr::vector<Edge> table = build_edge_table(contours, height, &memory);
-    stats.edges = static_cast<std::int64_t>(table.size());
-    std::pmr::vector<Active> ael(&memory);
-    ael.reserve(std::min<std::size_t>(table.size(), 64));
-    int next_end = std::numeric_limits<int>::max();  // the first row an active edge ends at
-    std::size_t next = 0;                            // next edge of the table to activate
-    int row = table.empty() ? height : table.front().row_first;
-    while (row < height) {
-        // Update the active edge list: drop edges that ended, add edges that start here.
-        if (next_end <= row) {
-            std::erase_if(ael, [row](const Active& a) { return a.edge->row_end <= row; });
-            next_end = std::numeric_limits<int>::max();
-            for (const Active& a : ael) next_end = std::min(next_end, a.edge->row_end);
-        }
-        while (next < table.size() && table[next].row_first == row) {
-            ael.push_back(Active{0.0, &table[next]});
-            next_end = std::min(next_end, table[next].row_end);
-            ++next;
-        }
-        if (ael.empty()) {
-            // Nothing crosses this row: jump to the next edge's first row.
-            if (next == table.size()) break;
-            row = table[next].row_first;
-            continue;
-        }
-        // Crossings, evaluated as written in the v1 API.
-        const double y = static_cast<double>(row) + 0.5;
-        for (Active& a : ael) {
-            const Edge& e = *a.edge;
-            a.x = e.x0 + (y - e.y0) * e.dx / e.dy;
-        }
-        // Insertion sort by (x, edge id): nearly sorted from the previous row.
-        for (std::size_t i = 1; i < ael.size(); ++i) {
-            const Active v = ael[i];
-            std::size_t k = i;
-            while (k > 0 && (ael[k - 1].x > v.x ||
-                             (ael[k - 1].x == v.x && ael[k - 1].edge->id > v.edge->id))) {
-                ael[k] = ael[k - 1];
-                --k;
-            }
-            ael[k] = v;
-        }
-        on_row(row, std::span<const Active>(ael));
-        // Fill between pairs: centres with xl <= i + 0.5 < xr, clipped to [0, width).
-        for (std::size_t i = 0; i + 1 < ael.size(); i += 2) {
-            const int x0 = first_centre_at_or_after(ael[i].x, 0, width);
-            const int x1 = first_centre_at_or_after(ael[i + 1].x, 0, width);
-            if (x0 < x1) {
-                emit(row, x0, x1, ael[i], ael[i + 1]);
-                ++stats.spans;
-                stats.pixels += x1 - x0;
-            }
-        }
-        ++row;
+    std::size_t total = 0;
+    for (const Contour& c : contours) total += c.size();
+    std::pmr::vector<ScanEdge> table(total, &memory);
+    ScanEdge* end = table.data();
+    std::uint32_t base = 0;
+    for (const Contour& c : contours) {
+        end = polygon_edges(
+            c.size(), [&c](std::size_t k) -> const glm::dvec2& { return c[k]; },
+            [&c, height](std::size_t k) { return first_centre_at_or_after(c[k].y, 0, height); },
+            base, end);
+        base += static_cast<std::uint32_t>(c.size());
     }
+    table.resize(static_cast<std::size_t>(end - table.data()));
+    std::sort(table.begin(), table.end(), [](const ScanEdge& l, const ScanEdge& r) {
+        return l.first != r.first ? l.first < r.first : l.id < r.id;
+    });
+    stats.edges = static_cast<std::int64_t>(table.size());
+    std::pmr::vector<ActiveEdge> active(table.size(), &memory);
+    const WalkCounts counts = walk_edges<kWalk>(table, 0, height, width, active.data(),
+                                                std::forward<Emit>(emit),
+                                                std::forward<OnRow>(on_row));
+    stats.spans = counts.spans;
+    stats.pixels = counts.pixels;
     return stats;
 }
 
-EdgeCrossing crossing(const Active& a, int row) {
-    const double y = static_cast<double>(row) + 0.5;
-    const Edge& e = *a.edge;
-    return EdgeCrossing{a.x, e.id, (y - e.yk) / e.dyk};
-}
+EdgeCrossing crossing(const ActiveEdge& a) { return EdgeCrossing{a.x, a.edge->id, a.t}; }
 
 }  // namespace
 
 ParityStats parity_fill(std::span<const Contour> contours, int width, int height, SpanSink& sink,
                         ScanlineObserver& observer) {
     std::vector<EdgeCrossing> crossings;
-    return walk(
+    return walk<EdgeWalk{.params = true}>(
         contours, width, height,
-        [&](int y, int x0, int x1, const Active& l, const Active& r) {
+        [&](int y, int x0, int x1, const ActiveEdge& l, const ActiveEdge& r) {
             sink.span(y, x0, x1);
-            observer.span(y, x0, x1, crossing(l, y), crossing(r, y));
+            observer.span(y, x0, x1, crossing(l), crossing(r));
         },
-        [&](int y, std::span<const Active> ael) {
+        [&](int y, std::span<const ActiveEdge> row) {
+            const double yc = static_cast<double>(y) + 0.5;
             crossings.clear();
-            for (const Active& a : ael) crossings.push_back(crossing(a, y));
+            for (const ActiveEdge& a : row)
+                crossings.push_back(EdgeCrossing{a.x, a.edge->id, crossing_t(*a.edge, yc)});
             observer.row(y, crossings);
         });
 }
 
 ParityStats parity_fill(std::span<const Contour> contours, int width, int height, SpanSink& sink) {
-    return walk(
+    return walk<EdgeWalk{}>(
         contours, width, height,
-        [&sink](int y, int x0, int x1, const Active&, const Active&) { sink.span(y, x0, x1); });
+        [&sink](int y, int x0, int x1, const ActiveEdge&, const ActiveEdge&) {
+            sink.span(y, x0, x1);
+        });
 }
 
 ParityStats parity_fill(std::span<const Contour> contours, int width, int height,
                         CrossingSink& sink) {
-    return walk(contours, width, height,
-                [&sink](int y, int x0, int x1, const Active& l, const Active& r) {
-                    sink.span(y, x0, x1, crossing(l, y), crossing(r, y));
-                });
+    return walk<EdgeWalk{.params = true}>(
+        contours, width, height,
+        [&sink](int y, int x0, int x1, const ActiveEdge& l, const ActiveEdge& r) {
+            sink.span(y, x0, x1, crossing(l), crossing(r));
+        });
 }
 
 }  // namespace shadelab::core

@@ -8,6 +8,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
@@ -40,6 +41,21 @@ void light_four(const IlluminationKernel& kernel, const glm::dvec3* position,
 std::size_t project_quads(const glm::dmat4& m, const glm::dvec3* position, const glm::dvec3* normal,
                           std::size_t begin, std::size_t end, double width_d, double height_d,
                           int height, glm::dvec3* screen, int* vertex_row, std::uint8_t* flags);
+
+/// A row of the four-lane triangle walk (FaceShader::triangle_avx2): span [x0, x1) of row y
+/// between crossings xl (edge kl, parameter tl) and xr (kr, tr); inv = 1 / (xr − xl).
+struct TriangleRow {
+    int y, x0, x1;
+    double xl, xr, tl, tr;
+    std::uint32_t kl, kr;
+    double inv;
+};
+
+/// The rows of the triangle (s, vrow as triangle_avx2 takes them) in [y0, y1) that the
+/// four-lane walk shades, its non-empty spans in row order: for tests holding the walk to
+/// walk_face_rows. False when a vertex's x or y is not finite (nothing walked).
+bool triangle_rows(const glm::dvec3* s, const int* vrow, int y0, int y1, int width,
+                   std::vector<TriangleRow>& out);
 
 /// span_loops.h's Gouraud and Phong spans on four lanes (da = ar − al).
 std::int64_t gouraud_span4(const SpanRow& row, const std::array<double, kMaxAttributes>& al,

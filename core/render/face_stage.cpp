@@ -211,8 +211,8 @@ bool face_stage(const Frame& frame, const World& world, const Vertices& vertices
                 out.row_lo = lo;
                 out.row_hi = hi;
             } else {
-                out.row_lo = face_rows_detail::first_centre_at_or_after(y_min, 0, scene.height);
-                out.row_hi = face_rows_detail::first_centre_at_or_after(y_max, 0, scene.height);
+                out.row_lo = first_centre_at_or_after(y_min, 0, scene.height);
+                out.row_hi = first_centre_at_or_after(y_max, 0, scene.height);
             }
             if (options.fill == FaceFill::kSeed) {
                 // Seed fill covers the outline too, which reaches the rows of the vertices.

@@ -15,6 +15,8 @@
 #include <glm/vec3.hpp>
 
 #include "core/image/image.h"
+#include "core/raster/edge_walker.h"
+#include "core/raster/parity_fill.h"
 #include "core/render/face_seed_fill.h"
 #include "core/render/scene.h"
 #include "core/render/world.h"
@@ -93,11 +95,12 @@ struct Bins {
     std::vector<BinEntry> bins;
 };
 
-/// A worker's scratch for the bands it draws: the band's depth buffer, a contour for faces too
-/// big for the row walker, a row's crossings for seed fill. Reused from band to band.
+/// A worker's scratch for the bands it draws: the band's depth buffer; a seed-filled face's
+/// edges and a row's crossings. Reused from band to band.
 struct BandScratch {
     std::vector<double> depth;
-    std::vector<Contour> contours;
+    std::vector<ScanEdge> edges;
+    std::vector<ActiveEdge> active;
     std::vector<EdgeCrossing> crossings;
 };
 

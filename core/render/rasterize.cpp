@@ -4,7 +4,6 @@
 #include <atomic>
 #include <mutex>
 
-#include "core/raster/parity_fill.h"
 #include "core/render/avx2_paths.h"
 #include "core/render/face_rows.h"
 #include "core/render/renderer.h"
@@ -40,9 +39,6 @@ bool draw_bands(const Frame& frame, const World& world, const Vertices& vertices
         BandScratch& scratch = per_worker[worker];
         FaceShader shader(frame, image, scratch.depth);
         shader.begin_band(y0, y1);
-        std::vector<Contour>& contours = scratch.contours;
-        contours.resize(1);
-        std::vector<EdgeCrossing>& crossings = scratch.crossings;
         const bool triangles =
             avx2::kBuilt && frame.simd == Simd::kAvx2 && options.fill == FaceFill::kParity;
         // Vertex v as the face's k-th: screen position, first row, and the attributes the
@@ -89,9 +85,8 @@ bool draw_bands(const Frame& frame, const World& world, const Vertices& vertices
             } else {
                 const Chunk& chunk = chunks[face.chunk];
                 std::copy_n(chunk.screen.begin() + face.first, face.count, fs.begin());
-                if (options.fill == FaceFill::kParity)
-                    for (std::uint32_t k = 0; k < face.count; ++k)
-                        fr[k] = vertex_first_row(fs[k], scene.height);
+                for (std::uint32_t k = 0; k < face.count; ++k)
+                    fr[k] = vertex_first_row(fs[k], scene.height);
                 std::copy_n(chunk.attr.begin() + static_cast<std::ptrdiff_t>(face.first * stride),
                             face.count * stride, fa.begin());
             }
@@ -99,19 +94,12 @@ bool draw_bands(const Frame& frame, const World& world, const Vertices& vertices
                 if (triangles && face.count == 3 &&
                     shader.triangle_avx2(fs.data(), fr.data(), fa.data(), scene.width))
                     continue;
-                if (face.count <= kMaxFaceRowEdges) {
-                    const auto emit = [&](int y, int x0, int x1, const EdgeCrossing& l,
-                                          const EdgeCrossing& r) { shader.span(y, x0, x1, l, r); };
-                    if (frame.simd == Simd::kScalar)
-                        walk_face_rows<false>(fs, fr.data(), scene.width, scene.height, y0, y1, emit);
-                    else
-                        walk_face_rows(fs, fr.data(), scene.width, scene.height, y0, y1, emit);
-                } else {
-                    Contour& contour = contours[0];
-                    contour.clear();
-                    for (const glm::dvec3& p : fs) contour.push_back({p.x, p.y});
-                    parity_fill(contours, scene.width, scene.height, shader);
-                }
+                const auto emit = [&](int y, int x0, int x1, const EdgeCrossing& l,
+                                      const EdgeCrossing& r) { shader.span(y, x0, x1, l, r); };
+                if (frame.simd == Simd::kScalar)
+                    walk_face_rows<false>(fs, fr.data(), scene.width, scene.height, y0, y1, emit);
+                else
+                    walk_face_rows(fs, fr.data(), scene.width, scene.height, y0, y1, emit);
             } else {
                 // Spans are sorted by row; take the rows of this band.
                 const RowSpan* spans = chunks[face.chunk].spans.data() + face.first_span;
@@ -120,7 +108,7 @@ bool draw_bands(const Frame& frame, const World& world, const Vertices& vertices
                     const int y = spans[s].y;
                     std::size_t j = s;
                     while (j < face.span_count && spans[j].y == y) ++j;
-                    if (y >= y0 && y < y1) shade_seed_row(shader, spans + s, j - s, y, crossings);
+                    if (y >= y0 && y < y1) shade_seed_row(shader, spans + s, j - s, y, scratch);
                     s = j;
                 }
             }

@@ -18,6 +18,7 @@
 #include <cstring>
 #include <limits>
 
+#include "core/raster/edge_walker.h"
 #include "core/render/span_loops.h"
 #include "core/render/span_shading.h"
 #include "core/shading/lanes.h"
@@ -52,7 +53,7 @@ std::int64_t phong_span4(const SpanRow& row, const std::array<double, kMaxAttrib
     return phong_span<Lane4>(row, al, da, kernel, face_normal);
 }
 
-/// face_rows_detail::first_centre_at_or_after(x, 0, hi) on four lanes: ceil(x − 0.5) clamped to
+/// first_centre_at_or_after(x, 0, hi) (edge_walker.h) on four lanes: ceil(x − 0.5) clamped to
 /// [0, hi]. Exactly the smallest n with n + 0.5 >= x: for x >= 0.25, x − 0.5 is exact (for
 /// x < 2^52; beyond, both clamp to hi), and for x in (−0.5, 0.25) both give 0; NaN gives 0 as
 /// there (max returns its second operand).
@@ -246,41 +247,117 @@ struct FaceShaderAvx2 {
     }
 };
 
-/// walk_face_rows + span() of a triangle (the band's usual face) in this band, the same
-/// crossings and spans bit for bit in fewer divisions: a row's two active edges need four
-/// quotients, (y − y0)·dx / dy for both crossings and (y − yk)·1 / dyk for both edge
-/// parameters (the product by 1 is exact), done as one four-lane division; and the
-/// 1 / (xr − xl) of four rows as another. s: the vertices (x, y px, z ndc), vrow their
+namespace {
+
+/// Four rows of a triangle's walk, left crossing first: for row r0 + j, the crossings xl[j],
+/// xr[j] of edges kl[j], kr[j] at edge parameters tl[j], tr[j], the span [x0[j], x1[j]) and
+/// inv[j] = (xr − xl > 0 ? 1 / (xr − xl) : 0).
+struct RowQuad {
+    alignas(32) double c[4][4];  // row j: (xl, xr, tl, tr)
+    int kl[4], kr[4];
+    std::array<int, 4> x0, x1;
+    alignas(32) double inv[4];
+};
+
+/// walk_face_rows of a triangle in rows [y0, y1), four rows at a time: the edges set up by the
+/// walker's scan_edge (edge_walker.h) from the vertices s (x, y px) and their vertex_first_row
+/// vrow, a row's four quotients (y − y0)·dx / dy of both crossings and (y − yk)·1 / dyk of both
+/// edge parameters (the product by 1 is exact) in one four-lane division, ordered by (x, edge)
+/// as the walker orders them, and the 1 / (xr − xl) of four rows in another. visit(r0, rows,
+/// quad) for each group of `rows` <= 4 rows from r0. False, with nothing visited, when a
+/// vertex's x or y is not finite (the walker drops such edges).
+template <class Visit>
+[[gnu::always_inline]] inline bool walk_triangle4(const glm::dvec3* s, const int* vrow, int y0,
+                                                  int y1, int width, Visit&& visit) {
+    for (int k = 0; k < 3; ++k)
+        if (!std::isfinite(s[k].x) || !std::isfinite(s[k].y)) return false;
+    ScanEdge e[3];
+    int lo = y1, hi = y0;
+    for (int k = 0; k < 3; ++k) {
+        const int k1 = k == 2 ? 0 : k + 1;
+        // A horizontal edge has first == end (one y, one row): never active.
+        e[k] = scan_edge(s[k].x, s[k].y, s[k1].x, s[k1].y, vrow[k], vrow[k1],
+                         static_cast<std::uint32_t>(k));
+        if (e[k].first < e[k].end) {
+            lo = std::min(lo, e[k].first);
+            hi = std::max(hi, e[k].end);
+        }
+    }
+    lo = std::max(lo, y0);
+    hi = std::min(hi, y1);
+    RowQuad quad;
+    for (int r0 = lo; r0 < hi; r0 += 4) {
+        const int rows = std::min(4, hi - r0);
+        for (int j = rows; j < 4; ++j)
+            for (int i = 0; i < 4; ++i) quad.c[j][i] = 0.0;
+        for (int j = 0; j < rows; ++j) {
+            const int row = r0 + j;
+            // Edge k is active on rows [first, end). On a row of [lo, hi) exactly two are
+            // (edge k's rows are those between its end rows, and around a triangle every
+            // row lies between the rows of 0 or 2 of its edges): a < b, the first and second.
+            const int mask = static_cast<int>(e[0].first <= row && row < e[0].end) |
+                             (static_cast<int>(e[1].first <= row && row < e[1].end) << 1) |
+                             (static_cast<int>(e[2].first <= row && row < e[2].end) << 2);
+            const int a = (mask & 1) != 0 ? 0 : 1;
+            const int b = (mask & 4) != 0 ? 2 : 1;
+            const double y = static_cast<double>(row) + 0.5;
+            // crossing_x and crossing_t of both edges, one lane each.
+            const __m256d num =
+                (_mm256_set1_pd(y) - _mm256_set_pd(e[b].yk, e[a].yk, e[b].y0, e[a].y0)) *
+                _mm256_set_pd(1.0, 1.0, e[b].dx, e[a].dx);
+            const __m256d quotient = num / _mm256_set_pd(e[b].dyk, e[a].dyk, e[b].dy, e[a].dy);
+            // (xa, xb, ta, tb): x0 added on the crossing lanes only (t + 0 could turn −0
+            // into +0).
+            const __m256d v = _mm256_blend_pd(
+                quotient, quotient + _mm256_set_pd(e[b].x0, e[a].x0, e[b].x0, e[a].x0), 0b0011);
+            // crosses_after(xa, a, xb, b) with a < b: xa > xb; swapped without a branch.
+            const __m256d swapped = _mm256_permute_pd(v, 0b0101);
+            const __m256d greater = _mm256_cmp_pd(v, swapped, _CMP_GT_OQ);
+            _mm256_store_pd(quad.c[j], _mm256_blendv_pd(v, swapped,
+                                                        _mm256_permute4x64_pd(greater, 0)));
+            const bool swap = (_mm256_movemask_pd(greater) & 1) != 0;
+            quad.kl[j] = swap ? b : a;
+            quad.kr[j] = a + b - quad.kl[j];
+        }
+        const __m256d xl = _mm256_set_pd(quad.c[3][0], quad.c[2][0], quad.c[1][0], quad.c[0][0]);
+        const __m256d xr = _mm256_set_pd(quad.c[3][1], quad.c[2][1], quad.c[1][1], quad.c[0][1]);
+        quad.x0 = first_centres4(xl, width);
+        quad.x1 = first_centres4(xr, width);
+        // shade_run's 1 / (xr − xl), four rows at once.
+        const __m256d w = xr - xl;
+        _mm256_store_pd(quad.inv, _mm256_and_pd(_mm256_cmp_pd(w, _mm256_setzero_pd(), _CMP_GT_OQ),
+                                                _mm256_set1_pd(1.0) / w));
+        visit(r0, rows, quad);
+    }
+    return true;
+}
+
+}  // namespace
+
+namespace avx2 {
+
+bool triangle_rows(const glm::dvec3* s, const int* vrow, int y0, int y1, int width,
+                   std::vector<TriangleRow>& out) {
+    out.clear();
+    return walk_triangle4(s, vrow, y0, y1, width, [&](int r0, int rows, const RowQuad& q) {
+        for (int j = 0; j < rows; ++j)
+            if (q.x0[static_cast<std::size_t>(j)] < q.x1[static_cast<std::size_t>(j)])
+                out.push_back(TriangleRow{r0 + j, q.x0[static_cast<std::size_t>(j)],
+                                          q.x1[static_cast<std::size_t>(j)], q.c[j][0], q.c[j][1],
+                                          q.c[j][2], q.c[j][3],
+                                          static_cast<std::uint32_t>(q.kl[j]),
+                                          static_cast<std::uint32_t>(q.kr[j]), q.inv[j]});
+    });
+}
+
+}  // namespace avx2
+
+/// walk_face_rows + span() of a triangle (the band's usual face) in this band: walk_triangle4's
+/// rows, shaded as span() shades them. s: the vertices (x, y px, z ndc), vrow their
 /// vertex_first_row, attr their attributes (stride each). False, with nothing drawn, when a
 /// vertex's x or y is not finite (walk_face_rows skips such edges).
 bool FaceShader::triangle_avx2(const glm::dvec3* s, const int* vrow,
                                               const double* attr, int width) {
-    for (int k = 0; k < 3; ++k)
-        if (!std::isfinite(s[k].x) || !std::isfinite(s[k].y)) return false;
-    struct TriEdge {
-        double x0, y0, dx, dy, yk, dyk;
-    };
-    TriEdge e[3];
-    int first[3], end[3];
-    int lo = y1_, hi = y0_;
-    for (int k = 0; k < 3; ++k) {
-        const int k1 = k == 2 ? 0 : k + 1;
-        const glm::dvec3& a = s[k];
-        const glm::dvec3& b = s[k1];
-        const bool down = a.y < b.y;
-        const glm::dvec3& top = down ? a : b;
-        const glm::dvec3& bottom = down ? b : a;
-        e[k] = {top.x, top.y, bottom.x - top.x, bottom.y - top.y, a.y, b.y - a.y};
-        // A horizontal edge has first == end (one y, one row): never active.
-        first[k] = vrow[down ? k : k1];
-        end[k] = vrow[down ? k1 : k];
-        if (first[k] < end[k]) {
-            lo = std::min(lo, first[k]);
-            hi = std::max(hi, end[k]);
-        }
-    }
-    lo = std::max(lo, y0_);
-    hi = std::min(hi, y1_);
     const std::size_t stride = frame_.stride;
     const double gamma = frame_.options->gamma;
     // Gouraud and flat: depth and colour of vertex k as one four-lane value (z, r, g, b;
@@ -293,60 +370,18 @@ bool FaceShader::triangle_avx2(const glm::dvec3* s, const int* vrow,
         zc[k] = shading == Shading::kGouraud ? _mm256_set_pd(a[2], a[1], a[0], s[k].z)
                                              : _mm256_set_pd(0.0, 0.0, 0.0, s[k].z);
     }
-    for (int r0 = lo; r0 < hi; r0 += 4) {
-        const int rows = std::min(4, hi - r0);
-        // Row j's crossings and edge parameters, left edge first: (xl, xr, tl, tr).
-        alignas(32) double c[4][4] = {};
-        int kl[4], kr[4];
-        for (int j = 0; j < rows; ++j) {
-            const int row = r0 + j;
-            // Edge k is active on rows [first, end). On a row of [lo, hi) exactly two are
-            // (edge k's rows are those between its end rows, and around a triangle every
-            // row lies between the rows of 0 or 2 of its edges): a < b, the first and second.
-            const int mask = static_cast<int>(first[0] <= row && row < end[0]) |
-                             (static_cast<int>(first[1] <= row && row < end[1]) << 1) |
-                             (static_cast<int>(first[2] <= row && row < end[2]) << 2);
-            const int a = (mask & 1) != 0 ? 0 : 1;
-            const int b = (mask & 4) != 0 ? 2 : 1;
-            const double y = static_cast<double>(row) + 0.5;
-            const __m256d num =
-                (_mm256_set1_pd(y) - _mm256_set_pd(e[b].yk, e[a].yk, e[b].y0, e[a].y0)) *
-                _mm256_set_pd(1.0, 1.0, e[b].dx, e[a].dx);
-            const __m256d quotient = num / _mm256_set_pd(e[b].dyk, e[a].dyk, e[b].dy, e[a].dy);
-            // (xa, xb, ta, tb): x0 added on the crossing lanes only (t + 0 could turn −0
-            // into +0).
-            const __m256d v = _mm256_blend_pd(
-                quotient, quotient + _mm256_set_pd(e[b].x0, e[a].x0, e[b].x0, e[a].x0), 0b0011);
-            // walk_face_rows' order: by x, ties by edge (a < b); swapped without a branch.
-            const __m256d swapped = _mm256_permute_pd(v, 0b0101);
-            const __m256d greater = _mm256_cmp_pd(v, swapped, _CMP_GT_OQ);
-            _mm256_store_pd(c[j], _mm256_blendv_pd(v, swapped,
-                                                   _mm256_permute4x64_pd(greater, 0)));
-            const bool swap = (_mm256_movemask_pd(greater) & 1) != 0;
-            kl[j] = swap ? b : a;
-            kr[j] = a + b - kl[j];
-        }
-        const __m256d xl = _mm256_set_pd(c[3][0], c[2][0], c[1][0], c[0][0]);
-        const __m256d xr = _mm256_set_pd(c[3][1], c[2][1], c[1][1], c[0][1]);
-        const std::array<int, 4> ix0 = first_centres4(xl, width), ix1 = first_centres4(xr, width);
-        // shade_run's 1 / (xr − xl), four rows at once.
-        const __m256d w = xr - xl;
-        alignas(32) double inv[4];
-        _mm256_store_pd(inv, _mm256_and_pd(_mm256_cmp_pd(w, _mm256_setzero_pd(), _CMP_GT_OQ),
-                                           _mm256_set1_pd(1.0) / w));
-        double left_x[4], tl[4], tr[4];
-        for (int j = 0; j < 4; ++j) {
-            left_x[j] = c[j][0];
-            tl[j] = c[j][2];
-            tr[j] = c[j][3];
-        }
+    return walk_triangle4(s, vrow, y0_, y1_, width, [&](int r0, int rows, const RowQuad& q)
+                                                        __attribute__((always_inline)) {
+        const std::array<int, 4>& ix0 = q.x0;
+        const std::array<int, 4>& ix1 = q.x1;
         if (gouraud_or_flat) {
             for (int j = 0; j < rows; ++j)
                 if (ix0[j] < ix1[j])
-                    FaceShaderAvx2::gouraud_or_flat_row(*this, r0 + j, ix0[j], ix1[j], left_x[j], inv[j], zc[kl[j]],
-                                        zc[kl[j] == 2 ? 0 : kl[j] + 1], tl[j], zc[kr[j]],
-                                        zc[kr[j] == 2 ? 0 : kr[j] + 1], tr[j], gamma);
-            continue;
+                    FaceShaderAvx2::gouraud_or_flat_row(
+                        *this, r0 + j, ix0[j], ix1[j], q.c[j][0], q.inv[j], zc[q.kl[j]],
+                        zc[q.kl[j] == 2 ? 0 : q.kl[j] + 1], q.c[j][2], zc[q.kr[j]],
+                        zc[q.kr[j] == 2 ? 0 : q.kr[j] + 1], q.c[j][3], gamma);
+            return;
         }
         for (int j = 0; j < rows; ++j) {
             if (ix0[j] >= ix1[j]) continue;
@@ -358,12 +393,11 @@ bool FaceShader::triangle_avx2(const glm::dvec3* s, const int* vrow,
                 for (std::size_t i = 0; i < stride; ++i) out[i] = a0[i] + t * (a1[i] - a0[i]);
                 return s[k0].z + t * (s[k1].z - s[k0].z);
             };
-            const double zl = at(kl[j], tl[j], al);
-            const double zr = at(kr[j], tr[j], ar);
-            shade_pixels(r0 + j, ix0[j], ix1[j], left_x[j], inv[j], zl, zr, al, ar);
+            const double zl = at(q.kl[j], q.c[j][2], al);
+            const double zr = at(q.kr[j], q.c[j][3], ar);
+            shade_pixels(r0 + j, ix0[j], ix1[j], q.c[j][0], q.inv[j], zl, zr, al, ar);
         }
-    }
-    return true;
+    });
 }
 
 }  // namespace shadelab::core::pipeline

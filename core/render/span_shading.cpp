@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "core/raster/edge_walker.h"
 #include "core/shading/lanes.h"
 
 #include "core/render/avx2_paths.h"
@@ -90,26 +91,32 @@ void FaceShader::shade_pixels(int y, int x0, int x1, double xl, double inv_width
 }
 
 void shade_seed_row(FaceShader& shader, const RowSpan* spans, std::size_t count, int y,
-                    std::vector<EdgeCrossing>& crossings) {
+                    BandScratch& scratch) {
     const glm::dvec3* s = shader.screen_data();
     const std::uint32_t n = shader.vertex_count();
-    // The row's crossings, computed as the parity fill computes them.
-    crossings.clear();
     const double yc = y + 0.5;
-    for (std::uint32_t k = 0; k < n; ++k) {
-        const glm::dvec3& a = s[k];
-        const glm::dvec3& b = s[k + 1 == n ? 0 : k + 1];
-        if (a.y == b.y) continue;
-        const bool a_low = a.y < b.y;
-        const glm::dvec3& lo = a_low ? a : b;
-        const glm::dvec3& hi = a_low ? b : a;
-        if (!(lo.y <= yc && yc < hi.y)) continue;
-        const double x = lo.x + (yc - lo.y) * (hi.x - lo.x) / (hi.y - lo.y);
-        const double t = (yc - a.y) / (b.y - a.y);
-        crossings.push_back({x, k, t});
-    }
-    std::sort(crossings.begin(), crossings.end(),
-              [](const EdgeCrossing& p, const EdgeCrossing& r) { return p.x < r.x; });
+    // The row's crossings, as the parity fill computes and orders them (edge_walker.h: the
+    // face's edges walked over this one row), unclipped.
+    std::vector<ScanEdge>& edges = scratch.edges;
+    std::vector<ActiveEdge>& active = scratch.active;
+    std::vector<EdgeCrossing>& crossings = scratch.crossings;
+    edges.resize(n);
+    active.resize(n);
+    const int* rows = shader.rows().data();
+    ScanEdge* end = polygon_edges(
+        n, [s](std::size_t k) -> const glm::dvec3& { return s[k]; },
+        [rows](std::size_t k) { return rows[k]; }, 0, edges.data());
+    std::sort(edges.data(), end, [](const ScanEdge& l, const ScanEdge& r) {
+        return l.first != r.first ? l.first < r.first : l.id < r.id;
+    });
+    crossings.clear();
+    walk_edges<EdgeWalk{}>(
+        std::span<const ScanEdge>(edges.data(), end), y, y + 1, shader.frame_width(),
+        active.data(), [](int, int, int, const ActiveEdge&, const ActiveEdge&) {},
+        [&](int, std::span<const ActiveEdge> row) {
+            for (const ActiveEdge& a : row)
+                crossings.push_back({a.x, a.edge->id, crossing_t(*a.edge, yc)});
+        });
     std::array<double, kMaxAttributes> al{}, ar{};
     double zl = 0, zr = 0;
     for (std::size_t i = 0; i < count; ++i) {

@@ -91,6 +91,7 @@ public:
     }
     [[nodiscard]] const glm::dvec3* screen_data() const { return screen_.data(); }
     [[nodiscard]] std::uint32_t vertex_count() const { return n_; }
+    [[nodiscard]] int frame_width() const { return frame_.width; }
 
     std::int64_t filled_ = 0;  ///< pixels the fills produced
     std::int64_t shaded_ = 0;  ///< pixels that passed the depth test
@@ -112,8 +113,8 @@ private:
 };
 
 /// Shades the seed-fill coverage of the current face on row y (see renderer.h for the rule).
-/// `crossings`: scratch.
+/// The face's vertices and rows() are gathered; `scratch`: the worker's.
 void shade_seed_row(FaceShader& shader, const RowSpan* spans, std::size_t count, int y,
-                    std::vector<EdgeCrossing>& crossings);
+                    BandScratch& scratch);
 
 }  // namespace shadelab::core::pipeline

@@ -3,6 +3,7 @@
 // attenuation, clipping at the near plane, culling, determinism across thread counts.
 #include "core/render/renderer.h"
 
+#include <bit>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -19,6 +20,7 @@
 #include "core/geometry/primitives.h"
 #include "core/raster/parity_fill.h"
 #include "core/raster/span_sink.h"
+#include "core/render/avx2_paths.h"
 #include "core/render/face_rows.h"
 #include "core/render/face_seed_fill.h"
 
@@ -602,6 +604,69 @@ TEST(FaceRows, WalkGivesExactlyTheParityFillSpansAndCrossings) {
                            });
         ASSERT_EQ(reference.spans, banded.spans) << "trial " << trial;
     }
+}
+
+// The four-lane triangle walk of the AVX2 path shares the walker's edge setup (scan_edge) but
+// computes a row's crossings and edge parameters in one four-lane division and orders them
+// without a branch: it must give walk_face_rows' spans and crossings bit for bit.
+TEST(FaceRows, FourLaneTriangleWalkIsTheWalkerBitForBit) {
+    if (resolve_simd(Simd::kAvx2) != Simd::kAvx2) GTEST_SKIP() << "no AVX2 on this CPU";
+    std::mt19937_64 rng(20261217);
+    std::uniform_int_distribution<int> grid(-12, 2 * 40 + 12);
+    std::uniform_real_distribution<double> any(-15.0, 55.0);
+    const int w = 37, h = 41;
+    const auto bits = [](double v) { return std::bit_cast<std::uint64_t>(v); };
+    std::vector<pipeline::avx2::TriangleRow> quad_rows;
+    int spans = 0;
+    for (int trial = 0; trial < 20000; ++trial) {
+        // Half-pixel grids (ties on centres, horizontal edges, shared x), arbitrary doubles,
+        // thin slivers and degenerate triangles, on and off the canvas.
+        glm::dvec3 s[3];
+        for (auto& p : s) {
+            p = trial % 2 == 0 ? glm::dvec3(grid(rng) * 0.5, grid(rng) * 0.5, 0.0)
+                               : glm::dvec3(any(rng), any(rng), 0.0);
+        }
+        if (trial % 7 == 3) s[2] = s[0] + 1e-9 * (s[1] - s[0]);
+        if (trial % 11 == 5) s[1].y = s[0].y;
+        int vrow[3];
+        for (int k = 0; k < 3; ++k) vrow[k] = vertex_first_row(s[k], h);
+        const int band = 1 + static_cast<int>(rng() % 9);
+        for (int y0 = 0; y0 < h; y0 += band) {
+            const int y1 = std::min(h, y0 + band);
+            std::vector<CrossingRecorder::Span> want;
+            walk_face_rows<false>(std::span<const glm::dvec3>(s, 3), vrow, w, h, y0, y1,
+                                  [&](int y, int x0, int x1, const EdgeCrossing& l,
+                                      const EdgeCrossing& r) {
+                                      want.push_back({y, x0, x1, l.x, l.t, r.x, r.t, l.edge,
+                                                      r.edge});
+                                  });
+            ASSERT_TRUE(pipeline::avx2::triangle_rows(s, vrow, y0, y1, w, quad_rows));
+            ASSERT_EQ(quad_rows.size(), want.size()) << "trial " << trial << " band " << y0;
+            for (std::size_t i = 0; i < want.size(); ++i) {
+                const auto& a = quad_rows[i];
+                const auto& b = want[i];
+                const std::string where =
+                    "trial " + std::to_string(trial) + " row " + std::to_string(b.y);
+                ASSERT_EQ(a.y, b.y) << where;
+                ASSERT_EQ(a.x0, b.x0) << where;
+                ASSERT_EQ(a.x1, b.x1) << where;
+                ASSERT_EQ(bits(a.xl), bits(b.xl)) << where;
+                ASSERT_EQ(bits(a.xr), bits(b.xr)) << where;
+                ASSERT_EQ(bits(a.tl), bits(b.tl)) << where;
+                ASSERT_EQ(bits(a.tr), bits(b.tr)) << where;
+                ASSERT_EQ(a.kl, b.el) << where;
+                ASSERT_EQ(a.kr, b.er) << where;
+                const double width = b.xr - b.xl;
+                ASSERT_EQ(bits(a.inv), bits(width > 0.0 ? 1.0 / width : 0.0)) << where;
+                ++spans;
+            }
+        }
+    }
+    EXPECT_GT(spans, 100000);  // the trials reach many rows, not only empty ones
+    // A vertex that is not finite: nothing walked (the walker drops its edges).
+    glm::dvec3 bad[3] = {{1, 1, 0}, {std::nan(""), 5, 0}, {8, 9, 0}};
+    int vrow[3] = {1, 5, 9};
+    EXPECT_FALSE(pipeline::avx2::triangle_rows(bad, vrow, 0, h, w, quad_rows));
 }
 
 }  // namespace

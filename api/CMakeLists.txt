@@ -6,6 +6,7 @@ add_library(shadelab_api STATIC
   json_parse.cpp
   json_reader.cpp
   png_codec.cpp
+  png_run_deflate.cpp
   operation.cpp
   json_writer.cpp
   image_envelope.cpp

@@ -10,6 +10,9 @@
 #include <stdexcept>
 
 #include <libdeflate.h>
+#include <zlib.h>
+
+#include "api/png_run_deflate.h"
 
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
@@ -51,23 +54,26 @@ std::uint8_t paeth(int a, int b, int c) {
 }
 
 /// Row `y` of `image` filtered with `filter` into `out` (filter byte first).
-void filter_row(const core::Image8& image, int y, PngFilter filter, std::uint8_t* out) {
+void filter_row(const core::Image8& image, int y, PngFilter filter, std::uint8_t* __restrict out) {
     constexpr std::size_t bpp = 3;
     const std::size_t n = std::size_t(image.width) * bpp;
-    const std::uint8_t* row = image.rgb.data() + std::size_t(y) * n;
-    const std::uint8_t* up = y > 0 ? row - n : nullptr;  // the previous row (none: zeros)
+    const std::uint8_t* __restrict row = image.rgb.data() + std::size_t(y) * n;
+    const std::uint8_t* __restrict up = y > 0 ? row - n : nullptr;  // the previous row (none: zeros)
     *out++ = static_cast<std::uint8_t>(filter);
     switch (filter) {
     case PngFilter::kNone:
         std::memcpy(out, row, n);
         return;
     case PngFilter::kSub:
-        for (std::size_t i = 0; i < n; ++i)
-            out[i] = static_cast<std::uint8_t>(row[i] - (i >= bpp ? row[i - bpp] : 0));
+        for (std::size_t i = 0; i < std::min(bpp, n); ++i) out[i] = row[i];
+        for (std::size_t i = bpp; i < n; ++i) out[i] = static_cast<std::uint8_t>(row[i] - row[i - bpp]);
         return;
     case PngFilter::kUp:
-        for (std::size_t i = 0; i < n; ++i)
-            out[i] = static_cast<std::uint8_t>(row[i] - (up ? up[i] : 0));
+        if (up == nullptr) {
+            std::memcpy(out, row, n);
+            return;
+        }
+        for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<std::uint8_t>(row[i] - up[i]);
         return;
     case PngFilter::kAverage:
         for (std::size_t i = 0; i < n; ++i) {
@@ -115,13 +121,103 @@ std::uint8_t* kept_scratch(std::size_t size) {
     return buffer.get();
 }
 
+/// Signature, IHDR, one IDAT of `packed` zlib bytes written by `fill(idat_data)`, IEND.
+template <class Fill>
+std::vector<std::uint8_t> png_file(const core::Image8& image, std::size_t packed, Fill&& fill) {
+    static constexpr std::uint8_t kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    std::vector<std::uint8_t> png(8 + (12 + 13) + (12 + packed) + 12);
+    std::uint8_t* p = png.data();
+    std::memcpy(p, kSignature, 8);
+    p += 8;
+    put32(p + 8, static_cast<std::uint32_t>(image.width));
+    put32(p + 12, static_cast<std::uint32_t>(image.height));
+    p[16] = 8;  // bit depth
+    p[17] = 2;  // colour type: RGB
+    p[18] = 0;  // compression method: deflate
+    p[19] = 0;  // filter method 0: the five filter types
+    p[20] = 0;  // not interlaced
+    p = finish_chunk(p, "IHDR", 13);
+    fill(p + 8);
+    p = finish_chunk(p, "IDAT", packed);
+    finish_chunk(p, "IEND", 0);
+    return png;
+}
+
+/// Level 1: the rows in bands of about this many bytes, each coded by deflate_band_runs (a
+/// fixed size, so the bytes do not depend on how many workers there are).
+constexpr std::size_t kBandBytes = std::size_t(256) << 10;
+
+std::vector<std::uint8_t> encode_bands(const core::Image8& image, PngFilter filter,
+                                       core::Executor* executor) {
+    const std::size_t row_bytes = 1 + std::size_t(image.width) * 3;
+    const std::size_t rows_per_band = std::max<std::size_t>(1, kBandBytes / row_bytes);
+    const std::size_t height = static_cast<std::size_t>(image.height);
+    const std::size_t bands = (height + rows_per_band - 1) / rows_per_band;
+    struct Band {
+        std::vector<std::uint8_t> out;  // the band's DEFLATE blocks
+        std::uint32_t adler = 1;        // Adler-32 of its filtered rows
+    };
+    std::vector<Band> band(bands);
+    auto code = [&](std::size_t b, std::size_t) {
+        // The filtered rows, runs and blocks in buffers kept by the thread (uninitialized,
+        // reused image to image: fresh ones cost page faults and zeroing comparable to the coding).
+        thread_local std::unique_ptr<std::uint8_t[]> raw, out;
+        thread_local std::unique_ptr<std::uint32_t[]> runs;
+        thread_local std::size_t raw_capacity = 0, out_capacity = 0;
+        const std::size_t y0 = b * rows_per_band, y1 = std::min(height, y0 + rows_per_band);
+        const std::size_t size = (y1 - y0) * row_bytes;
+        const std::size_t bound = deflate_band_bound(size);
+        if (size > raw_capacity) {
+            raw = std::make_unique_for_overwrite<std::uint8_t[]>(size);
+            runs = std::make_unique_for_overwrite<std::uint32_t[]>(size / 2 + 2);
+            raw_capacity = size;
+        }
+        if (bound > out_capacity) {
+            out = std::make_unique_for_overwrite<std::uint8_t[]>(bound);
+            out_capacity = bound;
+        }
+        for (std::size_t y = y0; y < y1; ++y)
+            filter_row(image, static_cast<int>(y), filter, raw.get() + (y - y0) * row_bytes);
+        const std::size_t n = deflate_band_runs(raw.get(), size, b + 1 == bands, out.get(), runs.get());
+        band[b].out.assign(out.get(), out.get() + n);
+        band[b].adler = static_cast<std::uint32_t>(libdeflate_adler32(1, raw.get(), size));
+    };
+    core::InlineExecutor inline_executor;
+    (executor != nullptr ? *executor : inline_executor).parallel_for(bands, code);
+
+    // The zlib stream (RFC 1950): header 78 01 (32 KB window, fastest), the bands, Adler-32.
+    // Adler-32 of the whole from the bands' (zlib's adler32_combine).
+    std::size_t packed = 2 + 4;
+    uLong adler = 1;
+    for (std::size_t b = 0; b < bands; ++b) {
+        packed += band[b].out.size();
+        const std::size_t rows = std::min(height - b * rows_per_band, rows_per_band);
+        adler = adler32_combine(adler, band[b].adler, static_cast<z_off_t>(rows * row_bytes));
+    }
+    return png_file(image, packed, [&](std::uint8_t* p) {
+        p[0] = 0x78;
+        p[1] = 0x01;
+        p += 2;
+        for (const Band& d : band) {
+            std::memcpy(p, d.out.data(), d.out.size());
+            p += d.out.size();
+        }
+        put32(p, static_cast<std::uint32_t>(adler));
+    });
+}
+
 }  // namespace
 
-std::string_view png_encoder_version() { return "shadelab-png-1/libdeflate-" LIBDEFLATE_VERSION_STRING; }
+std::string_view png_encoder_version() {
+    return "shadelab-png-2/libdeflate-" LIBDEFLATE_VERSION_STRING;
+}
 
-std::vector<std::uint8_t> encode_png(const core::Image8& image, const PngOptions& options) {
+std::vector<std::uint8_t> encode_png(const core::Image8& image, const PngOptions& options,
+                                     core::Executor* executor) {
     if (image.width <= 0 || image.height <= 0) return {};  // PNG has no empty image
     const int level = std::clamp(options.compression_level, 0, 12);
+    if (level == 1) return encode_bands(image, options.filter.value_or(PngFilter::kUp), executor);
+    const PngFilter filter = options.filter.value_or(PngFilter::kNone);
     const std::size_t row_bytes = 1 + std::size_t(image.width) * 3;
     const std::size_t raw_size = row_bytes * std::size_t(image.height);
 
@@ -139,29 +235,11 @@ std::vector<std::uint8_t> encode_png(const core::Image8& image, const PngOptions
         raw = own.get();
     }
     for (int y = 0; y < image.height; ++y)
-        filter_row(image, y, options.filter, raw + row_bytes * std::size_t(y));
+        filter_row(image, y, filter, raw + row_bytes * std::size_t(y));
     std::uint8_t* const zlib = raw + raw_size;
     const std::size_t packed = libdeflate_zlib_compress(compressor, raw, raw_size, zlib, bound);
     if (packed == 0) throw std::runtime_error("PNG encoding: the compressed rows did not fit");
-
-    // Signature, IHDR, IDAT (the zlib stream), IEND.
-    static constexpr std::uint8_t kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-    std::vector<std::uint8_t> png(8 + (12 + 13) + (12 + packed) + 12);
-    std::uint8_t* p = png.data();
-    std::memcpy(p, kSignature, 8);
-    p += 8;
-    put32(p + 8, static_cast<std::uint32_t>(image.width));
-    put32(p + 12, static_cast<std::uint32_t>(image.height));
-    p[16] = 8;  // bit depth
-    p[17] = 2;  // colour type: RGB
-    p[18] = 0;  // compression method: deflate
-    p[19] = 0;  // filter method 0: the five filter types
-    p[20] = 0;  // not interlaced
-    p = finish_chunk(p, "IHDR", 13);
-    std::memcpy(p + 8, zlib, packed);
-    p = finish_chunk(p, "IDAT", packed);
-    finish_chunk(p, "IEND", 0);
-    return png;
+    return png_file(image, packed, [&](std::uint8_t* p) { std::memcpy(p, zlib, packed); });
 }
 
 std::expected<core::Image8, Problem> decode_png(std::span<const std::uint8_t> bytes,

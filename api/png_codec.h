@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <expected>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -14,24 +15,26 @@
 
 #include "api/limits.h"
 #include "api/problem.h"
+#include "core/common/executor.h"
 #include "core/image/image.h"
 
 namespace shadelab::api {
 
-/// The PNG row filter applied to every row (PNG specification, section 9.2). shadelab's own
-/// images compress best unfiltered for the time spent (bench/README.md), so `kNone` is the
-/// default; the others are here for the benchmark's sweep and for callers that want them.
+/// The PNG row filter applied to every row (PNG specification, section 9.2). For libdeflate's
+/// levels shadelab's own images compress best unfiltered for the time spent, for level 1's run
+/// coder Up-filtered (bench/README.md); the others are here for the benchmark's sweep.
 enum class PngFilter : std::uint8_t { kNone = 0, kSub = 1, kUp = 2, kAverage = 3, kPaeth = 4 };
 
-/// How hard to compress. The encoder writes the PNG chunks itself and deflates the filtered rows
-/// in one call of libdeflate (a whole-buffer DEFLATE; at level 1 faster than zlib's level 1 and
-/// its files smaller, bench/README.md), with `compression_level` passed through: 0 stores the
-/// rows, 1 is the fastest compression, 9 the smallest of the API's range (libdeflate's own scale
-/// goes on to 12). The default is level 1 without a row filter; `smallest()` is level 9, still
-/// unfiltered.
+/// How hard to compress. The encoder writes the PNG chunks itself. Level 1 (the default) is its
+/// own fast coder (png_run_deflate.h): the rows Up-filtered, cut into bands of about 256 KB that
+/// are coded at once on the executor's workers (literals and runs, one Huffman block a band) and
+/// joined into one zlib stream. Levels 0 and 2..9 deflate the rows in one call of libdeflate
+/// (a whole-buffer DEFLATE) at that level: 0 stores the rows, 9 gives the smallest files of the
+/// API's range (libdeflate's own scale goes on to 12), unfiltered. `smallest()` is level 9.
 struct PngOptions {
-    int compression_level = 1;  ///< DEFLATE level 0..9 (libdeflate's scale)
-    PngFilter filter = PngFilter::kNone;
+    int compression_level = 1;  ///< 0..9 (1: the band coder; others libdeflate's scale)
+    /// The row filter; absent: the level's own (Up for level 1, none for the others).
+    std::optional<PngFilter> filter = std::nullopt;
 
     /// The option for smaller files: level 9, unfiltered.
     static constexpr PngOptions smallest() noexcept { return PngOptions{9, PngFilter::kNone}; }
@@ -42,8 +45,10 @@ struct PngOptions {
 /// give other bytes when this changes.
 std::string_view png_encoder_version();
 
-/// Encodes `image` (8-bit RGB) as PNG bytes. Deterministic: same pixels, same bytes.
-std::vector<std::uint8_t> encode_png(const core::Image8& image, const PngOptions& options = {});
+/// Encodes `image` (8-bit RGB) as PNG bytes. Deterministic: same pixels and options, same bytes,
+/// whatever the executor (level 1's bands run on its workers; none: on the calling thread).
+std::vector<std::uint8_t> encode_png(const core::Image8& image, const PngOptions& options = {},
+                                     core::Executor* executor = nullptr);
 
 /// Decodes PNG bytes to 8-bit RGB (alpha dropped, grey expanded, 16-bit reduced to 8).
 /// 422 when the bytes are not a PNG; 413 when its header's dimensions exceed `limits`.

@@ -11,6 +11,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,7 @@
 
 #include "api/png_codec.h"
 #include "bench/oiio_png.h"
+#include "core/common/thread_pool.h"
 #include "core/raster/parity_fill.h"
 
 namespace {
@@ -92,11 +94,15 @@ const Image8& image_of(int which) {
     return which == 0 ? fill : shaded;
 }
 
-void png_shadelab(benchmark::State& state, int which, int level, PngFilter filter) {
+/// api::encode_png at `level` with `filter`; level 1's bands on the calling thread, or on a pool
+/// of `threads` when > 0.
+void png_shadelab(benchmark::State& state, int which, int level, PngFilter filter, int threads) {
     const Image8& img = image_of(which);
+    std::optional<shadelab::core::ThreadPool> pool;
+    if (threads > 0) pool.emplace(static_cast<std::size_t>(threads));
     std::size_t bytes = 0;
     for (auto _ : state) {
-        bytes = shadelab::api::encode_png(img, {level, filter}).size();
+        bytes = shadelab::api::encode_png(img, {level, filter}, pool ? &*pool : nullptr).size();
         benchmark::DoNotOptimize(bytes);
     }
     state.counters["bytes"] = static_cast<double>(bytes);
@@ -123,8 +129,14 @@ int register_png() {
                                          "/level:" + std::to_string(level) + "/filter:" + kFilters[f];
                 const auto filter = static_cast<PngFilter>(f);
                 benchmark::RegisterBenchmark((head + "/shadelab").c_str(), png_shadelab, which, level,
-                                             filter)
+                                             filter, 0)
                     ->Unit(benchmark::kMillisecond);
+                // Level 1's bands on two workers (wall time: the caller waits for them).
+                if (level == 1)
+                    benchmark::RegisterBenchmark((head + "/shadelab_2t").c_str(), png_shadelab,
+                                                 which, level, filter, 2)
+                        ->Unit(benchmark::kMillisecond)
+                        ->UseRealTime();
                 benchmark::RegisterBenchmark((head + "/oiio_zlib").c_str(), png_oiio, which, level,
                                              filter)
                     ->Unit(benchmark::kMillisecond);

@@ -89,7 +89,9 @@ void bm_render(benchmark::State& state, int segments, core::Shading shading, int
 /// PNG encoding of the 20k Gouraud frame with the service's default options (`/shadelab`), and
 /// with the encoder it replaced at the same level and filter (`/oiio_zlib`: OpenImageIO, libpng,
 /// zlib level 1, no row filter).
-void bm_png(benchmark::State& state, bool previous_encoder) {
+/// The frame's PNG: api::encode_png's default (level 1's bands on the calling thread, or on a
+/// pool of `threads` when > 0), or the previous encoder (OIIO + zlib, level 1, unfiltered).
+void bm_png(benchmark::State& state, bool previous_encoder, int threads) {
     const core::Scene scene = sphere_scene(142);
     core::RunControl control;
     core::RenderOptions options;
@@ -100,13 +102,14 @@ void bm_png(benchmark::State& state, bool previous_encoder) {
         return;
     }
     const api::PngOptions png_options;
+    std::optional<core::ThreadPool> pool;
+    if (threads > 0) pool.emplace(static_cast<std::size_t>(threads));
     std::size_t bytes = 0;
     for (auto _ : state) {
         bytes = previous_encoder
-                    ? bench::encode_png_oiio(r->image, png_options.compression_level,
-                                             bench::libpng_filter_bit(png_options.filter))
+                    ? bench::encode_png_oiio(r->image, 1, bench::libpng_filter_bit(api::PngFilter::kNone))
                           .size()
-                    : api::encode_png(r->image, png_options).size();
+                    : api::encode_png(r->image, png_options, pool ? &*pool : nullptr).size();
         benchmark::DoNotOptimize(bytes);
     }
     state.counters["bytes"] = static_cast<double>(bytes);
@@ -433,10 +436,13 @@ int register_all() {
                 ->UseRealTime();
         }
 #endif
-    benchmark::RegisterBenchmark("png_encode_render_1024/shadelab", bm_png, false)
+    benchmark::RegisterBenchmark("png_encode_render_1024/shadelab", bm_png, false, 0)
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
-    benchmark::RegisterBenchmark("png_encode_render_1024/oiio_zlib", bm_png, true)
+    benchmark::RegisterBenchmark("png_encode_render_1024/shadelab_2t", bm_png, false, 2)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+    benchmark::RegisterBenchmark("png_encode_render_1024/oiio_zlib", bm_png, true, 0)
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
     return 0;

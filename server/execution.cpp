@@ -50,7 +50,8 @@ WorkOutcome execute(const api::Task& task, WorkItem& item, const api::PngOptions
         auto result = std::make_shared<WorkResult>();
         result->pixels = task.pixels();
         if (auto* image = std::get_if<api::ImageOutput>(&*output)) {
-            const auto bytes = api::encode_png(image->image, png);
+            // Level 1's bands on the compute pool, like the render itself.
+            const auto bytes = api::encode_png(image->image, png, item.control().executor());
             result->is_image = true;
             result->body.assign(bytes.begin(), bytes.end());
             result->width = image->image.width;

@@ -1,7 +1,10 @@
 #include "api/png_codec.h"
 
+#include "core/common/thread_pool.h"
+
 #include <gtest/gtest.h>
 #include <png.h>
+#include <zlib.h>
 
 #include <cmath>
 #include <random>
@@ -99,6 +102,95 @@ TEST(Png, EncodingIsDeterministic) {
     (void)encode_png(shaded_image(128, 128), {1});
     (void)encode_png(img, {9});
     EXPECT_EQ(first, encode_png(img));
+}
+
+/// The IDAT data of a PNG of one IDAT (as encode_png writes it).
+std::vector<std::uint8_t> idat_of(const std::vector<std::uint8_t>& png) {
+    const std::size_t off = 8 + 25;  // signature, IHDR
+    const std::size_t len = (std::size_t(png[off]) << 24) | (std::size_t(png[off + 1]) << 16) |
+                            (std::size_t(png[off + 2]) << 8) | std::size_t(png[off + 3]);
+    return {png.begin() + static_cast<std::ptrdiff_t>(off + 8),
+            png.begin() + static_cast<std::ptrdiff_t>(off + 8 + len)};
+}
+
+/// Inflates a zlib stream with zlib (an independent decoder), insisting on one stream that ends
+/// exactly at the end of the data with a correct Adler-32.
+std::optional<std::vector<std::uint8_t>> inflate_with_zlib(const std::vector<std::uint8_t>& z,
+                                                           std::size_t expected) {
+    std::vector<std::uint8_t> out(expected + 1);
+    z_stream s{};
+    if (inflateInit(&s) != Z_OK) return std::nullopt;
+    s.next_in = const_cast<Bytef*>(z.data());
+    s.avail_in = static_cast<uInt>(z.size());
+    s.next_out = out.data();
+    s.avail_out = static_cast<uInt>(out.size());
+    const int rc = inflate(&s, Z_FINISH);
+    const bool ok = rc == Z_STREAM_END && s.avail_in == 0;
+    out.resize(out.size() - s.avail_out);
+    inflateEnd(&s);
+    if (!ok) return std::nullopt;
+    return out;
+}
+
+/// The PNG rows of `img` with `filter` on every row, written out plainly (the reference the
+/// inflated stream must equal).
+std::vector<std::uint8_t> filtered_rows(const core::Image8& img, int filter) {
+    const std::size_t n = std::size_t(img.width) * 3;
+    std::vector<std::uint8_t> out;
+    for (int y = 0; y < img.height; ++y) {
+        out.push_back(static_cast<std::uint8_t>(filter));
+        for (std::size_t i = 0; i < n; ++i) {
+            const int x = img.rgb[y * n + i];
+            const int up = y > 0 ? img.rgb[(y - 1) * n + i] : 0;
+            const int left = i >= 3 ? img.rgb[y * n + i - 3] : 0;
+            out.push_back(static_cast<std::uint8_t>(filter == 2 ? x - up : filter == 1 ? x - left : x));
+        }
+    }
+    return out;
+}
+
+TEST(Png, LevelOneBandsAreOneValidZlibStreamOfTheUpFilteredRows) {
+    // Images of one band and of many (the band is about 256 KB of rows), with long runs (more than
+    // 258 equal bytes), gradients, noise (stored bands) and one-pixel sizes: zlib must inflate
+    // the IDAT to exactly the Up-filtered rows, and libpng and OpenImageIO read the pixels back.
+    core::Image8 runs(700, 300, {7, 7, 7});
+    for (int x = 0; x < 700; ++x) runs.set(x, 150, {static_cast<std::uint8_t>(x), 0, 255});
+    core::Image8 mixed = shaded_image(1024, 300);
+    for (int y = 100; y < 140; ++y)  // a band of noise inside a smooth image
+        for (int x = 0; x < 1024; ++x)
+            mixed.set(x, y, {static_cast<std::uint8_t>((x * 7919 + y * 104729) >> 3),
+                             static_cast<std::uint8_t>(x ^ y), static_cast<std::uint8_t>(x * y)});
+    const std::vector<core::Image8> images = {core::Image8(1, 1), core::Image8(1, 200),
+                                              noise_image(300, 400, 5), shaded_image(512, 512),
+                                              runs, mixed};
+    for (const core::Image8& img : images) {
+        const auto trace = ::testing::Message() << img.width << "x" << img.height;
+        const auto png = encode_png(img);
+        const auto rows = filtered_rows(img, 2);
+        const auto inflated = inflate_with_zlib(idat_of(png), rows.size());
+        ASSERT_TRUE(inflated.has_value()) << "zlib refused the stream " << trace;
+        EXPECT_EQ(*inflated, rows) << trace;
+        auto direct = decode_with_libpng(png);
+        ASSERT_TRUE(direct.has_value()) << "libpng refused it " << trace;
+        EXPECT_EQ(direct->rgb, img.rgb) << trace;
+        auto back = decode_png(png, Limits{}, "/image");
+        ASSERT_TRUE(back.has_value()) << back.error().detail << trace;
+        EXPECT_EQ(back->rgb, img.rgb) << trace;
+    }
+    // A large smooth image compresses well (runs of equal filtered bytes); noise is stored, so it
+    // grows by a few bytes a 64 KB block only.
+    EXPECT_LT(encode_png(shaded_image(512, 512)).size(), 512u * 512 * 3 / 8);
+    const auto noise = noise_image(300, 400, 5);
+    EXPECT_LT(encode_png(noise).size(), noise.rgb.size() + 400 + 200);
+}
+
+TEST(Png, LevelOneBytesDoNotDependOnTheExecutor) {
+    const core::Image8 img = shaded_image(900, 700);  // several bands
+    const auto alone = encode_png(img);
+    core::ThreadPool pool(3);
+    EXPECT_EQ(encode_png(img, {}, &pool), alone);
+    core::InlineExecutor one;
+    EXPECT_EQ(encode_png(img, {}, &one), alone);
 }
 
 TEST(Png, EmptyImageGivesNoBytes) { EXPECT_TRUE(encode_png(core::Image8(0, 0)).empty()); }

@@ -30,6 +30,9 @@
 namespace shadelab::core {
 namespace {
 
+/// Polygons of up to this many vertices in all keep their tables on the stack.
+constexpr std::size_t kSmallPolygon = 32;
+
 /// Builds the edge table (edge_walker.h: the kept edges, sorted by first row, ties by edge
 /// number, so the walk is deterministic) and walks every row of the canvas.
 template <EdgeWalk kWalk, class Emit, class OnRow = NoRowHook>
@@ -37,32 +40,45 @@ ParityStats walk(std::span<const Contour> contours, int width, int height, Emit&
                  OnRow&& on_row = {}) {
     ParityStats stats;
     if (width <= 0 || height <= 0) return stats;
-    // Small polygons (most calls: a renderer's triangles) keep their tables on the stack.
-    std::array<std::byte, 4096> buffer;
-    std::pmr::monotonic_buffer_resource memory(buffer.data(), buffer.size());
     std::size_t total = 0;
     for (const Contour& c : contours) total += c.size();
-    std::pmr::vector<ScanEdge> table(total, &memory);
-    ScanEdge* end = table.data();
-    std::uint32_t base = 0;
-    for (const Contour& c : contours) {
-        end = polygon_edges(
-            c.size(), [&c](std::size_t k) -> const glm::dvec2& { return c[k]; },
-            [&c, height](std::size_t k) { return first_centre_at_or_after(c[k].y, 0, height); },
-            base, end);
-        base += static_cast<std::uint32_t>(c.size());
+    // The kept edges of every contour, numbered contour by contour, into `table`.
+    const auto build = [&](ScanEdge* table) {
+        ScanEdge* end = table;
+        std::uint32_t base = 0;
+        for (const Contour& c : contours) {
+            end = polygon_edges(
+                c.size(), [&c](std::size_t k) -> const glm::dvec2& { return c[k]; },
+                [&c, height](std::size_t k) { return first_centre_at_or_after(c[k].y, 0, height); },
+                base, end);
+            base += static_cast<std::uint32_t>(c.size());
+        }
+        return end;
+    };
+    const auto run = [&](std::span<const ScanEdge> table, ActiveEdge* active) {
+        stats.edges = static_cast<std::int64_t>(table.size());
+        const WalkCounts counts = walk_edges<kWalk>(table, 0, height, width, active, emit, on_row);
+        stats.spans = counts.spans;
+        stats.pixels = counts.pixels;
+    };
+    if (total <= kSmallPolygon) {
+        // Most calls (a renderer's or a drawing's triangles): fixed arrays, an insertion sort.
+        ScanEdge table[kSmallPolygon];
+        ActiveEdge active[kSmallPolygon];
+        ScanEdge* end = build(table);
+        sort_by_first_row(table, end);
+        run(std::span<const ScanEdge>(table, end), active);
+        return stats;
     }
-    table.resize(static_cast<std::size_t>(end - table.data()));
+    std::pmr::monotonic_buffer_resource memory(
+        total * (sizeof(ScanEdge) + sizeof(ActiveEdge)) + 64);
+    std::pmr::vector<ScanEdge> table(total, &memory);
+    table.resize(static_cast<std::size_t>(build(table.data()) - table.data()));
     std::sort(table.begin(), table.end(), [](const ScanEdge& l, const ScanEdge& r) {
         return l.first != r.first ? l.first < r.first : l.id < r.id;
     });
-    stats.edges = static_cast<std::int64_t>(table.size());
     std::pmr::vector<ActiveEdge> active(table.size(), &memory);
-    const WalkCounts counts = walk_edges<kWalk>(table, 0, height, width, active.data(),
-                                                std::forward<Emit>(emit),
-                                                std::forward<OnRow>(on_row));
-    stats.spans = counts.spans;
-    stats.pixels = counts.pixels;
+    run(table, active.data());
     return stats;
 }
 

@@ -1,1 +1,1 @@
-target_sources(shadelab_api PRIVATE compare_request.cpp)
+target_sources(shadelab_api PRIVATE compare_mistakes.cpp compare_request.cpp)

@@ -1,5 +1,6 @@
 #include "api/compare/compare_request.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <memory>
@@ -7,6 +8,7 @@
 #include <string>
 #include <utility>
 
+#include "api/compare/compare_mistakes.h"
 #include "api/json_reader.h"
 #include "api/png_codec.h"
 
@@ -91,10 +93,14 @@ Problem size_mismatch(int cw, int ch, long long rw, long long rh) {
 class CompareTask final : public Task {
 public:
     CompareTask(std::unique_ptr<Task> reference, core::Image8 candidate,
-                core::CompareOptions options)
+                core::CompareOptions options, std::vector<CompareMistake> mistakes, Lang lang,
+                bool listed)
         : reference_(std::move(reference)),
           candidate_(std::move(candidate)),
-          options_(options) {}
+          options_(options),
+          mistakes_(std::move(mistakes)),
+          lang_(lang),
+          listed_(listed) {}
 
     std::expected<Output, Problem> run(core::RunControl& control) const override {
         // Render the reference: the same task POST /v1/render or /v1/fill would run, sharing
@@ -120,8 +126,14 @@ public:
             return std::unexpected(size_mismatch(candidate_.width, candidate_.height,
                                                  image->image.width, image->image.height));
         }
+        json out = compare_result_json(*result, options_);
+        if (listed_) {
+            auto mistake = diagnose(*result, control);
+            if (!mistake) return std::unexpected(mistake.error());
+            out["mistake"] = std::move(*mistake);
+        }
         control.set_progress(1.0);
-        return compare_result_json(*result, options_);
+        return out;
     }
 
     [[nodiscard]] std::int64_t pixels() const override {
@@ -129,15 +141,46 @@ public:
         return p > 0 ? p : std::int64_t(candidate_.width) * std::int64_t(candidate_.height);
     }
 
-    /// The reference run, the candidate held, the diff image and its PNG.
+    /// The reference run (or a mistake's, one at a time), the candidate held, the diff image
+    /// and its PNG.
     [[nodiscard]] std::uint64_t memory_bytes() const override {
-        return reference_->memory_bytes() + static_cast<std::uint64_t>(pixels()) * 12;
+        std::uint64_t reference = reference_->memory_bytes();
+        for (const auto& m : mistakes_)
+            reference = std::max(reference, m.reference->memory_bytes() +
+                                                static_cast<std::uint64_t>(pixels()) * 4);
+        return reference + static_cast<std::uint64_t>(pixels()) * 12;
     }
 
 private:
+    /// The first listed mistake whose reference the failed candidate passes, or null (also when
+    /// the candidate passed).
+    std::expected<json, Problem> diagnose(const core::CompareResult& asked,
+                                          core::RunControl& control) const {
+        if (asked.pass) return json(nullptr);
+        for (const auto& m : mistakes_) {
+            auto reference = m.reference->run(control);
+            if (!reference) return std::unexpected(reference.error());
+            if (control.canceled()) return std::unexpected(canceled_problem());
+            const auto* image = std::get_if<ImageOutput>(&*reference);
+            if (!image) continue;
+            // A patch that changes the canvas cannot be what the candidate shows.
+            auto matched = core::compare_images(image->image, candidate_, options_, &control);
+            if (!matched) {
+                if (matched.error().code == core::ErrorCode::kCanceled)
+                    return std::unexpected(canceled_problem());
+                continue;
+            }
+            if (matched->pass) return mistake_json(lang_, m, asked, *matched, options_);
+        }
+        return json(nullptr);
+    }
+
     std::unique_ptr<Task> reference_;
     core::Image8 candidate_;
     core::CompareOptions options_;
+    std::vector<CompareMistake> mistakes_;
+    Lang lang_;
+    bool listed_;  ///< the body listed `mistakes`: the answer has "mistake"
 };
 
 }  // namespace
@@ -180,6 +223,8 @@ Prepared prepare_compare(const nlohmann::json& body, const Limits& limits) {
     if (auto v = r.number("fail_percent", 0.0, 100.0, 0.5)) options.fail_percent = *v;
     if (auto v = r.number("hard_fail", 0.0, 1.0, 0.5)) options.hard_fail = *v;
     if (auto v = r.boolean("aliasing_tolerance", false)) options.aliasing_tolerance = *v;
+    const auto lang = r.one_of("lang", {"en", "ru"}, "en");
+    const json* mistakes_field = r.find("mistakes");
     r.finish();
 
     // The reference request, validated as its own endpoint would validate it.
@@ -197,6 +242,11 @@ Prepared prepare_compare(const nlohmann::json& body, const Limits& limits) {
             absorb(errors, p, kRequestPointer);
         }
     }
+
+    // The listed mistakes, once the request is known to be valid.
+    std::vector<CompareMistake> mistakes;
+    if (reference && mistakes_field)
+        mistakes = read_mistakes(mistakes_field, *parse_kind(*kind_name), *request, limits, errors);
 
     // The candidate: base64, then the PNG header against the limits, then the pixels.
     std::optional<core::Image8> candidate;
@@ -235,7 +285,10 @@ Prepared prepare_compare(const nlohmann::json& body, const Limits& limits) {
             " image but the reference has " + std::to_string(p) + " pixels"));
     }
 
-    return std::make_unique<CompareTask>(std::move(reference), std::move(*candidate), options);
+    return std::make_unique<CompareTask>(std::move(reference), std::move(*candidate), options,
+                                         std::move(mistakes),
+                                         lang && *lang == "ru" ? Lang::kRu : Lang::kEn,
+                                         mistakes_field != nullptr);
 }
 
 }  // namespace shadelab::api

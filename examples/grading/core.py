@@ -57,10 +57,12 @@ def check_assignment(assignment):
         if scene["file"] in files or scene["file"] == ANSWERS_FILE:
             errors.append((f"/scenes/{i}/file", f"repeats the file name {scene['file']!r}"))
         files.setdefault(scene["file"], i)
+        codes = {}
         for j, mistake in enumerate(scene.get("mistakes") or []):
-            if mistake.get("message") is None and mistake.get("message_ru") is not None:
-                errors.append((f"/scenes/{i}/mistakes/{j}/message",
-                               "is required when message_ru is given"))
+            if mistake["code"] in codes:
+                errors.append((f"/scenes/{i}/mistakes/{j}/code",
+                               f"repeats the code of /scenes/{i}/mistakes/{codes[mistake['code']]}"))
+            codes.setdefault(mistake["code"], j)
     return errors
 
 
@@ -406,12 +408,19 @@ def grade_scene(client, scene, student_dir, lang):
     options = {k: scene[k] for k in COMPARE_OPTIONS if k in scene}
     candidate = base64.b64encode(png).decode("ascii")
 
-    def compare(request):
-        body = {"kind": scene["kind"], "request": request, "candidate_png_base64": candidate}
-        body.update(options)
-        return client.call("POST", "/v1/compare", body)
-
-    status, result = compare(scene["request"])
+    body = {"kind": scene["kind"], "request": scene["request"], "candidate_png_base64": candidate,
+            "lang": lang}
+    body.update(options)
+    listed = {m["code"]: m for m in scene.get("mistakes") or []}
+    if listed:
+        # The service compares a failed image with the reference of each mistaken request and
+        # explains the first it matches: with the assignment's own message in the feedback's
+        # language, else its default one for the code, with the figures of this image.
+        body["mistakes"] = [{"code": m["code"], "request_patch": m["request_patch"],
+                             **({"message": m[key]} if m.get(key) else {})}
+                            for m in listed.values()
+                            for key in ("message_ru" if lang == "ru" else "message",)]
+    status, result = client.call("POST", "/v1/compare", body)
     if status in (413, 422) and isinstance(result, dict) and all(
             str(e.get("pointer", "")).startswith("/candidate_png_base64")
             for e in result.get("errors") or [{"pointer": ""}]):
@@ -441,19 +450,15 @@ def grade_scene(client, scene, student_dir, lang):
     if diff_png:
         lines.append(text(lang, "image_diff", name=f"{scene['id']}_diff.png"))
 
-    # Which listed mistake explains it: the image matches the reference of the mistaken request.
+    # Which listed mistake explains it (the service's diagnosis).
     score, codes, lost = 0.0, [], []
-    for mistake in scene.get("mistakes") or []:
-        m_status, m_result = compare(merge_patch(scene["request"], mistake["request_patch"]))
-        if m_status == 200 and isinstance(m_result, dict) and m_result.get("pass"):
-            message = (mistake.get("message_ru") if lang == "ru" else None) or \
-                mistake.get("message") or mistake["code"]
-            credit = float(mistake.get("credit", 0.0))
-            score = credit * points
-            codes.append(mistake["code"])
-            lost.append({"code": mistake["code"], "points": round(points - score, 4),
-                         "message": message})
-            break
+    matched = result.get("mistake")
+    if isinstance(matched, dict) and matched.get("code") in listed:
+        mistake = listed[matched["code"]]
+        score = float(mistake.get("credit", 0.0)) * points
+        codes.append(mistake["code"])
+        lost.append({"code": mistake["code"], "points": round(points - score, 4),
+                     "message": str(matched.get("message") or mistake["code"])})
     if not codes:
         if scene.get("mistakes"):
             lines.append(text(lang, "image_no_mistake"))

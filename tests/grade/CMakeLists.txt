@@ -16,3 +16,8 @@ add_test(NAME grade.bundles_against_server
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/bundles_server_test.py
           --shadelab $<TARGET_FILE:shadelab> --source ${PROJECT_SOURCE_DIR})
 set_tests_properties(grade.bundles_against_server PROPERTIES LABELS server TIMEOUT 600)
+
+add_test(NAME grade.compare_mistakes_against_server
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/compare_mistakes_server_test.py
+          --shadelab $<TARGET_FILE:shadelab> --source ${PROJECT_SOURCE_DIR})
+set_tests_properties(grade.compare_mistakes_against_server PROPERTIES LABELS server TIMEOUT 300)

@@ -80,7 +80,8 @@ def print_assignment_errors(path, errors, stream=None):
 
 
 class Summary:
-    """summary.csv, a row appended as each student finishes; sorted when the run ends."""
+    """summary.csv, a row appended as each student finishes (flushed at most every 0.5 s);
+    sorted when the run ends."""
 
     def __init__(self, out_dir, header):
         self.path = os.path.join(out_dir, "summary.csv")
@@ -91,12 +92,17 @@ class Summary:
         self.writer = csv.writer(self.file)
         self.writer.writerow(header)
         self.file.flush()
+        self.flushed = time.monotonic()
 
     def add(self, row):
         with self.lock:
             self.rows.append(row)
             self.writer.writerow(row)
-            self.file.flush()
+            # On disk within half a second of a student finishing, not one write per student.
+            now = time.monotonic()
+            if now - self.flushed >= 0.5:
+                self.file.flush()
+                self.flushed = now
 
     def finish(self):
         self.file.close()

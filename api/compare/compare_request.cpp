@@ -94,13 +94,14 @@ class CompareTask final : public Task {
 public:
     CompareTask(std::unique_ptr<Task> reference, core::Image8 candidate,
                 core::CompareOptions options, std::vector<CompareMistake> mistakes, Lang lang,
-                bool listed)
+                bool listed, DiffPng diff)
         : reference_(std::move(reference)),
           candidate_(std::move(candidate)),
           options_(options),
           mistakes_(std::move(mistakes)),
           lang_(lang),
-          listed_(listed) {}
+          listed_(listed),
+          diff_(diff) {}
 
     std::expected<Output, Problem> run(core::RunControl& control) const override {
         // Render the reference: the same task POST /v1/render or /v1/fill would run, sharing
@@ -126,7 +127,9 @@ public:
             return std::unexpected(size_mismatch(candidate_.width, candidate_.height,
                                                  image->image.width, image->image.height));
         }
-        json out = compare_result_json(*result, options_);
+        const bool with_diff =
+            diff_ == DiffPng::kAlways || (diff_ == DiffPng::kIfFailed && !result->pass);
+        json out = compare_result_json(*result, options_, with_diff);
         if (listed_) {
             auto mistake = diagnose(*result, control);
             if (!mistake) return std::unexpected(mistake.error());
@@ -181,12 +184,13 @@ private:
     std::vector<CompareMistake> mistakes_;
     Lang lang_;
     bool listed_;  ///< the body listed `mistakes`: the answer has "mistake"
+    DiffPng diff_;
 };
 
 }  // namespace
 
 nlohmann::json compare_result_json(const core::CompareResult& r,
-                                   const core::CompareOptions& options) {
+                                   const core::CompareOptions& options, bool with_diff) {
     json out = {
         {"pass", r.pass},
         {"max_error", r.max_error},
@@ -205,7 +209,7 @@ nlohmann::json compare_result_json(const core::CompareResult& r,
         {"hard_fail", options.hard_fail},
         {"aliasing_tolerance", options.aliasing_tolerance},
     };
-    out["diff_png_base64"] = base64_encode(encode_png(r.diff));
+    out["diff_png_base64"] = with_diff ? json(base64_encode(encode_png(r.diff))) : json(nullptr);
     return out;
 }
 
@@ -224,6 +228,7 @@ Prepared prepare_compare(const nlohmann::json& body, const Limits& limits) {
     if (auto v = r.number("hard_fail", 0.0, 1.0, 0.5)) options.hard_fail = *v;
     if (auto v = r.boolean("aliasing_tolerance", false)) options.aliasing_tolerance = *v;
     const auto lang = r.one_of("lang", {"en", "ru"}, "en");
+    const auto diff = r.one_of("diff_png", {"always", "if_failed", "never"}, "always");
     const json* mistakes_field = r.find("mistakes");
     r.finish();
 
@@ -288,7 +293,10 @@ Prepared prepare_compare(const nlohmann::json& body, const Limits& limits) {
     return std::make_unique<CompareTask>(std::move(reference), std::move(*candidate), options,
                                          std::move(mistakes),
                                          lang && *lang == "ru" ? Lang::kRu : Lang::kEn,
-                                         mistakes_field != nullptr);
+                                         mistakes_field != nullptr,
+                                         !diff || *diff == "always"  ? DiffPng::kAlways
+                                         : *diff == "if_failed" ? DiffPng::kIfFailed
+                                                                : DiffPng::kNever);
 }
 
 }  // namespace shadelab::api

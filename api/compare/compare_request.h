@@ -23,7 +23,12 @@ namespace shadelab::api {
 /// plus `width`, `height`, `max_error_pixel` ([x, y] of the first largest difference, or null),
 /// `pixels_forgiven` (saved by the aliasing tolerance), `hard_failed`, and the options used
 /// (`threshold`, `fail_percent`, `hard_fail`, `aliasing_tolerance`).
+/// `diff_png_base64` is null when `with_diff` is false (the request's `diff_png` option).
 nlohmann::json compare_result_json(const core::CompareResult& result,
-                                   const core::CompareOptions& options);
+                                   const core::CompareOptions& options, bool with_diff = true);
+
+/// When a compare answer carries its diff image: `diff_png` "always" (default), "if_failed",
+/// "never".
+enum class DiffPng { kAlways, kIfFailed, kNever };
 
 }  // namespace shadelab::api

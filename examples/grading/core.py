@@ -409,7 +409,7 @@ def grade_scene(client, scene, student_dir, lang):
     candidate = base64.b64encode(png).decode("ascii")
 
     body = {"kind": scene["kind"], "request": scene["request"], "candidate_png_base64": candidate,
-            "lang": lang}
+            "lang": lang, "diff_png": "if_failed"}
     body.update(options)
     listed = {m["code"]: m for m in scene.get("mistakes") or []}
     if listed:

@@ -300,7 +300,49 @@ def _shape_problem(part, value, lang):
     return None
 
 
+def run_steps(client, steps):
+    """Runs the requests a grading generator yields, one at a time; returns its result."""
+    try:
+        request = next(steps)
+        while True:
+            request = steps.send(client.call(*request))
+    except StopIteration as done:
+        return done.value
+
+
+def run_all_steps(client, all_steps):
+    """Runs several grading generators together: the requests they yield at the same time go
+    to the service as one batch (client.call_many: pipelined on one connection), round after
+    round. Returns their results in order."""
+    results = [None] * len(all_steps)
+    pending = {}
+    for i, steps in enumerate(all_steps):
+        try:
+            pending[i] = next(steps)
+        except StopIteration as done:
+            results[i] = done.value
+    call_many = getattr(client, "call_many", None)
+    while pending:
+        order = sorted(pending)
+        answers = (call_many([pending[i] for i in order]) if call_many and len(order) > 1
+                   else [client.call(*pending[i]) for i in order])
+        pending = {}
+        for i, answer in zip(order, answers):
+            try:
+                pending[i] = all_steps[i].send(answer)
+            except StopIteration as done:
+                results[i] = done.value
+    return results
+
+
 def grade_problem(client, assignment, item, answers, answers_error, lang):
+    """One problem's test (its POST /v1/check requests one after another)."""
+    return run_steps(client, problem_steps(assignment, item, answers, answers_error, lang))
+
+
+def problem_steps(assignment, item, answers, answers_error, lang):
+    """A generator: yields each (method, path, body) it needs, is sent (status, answer) back,
+    and returns the problem's test."""
     points = float(item.get("points", 1))
     name = item.get("text_ru" if lang == "ru" else "text_en") or item.get("text_en", "")
     sent, notes, broken = _answer_for(item, answers, answers_error, lang)
@@ -317,7 +359,7 @@ def grade_problem(client, assignment, item, answers, answers_error, lang):
         body["credit"] = item["credit"]
     unreadable = []
     for _ in range(3):
-        status, result = client.call("POST", "/v1/check", body)
+        status, result = yield ("POST", "/v1/check", body)
         blamed = _blamed_parts(status, result)
         if not blamed or not set(blamed) <= set(body["answer"]):
             break
@@ -396,6 +438,12 @@ def _problem_feedback(item, name, points, result, notes, lang):
 
 
 def grade_scene(client, scene, student_dir, lang):
+    """One image's test (one POST /v1/compare)."""
+    return run_steps(client, scene_steps(scene, student_dir, lang))
+
+
+def scene_steps(scene, student_dir, lang):
+    """A generator like problem_steps, for one image."""
     points = float(scene.get("points", 1))
     name = scene.get("name_ru" if lang == "ru" else "name") or scene.get("name") or scene["file"]
     path = os.path.join(student_dir, scene["file"])
@@ -420,7 +468,7 @@ def grade_scene(client, scene, student_dir, lang):
                              **({"message": m[key]} if m.get(key) else {})}
                             for m in listed.values()
                             for key in ("message_ru" if lang == "ru" else "message",)]
-    status, result = client.call("POST", "/v1/compare", body)
+    status, result = yield ("POST", "/v1/compare", body)
     if status in (413, 422) and isinstance(result, dict) and all(
             str(e.get("pointer", "")).startswith("/candidate_png_base64")
             for e in result.get("errors") or [{"pointer": ""}]):
@@ -512,10 +560,11 @@ def grade_student(client, assignment, problems, student_dir, lang, answers=None)
         answers, answers_error = load_answers(student_dir, lang)
     else:
         answers_error = None
-    tests = [grade_problem(client, assignment, item, answers, answers_error, lang)
-             for item in problems]
-    tests += [grade_scene(client, scene, student_dir, lang)
-              for scene in assignment.get("scenes") or []]
+    # Every problem's and image's first request goes out together (pipelined).
+    tests = run_all_steps(
+        client, [problem_steps(assignment, item, answers, answers_error, lang)
+                 for item in problems] +
+        [scene_steps(scene, student_dir, lang) for scene in assignment.get("scenes") or []])
     score = round(sum(t["score"] for t in tests), 4)
     max_score = round(sum(t["max_score"] for t in tests), 4)
     summary = text(lang, "summary", score=fmt(score, 2), max_score=fmt(max_score, 2))

@@ -1,5 +1,6 @@
 """The HTTP client of the shadelab service: JSON in and out, one keep-alive connection per
-thread, bounded retries of 429/503 after their Retry-After. Standard library only."""
+thread, a student's independent requests pipelined on it (HTTP/1.1, call_many), bounded
+retries of 429/503 after their Retry-After. Standard library only."""
 
 import email.utils
 import http.client
@@ -84,12 +85,27 @@ class _PlainConnection:
                 raise http.client.BadStatusLine("header too long")
             self._fill()
 
-    def request(self, method, path, body, headers):
+    pipelines = True
+
+    def _encode(self, method, path, body, headers):
         lines = [f"{method} {path} HTTP/1.1", f"Host: {self.host}"]
         lines += [f"{k}: {v}" for k, v in headers.items()]
         if body is not None:
             lines.append(f"Content-Length: {len(body)}")
-        self.sock.sendall("\r\n".join(lines).encode("latin-1") + b"\r\n\r\n" + (body or b""))
+        return "\r\n".join(lines).encode("latin-1") + b"\r\n\r\n" + (body or b"")
+
+    def request(self, method, path, body, headers):
+        self.sock.sendall(self._encode(method, path, body, headers))
+        return self._response(method)
+
+    def request_many(self, requests):
+        """HTTP/1.1 pipelining: every request in one write, then the answers in order. Yields
+        each answer as it is read; an error ends the iteration with that exception."""
+        self.sock.sendall(b"".join(self._encode(*r) for r in requests))
+        for r in requests:
+            yield self._response(r[0])
+
+    def _response(self, method):
         status_line = self._line()
         parts = status_line.split(b" ", 2)
         if len(parts) < 2 or not parts[0].startswith(b"HTTP/1.") or not parts[1].isdigit():
@@ -131,7 +147,9 @@ class _PlainConnection:
 
 
 class _HTTPSConnection:
-    """http.client for https:// URLs, behind the same small interface."""
+    """http.client for https:// URLs, behind the same small interface (no pipelining)."""
+
+    pipelines = False
 
     def __init__(self, host, port, timeout):
         self.conn = http.client.HTTPSConnection(host, port, timeout=timeout)
@@ -244,6 +262,43 @@ class Client:
                     f"answered {status} after {self.retries} retries. Try again later, "
                     f"or allow more with --retries.")
             return status, self._parse(raw, path, strict=200 <= status < 300)
+
+    # Pipelined batches stay well inside the sockets' buffers, so that neither side can block
+    # writing while the other is writing too.
+    MAX_PIPELINED_BYTES = 256 * 1024
+
+    def call_many(self, calls):
+        """[(status, parsed JSON body or None)] of [(method, path, body)], in order: pipelined
+        on this thread's kept-alive connection (HTTP/1.1) when it can be, else one by one. An
+        answer the batch did not get (a connection closed, a 429 or 503) is asked again through
+        call(), with its retries; the service's operations here have no side effects."""
+        encoded = []
+        for method, path, body in calls:
+            data = None
+            headers = {"Accept": "application/json"}
+            if body is not None:
+                data = json.dumps(body, separators=(",", ":")).encode("utf-8")
+                headers["Content-Type"] = "application/json"
+            encoded.append((method, self._base + path, data, headers))
+        if len(calls) < 2 or sum(len(e[2] or b"") for e in encoded) > self.MAX_PIPELINED_BYTES:
+            return [self.call(*c) for c in calls]
+        answers = []
+        try:
+            conn = self._connection()
+            if not conn.pipelines:
+                return [self.call(*c) for c in calls]
+            for response in conn.request_many(encoded):
+                if response.status in (429, 503):
+                    self.close()
+                    break
+                answers.append((response.status, self._parse(response.body, encoded[len(answers)][1],
+                                                             strict=200 <= response.status < 300)))
+                if response.will_close:
+                    self.close()
+                    break
+        except (OSError, http.client.HTTPException):
+            self.close()  # what is missing is asked again below, on a fresh connection
+        return answers + [self.call(*c) for c in calls[len(answers):]]
 
     def _parse(self, raw, path, strict=True):
         try:

@@ -386,6 +386,132 @@ class PlainHttpTest(unittest.TestCase):
         self.assertEqual(server.connections, 2)
 
 
+class PipelineServer:
+    """A loopback server that reads requests from one buffer (so pipelined ones are seen
+    together) and answers each with {"path": ..., "n": ...}; `plan` maps the n-th request
+    (from 0, over all connections) to "503" or "drop" (close without answering)."""
+
+    def __init__(self, plan=None):
+        self.plan = plan or {}
+        self.count = 0
+        self.connections = 0
+        self.buffered_at_first = []  # per connection: complete requests buffered at its first
+        self.listener = socket.socket()
+        self.listener.bind(("127.0.0.1", 0))
+        self.listener.listen(4)
+        self.url = f"http://127.0.0.1:{self.listener.getsockname()[1]}"
+        threading.Thread(target=self._serve, daemon=True).start()
+
+    @staticmethod
+    def _split(data):
+        """(complete requests as (path, body), the rest) of a buffer."""
+        out = []
+        while b"\r\n\r\n" in data:
+            head, _, rest = data.partition(b"\r\n\r\n")
+            length = [int(line.split(b":")[1]) for line in head.split(b"\r\n")
+                      if line.lower().startswith(b"content-length:")]
+            n = length[0] if length else 0
+            if len(rest) < n:
+                break
+            out.append((head.split(b" ")[1].decode(), rest[:n]))
+            data = rest[n:]
+        return out, data
+
+    def _serve(self):
+        while True:
+            try:
+                conn, _ = self.listener.accept()
+            except OSError:
+                return
+            self.connections += 1
+            first = True
+            with conn:
+                data, alive = b"", True
+                while alive:
+                    chunk = conn.recv(1 << 20)
+                    if not chunk:
+                        break
+                    requests, data = self._split(data + chunk)
+                    if first and requests:
+                        self.buffered_at_first.append(len(requests))
+                        first = False
+                    for path, _ in requests:
+                        action = self.plan.get(self.count)
+                        self.count += 1
+                        if action == "drop":
+                            alive = False
+                            break
+                        if action == "503":
+                            body = b'{"title": "busy"}'
+                            conn.sendall(b"HTTP/1.1 503 Service Unavailable\r\nRetry-After: 0\r\n"
+                                         b"Content-Length: %d\r\n\r\n%s" % (len(body), body))
+                            continue
+                        body = json.dumps({"path": path, "n": self.count - 1}).encode()
+                        conn.sendall(b"HTTP/1.1 200 OK\r\nContent-Length: %d\r\n\r\n%s"
+                                     % (len(body), body))
+
+    def close(self):
+        self.listener.close()
+
+
+class PipelineTest(unittest.TestCase):
+    CALLS = [("POST", "/v1/check", {"i": 0}), ("POST", "/v1/check", {"i": 1}),
+             ("POST", "/v1/compare", {"i": 2})]
+
+    def client(self, url):
+        return Client(url, log=lambda m: None, sleep=lambda s: None)
+
+    def test_a_batch_goes_out_in_one_write_and_comes_back_in_order(self):
+        server = PipelineServer()
+        self.addCleanup(server.close)
+        answers = self.client(server.url).call_many(self.CALLS)
+        self.assertEqual(answers, [(200, {"path": "/v1/check", "n": 0}),
+                                   (200, {"path": "/v1/check", "n": 1}),
+                                   (200, {"path": "/v1/compare", "n": 2})])
+        self.assertEqual(server.buffered_at_first, [3])  # all three before the first answer
+        self.assertEqual(server.connections, 1)
+
+    def test_answers_a_dropped_connection_did_not_give_are_asked_again(self):
+        server = PipelineServer({1: "drop"})
+        self.addCleanup(server.close)
+        answers = self.client(server.url).call_many(self.CALLS)
+        self.assertEqual([a[1]["path"] for a in answers], ["/v1/check", "/v1/check",
+                                                            "/v1/compare"])
+        self.assertEqual([a[1]["n"] for a in answers], [0, 2, 3])
+        self.assertEqual(server.connections, 2)
+
+    def test_a_503_in_a_batch_is_retried_on_its_own(self):
+        server = PipelineServer({1: "503"})
+        self.addCleanup(server.close)
+        answers = self.client(server.url).call_many(self.CALLS)
+        self.assertEqual([a[0] for a in answers], [200, 200, 200])
+        self.assertEqual([a[1]["path"] for a in answers], ["/v1/check", "/v1/check",
+                                                            "/v1/compare"])
+
+    def test_grading_a_student_batches_the_first_requests(self):
+        seen = []
+
+        class Recording:
+            def call(self, *request):
+                seen.append(("call", request[1]))
+                return 200, {}
+
+            def call_many(self, requests):
+                seen.append(("batch", [r[1] for r in requests]))
+                return [(200, {"round": 1})] * len(requests)
+
+        def steps(k):
+            first = yield ("POST", f"/first/{k}", None)
+            if k == 1:
+                yield ("POST", "/again/1", None)
+            return (k, first)
+
+        results = core.run_all_steps(Recording(), [steps(0), steps(1), steps(2)])
+        self.assertEqual(results, [(k, (200, {"round": 1})) for k in range(3)])
+        self.assertEqual(seen, [("batch", ["/first/0", "/first/1", "/first/2"]),
+                                ("call", "/again/1")])
+
+
 class SeedTest(unittest.TestCase):
     def test_documented_derivation(self):
         # The first 8 bytes, big-endian, of SHA-256("2026-hw3\nalice"), and a pinned value.

@@ -11,7 +11,8 @@ of the lecture, a Phong sphere and a seed fill) with answers computed by an inde
 pairs, missing parts, wrong shapes, unreadable entries and files, and the image mistakes the
 assignment lists. The expected grades follow from the assignment's policy alone: per_mistake
 with transposed -50 %, angle_sign -50 %, radians_for_degrees -50 %, translation_order -25 % (of
-2 points), a missing part costing its share of the 15 entries; 1.3 per_entry (the share of the
+2 points; translation_misplaced and through_point_ignored at the service's default -50 %), a
+missing part costing its share of the 15 entries; 1.3 per_entry (the share of the
 15 entries right); the sphere in Gouraud earns half, in flat shading a quarter.
 """
 
@@ -86,6 +87,10 @@ class ClassFixture:
         add("transposed", with_(p1_2=reference.answer(p["1.2"], ["transposed"])), {"1.2": 1})
         add("translation_order", with_(p1_2=reference.answer(p["1.2"], ["translation_order"])),
             {"1.2": 1.5})
+        add("translation_misplaced",
+            with_(p1_2=reference.answer(p["1.2"], ["translation_misplaced"])), {"1.2": 1})
+        add("through_point_ignored",
+            with_(p1_2=reference.answer(p["1.2"], ["through_point_ignored"])), {"1.2": 1})
         share = per_entry_share(p["1.3"], ["axis_not_normalized"])
         add("axis_not_normalized",
             with_(p1_3=reference.answer(p["1.3"], ["axis_not_normalized"])),
@@ -93,6 +98,9 @@ class ClassFixture:
         # Two at once never score more than one of them alone.
         add("transposed_and_angle_sign",
             with_(p1_2=reference.answer(p["1.2"], ["transposed", "angle_sign"])), {"1.2": 0})
+        add("through_point_ignored_and_radians",
+            with_(p1_2=reference.answer(p["1.2"], ["through_point_ignored",
+                                                    "radians_for_degrees"])), {"1.2": 0})
         add("transposed_and_translation_order",
             with_(p1_2=reference.answer(p["1.2"], ["transposed", "translation_order"])),
             {"1.2": 0.5})
@@ -235,13 +243,26 @@ class GradeClass(unittest.TestCase):
                  "radians": ("1.1", "radians_for_degrees", ["60"]),
                  "transposed": ("1.2", "transposed", []),
                  "translation_order": ("1.2", "translation_order", ["5"]),
-                 "axis_not_normalized": ("1.3", "axis_not_normalized", ["3", "4"])}
+                 "axis_not_normalized": ("1.3", "axis_not_normalized", ["3", "4"]),
+                 "translation_misplaced": ("1.2", "translation_misplaced", []),
+                 "through_point_ignored": ("1.2", "through_point_ignored", ["(5, 5, 5)"])}
         for student, (pid, code, numbers) in cases.items():
             for lang in ("en", "ru"):
                 test = self.graded_tests(student, lang)[pid]
                 self.assertIn(code, test["tags"], test)
                 for number in numbers:
                     self.assertIn(number, test["output"])
+        # The entries a mistake changes are listed with their right values (the reference's).
+        request = next(p["request"] for p in self.assignment["problems"] if p["id"] == "1.2")
+        right = reference.answer(request)
+        wrong = reference.answer(request, ["through_point_ignored"])
+        for lang in ("en", "ru"):
+            out = self.graded_tests("through_point_ignored", lang)["1.2"]["output"]
+            for i, j in ((1, 3), (2, 3)):
+                self.assertNotEqual(right["matrix"][i][j], wrong["matrix"][i][j])
+                self.assertIn(f"{right['matrix'][i][j]:.4f}", out)
+            for k in (1, 2):
+                self.assertIn(f"{right['point'][k]:.4f}", out)
         # The other problems of the same student are untouched.
         self.assertEqual(self.graded_tests("radians")["1.2"]["tags"], [])
 
@@ -249,6 +270,10 @@ class GradeClass(unittest.TestCase):
         test = self.graded_tests("transposed_and_angle_sign")["1.2"]
         self.assertIn("transposed", test["tags"])
         self.assertIn("angle_sign", test["tags"])
+        for lang in ("en", "ru"):
+            test = self.graded_tests("through_point_ignored_and_radians", lang)["1.2"]
+            self.assertIn("through_point_ignored", test["tags"])
+            self.assertIn("radians_for_degrees", test["tags"])
 
     def test_missing_parts_and_shapes(self):
         self.assertIn("point_missing", self.graded_tests("no_point")["1.1"]["tags"])

@@ -40,19 +40,21 @@ def rotation(axis, radians, normalize=True):
 
 
 MISTAKES = ("transposed", "angle_sign", "radians_for_degrees", "translation_order",
-            "axis_not_normalized")
+            "axis_not_normalized", "translation_misplaced", "through_point_ignored")
 
 
 def answer(request, mistakes=()):
     """{"matrix", "point"} for a /v1/transform rotation request, as a student who makes the
-    given mistakes would write it."""
+    given mistakes would write it: through_point_ignored rotates about the parallel axis
+    through the origin (matrix and point); translation_misplaced writes the translation in the
+    bottom row, the other convention's place (the point computed right)."""
     rot = request["rotation"]
     angle = float(rot["angle_deg"])
     radians = angle if "radians_for_degrees" in mistakes else math.radians(angle)
     if "angle_sign" in mistakes:
         radians = -radians
     r = rotation(rot["axis"], radians, normalize="axis_not_normalized" not in mistakes)
-    if "through" in rot:
+    if "through" in rot and "through_point_ignored" not in mistakes:
         c = rot["through"]
         minus = [-v for v in c]
         if "translation_order" in mistakes:
@@ -62,6 +64,8 @@ def answer(request, mistakes=()):
     else:
         m = r
     point = apply(m, request["point"]) if "point" in request else None
+    if "translation_misplaced" in mistakes:  # the point itself computed right
+        m = [m[0][:3] + [0], m[1][:3] + [0], m[2][:3] + [0], [m[0][3], m[1][3], m[2][3], 1]]
     if "transposed" in mistakes:
         m = transpose(m)
     out = {"matrix": [[round(v, 6) for v in row] for row in m]}

@@ -24,6 +24,7 @@
 // per-pixel tests are integer comparisons that agree exactly with the 0..1 definitions.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 
@@ -104,6 +105,13 @@ Result<CompareResult> compare_images(const Image8& reference, const Image8& cand
 
     const int threshold_bound = byte_bound(options.threshold);
     const int hard_bound = byte_bound(options.hard_fail);
+    // The heat colours of a pixel within the threshold and of a failed one depend only on its
+    // largest channel difference: computed once per difference, not once per pixel.
+    std::array<Rgb8, 256> within_colour{}, failed_colour{};
+    for (int d = 0; d <= 255; ++d) {
+        within_colour[d] = heat_colour(PixelClass::kWithin, d, threshold_bound, nullptr);
+        failed_colour[d] = heat_colour(PixelClass::kFailed, d, threshold_bound, nullptr);
+    }
     std::uint64_t sum = 0, sum_sq = 0;
     int max_d = 0;
 
@@ -142,11 +150,14 @@ Result<CompareResult> compare_images(const Image8& reference, const Image8& cand
             if (forgiven) ++out.pixels_forgiven;
             if (hard) out.hard_failed = true;
 
-            const PixelClass cls = d_max == 0 ? PixelClass::kIdentical
-                                   : forgiven ? PixelClass::kForgiven
-                                   : over     ? PixelClass::kFailed
-                                              : PixelClass::kWithin;
-            out.diff.set(x, y, heat_colour(cls, d_max, threshold_bound, r));
+            std::uint8_t* heat = out.diff.rgb.data() + i;
+            const Rgb8 colour = d_max == 0 ? heat_colour(PixelClass::kIdentical, 0, 0, r)
+                                : forgiven ? heat_colour(PixelClass::kForgiven, 0, 0, r)
+                                : over     ? failed_colour[d_max]
+                                           : within_colour[d_max];
+            heat[0] = colour[0];
+            heat[1] = colour[1];
+            heat[2] = colour[2];
         }
     }
 

@@ -3,7 +3,8 @@
 # examples/grade.py against a `shadelab serve` on this machine. Only the grading run is timed
 # (/usr/bin/time); making the class is not.
 #   bench/grade/run.sh [STUDENTS (10000)] [JOBS (8)] [PROCESSES (2)]
-#   SHADELAB=path/to/shadelab chooses the binary, ASSIGNMENT=file the assignment.
+#   SHADELAB=path/to/shadelab chooses the binary, ASSIGNMENT=file the assignment,
+#   SERVE_ARGS="..." extra options of `shadelab serve` (e.g. SERVE_ARGS="--cache-bytes 0").
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 students=${1:-10000}
@@ -19,13 +20,14 @@ fi
 assignment=${ASSIGNMENT:-examples/assignment_variants.json}
 tmp=$(mktemp -d /tmp/shadelab-grade-bench.XXXXXX)
 
-coproc SERVER { exec "$shadelab" serve --port 0 --no-access-log 2>"$tmp/server.err"; }
+read -r -a serve_args <<<"${SERVE_ARGS:-}"
+coproc SERVER { exec "$shadelab" serve --port 0 --no-access-log "${serve_args[@]}" 2>"$tmp/server.err"; }
 server_pid=$SERVER_PID
 trap 'kill "$server_pid" 2>/dev/null || true; wait "$server_pid" 2>/dev/null || true; rm -rf "$tmp"' EXIT
 read -r listening <&"${SERVER[0]}"
 port=$(python3 -c 'import json, sys; print(json.loads(sys.argv[1])["port"])' "$listening")
 url="http://127.0.0.1:$port"
-echo "run.sh: $shadelab at $url; making $students students (not timed)"
+echo "run.sh: $shadelab serve ${SERVE_ARGS:-} at $url; making $students students (not timed)"
 python3 bench/grade/make_class.py --url "$url" --shadelab "$shadelab" --assignment "$assignment" \
   --students "$students" --out "$tmp/class"
 

@@ -117,9 +117,9 @@ class Summary:
         os.replace(tmp, self.path)
 
 
-def grade_one(client, assignment, shared, student, args):
+def grade_one(client, assignment, shared, student, args, variant=None):
     started = time.monotonic()
-    problems, seed = core.student_problems(client, assignment, shared, student)
+    problems, seed = variant or core.student_problems(client, assignment, shared, student)
     student_dir = os.path.join(args.submissions, student)
     student_out = os.path.join(args.out, student)
     os.makedirs(student_out, exist_ok=True)
@@ -261,23 +261,39 @@ def summary_row(student, graded):
     return names, row, cells
 
 
-def grade_many(client, assignment, shared, students, args, on_done):
+def grade_many(client, assignment, shared, students, args, on_done, pool=None):
     """Grades `students` args.jobs at a time, calling on_done(student, names, row, cells) as
-    each finishes; raises the first ServiceError or AssignmentError after the others stop."""
+    each finishes (from the worker threads); raises the first ServiceError or AssignmentError
+    after the others stop. Each thread takes a few students at once: their variants come in
+    one pipelined batch, then it grades them one after another."""
     failure = []
-    with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        futures = {pool.submit(grade_one, client, assignment, shared, s, args): s
-                   for s in students}
+    size = max(1, min(8, -(-len(students) // args.jobs)))
+    groups = [students[i:i + size] for i in range(0, len(students), size)]
+
+    def grade_group(group):
+        variants = core.students_problems(client, assignment, shared, group)
+        for student, variant in zip(group, variants):
+            if failure:
+                return
+            graded = grade_one(client, assignment, shared, student, args, variant)
+            on_done(student, *summary_row(student, graded))
+
+    own_pool = pool is None
+    if own_pool:
+        pool = concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs)
+    try:
+        futures = [pool.submit(grade_group, g) for g in groups]
         for future in concurrent.futures.as_completed(futures):
             try:
-                graded = future.result()
+                future.result()
             except (ServiceError, core.AssignmentError) as error:
                 if not failure:
                     failure.append(error)
                     for other in futures:
                         other.cancel()
-                continue
-            on_done(futures[future], *summary_row(futures[future], graded))
+    finally:
+        if own_pool:
+            pool.shutdown()
     if failure:
         raise failure[0]
 
@@ -286,16 +302,18 @@ _WORKER = {}
 
 
 def _worker_init(assignment, shared, args):
+    # One thread pool for the process's whole run, so each thread keeps its connection.
     _WORKER.update(assignment=assignment, shared=shared, args=args,
                    client=Client(args.url, retries=args.retries, max_wait=args.max_wait,
-                                 timeout=args.timeout))
+                                 timeout=args.timeout),
+                   pool=concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs))
 
 
 def _worker_chunk(students):
     rows = []
     try:
         grade_many(_WORKER["client"], _WORKER["assignment"], _WORKER["shared"], students,
-                   _WORKER["args"], lambda *row: rows.append(row))
+                   _WORKER["args"], lambda *row: rows.append(row), _WORKER["pool"])
     except (ServiceError, core.AssignmentError) as error:
         return rows, (type(error).__name__, str(error), getattr(error, "errors", []))
     return rows, None
@@ -321,7 +339,9 @@ def grade_class(client, assignment, shared, students, args):
             # the client's JSON and base64 work then uses more than one core.
             import multiprocessing
             context = multiprocessing.get_context("fork")
-            chunks = [students[i:i + 20] for i in range(0, len(students), 20)]
+            # Chunks of 8 students a thread: its variants in one batch, little idle tail.
+            step = max(1, min(8 * args.jobs, -(-len(students) // args.processes)))
+            chunks = [students[i:i + step] for i in range(0, len(students), step)]
             with context.Pool(args.processes, _worker_init, (assignment, shared, args)) as pool:
                 for rows, error in pool.imap_unordered(_worker_chunk, chunks):
                     for row in rows:

@@ -153,17 +153,34 @@ def shared_problems(client, assignment):
 
 def student_problems(client, assignment, shared, student):
     """Every problem of one student: the shared ones, then the student's variant."""
+    return students_problems(client, assignment, shared, [student])[0]
+
+
+def students_problems(client, assignment, shared, students):
+    """[(problems, seed)] of several students; their variants' GETs go out together
+    (client.call_many, pipelined) when the client can."""
     variants = assignment.get("variants")
     if not variants:
-        return list(shared), None
-    seed = student_seed(variants["salt"], student)
-    query = {"seed": seed}
-    query.update(filters_query(variants.get("filters")))
-    result = fetch_problems(client, query, "/variants")
+        return [(list(shared), None) for _ in students]
+    seeds = [student_seed(variants["salt"], s) for s in students]
+    paths = []
+    for seed in seeds:
+        query = {"seed": seed}
+        query.update(filters_query(variants.get("filters")))
+        paths.append("/v1/problems/rotation?" + urllib.parse.urlencode(query))
+    call_many = getattr(client, "call_many", None)
+    answers = (call_many([("GET", path, None) for path in paths]) if call_many
+               else [client.call("GET", path) for path in paths])
     prefix = variants.get("id_prefix", "v")
-    return list(shared) + _problem_items(result, variants.get("points", 1),
-                                         variants.get("credit", assignment.get("credit")),
-                                         lambda k, p: f"{prefix}{k}"), seed
+    out = []
+    for path, seed, (status, result) in zip(paths, seeds, answers):
+        if status != 200 or not isinstance(result, dict):
+            raise AssignmentError(f"GET {path} answered {status}",
+                                  service_errors(result, "/variants"))
+        out.append((list(shared) + _problem_items(
+            result, variants.get("points", 1), variants.get("credit", assignment.get("credit")),
+            lambda k, p: f"{prefix}{k}"), seed))
+    return out
 
 
 def service_errors(result, where=""):

@@ -488,6 +488,25 @@ class PipelineTest(unittest.TestCase):
         self.assertEqual([a[1]["path"] for a in answers], ["/v1/check", "/v1/check",
                                                             "/v1/compare"])
 
+    def test_variants_of_several_students_come_in_one_batch(self):
+        batches = []
+
+        class Problems:
+            def call_many(self, requests):
+                batches.append([r[1] for r in requests])
+                return [(200, {"problems": [{"id": "r.1", "request": {"path": r[1]},
+                                             "text_en": "t", "text_ru": "т"}]})
+                        for r in requests]
+
+        assignment = {"variants": {"salt": "s", "filters": {"kinds": ["x"]}, "points": 3}}
+        out = core.students_problems(Problems(), assignment, [], ["alice", "bob"])
+        seeds = [core.student_seed("s", n) for n in ("alice", "bob")]
+        self.assertEqual(batches, [[f"/v1/problems/rotation?seed={seed}&kinds=x"
+                                    for seed in seeds]])
+        self.assertEqual([seed for _, seed in out], seeds)
+        self.assertEqual([(p[0]["id"], p[0]["points"], p[0]["request"]["path"]) for p, _ in out],
+                         [("v1", 3, batches[0][0]), ("v1", 3, batches[0][1])])
+
     def test_grading_a_student_batches_the_first_requests(self):
         seen = []
 

@@ -185,6 +185,15 @@ class GradeClass(unittest.TestCase):
                  cls.assignment_path, "--submissions", cls.subs, "--out", out, "--lang", lang,
                  "--jobs", "4"], capture_output=True, text=True, timeout=300))
 
+        # The same class in two worker processes of two threads (variants fetched in batches,
+        # requests pipelined): the same grades and texts.
+        cls.processes_out = os.path.join(cls.tmp, "out_processes")
+        cls.processes_run = subprocess.run(
+            [sys.executable, cls.grade_py, "--url", cls.server.url, "--assignment",
+             cls.assignment_path, "--submissions", cls.subs, "--out", cls.processes_out,
+             "--lang", "en", "--jobs", "2", "--processes", "2", "--quiet"],
+            capture_output=True, text=True, timeout=300)
+
         cls.sample_out = os.path.join(cls.tmp, "out_sample")
         cls.sample_run = subprocess.run(
             [sys.executable, cls.grade_py, "--url", cls.server.url, "--assignment",
@@ -211,6 +220,19 @@ class GradeClass(unittest.TestCase):
                 rows = f.read().splitlines()
             self.assertEqual(len(rows), 1 + len(self.fixture.students))
             self.assertEqual(sorted(rows[1:]), rows[1:])  # sorted by student at the end
+
+    def test_worker_processes_grade_the_same(self):
+        self.assertEqual(self.processes_run.returncode, 0, self.processes_run.stderr)
+        for student in self.fixture.students:
+            with open(os.path.join(self.processes_out, student, "results.json"),
+                      encoding="utf-8") as f:
+                got = json.load(f)
+            want = self.results(student)
+            self.assertEqual((got["score"], got["tests"]), (want["score"], want["tests"]),
+                             student)
+        with open(os.path.join(self.processes_out, "summary.csv"), encoding="utf-8") as f, \
+                open(os.path.join(self.runs["en"][0], "summary.csv"), encoding="utf-8") as g:
+            self.assertEqual(f.read(), g.read())
 
     def test_the_sample_class_gets_the_grades_its_readme_gives(self):
         self.assertEqual(self.sample_run.returncode, 0, self.sample_run.stderr)

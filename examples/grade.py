@@ -21,9 +21,10 @@ share of the points each still earns). The README's grading section documents ev
 
 Every problem is checked with POST /v1/check and every image with POST /v1/compare; the
 feedback a student reads is the service's (diagnosis and lost credit, written for the actual
-problem, in --lang) and the assignment's own messages. Students are graded --jobs at a time
-(in each of --processes worker processes); each student's results are written as soon as they
-are graded:
+problem, in --lang; an image's matched mistake) and the assignment's own messages. Students are
+graded --jobs at a time (in each of --processes worker processes), each thread on one kept-alive
+connection with a student's requests pipelined; each student's results are written as soon as
+they are graded:
   <out>/<student>/results.json   Gradescope's format (score, tests with name, score, max_score,
                                  status, output in Markdown, visibility)
   <out>/<student>/<scene>_diff.png  for every image that failed

@@ -1,6 +1,5 @@
 #include "api/compare/compare_request.h"
 
-#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <memory>
@@ -144,14 +143,12 @@ public:
         return p > 0 ? p : std::int64_t(candidate_.width) * std::int64_t(candidate_.height);
     }
 
-    /// The reference run (or a mistake's, one at a time), the candidate held, the diff image
-    /// and its PNG.
+    /// The reference run and every listed mistake's (all held from prepare on, as a fill's
+    /// uploaded image is), the candidate held, the diff image and its PNG.
     [[nodiscard]] std::uint64_t memory_bytes() const override {
-        std::uint64_t reference = reference_->memory_bytes();
-        for (const auto& m : mistakes_)
-            reference = std::max(reference, m.reference->memory_bytes() +
-                                                static_cast<std::uint64_t>(pixels()) * 4);
-        return reference + static_cast<std::uint64_t>(pixels()) * 12;
+        std::uint64_t references = reference_->memory_bytes();
+        for (const auto& m : mistakes_) references += m.reference->memory_bytes();
+        return references + static_cast<std::uint64_t>(pixels()) * 12;
     }
 
 private:

@@ -184,6 +184,32 @@ class CompareMistakes(unittest.TestCase):
         self.assertEqual(status, 422)
         self.assertEqual(answer["errors"][0]["pointer"], "/mistakes")
 
+    def test_every_listed_reference_counts_against_the_memory_budget(self):
+        # A 1024x1024 fill compare fits in 96 MiB; with ten mistakes, each a reference held
+        # from prepare on, it does not, and is refused at once rather than admitted.
+        server = Server(ARGS.shadelab, ["--memory-budget", "96mb"])
+        self.addCleanup(server.stop)
+        from server_helper import tiny_png
+        body = {"kind": "fill", "request": {"width": 1024, "height": 1024, "background": [1, 1, 1]},
+                "candidate_png_base64": base64.b64encode(tiny_png(1024, 1024)).decode()}
+
+        def post(extra):
+            request = urllib.request.Request(
+                server.url + "/v1/compare", data=json.dumps(dict(body, **extra)).encode(),
+                headers={"Content-Type": "application/json"})
+            try:
+                with urllib.request.urlopen(request, timeout=60) as response:
+                    return response.status, json.load(response)
+            except urllib.error.HTTPError as error:
+                return error.code, json.load(error)
+        status, answer = post({})
+        self.assertEqual((status, answer["pass"]), (200, True))
+        mistakes = [{"code": f"m{i}", "request_patch": {"background": [0, 0, i / 10]}}
+                    for i in range(10)]
+        status, answer = post({"mistakes": mistakes})
+        self.assertEqual(status, 413, answer)
+        self.assertIn("memory budget", answer["detail"])
+
     def test_grade_py_shows_the_default_unless_the_assignment_has_its_own(self):
         # The sample assignment without the flat mistake's messages and the Gouraud one's
         # Russian: the service's defaults stand in for exactly those.

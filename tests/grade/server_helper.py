@@ -26,9 +26,9 @@ class Server:
     {"event":"listening","address":...,"port":N}. Later lines (access logs) are drained so the
     pipe never fills."""
 
-    def __init__(self, binary):
+    def __init__(self, binary, args=()):
         self.process = subprocess.Popen(
-            [binary, "serve", "--port", "0"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+            [binary, "serve", "--port", "0", *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
             stdin=subprocess.DEVNULL, text=True)
         self.lines = queue.Queue()
         self.log = []

@@ -49,6 +49,7 @@ public:
 
     /// Answers now. `job_id` names the job for the access log.
     void answer(Response res, std::string job_id = "") {
+        if (!app_.replica.empty()) res.set(kReplicaHeader, app_.replica);
         reply_(Answer{std::move(res), route_, std::move(job_id)});
     }
 

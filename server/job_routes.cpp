@@ -19,6 +19,10 @@ Response status_response(http::status status, const JobView& job) {
     return res;
 }
 
+Response unavailable_response(const std::string& why = "Redis cannot be reached") {
+    return with_retry_after(problem_response(backend_unavailable_problem(why)), kRetryAfterBusy);
+}
+
 Response not_found_job() {
     return problem_response(404, "no job with this id (it may have expired or been deleted)");
 }
@@ -73,11 +77,19 @@ void submit_job(Exchange& ex, std::string_view query) {
         api::etag_for(kind, *request) + "/z" + std::to_string(png.compression_level);
     std::shared_ptr<const api::Task> admitted = admit(ex, std::move(*task));
     if (!admitted) return;
-    auto submitted = app.jobs.submit(kind, std::move(admitted), etag, png, key, fingerprint,
-                                      app.queue, app.config.job_deadline);
+    JobSubmission submission;
+    submission.kind = kind;
+    submission.request = request;
+    submission.task = std::move(admitted);
+    submission.etag = etag;
+    submission.png = png;
+    submission.idempotency_key = key;
+    submission.fingerprint = fingerprint;
+    auto submitted = app.jobs->submit(std::move(submission));
     using S = JobStore::SubmitStatus;
     switch (submitted.status) {
         case S::kOverloaded: return ex.answer(overload_response(false));
+        case S::kUnavailable: return ex.answer(unavailable_response());
         case S::kKeyConflict:
             return ex.answer(problem_response(api::invalid_field(
                 "", "this Idempotency-Key was used with another request body")));
@@ -94,7 +106,10 @@ void submit_job(Exchange& ex, std::string_view query) {
 void job_status(Exchange& ex, std::string_view) {
     AppState& app = ex.app();
     const std::string& id = ex.id();
-    auto job = app.jobs.get(id);
+    auto found = app.jobs->get(id, false);
+    if (!found)
+        return ex.answer(with_retry_after(problem_response(found.error()), kRetryAfterBusy), id);
+    auto& job = *found;
     if (!job) return ex.answer(not_found_job(), id);
     ex.answer(status_response(http::status::ok, *job), id);
 }
@@ -102,7 +117,10 @@ void job_status(Exchange& ex, std::string_view) {
 void job_result(Exchange& ex, std::string_view) {
     AppState& app = ex.app();
     const std::string& id = ex.id();
-    auto job = app.jobs.get(id);
+    auto found = app.jobs->get(id, true);
+    if (!found)
+        return ex.answer(with_retry_after(problem_response(found.error()), kRetryAfterBusy), id);
+    auto& job = *found;
     if (!job) return ex.answer(not_found_job(), id);
     if (job->state != JobState::kSucceeded) {
         const std::string detail =
@@ -130,14 +148,17 @@ void job_result(Exchange& ex, std::string_view) {
             }
         }
     }
-    ex.answer(result_response(*job->result, format), id);
+    Response res = result_response(*job->result, format);
+    if (!job->ran_by.empty()) res.set("X-Shadelab-Ran-By", job->ran_by);
+    ex.answer(std::move(res), id);
 }
 
 void job_cancel(Exchange& ex, std::string_view) {
     AppState& app = ex.app();
     const std::string& id = ex.id();
     std::optional<JobView> view;
-    switch (app.jobs.cancel(id, app.queue, view)) {
+    switch (app.jobs->cancel(id, view)) {
+        case JobStore::ChangeStatus::kUnavailable: return ex.answer(unavailable_response(), id);
         case JobStore::ChangeStatus::kNotFound: return ex.answer(not_found_job(), id);
         case JobStore::ChangeStatus::kConflict:
             return ex.answer(problem_response(409, "the job already " +
@@ -152,7 +173,8 @@ void job_cancel(Exchange& ex, std::string_view) {
 void job_delete(Exchange& ex, std::string_view) {
     AppState& app = ex.app();
     const std::string& id = ex.id();
-    switch (app.jobs.forget(id)) {
+    switch (app.jobs->forget(id)) {
+        case JobStore::ChangeStatus::kUnavailable: return ex.answer(unavailable_response(), id);
         case JobStore::ChangeStatus::kNotFound: return ex.answer(not_found_job(), id);
         case JobStore::ChangeStatus::kConflict:
             return ex.answer(problem_response(

@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "api/transform/check_text.h"
+#include "server/cached_run.h"
 #include "server/exchange.h"
 #include "server/responses.h"
 
@@ -55,21 +56,38 @@ void submit_work(Exchange& ex, api::Kind kind, const nlohmann::json& body,
             return ex.answer(std::move(res));
         }
     }
+    CacheKeys keys;
+    if (app.cache.enabled()) keys = cache_keys(kind, body, png);
+    // An answer computed before, in this process: no queue, no worker, no memory admitted.
+    if (keys.any()) {
+        if (auto hit = app.cache.get_local(keys.result)) {
+            Response res = result_response(*hit, format);
+            res.set(kCacheHeader, cache_header_value(CacheTier::kLocal));
+            if (immutable && hit->is_image) res.set(http::field::cache_control, kImmutableCache);
+            if (!app.replica.empty()) res.set(kReplicaHeader, app.replica);
+            return ex.answer(std::move(res));
+        }
+    }
     std::shared_ptr<const api::Task> shared_task = admit(ex, std::move(*task));
     if (!shared_task) return;
     // The reply is copied into the work item; the item answers from the worker.
     auto item = std::make_shared<WorkItem>(
         WorkItem::Clock::now() + app.config.job_deadline,
-        [&app, kind, shared_task, png, etag, format, immutable, reply = ex.reply(),
-         route = ex.route()](WorkItem& self) mutable {
-            auto outcome = execute(*shared_task, self, png, etag);
+        [&app, kind, shared_task, png, etag, format, immutable, keys = std::move(keys),
+         reply = ex.reply(), route = ex.route()](WorkItem& self) mutable {
+            auto run = run_cached(*shared_task, self, png, etag, keys, &app.cache,
+                                  app.config.limits);
             // The task and its admitted memory go before the answer does.
             shared_task.reset();
+            auto& outcome = run.outcome;
             Answer a;
             a.route = route;
             if (outcome) {
-                app.metrics.observe_work(std::string(api::kind_name(kind)), (*outcome)->pixels);
+                if (run.tier == CacheTier::kNone)
+                    app.metrics.observe_work(std::string(api::kind_name(kind)),
+                                             (*outcome)->pixels);
                 a.response = result_response(**outcome, format);
+                if (run.looked_up) a.response.set(kCacheHeader, cache_header_value(run.tier));
                 if (immutable && (*outcome)->is_image)
                     a.response.set(http::field::cache_control, kImmutableCache);
             } else {
@@ -77,6 +95,7 @@ void submit_work(Exchange& ex, api::Kind kind, const nlohmann::json& body,
                 if (outcome.error().status == 503)
                     a.response.set(http::field::retry_after, kRetryAfterBusy);
             }
+            if (!app.replica.empty()) a.response.set(kReplicaHeader, app.replica);
             reply(std::move(a));
         });
     if (!app.queue.try_submit(item)) return ex.answer(overload_response(false));

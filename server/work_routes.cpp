@@ -25,7 +25,8 @@ void run_sync(Exchange& ex, api::Kind kind, std::string_view query) {
     if (!body) return;
     // A check or compare without `lang` speaks the language of Accept-Language, if it names one.
     if (const auto al = ex.request().find(http::field::accept_language);
-        (kind == api::Kind::kCheck || kind == api::Kind::kCompare) && al != ex.request().end() && body->is_object() &&
+        (kind == api::Kind::kCheck || kind == api::Kind::kCompare) &&
+        al != ex.request().end() && body->is_object() &&
         (!body->contains("lang") || (*body)["lang"].is_null()))
         if (const auto lang = api::language_from_accept(al->value()))
             (*body)["lang"] = *lang == api::Lang::kRu ? "ru" : "en";

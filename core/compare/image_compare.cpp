@@ -114,14 +114,23 @@ Result<CompareResult> compare_images(const Image8& reference, const Image8& cand
     }
     std::uint64_t sum = 0, sum_sq = 0;
     int max_d = 0;
+    // Counters and pointers in locals: the heat map's byte stores may alias any memory, so
+    // members of `out` or the images' vectors would be reloaded and stored at every pixel.
+    std::int64_t failed = 0, forgiven_count = 0;
+    bool hard_failed = false;
+    int max_x = -1, max_y = -1;
+    const std::uint8_t* const ref_px = reference.rgb.data();
+    const std::uint8_t* const cand_px = candidate.rgb.data();
+    std::uint8_t* const heat_px = out.diff.rgb.data();
+    const bool tolerance = options.aliasing_tolerance;
 
     for (int y = 0; y < reference.height; ++y) {
         if (control && control->canceled()) return fail(ErrorCode::kCanceled, "canceled");
         for (int x = 0; x < reference.width; ++x) {
             // Per-channel differences, accumulated for the error figures.
             const std::size_t i = reference.index(x, y);
-            const std::uint8_t* r = reference.rgb.data() + i;
-            const std::uint8_t* c = candidate.rgb.data() + i;
+            const std::uint8_t* r = ref_px + i;
+            const std::uint8_t* c = cand_px + i;
             int d_max = 0;
             for (int ch = 0; ch < 3; ++ch) {
                 const int d = std::abs(int(r[ch]) - int(c[ch]));
@@ -131,35 +140,40 @@ Result<CompareResult> compare_images(const Image8& reference, const Image8& cand
             }
             if (d_max > max_d) {
                 max_d = d_max;
-                out.max_x = x;
-                out.max_y = y;
+                max_x = x;
+                max_y = y;
             }
 
             // The pixel's verdict: over the threshold, over the hard bound, or forgiven.
             bool over = d_max > threshold_bound;
             bool hard = d_max > hard_bound;
             bool forgiven = false;
-            if (options.aliasing_tolerance && (over || hard)) {
+            if (tolerance && (over || hard)) {
                 // A pixel within threshold matches itself (the centre is in its neighbourhood).
                 if (!over || neighbour_matches(reference, x, y, c, threshold_bound)) {
                     forgiven = over;
                     over = hard = false;
                 }
             }
-            if (over) ++out.pixels_failed;
-            if (forgiven) ++out.pixels_forgiven;
-            if (hard) out.hard_failed = true;
+            if (over) ++failed;
+            if (forgiven) ++forgiven_count;
+            if (hard) hard_failed = true;
 
-            std::uint8_t* heat = out.diff.rgb.data() + i;
             const Rgb8 colour = d_max == 0 ? heat_colour(PixelClass::kIdentical, 0, 0, r)
                                 : forgiven ? heat_colour(PixelClass::kForgiven, 0, 0, r)
                                 : over     ? failed_colour[d_max]
                                            : within_colour[d_max];
+            std::uint8_t* heat = heat_px + i;
             heat[0] = colour[0];
             heat[1] = colour[1];
             heat[2] = colour[2];
         }
     }
+    out.pixels_failed = failed;
+    out.pixels_forgiven = forgiven_count;
+    out.hard_failed = hard_failed;
+    out.max_x = max_x;
+    out.max_y = max_y;
 
     // Figures on the 0..1 scale over three channels of every pixel.
     const double pixels = double(reference.width) * double(reference.height);

@@ -60,8 +60,9 @@ def check_assignment(assignment):
         codes = {}
         for j, mistake in enumerate(scene.get("mistakes") or []):
             if mistake["code"] in codes:
+                first = codes[mistake["code"]]
                 errors.append((f"/scenes/{i}/mistakes/{j}/code",
-                               f"repeats the code of /scenes/{i}/mistakes/{codes[mistake['code']]}"))
+                               f"repeats the code of /scenes/{i}/mistakes/{first}"))
             codes.setdefault(mistake["code"], j)
     return errors
 

@@ -291,8 +291,9 @@ class Client:
                 if response.status in (429, 503):
                     self.close()
                     break
-                answers.append((response.status, self._parse(response.body, encoded[len(answers)][1],
-                                                             strict=200 <= response.status < 300)))
+                path = encoded[len(answers)][1]
+                answers.append((response.status, self._parse(
+                    response.body, path, strict=200 <= response.status < 300)))
                 if response.will_close:
                     self.close()
                     break

@@ -174,6 +174,17 @@ class SchemaTest(unittest.TestCase):
         self.assertIn(("/problems/1/id", "repeats the id '1.1' of /problems/0/id"),
                       core.check_assignment(document))
 
+    def test_mistake_codes_must_be_unique_in_a_scene(self):
+        document = copy.deepcopy(SAMPLE)
+        mistakes = document["scenes"][0]["mistakes"]
+        mistakes[1]["code"] = mistakes[0]["code"]
+        self.assertEqual(core.check_assignment(document),
+                         [("/scenes/0/mistakes/1/code", "repeats the code of /scenes/0/mistakes/0")])
+        # A Russian message alone is allowed: English feedback gets the service's default.
+        document = copy.deepcopy(SAMPLE)
+        del document["scenes"][0]["mistakes"][0]["message"]
+        self.assertEqual(core.check_assignment(document), [])
+
     def test_agrees_with_python3_jsonschema_on_many_documents(self):
         rng = random.Random(12)
         replacements = [None, True, 0, -1, 1.5, 2, 1e300, "", "x", "x" * 300, [], [1], {},

@@ -7,6 +7,7 @@
 #include <string>
 #include <utility>
 
+#include "api/compare/compare_mistakes.h"
 #include "api/json_reader.h"
 #include "api/png_codec.h"
 
@@ -81,12 +82,17 @@ public:
     /// `candidate` is the checked base64 text (check_png_base64) of a PNG of `size`; it is
     /// decoded when the task runs, not when it is prepared.
     CompareTask(std::unique_ptr<Task> reference, std::string candidate, PngSize size,
-                core::CompareOptions options, const Limits& limits)
+                core::CompareOptions options, const Limits& limits,
+                std::vector<CompareMistake> mistakes, Lang lang, bool listed, DiffPng diff)
         : reference_(std::move(reference)),
           candidate_(std::move(candidate)),
           size_(size),
           options_(options),
-          limits_(limits) {}
+          limits_(limits),
+          mistakes_(std::move(mistakes)),
+          lang_(lang),
+          listed_(listed),
+          diff_(diff) {}
 
     std::expected<Output, Problem> run(core::RunControl& control) const override {
         // Render the reference: the same task POST /v1/render or /v1/fill would run, sharing
@@ -128,8 +134,16 @@ public:
             return std::unexpected(size_mismatch(candidate->width, candidate->height,
                                                  reference.width, reference.height));
         }
+        const bool with_diff =
+            diff_ == DiffPng::kAlways || (diff_ == DiffPng::kIfFailed && !result->pass);
+        json out = compare_result_json(*result, options_, with_diff);
+        if (listed_) {
+            auto mistake = diagnose(*result, *candidate, control);
+            if (!mistake) return std::unexpected(mistake.error());
+            out["mistake"] = std::move(*mistake);
+        }
         control.set_progress(1.0);
-        return compare_result_json(*result, options_);
+        return out;
     }
 
     [[nodiscard]] std::int64_t pixels() const override {
@@ -137,11 +151,14 @@ public:
         return p > 0 ? p : candidate_pixels();
     }
 
-    /// The reference run, the diff image and its PNG (12 bytes a pixel), the candidate's text
-    /// and, while it is decoded, its raw rows and RGB pixels (at most 4 + 3 bytes a pixel).
+    /// The reference run and every listed mistake's (all held from prepare on), the diff
+    /// image and its PNG (12 bytes a pixel), the candidate's text and, while it is decoded, its
+    /// raw rows and RGB pixels (at most 4 + 3 bytes a pixel).
     [[nodiscard]] std::uint64_t memory_bytes() const override {
-        return reference_->memory_bytes() + static_cast<std::uint64_t>(pixels()) * 12 +
-               candidate_.size() + static_cast<std::uint64_t>(candidate_pixels()) * 8;
+        std::uint64_t references = reference_->memory_bytes();
+        for (const auto& m : mistakes_) references += m.reference->memory_bytes();
+        return references + static_cast<std::uint64_t>(pixels()) * 12 + candidate_.size() +
+               static_cast<std::uint64_t>(candidate_pixels()) * 8;
     }
 
 private:
@@ -149,17 +166,45 @@ private:
         return std::int64_t(size_.width) * std::int64_t(size_.height);
     }
 
+    /// The first listed mistake whose reference the failed candidate passes, or null (also when
+    /// the candidate passed).
+    std::expected<json, Problem> diagnose(const core::CompareResult& asked,
+                                          const core::Image8& candidate,
+                                          core::RunControl& control) const {
+        if (asked.pass) return json(nullptr);
+        for (const auto& m : mistakes_) {
+            auto reference = m.reference->run(control);
+            if (!reference) return std::unexpected(reference.error());
+            if (control.canceled()) return std::unexpected(canceled_problem());
+            const auto* image = std::get_if<ImageOutput>(&*reference);
+            if (!image) continue;
+            // A patch that changes the canvas cannot be what the candidate shows.
+            auto matched = core::compare_images(image->image, candidate, options_, &control);
+            if (!matched) {
+                if (matched.error().code == core::ErrorCode::kCanceled)
+                    return std::unexpected(canceled_problem());
+                continue;
+            }
+            if (matched->pass) return mistake_json(lang_, m, asked, *matched, options_);
+        }
+        return json(nullptr);
+    }
+
     std::unique_ptr<Task> reference_;
     std::string candidate_;
     PngSize size_;
     core::CompareOptions options_;
     Limits limits_;
+    std::vector<CompareMistake> mistakes_;
+    Lang lang_;
+    bool listed_;  ///< the body listed `mistakes`: the answer has "mistake"
+    DiffPng diff_;
 };
 
 }  // namespace
 
 nlohmann::json compare_result_json(const core::CompareResult& r,
-                                   const core::CompareOptions& options) {
+                                   const core::CompareOptions& options, bool with_diff) {
     json out = {
         {"pass", r.pass},
         {"max_error", r.max_error},
@@ -178,7 +223,7 @@ nlohmann::json compare_result_json(const core::CompareResult& r,
         {"hard_fail", options.hard_fail},
         {"aliasing_tolerance", options.aliasing_tolerance},
     };
-    out["diff_png_base64"] = base64_encode(encode_png(r.diff));
+    out["diff_png_base64"] = with_diff ? json(base64_encode(encode_png(r.diff))) : json(nullptr);
     return out;
 }
 
@@ -196,6 +241,9 @@ Prepared prepare_compare(const nlohmann::json& body, const Limits& limits) {
     if (auto v = r.number("fail_percent", 0.0, 100.0, 0.5)) options.fail_percent = *v;
     if (auto v = r.number("hard_fail", 0.0, 1.0, 0.5)) options.hard_fail = *v;
     if (auto v = r.boolean("aliasing_tolerance", false)) options.aliasing_tolerance = *v;
+    const auto lang = r.one_of("lang", {"en", "ru"}, "en");
+    const auto diff = r.one_of("diff_png", {"always", "if_failed", "never"}, "always");
+    const json* mistakes_field = r.find("mistakes");
     r.finish();
 
     // The reference request, validated as its own endpoint would validate it.
@@ -213,6 +261,11 @@ Prepared prepare_compare(const nlohmann::json& body, const Limits& limits) {
             absorb(errors, p, kRequestPointer);
         }
     }
+
+    // The listed mistakes, once the request is known to be valid.
+    std::vector<CompareMistake> mistakes;
+    if (reference && mistakes_field)
+        mistakes = read_mistakes(mistakes_field, *parse_kind(*kind_name), *request, limits, errors);
 
     // The candidate: its base64 and PNG header against the limits; its pixels are decoded
     // by the task, on a worker (check_png_base64).
@@ -244,9 +297,13 @@ Prepared prepare_compare(const nlohmann::json& body, const Limits& limits) {
             " image but the reference has " + std::to_string(p) + " pixels"));
     }
 
-    return std::make_unique<CompareTask>(std::move(reference),
-                                         candidate_text->get_ref<const std::string&>(), *candidate,
-                                         options, limits);
+    return std::make_unique<CompareTask>(
+        std::move(reference), candidate_text->get_ref<const std::string&>(), *candidate, options,
+        limits, std::move(mistakes), lang && *lang == "ru" ? Lang::kRu : Lang::kEn,
+        mistakes_field != nullptr,
+        !diff || *diff == "always"  ? DiffPng::kAlways
+        : *diff == "if_failed" ? DiffPng::kIfFailed
+                               : DiffPng::kNever);
 }
 
 }  // namespace shadelab::api

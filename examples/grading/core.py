@@ -57,10 +57,13 @@ def check_assignment(assignment):
         if scene["file"] in files or scene["file"] == ANSWERS_FILE:
             errors.append((f"/scenes/{i}/file", f"repeats the file name {scene['file']!r}"))
         files.setdefault(scene["file"], i)
+        codes = {}
         for j, mistake in enumerate(scene.get("mistakes") or []):
-            if mistake.get("message") is None and mistake.get("message_ru") is not None:
-                errors.append((f"/scenes/{i}/mistakes/{j}/message",
-                               "is required when message_ru is given"))
+            if mistake["code"] in codes:
+                first = codes[mistake["code"]]
+                errors.append((f"/scenes/{i}/mistakes/{j}/code",
+                               f"repeats the code of /scenes/{i}/mistakes/{first}"))
+            codes.setdefault(mistake["code"], j)
     return errors
 
 
@@ -151,17 +154,34 @@ def shared_problems(client, assignment):
 
 def student_problems(client, assignment, shared, student):
     """Every problem of one student: the shared ones, then the student's variant."""
+    return students_problems(client, assignment, shared, [student])[0]
+
+
+def students_problems(client, assignment, shared, students):
+    """[(problems, seed)] of several students; their variants' GETs go out together
+    (client.call_many, pipelined) when the client can."""
     variants = assignment.get("variants")
     if not variants:
-        return list(shared), None
-    seed = student_seed(variants["salt"], student)
-    query = {"seed": seed}
-    query.update(filters_query(variants.get("filters")))
-    result = fetch_problems(client, query, "/variants")
+        return [(list(shared), None) for _ in students]
+    seeds = [student_seed(variants["salt"], s) for s in students]
+    paths = []
+    for seed in seeds:
+        query = {"seed": seed}
+        query.update(filters_query(variants.get("filters")))
+        paths.append("/v1/problems/rotation?" + urllib.parse.urlencode(query))
+    call_many = getattr(client, "call_many", None)
+    answers = (call_many([("GET", path, None) for path in paths]) if call_many
+               else [client.call("GET", path) for path in paths])
     prefix = variants.get("id_prefix", "v")
-    return list(shared) + _problem_items(result, variants.get("points", 1),
-                                         variants.get("credit", assignment.get("credit")),
-                                         lambda k, p: f"{prefix}{k}"), seed
+    out = []
+    for path, seed, (status, result) in zip(paths, seeds, answers):
+        if status != 200 or not isinstance(result, dict):
+            raise AssignmentError(f"GET {path} answered {status}",
+                                  service_errors(result, "/variants"))
+        out.append((list(shared) + _problem_items(
+            result, variants.get("points", 1), variants.get("credit", assignment.get("credit")),
+            lambda k, p: f"{prefix}{k}"), seed))
+    return out
 
 
 def service_errors(result, where=""):
@@ -298,7 +318,49 @@ def _shape_problem(part, value, lang):
     return None
 
 
+def run_steps(client, steps):
+    """Runs the requests a grading generator yields, one at a time; returns its result."""
+    try:
+        request = next(steps)
+        while True:
+            request = steps.send(client.call(*request))
+    except StopIteration as done:
+        return done.value
+
+
+def run_all_steps(client, all_steps):
+    """Runs several grading generators together: the requests they yield at the same time go
+    to the service as one batch (client.call_many: pipelined on one connection), round after
+    round. Returns their results in order."""
+    results = [None] * len(all_steps)
+    pending = {}
+    for i, steps in enumerate(all_steps):
+        try:
+            pending[i] = next(steps)
+        except StopIteration as done:
+            results[i] = done.value
+    call_many = getattr(client, "call_many", None)
+    while pending:
+        order = sorted(pending)
+        answers = (call_many([pending[i] for i in order]) if call_many and len(order) > 1
+                   else [client.call(*pending[i]) for i in order])
+        pending = {}
+        for i, answer in zip(order, answers):
+            try:
+                pending[i] = all_steps[i].send(answer)
+            except StopIteration as done:
+                results[i] = done.value
+    return results
+
+
 def grade_problem(client, assignment, item, answers, answers_error, lang):
+    """One problem's test (its POST /v1/check requests one after another)."""
+    return run_steps(client, problem_steps(assignment, item, answers, answers_error, lang))
+
+
+def problem_steps(assignment, item, answers, answers_error, lang):
+    """A generator: yields each (method, path, body) it needs, is sent (status, answer) back,
+    and returns the problem's test."""
     points = float(item.get("points", 1))
     name = item.get("text_ru" if lang == "ru" else "text_en") or item.get("text_en", "")
     sent, notes, broken = _answer_for(item, answers, answers_error, lang)
@@ -315,7 +377,7 @@ def grade_problem(client, assignment, item, answers, answers_error, lang):
         body["credit"] = item["credit"]
     unreadable = []
     for _ in range(3):
-        status, result = client.call("POST", "/v1/check", body)
+        status, result = yield ("POST", "/v1/check", body)
         blamed = _blamed_parts(status, result)
         if not blamed or not set(blamed) <= set(body["answer"]):
             break
@@ -394,6 +456,12 @@ def _problem_feedback(item, name, points, result, notes, lang):
 
 
 def grade_scene(client, scene, student_dir, lang):
+    """One image's test (one POST /v1/compare)."""
+    return run_steps(client, scene_steps(scene, student_dir, lang))
+
+
+def scene_steps(scene, student_dir, lang):
+    """A generator like problem_steps, for one image."""
     points = float(scene.get("points", 1))
     name = scene.get("name_ru" if lang == "ru" else "name") or scene.get("name") or scene["file"]
     path = os.path.join(student_dir, scene["file"])
@@ -406,12 +474,19 @@ def grade_scene(client, scene, student_dir, lang):
     options = {k: scene[k] for k in COMPARE_OPTIONS if k in scene}
     candidate = base64.b64encode(png).decode("ascii")
 
-    def compare(request):
-        body = {"kind": scene["kind"], "request": request, "candidate_png_base64": candidate}
-        body.update(options)
-        return client.call("POST", "/v1/compare", body)
-
-    status, result = compare(scene["request"])
+    body = {"kind": scene["kind"], "request": scene["request"], "candidate_png_base64": candidate,
+            "lang": lang, "diff_png": "if_failed"}
+    body.update(options)
+    listed = {m["code"]: m for m in scene.get("mistakes") or []}
+    if listed:
+        # The service compares a failed image with the reference of each mistaken request and
+        # explains the first it matches: with the assignment's own message in the feedback's
+        # language, else its default one for the code, with the figures of this image.
+        body["mistakes"] = [{"code": m["code"], "request_patch": m["request_patch"],
+                             **({"message": m[key]} if m.get(key) else {})}
+                            for m in listed.values()
+                            for key in ("message_ru" if lang == "ru" else "message",)]
+    status, result = yield ("POST", "/v1/compare", body)
     if status in (413, 422) and isinstance(result, dict) and all(
             str(e.get("pointer", "")).startswith("/candidate_png_base64")
             for e in result.get("errors") or [{"pointer": ""}]):
@@ -441,19 +516,15 @@ def grade_scene(client, scene, student_dir, lang):
     if diff_png:
         lines.append(text(lang, "image_diff", name=f"{scene['id']}_diff.png"))
 
-    # Which listed mistake explains it: the image matches the reference of the mistaken request.
+    # Which listed mistake explains it (the service's diagnosis).
     score, codes, lost = 0.0, [], []
-    for mistake in scene.get("mistakes") or []:
-        m_status, m_result = compare(merge_patch(scene["request"], mistake["request_patch"]))
-        if m_status == 200 and isinstance(m_result, dict) and m_result.get("pass"):
-            message = (mistake.get("message_ru") if lang == "ru" else None) or \
-                mistake.get("message") or mistake["code"]
-            credit = float(mistake.get("credit", 0.0))
-            score = credit * points
-            codes.append(mistake["code"])
-            lost.append({"code": mistake["code"], "points": round(points - score, 4),
-                         "message": message})
-            break
+    matched = result.get("mistake")
+    if isinstance(matched, dict) and matched.get("code") in listed:
+        mistake = listed[matched["code"]]
+        score = float(mistake.get("credit", 0.0)) * points
+        codes.append(mistake["code"])
+        lost.append({"code": mistake["code"], "points": round(points - score, 4),
+                     "message": str(matched.get("message") or mistake["code"])})
     if not codes:
         if scene.get("mistakes"):
             lines.append(text(lang, "image_no_mistake"))
@@ -507,10 +578,11 @@ def grade_student(client, assignment, problems, student_dir, lang, answers=None)
         answers, answers_error = load_answers(student_dir, lang)
     else:
         answers_error = None
-    tests = [grade_problem(client, assignment, item, answers, answers_error, lang)
-             for item in problems]
-    tests += [grade_scene(client, scene, student_dir, lang)
-              for scene in assignment.get("scenes") or []]
+    # Every problem's and image's first request goes out together (pipelined).
+    tests = run_all_steps(
+        client, [problem_steps(assignment, item, answers, answers_error, lang)
+                 for item in problems] +
+        [scene_steps(scene, student_dir, lang) for scene in assignment.get("scenes") or []])
     score = round(sum(t["score"] for t in tests), 4)
     max_score = round(sum(t["max_score"] for t in tests), 4)
     summary = text(lang, "summary", score=fmt(score, 2), max_score=fmt(max_score, 2))

@@ -86,10 +86,9 @@ podman "${pflags[@]}" run --rm docker.io/library/debian:12-slim dpkg-query -W -f
 apt-cache depends --recurse --no-recommends --no-suggests --no-conflicts --no-breaks \
   --no-replaces --no-enhances libopenimageio2.4 libhiredis0.14 2>/dev/null \
   | grep -v '^ ' | grep -v '^<' | sed 's/:.*//' | sort -u >"$work/closure.txt"
-comm -23 "$work/closure.txt" "$work/base.txt" | while read -r p; do
-  s=$(apt-cache show --no-all-versions "$p" 2>/dev/null | awk '/^Installed-Size:/ {print $2; exit}')
-  [[ -n "$s" ]] && echo "$s $p"
-done | sort -rn >"$work/sizes.txt"
+# One apt-cache call for all of them (a call each reloads the package cache: minutes).
+comm -23 "$work/closure.txt" "$work/base.txt" | xargs -r apt-cache show --no-all-versions 2>/dev/null \
+  | awk '/^Package:/ {p = $2} /^Installed-Size:/ {print $2, p}' | sort -rn >"$work/sizes.txt"
 total_kb=$(awk '{s += $1} END {print s}' "$work/sizes.txt")
 echo "container.sh: apt-get install libopenimageio2.4 would add $(wc -l <"$work/sizes.txt") packages, $(( total_kb / 1024 )) MiB installed; the largest:"
 head -n 12 "$work/sizes.txt" | awk '{printf "  %7.1f MiB  %s\n", $1 / 1024, $2}'

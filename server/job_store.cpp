@@ -77,8 +77,8 @@ nlohmann::json JobView::to_json() const {
     };
 }
 
-JobStore::JobStore(std::chrono::milliseconds ttl, std::uint64_t memory_cap)
-    : ttl_(ttl), memory_cap_(memory_cap), rng_(std::random_device{}()) {}
+JobStore::JobStore(std::chrono::milliseconds ttl, std::uint64_t memory_cap, Now now)
+    : ttl_(ttl), memory_cap_(memory_cap), now_(std::move(now)), rng_(std::random_device{}()) {}
 
 JobView JobStore::view_of(const Job& job) {
     JobView v;
@@ -109,7 +109,7 @@ JobStore::Submitted JobStore::submit(api::Kind kind, std::shared_ptr<const api::
                                      const std::string& fingerprint, WorkQueue& queue,
                                      std::chrono::milliseconds deadline) {
     std::lock_guard lock(mutex_);
-    sweep_locked(Clock::now());
+    sweep_locked(now_());
     if (!idempotency_key.empty()) {
         if (auto it = keys_.find(idempotency_key); it != keys_.end()) {
             if (it->second.first != fingerprint) return {SubmitStatus::kKeyConflict, std::nullopt};
@@ -164,14 +164,14 @@ void JobStore::finish(const std::shared_ptr<Job>& job, WorkOutcome outcome) {
     }
     job->bytes = kJobOverhead + (job->result ? job->result->body.size() : 0);
     bytes_ += job->bytes;
-    job->order = finished_order_.emplace(Clock::now(), job->id);
+    job->order = finished_order_.emplace(now_(), job->id);
     job->in_order = true;
-    sweep_locked(Clock::now());
+    sweep_locked(now_());
 }
 
 std::optional<JobView> JobStore::get(const std::string& id) {
     std::lock_guard lock(mutex_);
-    sweep_locked(Clock::now());
+    sweep_locked(now_());
     auto it = jobs_.find(id);
     if (it == jobs_.end()) return std::nullopt;
     return view_of(*it->second);
@@ -180,7 +180,7 @@ std::optional<JobView> JobStore::get(const std::string& id) {
 JobStore::ChangeStatus JobStore::cancel(const std::string& id, WorkQueue& queue,
                                         std::optional<JobView>& view) {
     std::lock_guard lock(mutex_);
-    sweep_locked(Clock::now());
+    sweep_locked(now_());
     auto it = jobs_.find(id);
     if (it == jobs_.end()) return ChangeStatus::kNotFound;
     Job& job = *it->second;
@@ -198,7 +198,7 @@ JobStore::ChangeStatus JobStore::cancel(const std::string& id, WorkQueue& queue,
     job.error = api::canceled_problem();
     job.bytes = kJobOverhead;
     bytes_ += job.bytes;
-    job.order = finished_order_.emplace(Clock::now(), job.id);
+    job.order = finished_order_.emplace(now_(), job.id);
     job.in_order = true;
     view = view_of(job);
     return ChangeStatus::kDone;
@@ -206,7 +206,7 @@ JobStore::ChangeStatus JobStore::cancel(const std::string& id, WorkQueue& queue,
 
 JobStore::ChangeStatus JobStore::forget(const std::string& id) {
     std::lock_guard lock(mutex_);
-    sweep_locked(Clock::now());
+    sweep_locked(now_());
     auto it = jobs_.find(id);
     if (it == jobs_.end()) return ChangeStatus::kNotFound;
     if (it->second->state == JobState::kQueued || it->second->state == JobState::kRunning)
@@ -241,12 +241,12 @@ void JobStore::sweep_locked(Clock::time_point now) {
 
 void JobStore::sweep() {
     std::lock_guard lock(mutex_);
-    sweep_locked(Clock::now());
+    sweep_locked(now_());
 }
 
 std::array<std::size_t, 5> JobStore::count_by_state() {
     std::lock_guard lock(mutex_);
-    sweep_locked(Clock::now());
+    sweep_locked(now_());
     std::array<std::size_t, 5> counts{};
     for (const auto& [id, job] : jobs_) ++counts[static_cast<std::size_t>(job->state)];
     return counts;

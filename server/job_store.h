@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -52,8 +53,10 @@ struct JobView {
 class JobStore {
 public:
     using Clock = std::chrono::steady_clock;
+    /// The clock of the TTL (tests inject one they move by hand).
+    using Now = std::function<Clock::time_point()>;
 
-    JobStore(std::chrono::milliseconds ttl, std::uint64_t memory_cap);
+    JobStore(std::chrono::milliseconds ttl, std::uint64_t memory_cap, Now now = &Clock::now);
 
     enum class SubmitStatus { kCreated, kReplayed, kKeyConflict, kOverloaded };
     struct Submitted {
@@ -98,6 +101,7 @@ private:
 
     const std::chrono::milliseconds ttl_;
     const std::uint64_t memory_cap_;
+    const Now now_;
     std::mutex mutex_;
     std::unordered_map<std::string, std::shared_ptr<Job>> jobs_;
     /// Finished jobs in the order they finished: eviction takes the front.

@@ -74,8 +74,7 @@ def main():
             time.sleep(0.01)
 
     def probe_submit():
-        started.wait()
-        time.sleep(0.05)  # the burst first
+        burst_sent.wait()  # the burst first: every render's request is written
         while not stop.is_set():
             c = http.client.HTTPConnection("127.0.0.1", port, timeout=30)
             body = json.dumps({"kind": "render", "request": json.loads(RENDER)}).encode()
@@ -97,8 +96,11 @@ def main():
     def render():
         c = http.client.HTTPConnection("127.0.0.1", port, timeout=args.seconds)
         try:
-            c.request("POST", "/v1/render", body=RENDER,
-                      headers={"Content-Type": "application/json"})
+            try:
+                c.request("POST", "/v1/render", body=RENDER,
+                          headers={"Content-Type": "application/json"})
+            finally:
+                sent.release()
             r = c.getresponse()
             r.read()
             status = r.status
@@ -107,7 +109,10 @@ def main():
         with lock:
             render_status[status] = render_status.get(status, 0) + 1
 
-    started = threading.Event()
+    # Set once every render of the burst has written its request (or failed to): the job probe
+    # waits on it, not on a fixed delay.
+    burst_sent = threading.Event()
+    sent = threading.Semaphore(0)
 
     def admitted_bytes():
         c = http.client.HTTPConnection("127.0.0.1", port, timeout=30)
@@ -127,7 +132,9 @@ def main():
     renders = [threading.Thread(target=render) for _ in range(args.renders)]
     for t in renders:
         t.start()
-    started.set()
+    for _ in renders:
+        sent.acquire()
+    burst_sent.set()
     for t in renders:
         t.join(max(0.0, deadline - time.monotonic()))
     burst_s = time.perf_counter() - start

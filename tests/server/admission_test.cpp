@@ -3,12 +3,19 @@
 // variable.
 #include "server/admission.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cstdlib>
+#include <functional>
+#include <set>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "server/config.h"
+#include "server/openapi_document.h"
 #include "tests/server/test_client.h"
 
 namespace shadelab::server {
@@ -129,9 +136,12 @@ const std::vector<Option>& options() {
         {"--port", "SHADELAB_PORT", "9", [](const ServerConfig& c) { return c.port == 9; }},
         {"--io-threads", "SHADELAB_IO_THREADS", "3", [](const ServerConfig& c) { return c.io_threads == 3; }},
         {"--workers", "SHADELAB_WORKERS", "5", [](const ServerConfig& c) { return c.workers == 5; }},
+        {"--compute-threads", "SHADELAB_COMPUTE_THREADS", "6", [](const ServerConfig& c) { return c.compute_threads == 6; }},
+        {"--simd", "SHADELAB_SIMD", "scalar", [](const ServerConfig& c) { return c.simd == core::Simd::kScalar; }},
         {"--queue-depth", "SHADELAB_QUEUE_DEPTH", "7", [](const ServerConfig& c) { return c.queue_depth == 7; }},
         {"--body-limit", "SHADELAB_BODY_LIMIT", "2MiB", [](const ServerConfig& c) { return c.body_limit == 2u << 20; }},
         {"--header-limit", "SHADELAB_HEADER_LIMIT", "4KiB", [](const ServerConfig& c) { return c.header_limit == 4u << 10; }},
+        {"--url-limit", "SHADELAB_URL_LIMIT", "1000", [](const ServerConfig& c) { return c.url_limit == 1000; }},
         {"--header-timeout", "SHADELAB_HEADER_TIMEOUT", "1.5", [](const ServerConfig& c) { return c.header_timeout == milliseconds(1500); }},
         {"--body-timeout", "SHADELAB_BODY_TIMEOUT", "2", [](const ServerConfig& c) { return c.body_timeout == milliseconds(2000); }},
         {"--idle-timeout", "SHADELAB_IDLE_TIMEOUT", "3", [](const ServerConfig& c) { return c.idle_timeout == milliseconds(3000); }},
@@ -183,12 +193,68 @@ TEST(ServerOptions, DefaultsAreTheDocumentedLimits) {
     EXPECT_EQ(c.limits.max_faces, 2'000'000);
     EXPECT_EQ(c.limits.max_random_problems, 100);
     EXPECT_TRUE(c.access_log);
+    EXPECT_EQ(c.url_limit, 8u << 10);  // server/README.md
+    EXPECT_EQ(c.io_threads, 0);        // 0: from the core count
+    EXPECT_EQ(c.workers, 0);
+    EXPECT_EQ(c.compute_threads, 0);
+    EXPECT_EQ(c.simd, core::Simd::kAuto);
+}
+
+// What GET /openapi.json tells a client ("Limits (defaults; ...)" in info.description), each
+// phrase against the field it names: the document and the code cannot drift apart.
+TEST(ServerOptions, TheOpenApiDocumentStatesTheDefaults) {
+    const ServerConfig c = parse({});
+    using std::chrono::milliseconds;
+    const std::string doc = nlohmann::json::parse(openapi_document())["info"]["description"]
+                                .get<std::string>();
+    const std::vector<std::pair<const char*, bool>> stated = {
+        {"body 8 MiB", c.body_limit == 8u << 20},
+        {"headers 16 KiB", c.header_limit == 16u << 10},
+        {"header read 10 s", c.header_timeout == milliseconds(10'000)},
+        {"body read 30 s", c.body_timeout == milliseconds(30'000)},
+        {"idle keep-alive 30 s", c.idle_timeout == milliseconds(30'000)},
+        {"width/height 1..8192", c.limits.max_dimension == 8192},
+        {"width*height <= 16777216", c.limits.max_pixels == 16'777'216},
+        {"2,000,000 vertices and faces",
+         c.limits.max_vertices == 2'000'000 && c.limits.max_faces == 2'000'000},
+        {"job deadline 30 s", c.job_deadline == milliseconds(30'000)},
+        {"queue depth 64", c.queue_depth == 64u},
+        {"finished jobs 10 minutes and 512 MiB",
+         c.job_ttl == milliseconds(600'000) && c.job_memory == 512u << 20},
+        {"`--memory-budget`, default 896 MiB", c.memory_budget == 896u << 20},
+    };
+    for (const auto& [phrase, holds] : stated) {
+        EXPECT_NE(doc.find(phrase), std::string::npos) << "not in the document: " << phrase;
+        EXPECT_TRUE(holds) << "the default differs from the document: " << phrase;
+    }
+}
+
+// Every option of `shadelab serve` is in the table above (a new flag without a test of its
+// mapping fails here) and has the environment variable of its name (README: `--port` /
+// `SHADELAB_PORT`).
+TEST(ServerOptions, EveryOptionIsTestedAndHasTheVariableOfItsName) {
+    ServerConfig c;
+    CLI::App app;
+    add_server_options(app, c);
+    std::set<std::string> tested = {"--access-log"};  // below: a flag pair and a boolean
+    for (const Option& o : options()) tested.insert(o.flag);
+    std::set<std::string> present;
+    for (const CLI::Option* o : app.get_options()) {
+        const std::string name = o->get_name();
+        if (name == "--help") continue;
+        present.insert(name);
+        std::string env = "SHADELAB_" + name.substr(2);
+        for (char& ch : env) ch = ch == '-' ? '_' : static_cast<char>(std::toupper(ch));
+        EXPECT_EQ(o->get_envname(), env) << name;
+    }
+    EXPECT_EQ(present, tested);
 }
 
 TEST(ServerOptions, EveryFlagSetsItsField) {
     for (const Option& o : options()) {
         const ServerConfig c = parse({o.flag, o.value});
         EXPECT_TRUE(o.applied(c)) << o.flag;
+        EXPECT_TRUE(o.applied(parse({std::string(o.flag) + "=" + o.value}))) << o.flag;
         EXPECT_FALSE(o.applied(parse({}))) << o.flag << ": the test value is the default";
     }
 }
@@ -207,6 +273,17 @@ TEST(ServerOptions, EveryEnvironmentVariableSetsItsFieldAndTheFlagWins) {
     EXPECT_FALSE(parse({}).access_log);
     unsetenv("SHADELAB_ACCESS_LOG");
     EXPECT_FALSE(parse({"--no-access-log"}).access_log);
+    ASSERT_EQ(setenv("SHADELAB_ACCESS_LOG", "0", 1), 0);
+    EXPECT_TRUE(parse({"--access-log"}).access_log);  // the flag wins here too
+    unsetenv("SHADELAB_ACCESS_LOG");
+}
+
+TEST(ServerOptions, ValuesOutOfRangeAreRefused) {
+    for (const auto& bad : std::vector<std::vector<std::string>>{
+             {"--queue-depth", "0"}, {"--header-timeout", "0"}, {"--workers", "257"},
+             {"--max-dimension", "0"}, {"--simd", "mmx"}, {"--body-limit", "lots"}}) {
+        EXPECT_THROW(parse(bad), CLI::ParseError) << bad[0] << " " << bad[1];
+    }
 }
 
 }  // namespace

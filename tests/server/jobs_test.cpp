@@ -3,11 +3,14 @@
 // eviction, Idempotency-Key, and async result == synchronous answer.
 #include "server/server.h"
 
+#include <atomic>
 #include <regex>
 #include <thread>
 
 #include <gtest/gtest.h>
 
+#include "server/job_store.h"
+#include "server/work_queue.h"
 #include "tests/server/test_client.h"
 
 namespace shadelab::server {
@@ -230,17 +233,35 @@ TEST_F(JobsTest, JobPastItsDeadlineFailsWith504Problem) {
     EXPECT_EQ(k.get("/v1/jobs/" + id + "/result").status, 409);
 }
 
-TEST_F(JobsTest, FinishedJobsExpireAfterTheTtl) {
-    ServerConfig c = gated_config(gate_);
-    c.job_ttl = std::chrono::milliseconds(300);
-    RunningServer brief(std::move(c));
-    Client k(brief.port());
-    const std::string id = k.post("/v1/jobs", job_body("check", R"({"test":"doc"})")).json()["id"];
-    ASSERT_EQ(testing::wait_for_job(k, id, {"succeeded"})["status"], "succeeded");
-    EXPECT_EQ(k.get("/v1/jobs/" + id + "/result").status, 200);
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));
-    EXPECT_EQ(k.get("/v1/jobs/" + id).status, 404);
-    EXPECT_EQ(k.get("/v1/jobs/" + id + "/result").status, 404);
+// The TTL on the store's own clock, moved by hand (no wall-clock margin): a finished job is kept
+// until exactly the TTL has passed since it finished, then it and its result are gone.
+TEST(JobStoreTtl, FinishedJobsExpireWhenTheTtlHasPassedOnTheStoresClock) {
+    std::atomic<std::int64_t> now_ms{5'000};  // read by the worker thread too
+    JobStore store(std::chrono::milliseconds(300), 1u << 20, [&now_ms] {
+        return JobStore::Clock::time_point(std::chrono::milliseconds(now_ms.load()));
+    });
+    auto prepared = testing::test_prepare(std::make_shared<Gate>())(
+        api::Kind::kCheck, nlohmann::json{{"test", "doc"}}, api::Limits{});
+    ASSERT_TRUE(prepared.has_value());
+    std::string id;
+    {
+        WorkQueue queue(4, 1);
+        const auto submitted = store.submit(
+            api::Kind::kCheck, std::shared_ptr<const api::Task>(std::move(*prepared)), "\"t\"",
+            api::PngOptions{}, "", "", queue, std::chrono::seconds(600));
+        ASSERT_EQ(submitted.status, JobStore::SubmitStatus::kCreated);
+        id = submitted.job->id;
+        queue.join();  // the job has run to its end (at now_ms = 5000)
+    }
+    ASSERT_TRUE(store.get(id).has_value());
+    EXPECT_EQ(store.get(id)->state, JobState::kSucceeded);
+    EXPECT_GT(store.result_bytes(), 0u);
+    now_ms += 299;
+    EXPECT_TRUE(store.get(id).has_value()) << "kept for the whole TTL";
+    now_ms += 1;
+    EXPECT_FALSE(store.get(id).has_value()) << "gone once the TTL has passed";
+    EXPECT_EQ(store.result_bytes(), 0u);
+    EXPECT_EQ(store.count_by_state()[static_cast<std::size_t>(JobState::kSucceeded)], 0u);
 }
 
 TEST_F(JobsTest, MemoryCapEvictsTheOldestFinishedFirst) {

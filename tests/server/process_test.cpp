@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <future>
 #include <string>
 #include <thread>
 #include <vector>
@@ -57,18 +58,19 @@ public:
         return s;
     }
     void signal(int sig) { kill(pid_, sig); }
-    /// Waits (bounded) for the exit; the exit code, or -1 on a timeout or a signal death.
+    /// Waits (bounded) for the exit; the exit code, or -1 on a timeout or a signal death. The
+    /// wait is a blocking waitpid on a thread of its own (no polling); past `timeout` the child
+    /// is killed, which ends that wait.
     int wait_exit(std::chrono::milliseconds timeout) {
-        const auto deadline = std::chrono::steady_clock::now() + timeout;
-        while (std::chrono::steady_clock::now() < deadline) {
-            int status = 0;
-            if (waitpid(pid_, &status, WNOHANG) == pid_) {
-                reaped_ = true;
-                return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-            }
-            std::this_thread::sleep_for(std::chrono::milliseconds(10));
-        }
-        return -1;
+        auto status = std::async(std::launch::async, [pid = pid_] {
+            int s = 0;
+            return waitpid(pid, &s, 0) == pid ? s : -1;
+        });
+        bool in_time = status.wait_for(timeout) == std::future_status::ready;
+        if (!in_time) kill(pid_, SIGKILL);
+        const int s = status.get();
+        reaped_ = true;
+        return in_time && s != -1 && WIFEXITED(s) ? WEXITSTATUS(s) : -1;
     }
 
 private:
@@ -131,35 +133,89 @@ TEST(ServeProcess, SigtermWithIdleKeepAliveConnectionsExitsPromptly) {
     EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(3));
 }
 
-TEST(ServeProcess, SigtermLetsWorkInFlightFinishThenExitsZero) {
-    Child child({"serve", "--port", "0", "--workers", "1", "--no-access-log"});
+/// One request on a connection of its own (during the drain every answer closes its connection).
+testing::Reply once(std::uint16_t port, http::verb method, const std::string& target,
+                    const std::string& body = "") {
+    testing::Client k(port);
+    return k.request(method, target, body);
+}
+
+std::string job_status(std::uint16_t port, const std::string& id) {
+    return once(port, http::verb::get, "/v1/jobs/" + id).json().value("status", "");
+}
+
+// One worker: job A renders, job B (a transform) and a synchronous render S wait in the queue,
+// in that order, when SIGTERM comes. Each precondition is asserted from outside (the job status
+// route, /metrics); then every piece of work reaches its end during the drain and the results
+// of both jobs are fetched on new connections while the drain still has work to wait for (S).
+// What the drain cannot keep is documented (server/README.md): results are not kept past the
+// process, which exits once S has been answered.
+TEST(ServeProcess, SigtermLetsRunningAndQueuedWorkFinishAndServesTheirResults) {
+    // Deadlines far away: the renders take about a second in the ci build, longer under the
+    // sanitizers; nothing here may be cut by a deadline.
+    Child child({"serve", "--port", "0", "--workers", "1", "--compute-threads", "1",
+                 "--no-access-log", "--job-deadline", "600", "--drain-timeout", "600"});
     const std::uint16_t port = listening_port(child);
-    // A render of a second or so, synchronous, on its own connection; and a queued job.
     const std::string render =
         R"({"width":2048,"height":2048,"camera":{"eye":[0,0,5],"target":[0,0,0],"up":[0,1,0]},)"
         R"("lights":[{"type":"point","position":[5,5,5],"intensity":[1,1,1]}],)"
         R"("objects":[{"type":"sphere","radius":1.5,"segments":128}],"shading":"phong"})";
-    int sync_status = 0;
-    std::size_t sync_bytes = 0;
+    testing::Client probe(port);
+    const auto a = probe.post("/v1/jobs", R"({"kind":"render","request":)" + render + "}");
+    ASSERT_EQ(a.status, 202) << a.body;
+    const std::string id_a = a.json()["id"];
+    ASSERT_TRUE(testing::eventually([&] {
+        return probe.get("/v1/jobs/" + id_a).json()["status"] != "queued";
+    }));
+    ASSERT_EQ(probe.get("/v1/jobs/" + id_a).json()["status"], "running");
+    const auto b = probe.post("/v1/jobs", R"({"kind":"transform","request":{"point":[1,0,0],)"
+                                          R"("rotation":{"axis":"z","angle_deg":90}}})");
+    ASSERT_EQ(b.status, 202) << b.body;
+    const std::string id_b = b.json()["id"];
+    int sync_status = 0;  // read after join()
+    std::string sync_type;
     std::thread sync([&] {
         testing::Client k(port);
         const auto r = k.post("/v1/render", render);
         sync_status = r.status;
-        sync_bytes = r.body.size();
+        sync_type = r.header("content-type");
     });
-    testing::Client probe(port);
-    for (int i = 0; i < 1000; ++i) {
-        if (probe.get("/metrics").body.find("shadelab_workers_busy 1") != std::string::npos) break;
-        std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
-    const auto job = probe.post("/v1/jobs", R"({"kind":"transform","request":{"point":[1,0,0],)"
-                                            R"("rotation":{"axis":"z","angle_deg":90}}})");
-    ASSERT_EQ(job.status, 202);
+    // S is queued behind B once the queue holds two items.
+    ASSERT_TRUE(testing::eventually([&] {
+        return probe.get("/metrics").body.find("\nshadelab_queue_depth 2\n") != std::string::npos;
+    }));
+
     child.signal(SIGTERM);
+    // Observed after the signal, so true when it came (a job only moves forward): A was running
+    // on the one worker, B was waiting.
+    EXPECT_EQ(job_status(port, id_a), "running");
+    EXPECT_EQ(job_status(port, id_b), "queued");
+    EXPECT_EQ(once(port, http::verb::get, "/readyz").status, 503);
+    EXPECT_EQ(once(port, http::verb::post, "/v1/jobs",
+                   R"({"kind":"transform","request":{"point":[0,0,0]}})").status, 503);
+
+    // A finishes and its result is served; then B, whose answer is the rotated point.
+    ASSERT_TRUE(testing::eventually([&] { return job_status(port, id_a) == "succeeded"; },
+                                    std::chrono::seconds(300)));
+    const auto result_a = once(port, http::verb::get, "/v1/jobs/" + id_a + "/result");
+    EXPECT_EQ(result_a.status, 200);
+    EXPECT_EQ(result_a.header("content-type"), "image/png");
+    EXPECT_GT(result_a.body.size(), 1000u);
+    ASSERT_TRUE(testing::eventually([&] { return job_status(port, id_b) == "succeeded"; },
+                                    std::chrono::seconds(60)));
+    const auto result_b = once(port, http::verb::get, "/v1/jobs/" + id_b + "/result");
+    ASSERT_EQ(result_b.status, 200) << result_b.body;
+    const auto point = result_b.json()["point"];
+    ASSERT_TRUE(point.is_array() && point.size() == 3) << result_b.body;
+    EXPECT_NEAR(point[0].get<double>(), 0.0, 1e-9);  // z by 90 degrees: (1,0,0) -> (0,1,0)
+    EXPECT_NEAR(point[1].get<double>(), 1.0, 1e-9);
+    EXPECT_NEAR(point[2].get<double>(), 0.0, 1e-9);
+
+    // S, queued when the signal came, is answered; then the process exits 0.
     sync.join();
-    EXPECT_EQ(sync_status, 200);  // the render in flight completed
-    EXPECT_GT(sync_bytes, 1000u);
-    EXPECT_EQ(child.wait_exit(std::chrono::seconds(30)), 0);
+    EXPECT_EQ(sync_status, 200);
+    EXPECT_EQ(sync_type, "image/png");
+    EXPECT_EQ(child.wait_exit(std::chrono::seconds(300)), 0);
 }
 
 }  // namespace

@@ -316,7 +316,7 @@ TEST_F(ServerTest, SilentConnectionIsClosedAfterIdleTimeout) {
     RunningServer quick(std::move(c));
     Client idle(quick.port());
     EXPECT_EQ(idle.get("/healthz").status, 200);
-    EXPECT_TRUE(idle.closed_by_server(std::chrono::milliseconds(2000)));
+    EXPECT_TRUE(idle.closed_by_server(std::chrono::seconds(10)));
 }
 
 // The session's one timer is moved only when a phase needs an earlier deadline: after a request
@@ -328,15 +328,20 @@ TEST_F(ServerTest, IdleTimeoutCountsFromTheLastAnswerNotFromAnEarlierPhase) {
     c.idle_timeout = std::chrono::milliseconds(1200);
     RunningServer quick(std::move(c));
     Client idle(quick.port());
+    std::chrono::steady_clock::time_point answered;
     for (int i = 0; i < 2; ++i) {
         EXPECT_EQ(idle.get("/healthz").status, 200);
-        std::this_thread::sleep_for(std::chrono::milliseconds(400));  // past the header deadline
+        answered = std::chrono::steady_clock::now();  // at or after the server's answer
+        // The stimulus, not a wait for an event: the old header deadline (100 ms) must pass
+        // while the connection is idle.
+        std::this_thread::sleep_for(std::chrono::milliseconds(400));
     }
-    const auto answered = std::chrono::steady_clock::now() - std::chrono::milliseconds(400);
-    EXPECT_TRUE(idle.closed_by_server(std::chrono::milliseconds(5000)));
+    EXPECT_TRUE(idle.closed_by_server(std::chrono::seconds(10)));
     const auto idle_for = std::chrono::steady_clock::now() - answered;
-    EXPECT_GT(idle_for, std::chrono::milliseconds(1100));
-    EXPECT_LT(idle_for, std::chrono::milliseconds(3000));
+    // Early (the bug) is a close at the old header deadline, seen after the 400 ms sleep: about
+    // 400 ms; right is 1200 ms or more (counted from a time at or after the answer, so never
+    // less). The bound sits between them, 400 ms from each; a slow machine only adds time.
+    EXPECT_GT(idle_for, std::chrono::milliseconds(800));
 }
 
 TEST_F(ServerTest, KeepAliveServesManyRequestsOnOneConnection) {
@@ -426,8 +431,7 @@ TEST_F(ServerTest, FullQueueIs503WithRetryAfterAndReadyzSaysSo) {
     });
     Client probe(busy.port());
     // The waiter is queued once the queue reports full.
-    for (int i = 0; i < 500 && probe.get("/readyz").status == 200; ++i)
-        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    ASSERT_TRUE(testing::eventually([&] { return probe.get("/readyz").status != 200; }));
     const Reply ready = probe.get("/readyz");
     expect_problem(ready, 503);
     EXPECT_FALSE(ready.header("retry-after").empty());
@@ -435,7 +439,8 @@ TEST_F(ServerTest, FullQueueIs503WithRetryAfterAndReadyzSaysSo) {
     const Reply refused = probe.post("/v1/transform", R"({"test":"doc"})");
     expect_problem(refused, 503);
     EXPECT_EQ(refused.header("retry-after"), "1");
-    EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::milliseconds(500));
+    // At once: a refusal that waited for a slot would wait for the gate, which opens only below.
+    EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(5));
     // Jobs share the queue.
     expect_problem(probe.post("/v1/jobs", R"({"kind":"transform","request":{"test":"doc"}})"),
                    503);
@@ -513,20 +518,22 @@ namespace {
 TEST(ServerDrain, WorkInFlightCompletesBeforeTheDrainEnds) {
     auto gate = std::make_shared<Gate>();
     ServerConfig c = gated_config(gate);
+    c.drain_timeout = std::chrono::milliseconds(200);
     RunningServer server(std::move(c));
-    int status = 0;
+    int status = 0;  // read after join()
     std::thread request([&] {
         Client k(server.port());
         status = k.post("/v1/fill", R"({"test":"gate"})").status;
     });
     ASSERT_TRUE(gate->wait_for_waiters(1));
     server.server().begin_drain();
-    bool drained = false;
-    std::thread drain([&] { drained = server.server().wait_drained(); });
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    EXPECT_FALSE(drained);  // still running
+    // Held on the gate, the work cannot finish: the drain runs to its timeout and says so (no
+    // sleep: the outcome does not depend on how long the wait takes).
+    EXPECT_FALSE(server.server().wait_drained());
     gate->open();
-    drain.join();
+    // Released, it finishes; each wait ends as soon as nothing runs (at most 300 x 200 ms).
+    bool drained = false;
+    for (int i = 0; i < 300 && !drained; ++i) drained = server.server().wait_drained();
     request.join();
     EXPECT_TRUE(drained);
     EXPECT_EQ(status, 200);

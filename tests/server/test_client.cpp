@@ -215,7 +215,6 @@ nlohmann::json wait_for_job(Client& client, const std::string& id,
         last = r.json();
         for (const auto& s : states)
             if (last["status"] == s) return last;
-        std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     return last;
 }

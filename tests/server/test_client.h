@@ -11,6 +11,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -117,8 +118,22 @@ private:
 };
 
 /// Polls GET /v1/jobs/{id} until its status is one of `states` (bounded); the last status body.
+/// Each poll is one request on the kept-alive connection, back to back (no sleep); the timeout
+/// is generous (it only fails a test, it paces nothing).
 nlohmann::json wait_for_job(Client& client, const std::string& id,
                             const std::vector<std::string>& states,
-                            std::chrono::milliseconds timeout = std::chrono::seconds(10));
+                            std::chrono::milliseconds timeout = std::chrono::seconds(30));
+
+/// Evaluates `done` until it is true or `timeout` passes (then false): a wait on an event that
+/// is observable only by asking (a status route), yielding between polls, never sleeping.
+template <class Pred>
+bool eventually(Pred done, std::chrono::milliseconds timeout = std::chrono::seconds(30)) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (!done()) {
+        if (std::chrono::steady_clock::now() > deadline) return false;
+        std::this_thread::yield();
+    }
+    return true;
+}
 
 }  // namespace shadelab::server::testing

@@ -2,15 +2,30 @@ find_package(GTest REQUIRED)
 find_package(PNG REQUIRED)   # libpng: an independent reader of the PNG encoder's output
 include(GoogleTest)
 
-# shadelab_test(NAME n LABEL unit|golden|server SOURCES ... [LIBS ...])
+# Sanitizer trees (presets asan-ubsan and tsan) set SHADELAB_SANITIZE_LABEL: the tests such a run
+# covers are labelled with it instead (one label: gtest_discover_tests splits a list of labels
+# into separate properties), and the target `sanitize_tests` builds exactly their executables
+# (scripts/test.sh builds it, then `ctest --preset asan-ubsan` / `--preset tsan`). ASan+UBSan
+# covers every unit and server test; TSan the tests marked THREADS (the server, its queue, job
+# store and sessions, the thread pool).
+set(SHADELAB_SANITIZE_LABEL "" CACHE STRING "Label of the tests a sanitizer tree runs (asan-ubsan, tsan)")
+add_custom_target(sanitize_tests)
+
+# shadelab_test(NAME n LABEL unit|golden|server [THREADS] SOURCES ... [LIBS ...])
 function(shadelab_test)
-  cmake_parse_arguments(T "" "NAME;LABEL" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "THREADS" "NAME;LABEL" "SOURCES;LIBS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE shadelab::api ${T_LIBS} GTest::gtest_main GTest::gmock
                         shadelab_warnings)
   target_compile_definitions(${T_NAME} PRIVATE
     SHADELAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SHADELAB_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  gtest_discover_tests(${T_NAME} PROPERTIES LABELS ${T_LABEL} DISCOVERY_TIMEOUT 120)
+  set(labels ${T_LABEL})
+  if((SHADELAB_SANITIZE_LABEL STREQUAL "tsan" AND T_THREADS) OR
+     (SHADELAB_SANITIZE_LABEL STREQUAL "asan-ubsan" AND T_LABEL MATCHES "^(unit|server)$"))
+    set(labels ${SHADELAB_SANITIZE_LABEL})
+    add_dependencies(sanitize_tests ${T_NAME})
+  endif()
+  gtest_discover_tests(${T_NAME} PROPERTIES LABELS ${labels} DISCOVERY_TIMEOUT 120)
 endfunction()
 
 # The layering rule of STYLE.md: core is std + GLM only. Boost, nlohmann and OIIO headers all

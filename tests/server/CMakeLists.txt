@@ -3,7 +3,7 @@
 add_library(shadelab_server_test_support STATIC test_client.cpp)
 target_link_libraries(shadelab_server_test_support PUBLIC shadelab::server PRIVATE shadelab_warnings)
 
-shadelab_test(NAME server_test LABEL server SOURCES
+shadelab_test(NAME server_test LABEL server THREADS SOURCES
   http_text_test.cpp
   http_rfc_test.cpp
   admission_test.cpp
@@ -28,7 +28,7 @@ set_tests_properties(openapi.validates_every_response PROPERTIES LABELS server T
 shadelab_test(NAME playground_test LABEL server SOURCES playground_test.cpp
   LIBS shadelab_server_test_support ZLIB::ZLIB)
 
-shadelab_test(NAME server_process_test LABEL server SOURCES process_test.cpp
+shadelab_test(NAME server_process_test LABEL server THREADS SOURCES process_test.cpp
   LIBS shadelab_server_test_support)
 target_compile_definitions(server_process_test PRIVATE SHADELAB_EXE="$<TARGET_FILE:shadelab>")
 add_dependencies(server_process_test shadelab)

@@ -25,6 +25,9 @@ void serve_readyz(Exchange& ex, std::string_view) {
     if (app.queue.full())
         return ex.answer(with_retry_after(problem_response(503, "the work queue is full"),
                                           kRetryAfterBusy));
+    if (!app.jobs->ready())
+        return ex.answer(with_retry_after(problem_response(503, app.jobs->not_ready_reason()),
+                                          kRetryAfterBusy));
     ex.answer(json_response(http::status::ok, {{"status", "ready"}}));
 }
 

@@ -7,6 +7,7 @@
 #include <string>
 #include <utility>
 
+#include "api/compare/compare_mistakes.h"
 #include "api/json_reader.h"
 #include "api/png_codec.h"
 
@@ -91,10 +92,15 @@ Problem size_mismatch(int cw, int ch, long long rw, long long rh) {
 class CompareTask final : public Task {
 public:
     CompareTask(std::unique_ptr<Task> reference, core::Image8 candidate,
-                core::CompareOptions options)
+                core::CompareOptions options, std::vector<CompareMistake> mistakes, Lang lang,
+                bool listed, DiffPng diff)
         : reference_(std::move(reference)),
           candidate_(std::move(candidate)),
-          options_(options) {}
+          options_(options),
+          mistakes_(std::move(mistakes)),
+          lang_(lang),
+          listed_(listed),
+          diff_(diff) {}
 
     std::expected<Output, Problem> run(core::RunControl& control) const override {
         // Render the reference: the same task POST /v1/render or /v1/fill would run, sharing
@@ -111,17 +117,32 @@ public:
             return std::unexpected(p);
         }
 
+        return run_on_reference(image->image, control);
+    }
+
+    [[nodiscard]] const Task* reference_task() const override { return reference_.get(); }
+
+    std::expected<Output, Problem> run_on_reference(const core::Image8& reference,
+                                                    core::RunControl& control) const override {
         // Compare. The sizes were checked at prepare time where the request fixed them; a
         // canvas left to defaults is checked here.
-        auto result = core::compare_images(image->image, candidate_, options_, &control);
+        auto result = core::compare_images(reference, candidate_, options_, &control);
         if (!result) {
             if (result.error().code == core::ErrorCode::kCanceled)
                 return std::unexpected(canceled_problem());
             return std::unexpected(size_mismatch(candidate_.width, candidate_.height,
-                                                 image->image.width, image->image.height));
+                                                 reference.width, reference.height));
+        }
+        const bool with_diff =
+            diff_ == DiffPng::kAlways || (diff_ == DiffPng::kIfFailed && !result->pass);
+        json out = compare_result_json(*result, options_, with_diff);
+        if (listed_) {
+            auto mistake = diagnose(*result, control);
+            if (!mistake) return std::unexpected(mistake.error());
+            out["mistake"] = std::move(*mistake);
         }
         control.set_progress(1.0);
-        return compare_result_json(*result, options_);
+        return out;
     }
 
     [[nodiscard]] std::int64_t pixels() const override {
@@ -129,21 +150,51 @@ public:
         return p > 0 ? p : std::int64_t(candidate_.width) * std::int64_t(candidate_.height);
     }
 
-    /// The reference run, the candidate held, the diff image and its PNG.
+    /// The reference run and every listed mistake's (all held from prepare on, as a fill's
+    /// uploaded image is), the candidate held, the diff image and its PNG.
     [[nodiscard]] std::uint64_t memory_bytes() const override {
-        return reference_->memory_bytes() + static_cast<std::uint64_t>(pixels()) * 12;
+        std::uint64_t references = reference_->memory_bytes();
+        for (const auto& m : mistakes_) references += m.reference->memory_bytes();
+        return references + static_cast<std::uint64_t>(pixels()) * 12;
     }
 
 private:
+    /// The first listed mistake whose reference the failed candidate passes, or null (also when
+    /// the candidate passed).
+    std::expected<json, Problem> diagnose(const core::CompareResult& asked,
+                                          core::RunControl& control) const {
+        if (asked.pass) return json(nullptr);
+        for (const auto& m : mistakes_) {
+            auto reference = m.reference->run(control);
+            if (!reference) return std::unexpected(reference.error());
+            if (control.canceled()) return std::unexpected(canceled_problem());
+            const auto* image = std::get_if<ImageOutput>(&*reference);
+            if (!image) continue;
+            // A patch that changes the canvas cannot be what the candidate shows.
+            auto matched = core::compare_images(image->image, candidate_, options_, &control);
+            if (!matched) {
+                if (matched.error().code == core::ErrorCode::kCanceled)
+                    return std::unexpected(canceled_problem());
+                continue;
+            }
+            if (matched->pass) return mistake_json(lang_, m, asked, *matched, options_);
+        }
+        return json(nullptr);
+    }
+
     std::unique_ptr<Task> reference_;
     core::Image8 candidate_;
     core::CompareOptions options_;
+    std::vector<CompareMistake> mistakes_;
+    Lang lang_;
+    bool listed_;  ///< the body listed `mistakes`: the answer has "mistake"
+    DiffPng diff_;
 };
 
 }  // namespace
 
 nlohmann::json compare_result_json(const core::CompareResult& r,
-                                   const core::CompareOptions& options) {
+                                   const core::CompareOptions& options, bool with_diff) {
     json out = {
         {"pass", r.pass},
         {"max_error", r.max_error},
@@ -162,7 +213,7 @@ nlohmann::json compare_result_json(const core::CompareResult& r,
         {"hard_fail", options.hard_fail},
         {"aliasing_tolerance", options.aliasing_tolerance},
     };
-    out["diff_png_base64"] = base64_encode(encode_png(r.diff));
+    out["diff_png_base64"] = with_diff ? json(base64_encode(encode_png(r.diff))) : json(nullptr);
     return out;
 }
 
@@ -180,6 +231,9 @@ Prepared prepare_compare(const nlohmann::json& body, const Limits& limits) {
     if (auto v = r.number("fail_percent", 0.0, 100.0, 0.5)) options.fail_percent = *v;
     if (auto v = r.number("hard_fail", 0.0, 1.0, 0.5)) options.hard_fail = *v;
     if (auto v = r.boolean("aliasing_tolerance", false)) options.aliasing_tolerance = *v;
+    const auto lang = r.one_of("lang", {"en", "ru"}, "en");
+    const auto diff = r.one_of("diff_png", {"always", "if_failed", "never"}, "always");
+    const json* mistakes_field = r.find("mistakes");
     r.finish();
 
     // The reference request, validated as its own endpoint would validate it.
@@ -197,6 +251,11 @@ Prepared prepare_compare(const nlohmann::json& body, const Limits& limits) {
             absorb(errors, p, kRequestPointer);
         }
     }
+
+    // The listed mistakes, once the request is known to be valid.
+    std::vector<CompareMistake> mistakes;
+    if (reference && mistakes_field)
+        mistakes = read_mistakes(mistakes_field, *parse_kind(*kind_name), *request, limits, errors);
 
     // The candidate: base64, then the PNG header against the limits, then the pixels.
     std::optional<core::Image8> candidate;
@@ -235,7 +294,13 @@ Prepared prepare_compare(const nlohmann::json& body, const Limits& limits) {
             " image but the reference has " + std::to_string(p) + " pixels"));
     }
 
-    return std::make_unique<CompareTask>(std::move(reference), std::move(*candidate), options);
+    return std::make_unique<CompareTask>(std::move(reference), std::move(*candidate), options,
+                                         std::move(mistakes),
+                                         lang && *lang == "ru" ? Lang::kRu : Lang::kEn,
+                                         mistakes_field != nullptr,
+                                         !diff || *diff == "always"  ? DiffPng::kAlways
+                                         : *diff == "if_failed" ? DiffPng::kIfFailed
+                                                                : DiffPng::kNever);
 }
 
 }  // namespace shadelab::api

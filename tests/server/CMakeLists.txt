@@ -16,7 +16,7 @@ shadelab_test(NAME server_test LABEL server THREADS SOURCES
   LIBS shadelab_server_test_support OpenImageIO::OpenImageIO)
 
 # The result cache and the job routes without Redis (a target of its own: it builds quickly).
-shadelab_test(NAME server_cache_test LABEL server SOURCES cache_test.cpp
+shadelab_test(NAME server_cache_test LABEL server THREADS SOURCES cache_test.cpp
   LIBS shadelab_server_test_support)
 
 # server/openapi.json against the running service, with an independent validator (Debian's

@@ -156,6 +156,14 @@ const std::vector<Option>& options() {
         {"--max-vertices", "SHADELAB_MAX_VERTICES", "11", [](const ServerConfig& c) { return c.limits.max_vertices == 11; }},
         {"--max-faces", "SHADELAB_MAX_FACES", "12", [](const ServerConfig& c) { return c.limits.max_faces == 12; }},
         {"--max-random-problems", "SHADELAB_MAX_RANDOM_PROBLEMS", "13", [](const ServerConfig& c) { return c.limits.max_random_problems == 13; }},
+        {"--redis", "SHADELAB_REDIS", "redis://127.0.0.1:7/2", [](const ServerConfig& c) { return c.redis_url == "redis://127.0.0.1:7/2"; }},
+        {"--redis-prefix", "SHADELAB_REDIS_PREFIX", "lab:", [](const ServerConfig& c) { return c.redis_prefix == "lab:"; }},
+        {"--redis-visibility-timeout", "SHADELAB_REDIS_VISIBILITY_TIMEOUT", "2", [](const ServerConfig& c) { return c.redis_visibility_timeout == milliseconds(2000); }},
+        {"--redis-queue-bytes", "SHADELAB_REDIS_QUEUE_BYTES", "1MiB", [](const ServerConfig& c) { return c.redis_queue_bytes == 1u << 20; }},
+        {"--replica-id", "SHADELAB_REPLICA_ID", "r7", [](const ServerConfig& c) { return c.replica_id == "r7"; }},
+        {"--cache-bytes", "SHADELAB_CACHE_BYTES", "0", [](const ServerConfig& c) { return c.cache_bytes == 0; }},
+        {"--cache-fleet-bytes", "SHADELAB_CACHE_FLEET_BYTES", "5MiB", [](const ServerConfig& c) { return c.cache_fleet_bytes == 5u << 20; }},
+        {"--cache-fleet-ttl", "SHADELAB_CACHE_FLEET_TTL", "9", [](const ServerConfig& c) { return c.cache_fleet_ttl == milliseconds(9000); }},
     };
     return kOptions;
 }
@@ -198,6 +206,15 @@ TEST(ServerOptions, DefaultsAreTheDocumentedLimits) {
     EXPECT_EQ(c.workers, 0);
     EXPECT_EQ(c.compute_threads, 0);
     EXPECT_EQ(c.simd, core::Simd::kAuto);
+    // server/README.md, "Jobs in Redis" and the result cache.
+    EXPECT_EQ(c.redis_url, "");  // jobs in this process
+    EXPECT_EQ(c.redis_prefix, "shadelab:");
+    EXPECT_EQ(c.redis_visibility_timeout, milliseconds(10'000));
+    EXPECT_EQ(c.redis_queue_bytes, 256u << 20);
+    EXPECT_EQ(c.replica_id, "");  // host:pid
+    EXPECT_EQ(c.cache_bytes, 64u << 20);
+    EXPECT_EQ(c.cache_fleet_bytes, 256u << 20);
+    EXPECT_EQ(c.cache_fleet_ttl, milliseconds(3'600'000));
 }
 
 // What GET /openapi.json tells a client ("Limits (defaults; ...)" in info.description), each

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <future>
 #include <string>
@@ -150,14 +151,33 @@ std::string job_status(std::uint16_t port, const std::string& id) {
 // of both jobs are fetched on new connections while the drain still has work to wait for (S).
 // What the drain cannot keep is documented (server/README.md): results are not kept past the
 // process, which exits once S has been answered.
+/// The value of a gauge in /metrics text (NaN when absent).
+double gauge(const std::string& metrics, const std::string& name) {
+    const auto at = metrics.find("\n" + name + " ");
+    if (at == std::string::npos) return std::nan("");
+    return std::stod(metrics.substr(at + name.size() + 2));
+}
+
 TEST(ServeProcess, SigtermLetsRunningAndQueuedWorkFinishAndServesTheirResults) {
-    // Deadlines far away: the renders take about a second in the ci build, longer under the
-    // sanitizers; nothing here may be cut by a deadline.
+    // The synchronous render's thread, joined on every way out of the test (declared before the
+    // child: a failed assertion kills the child first, which ends the request).
+    int sync_status = 0;  // read after join()
+    std::string sync_type;
+    std::thread sync;
+    struct Join {
+        std::thread& t;
+        ~Join() {
+            if (t.joinable()) t.join();
+        }
+    } join_sync{sync};
+    // Deadlines far away: the renders take about half a second in the ci build, much longer
+    // under the sanitizers; nothing here may be cut by a deadline.
     Child child({"serve", "--port", "0", "--workers", "1", "--compute-threads", "1",
-                 "--no-access-log", "--job-deadline", "600", "--drain-timeout", "600"});
+                 "--no-access-log", "--cache-bytes", "0", "--job-deadline", "600",
+                 "--drain-timeout", "600"});
     const std::uint16_t port = listening_port(child);
     const std::string render =
-        R"({"width":2048,"height":2048,"camera":{"eye":[0,0,5],"target":[0,0,0],"up":[0,1,0]},)"
+        R"({"width":1536,"height":1536,"camera":{"eye":[0,0,5],"target":[0,0,0],"up":[0,1,0]},)"
         R"("lights":[{"type":"point","position":[5,5,5],"intensity":[1,1,1]}],)"
         R"("objects":[{"type":"sphere","radius":1.5,"segments":128}],"shading":"phong"})";
     testing::Client probe(port);
@@ -172,27 +192,31 @@ TEST(ServeProcess, SigtermLetsRunningAndQueuedWorkFinishAndServesTheirResults) {
                                           R"("rotation":{"axis":"z","angle_deg":90}}})");
     ASSERT_EQ(b.status, 202) << b.body;
     const std::string id_b = b.json()["id"];
-    int sync_status = 0;  // read after join()
-    std::string sync_type;
-    std::thread sync([&] {
-        testing::Client k(port);
-        const auto r = k.post("/v1/render", render);
-        sync_status = r.status;
-        sync_type = r.header("content-type");
+    sync = std::thread([port, render, &sync_status, &sync_type] {
+        try {
+            testing::Client k(port, std::chrono::seconds(600));
+            const auto r = k.post("/v1/render", render);
+            sync_status = r.status;
+            sync_type = r.header("content-type");
+        } catch (const std::exception& e) {
+            sync_type = e.what();
+        }
     });
     // S is queued behind B once the queue holds two items.
-    ASSERT_TRUE(testing::eventually([&] {
-        return probe.get("/metrics").body.find("\nshadelab_queue_depth 2\n") != std::string::npos;
-    }));
+    ASSERT_TRUE(testing::eventually(
+        [&] { return gauge(probe.get("/metrics").body, "shadelab_queue_depth") == 2.0; }));
 
     child.signal(SIGTERM);
+    // The drain has begun once /readyz says so (the signal is taken by a thread of its own).
+    ASSERT_TRUE(testing::eventually(
+        [&] { return once(port, http::verb::get, "/readyz").status == 503; }));
     // Observed after the signal, so true when it came (a job only moves forward): A was running
     // on the one worker, B was waiting.
     EXPECT_EQ(job_status(port, id_a), "running");
     EXPECT_EQ(job_status(port, id_b), "queued");
-    EXPECT_EQ(once(port, http::verb::get, "/readyz").status, 503);
     EXPECT_EQ(once(port, http::verb::post, "/v1/jobs",
-                   R"({"kind":"transform","request":{"point":[0,0,0]}})").status, 503);
+                   R"({"kind":"transform","request":{"point":[1,0,0],)"
+                   R"("rotation":{"axis":"z","angle_deg":90}}})").status, 503);
 
     // A finishes and its result is served; then B, whose answer is the rotated point.
     ASSERT_TRUE(testing::eventually([&] { return job_status(port, id_a) == "succeeded"; },
@@ -214,7 +238,7 @@ TEST(ServeProcess, SigtermLetsRunningAndQueuedWorkFinishAndServesTheirResults) {
     // S, queued when the signal came, is answered; then the process exits 0.
     sync.join();
     EXPECT_EQ(sync_status, 200);
-    EXPECT_EQ(sync_type, "image/png");
+    EXPECT_EQ(sync_type, "image/png");  // or the client's error
     EXPECT_EQ(child.wait_exit(std::chrono::seconds(300)), 0);
 }
 

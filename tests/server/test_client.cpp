@@ -6,7 +6,8 @@
 
 namespace shadelab::server::testing {
 
-Client::Client(std::uint16_t port) : stream_(ioc_) {
+Client::Client(std::uint16_t port, std::chrono::seconds timeout)
+    : stream_(ioc_), timeout_(timeout) {
     stream_.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port));
 }
 
@@ -22,7 +23,7 @@ Reply Client::request(http::verb method, const std::string& target, const std::s
     if (!body.empty() && !has_type) req.set(http::field::content_type, "application/json");
     req.body() = body;
     if (!body.empty() || method == http::verb::post) req.prepare_payload();
-    stream_.expires_after(std::chrono::seconds(30));
+    stream_.expires_after(timeout_);
     http::write(stream_, req);
     http::response_parser<http::string_body> parser;
     parser.body_limit(std::numeric_limits<std::uint64_t>::max());

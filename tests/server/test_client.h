@@ -43,7 +43,8 @@ using Headers = std::vector<std::pair<std::string, std::string>>;
 /// One keep-alive connection to 127.0.0.1:port.
 class Client {
 public:
-    explicit Client(std::uint16_t port);
+    /// `timeout` bounds each request (writing it and reading its answer).
+    explicit Client(std::uint16_t port, std::chrono::seconds timeout = std::chrono::seconds(30));
     /// Sends one request and reads its response. A JSON Content-Type is added to a non-empty
     /// body unless `headers` sets one.
     Reply request(http::verb method, const std::string& target, const std::string& body = "",
@@ -61,6 +62,7 @@ private:
     net::io_context ioc_;
     beast::tcp_stream stream_;
     beast::flat_buffer buffer_;
+    std::chrono::seconds timeout_;
 };
 
 /// Writes `bytes` on a fresh connection and reads until the server closes or `wait` passes.

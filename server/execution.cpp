@@ -57,7 +57,8 @@ WorkOutcome execute_with(
         auto result = std::make_shared<WorkResult>();
         result->pixels = pixels;
         if (auto* image = std::get_if<api::ImageOutput>(&*output)) {
-            const auto bytes = api::encode_png(image->image, png);
+            // Level 1's bands on the compute pool, like the render itself.
+            const auto bytes = api::encode_png(image->image, png, item.control().executor());
             result->is_image = true;
             result->body.assign(bytes.begin(), bytes.end());
             result->width = image->image.width;

@@ -87,8 +87,7 @@ def main():
             time.sleep(0.01)
 
     def probe_submit():
-        started.wait()
-        time.sleep(0.05)  # the burst first
+        started.wait()  # the burst first: every render of the first wave has written its request
         while not stop.is_set():
             c = http.client.HTTPConnection("127.0.0.1", port, timeout=30)
             body = json.dumps({"kind": "render", "request": json.loads(RENDER)}).encode()
@@ -110,8 +109,11 @@ def main():
     def render():
         c = http.client.HTTPConnection("127.0.0.1", port, timeout=args.seconds)
         try:
-            c.request("POST", "/v1/render", body=RENDER,
-                      headers={"Content-Type": "application/json"})
+            try:
+                c.request("POST", "/v1/render", body=RENDER,
+                          headers={"Content-Type": "application/json"})
+            finally:
+                sent.release()
             r = c.getresponse()
             r.read()
             status = r.status
@@ -121,6 +123,7 @@ def main():
             render_status[status] = render_status.get(status, 0) + 1
 
     started = threading.Event()
+    sent = threading.Semaphore(0)  # one release per render whose request is written (or failed)
 
     def admitted_bytes():
         c = http.client.HTTPConnection("127.0.0.1", port, timeout=30)
@@ -140,7 +143,7 @@ def main():
     for _ in range(max(1, args.waves)):
         if time.monotonic() >= deadline:
             break
-        run_wave(render, args.renders, started, deadline)
+        run_wave(render, args.renders, started, sent, deadline)
     burst_s = time.perf_counter() - start
     # Probe on until the admitted work (a job the probe got in included) has run.
     while admitted_bytes() > 0 and time.monotonic() < deadline:
@@ -188,11 +191,14 @@ def main():
     return 1 if bad or missed else 0
 
 
-def run_wave(render, count, started, deadline):
-    """Sends `count` renders at once, each on its own connection, and waits for their answers."""
+def run_wave(render, count, started, sent, deadline):
+    """Sends `count` renders at once, each on its own connection, and waits for their answers;
+    `started` is set once every request of the wave is written (the renders release `sent`)."""
     renders = [threading.Thread(target=render) for _ in range(count)]
     for t in renders:
         t.start()
+    for _ in renders:
+        sent.acquire()
     started.set()
     for t in renders:
         t.join(max(0.0, deadline - time.monotonic()))

@@ -3,12 +3,19 @@
 // variable.
 #include "server/admission.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cstdlib>
+#include <functional>
+#include <set>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "server/config.h"
+#include "server/openapi_document.h"
 #include "tests/server/test_client.h"
 
 namespace shadelab::server {
@@ -129,9 +136,12 @@ const std::vector<Option>& options() {
         {"--port", "SHADELAB_PORT", "9", [](const ServerConfig& c) { return c.port == 9; }},
         {"--io-threads", "SHADELAB_IO_THREADS", "3", [](const ServerConfig& c) { return c.io_threads == 3; }},
         {"--workers", "SHADELAB_WORKERS", "5", [](const ServerConfig& c) { return c.workers == 5; }},
+        {"--compute-threads", "SHADELAB_COMPUTE_THREADS", "6", [](const ServerConfig& c) { return c.compute_threads == 6; }},
+        {"--simd", "SHADELAB_SIMD", "scalar", [](const ServerConfig& c) { return c.simd == core::Simd::kScalar; }},
         {"--queue-depth", "SHADELAB_QUEUE_DEPTH", "7", [](const ServerConfig& c) { return c.queue_depth == 7; }},
         {"--body-limit", "SHADELAB_BODY_LIMIT", "2MiB", [](const ServerConfig& c) { return c.body_limit == 2u << 20; }},
         {"--header-limit", "SHADELAB_HEADER_LIMIT", "4KiB", [](const ServerConfig& c) { return c.header_limit == 4u << 10; }},
+        {"--url-limit", "SHADELAB_URL_LIMIT", "1000", [](const ServerConfig& c) { return c.url_limit == 1000; }},
         {"--header-timeout", "SHADELAB_HEADER_TIMEOUT", "1.5", [](const ServerConfig& c) { return c.header_timeout == milliseconds(1500); }},
         {"--body-timeout", "SHADELAB_BODY_TIMEOUT", "2", [](const ServerConfig& c) { return c.body_timeout == milliseconds(2000); }},
         {"--idle-timeout", "SHADELAB_IDLE_TIMEOUT", "3", [](const ServerConfig& c) { return c.idle_timeout == milliseconds(3000); }},
@@ -146,6 +156,14 @@ const std::vector<Option>& options() {
         {"--max-vertices", "SHADELAB_MAX_VERTICES", "11", [](const ServerConfig& c) { return c.limits.max_vertices == 11; }},
         {"--max-faces", "SHADELAB_MAX_FACES", "12", [](const ServerConfig& c) { return c.limits.max_faces == 12; }},
         {"--max-random-problems", "SHADELAB_MAX_RANDOM_PROBLEMS", "13", [](const ServerConfig& c) { return c.limits.max_random_problems == 13; }},
+        {"--redis", "SHADELAB_REDIS", "redis://127.0.0.1:7/2", [](const ServerConfig& c) { return c.redis_url == "redis://127.0.0.1:7/2"; }},
+        {"--redis-prefix", "SHADELAB_REDIS_PREFIX", "lab:", [](const ServerConfig& c) { return c.redis_prefix == "lab:"; }},
+        {"--redis-visibility-timeout", "SHADELAB_REDIS_VISIBILITY_TIMEOUT", "2", [](const ServerConfig& c) { return c.redis_visibility_timeout == milliseconds(2000); }},
+        {"--redis-queue-bytes", "SHADELAB_REDIS_QUEUE_BYTES", "1MiB", [](const ServerConfig& c) { return c.redis_queue_bytes == 1u << 20; }},
+        {"--replica-id", "SHADELAB_REPLICA_ID", "r7", [](const ServerConfig& c) { return c.replica_id == "r7"; }},
+        {"--cache-bytes", "SHADELAB_CACHE_BYTES", "0", [](const ServerConfig& c) { return c.cache_bytes == 0; }},
+        {"--cache-fleet-bytes", "SHADELAB_CACHE_FLEET_BYTES", "5MiB", [](const ServerConfig& c) { return c.cache_fleet_bytes == 5u << 20; }},
+        {"--cache-fleet-ttl", "SHADELAB_CACHE_FLEET_TTL", "9", [](const ServerConfig& c) { return c.cache_fleet_ttl == milliseconds(9000); }},
     };
     return kOptions;
 }
@@ -183,12 +201,77 @@ TEST(ServerOptions, DefaultsAreTheDocumentedLimits) {
     EXPECT_EQ(c.limits.max_faces, 2'000'000);
     EXPECT_EQ(c.limits.max_random_problems, 100);
     EXPECT_TRUE(c.access_log);
+    EXPECT_EQ(c.url_limit, 8u << 10);  // server/README.md
+    EXPECT_EQ(c.io_threads, 0);        // 0: from the core count
+    EXPECT_EQ(c.workers, 0);
+    EXPECT_EQ(c.compute_threads, 0);
+    EXPECT_EQ(c.simd, core::Simd::kAuto);
+    // server/README.md, "Jobs in Redis" and the result cache.
+    EXPECT_EQ(c.redis_url, "");  // jobs in this process
+    EXPECT_EQ(c.redis_prefix, "shadelab:");
+    EXPECT_EQ(c.redis_visibility_timeout, milliseconds(10'000));
+    EXPECT_EQ(c.redis_queue_bytes, 256u << 20);
+    EXPECT_EQ(c.replica_id, "");  // host:pid
+    EXPECT_EQ(c.cache_bytes, 64u << 20);
+    EXPECT_EQ(c.cache_fleet_bytes, 256u << 20);
+    EXPECT_EQ(c.cache_fleet_ttl, milliseconds(3'600'000));
+}
+
+// What GET /openapi.json tells a client ("Limits (defaults; ...)" in info.description), each
+// phrase against the field it names: the document and the code cannot drift apart.
+TEST(ServerOptions, TheOpenApiDocumentStatesTheDefaults) {
+    const ServerConfig c = parse({});
+    using std::chrono::milliseconds;
+    const std::string doc = nlohmann::json::parse(openapi_document())["info"]["description"]
+                                .get<std::string>();
+    const std::vector<std::pair<const char*, bool>> stated = {
+        {"body 8 MiB", c.body_limit == 8u << 20},
+        {"headers 16 KiB", c.header_limit == 16u << 10},
+        {"header read 10 s", c.header_timeout == milliseconds(10'000)},
+        {"body read 30 s", c.body_timeout == milliseconds(30'000)},
+        {"idle keep-alive 30 s", c.idle_timeout == milliseconds(30'000)},
+        {"width/height 1..8192", c.limits.max_dimension == 8192},
+        {"width*height <= 16777216", c.limits.max_pixels == 16'777'216},
+        {"2,000,000 vertices and faces",
+         c.limits.max_vertices == 2'000'000 && c.limits.max_faces == 2'000'000},
+        {"job deadline 30 s", c.job_deadline == milliseconds(30'000)},
+        {"queue depth 64", c.queue_depth == 64u},
+        {"finished jobs 10 minutes and 512 MiB",
+         c.job_ttl == milliseconds(600'000) && c.job_memory == 512u << 20},
+        {"`--memory-budget`, default 896 MiB", c.memory_budget == 896u << 20},
+    };
+    for (const auto& [phrase, holds] : stated) {
+        EXPECT_NE(doc.find(phrase), std::string::npos) << "not in the document: " << phrase;
+        EXPECT_TRUE(holds) << "the default differs from the document: " << phrase;
+    }
+}
+
+// Every option of `shadelab serve` is in the table above (a new flag without a test of its
+// mapping fails here) and has the environment variable of its name (README: `--port` /
+// `SHADELAB_PORT`).
+TEST(ServerOptions, EveryOptionIsTestedAndHasTheVariableOfItsName) {
+    ServerConfig c;
+    CLI::App app;
+    add_server_options(app, c);
+    std::set<std::string> tested = {"--access-log"};  // below: a flag pair and a boolean
+    for (const Option& o : options()) tested.insert(o.flag);
+    std::set<std::string> present;
+    for (const CLI::Option* o : app.get_options()) {
+        const std::string name = o->get_name();
+        if (name == "--help") continue;
+        present.insert(name);
+        std::string env = "SHADELAB_" + name.substr(2);
+        for (char& ch : env) ch = ch == '-' ? '_' : static_cast<char>(std::toupper(ch));
+        EXPECT_EQ(o->get_envname(), env) << name;
+    }
+    EXPECT_EQ(present, tested);
 }
 
 TEST(ServerOptions, EveryFlagSetsItsField) {
     for (const Option& o : options()) {
         const ServerConfig c = parse({o.flag, o.value});
         EXPECT_TRUE(o.applied(c)) << o.flag;
+        EXPECT_TRUE(o.applied(parse({std::string(o.flag) + "=" + o.value}))) << o.flag;
         EXPECT_FALSE(o.applied(parse({}))) << o.flag << ": the test value is the default";
     }
 }
@@ -207,6 +290,17 @@ TEST(ServerOptions, EveryEnvironmentVariableSetsItsFieldAndTheFlagWins) {
     EXPECT_FALSE(parse({}).access_log);
     unsetenv("SHADELAB_ACCESS_LOG");
     EXPECT_FALSE(parse({"--no-access-log"}).access_log);
+    ASSERT_EQ(setenv("SHADELAB_ACCESS_LOG", "0", 1), 0);
+    EXPECT_TRUE(parse({"--access-log"}).access_log);  // the flag wins here too
+    unsetenv("SHADELAB_ACCESS_LOG");
+}
+
+TEST(ServerOptions, ValuesOutOfRangeAreRefused) {
+    for (const auto& bad : std::vector<std::vector<std::string>>{
+             {"--queue-depth", "0"}, {"--header-timeout", "0"}, {"--workers", "257"},
+             {"--max-dimension", "0"}, {"--simd", "mmx"}, {"--body-limit", "lots"}}) {
+        EXPECT_THROW(parse(bad), CLI::ParseError) << bad[0] << " " << bad[1];
+    }
 }
 
 }  // namespace

@@ -278,14 +278,16 @@ def with_retries(client, deadline, method, path, body=None, headers=None):
 
 def heavy(i):
     """The jobs the replica is killed under: long enough (a 1536x1536 Phong sphere of 256
-    segments, about 0.1 s) that one cannot finish between the look and the kill."""
+    segments, about 0.1 s) that one cannot finish between the look and the kill, and each one
+    different (its own light), so that none is a result-cache hit that ends as it starts."""
     return i % 20 == 10
 
 
 def render_request(i):
     size = 1536 if heavy(i) else (128 if i % 7 == 0 else 48)
+    light_x = 3 + i / 64 if heavy(i) else 3 + (i % 11)
     return {"width": size, "height": size, "background": [0.1, 0.1, 0.1],
-            "lights": [{"type": "point", "position": [3 + (i % 11), 4, 5],
+            "lights": [{"type": "point", "position": [light_x, 4, 5],
                         "intensity": [1, 1, 1]}],
             "objects": [{"type": "sphere", "center": [0, 0, 0], "radius": 1,
                          "segments": 256 if heavy(i) else 24 + 4 * (i % 5)}],
@@ -403,8 +405,14 @@ def main():
             for _, job_id in known:
                 fields = redis.call("HMGET", "shadelab:job:" + job_id, "state", "worker")
                 if fields[0] == b"running" and fields[1] == victim.encode():
-                    victim_job = job_id
-                    break
+                    # Frozen before the second look: a stopped replica writes nothing more, so a
+                    # job still running on it now dies with it.
+                    fleet.replicas[victim][0].send_signal(signal.SIGSTOP)
+                    fields = redis.call("HMGET", "shadelab:job:" + job_id, "state", "worker")
+                    if fields[0] == b"running" and fields[1] == victim.encode():
+                        victim_job = job_id
+                        break
+                    fleet.replicas[victim][0].send_signal(signal.SIGCONT)
             if victim_job is None and all(not t.is_alive() for t in threads):
                 # Everything is in: go on looking while a heavy job is unfinished.
                 left = [x for _, x in known if redis.call(

@@ -1,7 +1,7 @@
 # Tests of server: in-process servers on ephemeral loopback ports, a real HTTP client, and the
 # binary as a child process for signals.
 add_library(shadelab_server_test_support STATIC test_client.cpp)
-target_link_libraries(shadelab_server_test_support PUBLIC shadelab::server PRIVATE shadelab_warnings)
+target_link_libraries(shadelab_server_test_support PUBLIC shadelab::server GTest::gtest PRIVATE shadelab_warnings)
 
 shadelab_test(NAME server_test LABEL server THREADS SOURCES
   http_text_test.cpp

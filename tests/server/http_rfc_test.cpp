@@ -15,10 +15,7 @@
 namespace shadelab::server {
 namespace {
 
-using testing::Client;
-using testing::Gate;
-using testing::RunningServer;
-using testing::gated_config;
+using testing::GatedServerTest;
 
 /// One response cut out of a raw byte stream by its own framing.
 struct RawResponse {
@@ -75,12 +72,8 @@ std::vector<RawResponse> split_responses(const std::string& raw, const std::vect
     return out;
 }
 
-class HttpRfcTest : public ::testing::Test {
+class HttpRfcTest : public GatedServerTest {
 protected:
-    std::shared_ptr<Gate> gate_ = std::make_shared<Gate>();
-    RunningServer server_{gated_config(gate_)};
-    Client client_{server_.port()};
-
     std::string exchange(const std::string& bytes) {
         return testing::raw_exchange(server_.port(), bytes, std::chrono::seconds(10));
     }

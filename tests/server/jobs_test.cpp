@@ -18,6 +18,7 @@ namespace {
 
 using testing::Client;
 using testing::Gate;
+using testing::GatedServerTest;
 using testing::Reply;
 using testing::RunningServer;
 using testing::gated_config;
@@ -31,12 +32,8 @@ bool is_rfc3339_utc(const nlohmann::json& v) {
     return v.is_string() && std::regex_match(v.get<std::string>(), kPattern);
 }
 
-class JobsTest : public ::testing::Test {
+class JobsTest : public GatedServerTest {
 protected:
-    std::shared_ptr<Gate> gate_ = std::make_shared<Gate>();
-    RunningServer server_{gated_config(gate_)};
-    Client client_{server_.port()};
-
     std::string submit(const std::string& kind, const std::string& request,
                        const testing::Headers& headers = {}) {
         const Reply r = client_.post("/v1/jobs", job_body(kind, request), headers);

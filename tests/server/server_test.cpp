@@ -16,6 +16,7 @@ namespace {
 
 using testing::Client;
 using testing::Gate;
+using testing::GatedServerTest;
 using testing::Reply;
 using testing::RunningServer;
 using testing::gated_config;
@@ -30,12 +31,7 @@ void expect_problem(const Reply& r, int status) {
         << r.body;
 }
 
-class ServerTest : public ::testing::Test {
-protected:
-    std::shared_ptr<Gate> gate_ = std::make_shared<Gate>();
-    RunningServer server_{gated_config(gate_)};
-    Client client_{server_.port()};
-};
+using ServerTest = GatedServerTest;
 
 TEST_F(ServerTest, HealthzAnswersOkWithTheVersionHeader) {
     const Reply r = client_.get("/healthz");

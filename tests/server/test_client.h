@@ -1,7 +1,8 @@
 #pragma once
 /// \file
-/// A small synchronous HTTP/1.1 client (Boost.Beast) for the server tests, and a fake Task the
-/// tests control (it blocks until released), so that workers can be held busy deterministically.
+/// A small synchronous HTTP/1.1 client (Boost.Beast) for the server tests, a fake Task the
+/// tests control (it blocks until released), so that workers can be held busy deterministically,
+/// and the fixture that starts a test server with a client per test.
 
 #include <chrono>
 #include <condition_variable>
@@ -15,6 +16,7 @@
 #include <utility>
 #include <vector>
 
+#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "server/beast.h"
@@ -117,6 +119,16 @@ public:
 private:
     std::unique_ptr<Server> server_;
     std::uint16_t port_ = 0;
+};
+
+/// The fixture of the HTTP route tests: for each test, a server started from gated_config(gate_)
+/// (its test tasks held by `gate_`) and one keep-alive client of it. A test that needs other
+/// limits starts a second server from gated_config(gate_) with them changed.
+class GatedServerTest : public ::testing::Test {
+protected:
+    std::shared_ptr<Gate> gate_ = std::make_shared<Gate>();
+    RunningServer server_{gated_config(gate_)};
+    Client client_{server_.port()};
 };
 
 /// Polls GET /v1/jobs/{id} until its status is one of `states` (bounded); the last status body.

@@ -14,7 +14,6 @@
     python3 bundles_server_test.py --shadelab build/ci/server/shadelab --source .
 """
 
-import argparse
 import base64
 import hashlib
 import importlib.util
@@ -33,14 +32,9 @@ import jsonschema
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import reference  # noqa: E402
-from server_helper import Server, missing_service_features  # noqa: E402
+from server_helper import command_line, grading_server, load_json  # noqa: E402
 
-ARGS = None
-
-
-def load(path):
-    with open(path, encoding="utf-8") as f:
-        return json.load(f)
+ARGS = None  # the command line (server_helper.command_line), set in __main__
 
 
 def variant(url, salt, student, query):
@@ -62,16 +56,12 @@ def render(shadelab, request, path):
 class Bundles(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        cls.server = Server(ARGS.shadelab)
-        missing = missing_service_features(cls.server.url)
-        if missing:  # this build's service predates the grading API: say so, run nothing
-            cls.server.stop()
-            raise unittest.SkipTest("the service does not offer " + ", ".join(missing))
+        cls.server = grading_server(ARGS.shadelab)
         cls.tmp = tempfile.mkdtemp(prefix="shadelab-bundles-")
         cls.examples = os.path.join(ARGS.source, "examples")
-        cls.gradescope_schema = load(os.path.join(HERE, "schemas",
+        cls.gradescope_schema = load_json(os.path.join(HERE, "schemas",
                                                   "gradescope_results.schema.json"))
-        cls.prairielearn_schema = load(os.path.join(HERE, "schemas",
+        cls.prairielearn_schema = load_json(os.path.join(HERE, "schemas",
                                                     "prairielearn_results.schema.json"))
 
     @classmethod
@@ -100,7 +90,7 @@ class Bundles(unittest.TestCase):
 
     def test_gradescope_variant_per_student(self):
         assignment_path = os.path.join(self.examples, "assignment_variants.json")
-        assignment = load(assignment_path)
+        assignment = load_json(assignment_path)
         email = "alice@example.org"
         root = self.gradescope_root("gs_alice", assignment_path, self.server.url, email)
         filters = assignment["variants"]["filters"]
@@ -117,7 +107,7 @@ class Bundles(unittest.TestCase):
                os.path.join(root, "submission", "phong_sphere.png"))
         run = self.run_autograder(root)
         self.assertEqual(run.returncode, 0, run.stdout + run.stderr)
-        results = load(os.path.join(root, "results", "results.json"))
+        results = load_json(os.path.join(root, "results", "results.json"))
         jsonschema.validate(results, self.gradescope_schema)
         scores = [t["score"] for t in results["tests"]]
         # v2 transposed: -50 % of 2; the sphere in Gouraud earns half; no seed_fill.png.
@@ -185,7 +175,7 @@ class Bundles(unittest.TestCase):
                                            "run.sh")], env=env, capture_output=True,
                              text=True, timeout=120)
         self.assertNotIn("Traceback", run.stderr)
-        results = load(os.path.join(root, "results", "results.json"))
+        results = load_json(os.path.join(root, "results", "results.json"))
         jsonschema.validate(results, self.prairielearn_schema)
         return results
 
@@ -196,7 +186,7 @@ class Bundles(unittest.TestCase):
         self.assertEqual([p["kind"] for p in problems], ["x", "point"])
         self.assertEqual(params["files"], "phong_sphere.png")
         # The variant is the documented derivation from PrairieLearn's variant seed.
-        pl_assignment = load(os.path.join(self.course(), "questions", "shadelabRotation",
+        pl_assignment = load_json(os.path.join(self.course(), "questions", "shadelabRotation",
                                           "tests", "assignment.json"))
         filters = pl_assignment["variants"]["filters"]
         again = variant(self.server.url, pl_assignment["variants"]["salt"], "98765", {
@@ -253,7 +243,7 @@ class Bundles(unittest.TestCase):
                              env=dict(os.environ, GRADE_ROOT=root), capture_output=True,
                              text=True, timeout=60)
         self.assertEqual(run.returncode, 2)
-        results = load(os.path.join(root, "results", "results.json"))
+        results = load_json(os.path.join(root, "results", "results.json"))
         jsonschema.validate(results, self.prairielearn_schema)
         self.assertFalse(results["gradable"])
         self.assertIn("costs no attempt", results["message"])
@@ -280,14 +270,6 @@ class Bundles(unittest.TestCase):
         self.assertIn("answers.json is not valid JSON", data["format_errors"]["answers.json"])
 
 
-def main():
-    global ARGS
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--shadelab", required=True, help="the shadelab executable")
-    parser.add_argument("--source", required=True, help="the repository root")
-    ARGS, rest = parser.parse_known_args()
-    unittest.main(argv=[sys.argv[0]] + rest, verbosity=2)
-
-
 if __name__ == "__main__":
-    main()
+    ARGS, unittest_argv = command_line()
+    unittest.main(argv=unittest_argv, verbosity=2)

@@ -9,7 +9,6 @@ name (failed pixels, their percentage, PSNR against the asked and the mistaken r
 computed here from the PNGs by brute force (each pixel's channels, its 3x3 neighbourhood for the
 aliasing tolerance), not taken from the service."""
 
-import argparse
 import base64
 import copy
 import json
@@ -26,9 +25,9 @@ import urllib.request
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-from server_helper import Server, read_png  # noqa: E402
+from server_helper import Server, command_line, load_json, read_png, tiny_png  # noqa: E402
 
-ARGS = None
+ARGS = None  # the command line (server_helper.command_line), set in __main__
 
 
 def figures(reference_png, candidate_png, threshold=0.02, aliasing=False):
@@ -60,8 +59,7 @@ class CompareMistakes(unittest.TestCase):
     def setUpClass(cls):
         cls.server = Server(ARGS.shadelab)
         cls.tmp = tempfile.mkdtemp(prefix="shadelab-mistakes-")
-        with open(os.path.join(ARGS.source, "examples", "assignment.json"), encoding="utf-8") as f:
-            cls.assignment = json.load(f)
+        cls.assignment = load_json(os.path.join(ARGS.source, "examples", "assignment.json"))
         cls.scene = cls.assignment["scenes"][0]
         assert cls.scene["request"]["shading"] == "phong"
         cls.png = {}
@@ -189,7 +187,6 @@ class CompareMistakes(unittest.TestCase):
         # from prepare on, it does not, and is refused at once rather than admitted.
         server = Server(ARGS.shadelab, ["--memory-budget", "96mb"])
         self.addCleanup(server.stop)
-        from server_helper import tiny_png
         body = {"kind": "fill", "request": {"width": 1024, "height": 1024, "background": [1, 1, 1]},
                 "candidate_png_base64": base64.b64encode(tiny_png(1024, 1024)).decode()}
 
@@ -263,14 +260,6 @@ class CompareMistakes(unittest.TestCase):
                 self.assertNotIn(own_en, gouraud["output"])
 
 
-def main():
-    global ARGS
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--shadelab", required=True, help="the shadelab executable")
-    parser.add_argument("--source", required=True, help="the repository root")
-    ARGS, rest = parser.parse_known_args()
-    unittest.main(argv=[sys.argv[0]] + rest, verbosity=2)
-
-
 if __name__ == "__main__":
-    main()
+    ARGS, unittest_argv = command_line()
+    unittest.main(argv=unittest_argv, verbosity=2)

@@ -16,7 +16,6 @@ missing part costing its share of the 15 entries; 1.3 per_entry (the share of th
 15 entries right); the sphere in Gouraud earns half, in flat shading a quarter.
 """
 
-import argparse
 import json
 import os
 import shutil
@@ -28,14 +27,9 @@ import unittest
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import reference  # noqa: E402
-from server_helper import Server, missing_service_features, tiny_png  # noqa: E402
+from server_helper import command_line, grading_server, load_json, tiny_png  # noqa: E402
 
-ARGS = None
-
-
-def load(path):
-    with open(path, encoding="utf-8") as f:
-        return json.load(f)
+ARGS = None  # the command line (server_helper.command_line), set in __main__
 
 
 def per_entry_share(request, mistakes, tolerance=1e-3):
@@ -163,16 +157,12 @@ def make_images(shadelab, assignment, tmp):
 class GradeClass(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        cls.server = Server(ARGS.shadelab)
-        missing = missing_service_features(cls.server.url)
-        if missing:  # this build's service predates the grading API: say so, run nothing
-            cls.server.stop()
-            raise unittest.SkipTest("the service does not offer " + ", ".join(missing))
+        cls.server = grading_server(ARGS.shadelab)
         cls.tmp = tempfile.mkdtemp(prefix="shadelab-class-")
         examples = os.path.join(ARGS.source, "examples")
         cls.grade_py = os.path.join(examples, "grade.py")
         cls.assignment_path = os.path.join(examples, "assignment.json")
-        cls.assignment = load(cls.assignment_path)
+        cls.assignment = load_json(cls.assignment_path)
         cls.fixture = ClassFixture(cls.assignment,
                                    make_images(ARGS.shadelab, cls.assignment, cls.tmp))
         cls.subs = os.path.join(cls.tmp, "class")
@@ -206,7 +196,7 @@ class GradeClass(unittest.TestCase):
         shutil.rmtree(cls.tmp, ignore_errors=True)
 
     def results(self, student, lang="en"):
-        return load(os.path.join(self.runs[lang][0], student, "results.json"))
+        return load_json(os.path.join(self.runs[lang][0], student, "results.json"))
 
     def graded_tests(self, student, lang="en"):
         ids = ["1.1", "1.2", "1.3", "phong_sphere", "seed_fill"]
@@ -236,7 +226,7 @@ class GradeClass(unittest.TestCase):
 
     def test_the_sample_class_gets_the_grades_its_readme_gives(self):
         self.assertEqual(self.sample_run.returncode, 0, self.sample_run.stderr)
-        totals = {s: load(os.path.join(self.sample_out, s, "results.json"))["score"]
+        totals = {s: load_json(os.path.join(self.sample_out, s, "results.json"))["score"]
                   for s in ("perfect", "typical_mistakes", "careless")}
         self.assertEqual(totals, {"perfect": 10, "typical_mistakes": 7, "careless": 4.5})
 
@@ -350,14 +340,6 @@ class GradeClass(unittest.TestCase):
                     self.assertNotIn("Points lost", test["output"])
 
 
-def main():
-    global ARGS
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--shadelab", required=True, help="the shadelab executable")
-    parser.add_argument("--source", required=True, help="the repository root")
-    ARGS, rest = parser.parse_known_args()
-    unittest.main(argv=[sys.argv[0]] + rest, verbosity=2)
-
-
 if __name__ == "__main__":
-    main()
+    ARGS, unittest_argv = command_line()
+    unittest.main(argv=unittest_argv, verbosity=2)

@@ -1,13 +1,32 @@
 """Shared by the grading tests that run against the real service: `shadelab serve --port 0`
-on loopback (the port read from its first stdout line), and a PNG written with zlib alone."""
+on loopback (the port read from its first stdout line), their command line, and PNGs written and
+read with zlib alone."""
 
+import argparse
 import json
 import queue
 import signal
 import struct
 import subprocess
+import sys
 import threading
+import unittest
 import zlib
+
+
+def command_line():
+    """The tests' arguments, --shadelab (the executable) and --source (the repository root),
+    and the argv left for unittest.main (the program name and the other arguments)."""
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--shadelab", required=True, help="the shadelab executable")
+    parser.add_argument("--source", required=True, help="the repository root")
+    args, rest = parser.parse_known_args()
+    return args, [sys.argv[0]] + rest
+
+
+def load_json(path):
+    with open(path, encoding="utf-8") as f:
+        return json.load(f)
 
 
 def tiny_png(width, height, rgb=(255, 255, 255)):
@@ -68,6 +87,18 @@ class Server:
             except subprocess.TimeoutExpired:
                 self.process.kill()
                 self.process.wait(timeout=5)
+
+
+def grading_server(binary):
+    """A Server for the grading client's tests; raises unittest.SkipTest (the server stopped)
+    when this build's service predates the grading API (missing_service_features): it says so
+    and runs nothing."""
+    server = Server(binary)
+    missing = missing_service_features(server.url)
+    if missing:
+        server.stop()
+        raise unittest.SkipTest("the service does not offer " + ", ".join(missing))
+    return server
 
 
 def missing_service_features(url):

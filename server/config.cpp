@@ -1,67 +1,75 @@
 #include "server/config.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <map>
-#include <memory>
 #include <thread>
 
 namespace shadelab::server {
 
 namespace {
 
-/// A duration option in seconds (fractions allowed: `--header-timeout 0.2`).
-template <class Bytes>
-void add_size(CLI::App& command, const std::string& name, const std::string& env, Bytes& target,
-              const std::string& help) {
-    command.add_option(name, target, help)
-        ->envname(env)
-        ->transform(CLI::AsSizeValue(false))
-        ->capture_default_str();
+/// The environment variable of a flag: SHADELAB_ and its long name in upper case, dashes as
+/// underscores (`--body-limit`: SHADELAB_BODY_LIMIT); of a pair ("--a,!--no-a") the first name.
+std::string env_of(const std::string& flag) {
+    std::string env = "SHADELAB_";
+    for (const char ch : flag.substr(2, flag.find(',') - 2))
+        env += ch == '-' ? '_' : static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+    return env;
 }
 
-void add_seconds(CLI::App& command, const std::string& name, const std::string& env,
-                 std::chrono::milliseconds& target, const std::string& help) {
-    auto seconds = std::make_shared<double>(static_cast<double>(target.count()) / 1000.0);
+/// An option read from `flag` or its environment variable (env_of).
+template <class T>
+CLI::Option* add_env(CLI::App& command, const std::string& flag, T& target,
+                     const std::string& help) {
+    return command.add_option(flag, target, help)->envname(env_of(flag));
+}
+
+/// add_env, with the default (the value of `target` now) shown in --help.
+template <class T>
+CLI::Option* add_value(CLI::App& command, const std::string& flag, T& target,
+                       const std::string& help) {
+    return add_env(command, flag, target, help)->capture_default_str();
+}
+
+/// A byte count, suffixes allowed (`--body-limit 8MiB`).
+template <class Bytes>
+void add_size(CLI::App& command, const std::string& flag, Bytes& target,
+              const std::string& help) {
+    add_value(command, flag, target, help)->transform(CLI::AsSizeValue(false));
+}
+
+/// A duration option in seconds (fractions allowed: `--header-timeout 0.2`).
+void add_seconds(CLI::App& command, const std::string& flag, std::chrono::milliseconds& target,
+                 const std::string& help) {
     command
         .add_option_function<double>(
-            name,
+            flag,
             [&target](double value) {
                 target = std::chrono::milliseconds(std::llround(value * 1000.0));
             },
             help + " (seconds)")
-        ->envname(env)
+        ->envname(env_of(flag))
         ->check(CLI::Range(0.001, 86'400.0))
-        ->default_str(CLI::detail::to_string(*seconds));
+        ->default_str(CLI::detail::to_string(static_cast<double>(target.count()) / 1000.0));
 }
 
 }  // namespace
 
 void add_server_options(CLI::App& command, ServerConfig& c) {
-    command.add_option("--host", c.host, "listen address")
-        ->envname("SHADELAB_HOST")
-        ->capture_default_str();
-    command.add_option("--port", c.port, "listen port; 0 picks an ephemeral one")
-        ->envname("SHADELAB_PORT")
-        ->capture_default_str();
-    command.add_option("--io-threads", c.io_threads, "I/O threads (0: from the core count)")
-        ->envname("SHADELAB_IO_THREADS")
-        ->check(CLI::Range(0, 256))
-        ->capture_default_str();
-    command.add_option("--workers", c.workers, "worker threads (0: from the core count)")
-        ->envname("SHADELAB_WORKERS")
-        ->check(CLI::Range(0, 256))
-        ->capture_default_str();
-    command.add_option("--compute-threads", c.compute_threads,
-                       "threads of the one pool every render runs on (0: the core count)")
-        ->envname("SHADELAB_COMPUTE_THREADS")
-        ->check(CLI::Range(0, 256))
-        ->capture_default_str();
-    command
-        .add_option("--simd", c.simd,
-                    "the renderer's loops: auto (the widest this CPU runs), avx2 (sse2 on a CPU "
-                    "without it), sse2 or scalar (the reference); all give the same bytes")
-        ->envname("SHADELAB_SIMD")
+    add_value(command, "--host", c.host, "listen address");
+    add_value(command, "--port", c.port, "listen port; 0 picks an ephemeral one");
+    add_value(command, "--io-threads", c.io_threads, "I/O threads (0: from the core count)")
+        ->check(CLI::Range(0, 256));
+    add_value(command, "--workers", c.workers, "worker threads (0: from the core count)")
+        ->check(CLI::Range(0, 256));
+    add_value(command, "--compute-threads", c.compute_threads,
+              "threads of the one pool every render runs on (0: the core count)")
+        ->check(CLI::Range(0, 256));
+    add_env(command, "--simd", c.simd,
+            "the renderer's loops: auto (the widest this CPU runs), avx2 (sse2 on a CPU "
+            "without it), sse2 or scalar (the reference); all give the same bytes")
         ->transform(CLI::CheckedTransformer(
             std::map<std::string, core::Simd>{{"auto", core::Simd::kAuto},
                                               {"avx2", core::Simd::kAvx2},
@@ -69,79 +77,61 @@ void add_server_options(CLI::App& command, ServerConfig& c) {
                                               {"scalar", core::Simd::kScalar}},
             CLI::ignore_case))
         ->default_str("auto");
-    command.add_option("--queue-depth", c.queue_depth, "work items waiting for a worker")
-        ->envname("SHADELAB_QUEUE_DEPTH")
-        ->check(CLI::Range(1, 1'000'000))
-        ->capture_default_str();
-    add_size(command, "--body-limit", "SHADELAB_BODY_LIMIT", c.body_limit, "request body bytes (suffixes KiB, MiB)");
-    add_size(command, "--header-limit", "SHADELAB_HEADER_LIMIT", c.header_limit, "request header bytes, all together");
-    add_size(command, "--url-limit", "SHADELAB_URL_LIMIT", c.url_limit,
+    add_value(command, "--queue-depth", c.queue_depth, "work items waiting for a worker")
+        ->check(CLI::Range(1, 1'000'000));
+    add_size(command, "--body-limit", c.body_limit, "request body bytes (suffixes KiB, MiB)");
+    add_size(command, "--header-limit", c.header_limit, "request header bytes, all together");
+    add_size(command, "--url-limit", c.url_limit,
              "bytes of the request target of the GET image routes (414 past it: POST instead)");
-    add_seconds(command, "--header-timeout", "SHADELAB_HEADER_TIMEOUT", c.header_timeout,
+    add_seconds(command, "--header-timeout", c.header_timeout,
                 "a request's header must arrive within this time of its first byte");
-    add_seconds(command, "--body-timeout", "SHADELAB_BODY_TIMEOUT", c.body_timeout,
+    add_seconds(command, "--body-timeout", c.body_timeout,
                 "a request's body must arrive within this time of its header");
-    add_seconds(command, "--idle-timeout", "SHADELAB_IDLE_TIMEOUT", c.idle_timeout,
+    add_seconds(command, "--idle-timeout", c.idle_timeout,
                 "an idle keep-alive connection is closed after this time");
-    add_seconds(command, "--write-timeout", "SHADELAB_WRITE_TIMEOUT", c.write_timeout,
+    add_seconds(command, "--write-timeout", c.write_timeout,
                 "a response must be written within this time");
-    add_seconds(command, "--job-deadline", "SHADELAB_JOB_DEADLINE", c.job_deadline,
+    add_seconds(command, "--job-deadline", c.job_deadline,
                 "work must finish within this time of its submission (504 past it)");
-    add_seconds(command, "--job-ttl", "SHADELAB_JOB_TTL", c.job_ttl,
-                "finished jobs are kept this long");
-    add_size(command, "--job-memory", "SHADELAB_JOB_MEMORY", c.job_memory, "bytes of finished job results kept");
-    add_size(command, "--memory-budget", "SHADELAB_MEMORY_BUDGET", c.memory_budget,
+    add_seconds(command, "--job-ttl", c.job_ttl, "finished jobs are kept this long");
+    add_size(command, "--job-memory", c.job_memory, "bytes of finished job results kept");
+    add_size(command, "--memory-budget", c.memory_budget,
              "bytes of admitted work and kept results together (503 past it)");
-    add_seconds(command, "--drain-timeout", "SHADELAB_DRAIN_TIMEOUT", c.drain_timeout,
+    add_seconds(command, "--drain-timeout", c.drain_timeout,
                 "on SIGTERM/SIGINT, running and queued work may finish within this time");
-    command.add_option("--max-dimension", c.limits.max_dimension, "width and height 1..N")
-        ->envname("SHADELAB_MAX_DIMENSION")
-        ->check(CLI::Range(1, 1 << 20))
-        ->capture_default_str();
-    command.add_option("--max-pixels", c.limits.max_pixels, "width * height")
-        ->envname("SHADELAB_MAX_PIXELS")
-        ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 40))
-        ->capture_default_str();
-    command.add_option("--max-vertices", c.limits.max_vertices, "vertices per request")
-        ->envname("SHADELAB_MAX_VERTICES")
-        ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 40))
-        ->capture_default_str();
-    command.add_option("--max-faces", c.limits.max_faces, "faces per request")
-        ->envname("SHADELAB_MAX_FACES")
-        ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 40))
-        ->capture_default_str();
-    command
-        .add_option("--max-random-problems", c.limits.max_random_problems,
-                    "largest `count` of random problem sets")
-        ->envname("SHADELAB_MAX_RANDOM_PROBLEMS")
-        ->check(CLI::Range(1, 100'000))
-        ->capture_default_str();
-    command.add_option("--redis", c.redis_url,
-                       "keep jobs in Redis (redis://[:password@]host[:port][/db]) so that any "
-                       "replica serves any job; empty: in this process")
-        ->envname("SHADELAB_REDIS");
-    command.add_option("--redis-prefix", c.redis_prefix, "prefix of every Redis key")
-        ->envname("SHADELAB_REDIS_PREFIX")
-        ->capture_default_str();
-    add_seconds(command, "--redis-visibility-timeout", "SHADELAB_REDIS_VISIBILITY_TIMEOUT",
-                c.redis_visibility_timeout,
+    add_value(command, "--max-dimension", c.limits.max_dimension, "width and height 1..N")
+        ->check(CLI::Range(1, 1 << 20));
+    add_value(command, "--max-pixels", c.limits.max_pixels, "width * height")
+        ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 40));
+    add_value(command, "--max-vertices", c.limits.max_vertices, "vertices per request")
+        ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 40));
+    add_value(command, "--max-faces", c.limits.max_faces, "faces per request")
+        ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 40));
+    add_value(command, "--max-random-problems", c.limits.max_random_problems,
+              "largest `count` of random problem sets")
+        ->check(CLI::Range(1, 100'000));
+    // No default shown: empty, and a Redis URL may carry a password.
+    add_env(command, "--redis", c.redis_url,
+            "keep jobs in Redis (redis://[:password@]host[:port][/db]) so that any "
+            "replica serves any job; empty: in this process");
+    add_value(command, "--redis-prefix", c.redis_prefix, "prefix of every Redis key");
+    add_seconds(command, "--redis-visibility-timeout", c.redis_visibility_timeout,
                 "a Redis job without a heartbeat this long is run again by another replica");
-    add_size(command, "--redis-queue-bytes", "SHADELAB_REDIS_QUEUE_BYTES", c.redis_queue_bytes,
+    add_size(command, "--redis-queue-bytes", c.redis_queue_bytes,
              "request bytes of unfinished Redis jobs, all replicas together (503 past it)");
-    command.add_option("--replica-id", c.replica_id,
-                       "this replica's name (X-Shadelab-Replica header, Redis consumer); "
-                       "default host:pid")
-        ->envname("SHADELAB_REPLICA_ID");
-    add_size(command, "--cache-bytes", "SHADELAB_CACHE_BYTES", c.cache_bytes,
+    add_env(command, "--replica-id", c.replica_id,
+            "this replica's name (X-Shadelab-Replica header, Redis consumer); "
+            "default host:pid");
+    add_size(command, "--cache-bytes", c.cache_bytes,
              "in-process result cache (LRU) bytes; 0 disables the cache");
-    add_size(command, "--cache-fleet-bytes", "SHADELAB_CACHE_FLEET_BYTES", c.cache_fleet_bytes,
+    add_size(command, "--cache-fleet-bytes", c.cache_fleet_bytes,
              "bytes of the result cache's Redis tier (with --redis)");
-    add_seconds(command, "--cache-fleet-ttl", "SHADELAB_CACHE_FLEET_TTL", c.cache_fleet_ttl,
+    add_seconds(command, "--cache-fleet-ttl", c.cache_fleet_ttl,
                 "entries of the cache's Redis tier are kept this long");
+    const std::string access_log = "--access-log,!--no-access-log";
     command
-        .add_flag("--access-log,!--no-access-log", c.access_log,
-                  "one JSON line per request on stdout (default on)")
-        ->envname("SHADELAB_ACCESS_LOG");
+        .add_flag(access_log, c.access_log, "one JSON line per request on stdout (default on)")
+        ->envname(env_of(access_log));
 }
 
 void resolve_thread_counts(ServerConfig& c) {

@@ -160,8 +160,38 @@ std::string explanation(Lang lang, const std::string& code) {
     return {};
 }
 
+/// The words of figures_text in one language, in the order its sentence uses them.
+struct FiguresWords {
+    const char* against_asked;
+    const char* of;
+    const char* pixels;
+    const char* differ;
+    const char* largest;
+    const char* db;
+    const char* against_changed;
+    const char* identical;
+};
+
+constexpr FiguresWords kFiguresEn{"Against the asked image, ",
+                                  " of ",
+                                  " pixels (",
+                                  " %) differ by more than ",
+                                  ", the largest difference is ",
+                                  " dB",
+                                  "; against the image with that change, PSNR ",
+                                  "; it is identical to the image with that change."};
+constexpr FiguresWords kFiguresRu{"По сравнению с требуемым изображением ",
+                                  " из ",
+                                  " пикселей (",
+                                  " %) отличаются больше чем на ",
+                                  ", наибольшая разница ",
+                                  " дБ",
+                                  "; по сравнению с изображением с этим изменением PSNR ",
+                                  "; оно совпадает с изображением с этим изменением."};
+
 std::string figures_text(Lang lang, const core::CompareResult& asked,
                          const core::CompareResult& matched, const core::CompareOptions& options) {
+    const FiguresWords& w = lang == Lang::kEn ? kFiguresEn : kFiguresRu;
     const std::string failed = std::to_string(asked.pixels_failed);
     const std::string total = std::to_string(std::int64_t(asked.width) * asked.height);
     const std::string percent = fixed(asked.percent_failed, 2);
@@ -169,24 +199,10 @@ std::string figures_text(Lang lang, const core::CompareResult& asked,
     std::snprintf(threshold_buf, sizeof threshold_buf, "%g", options.threshold);
     const std::string threshold = threshold_buf;
     const std::string max_error = fixed(asked.max_error, 3);
-    const std::string psnr = asked.psnr ? fixed(*asked.psnr, 1) : std::string();
-    if (lang == Lang::kEn) {
-        std::string s = "Against the asked image, " + failed + " of " + total + " pixels (" +
-                        percent + " %) differ by more than " + threshold +
-                        ", the largest difference is " + max_error;
-        if (asked.psnr) s += " (PSNR " + psnr + " dB)";
-        s += matched.psnr ? "; against the image with that change, PSNR " +
-                                fixed(*matched.psnr, 1) + " dB."
-                          : "; it is identical to the image with that change.";
-        return s;
-    }
-    std::string s = "По сравнению с требуемым изображением " + failed + " из " + total +
-                    " пикселей (" + percent + " %) отличаются больше чем на " + threshold +
-                    ", наибольшая разница " + max_error;
-    if (asked.psnr) s += " (PSNR " + psnr + " дБ)";
-    s += matched.psnr ? "; по сравнению с изображением с этим изменением PSNR " +
-                            fixed(*matched.psnr, 1) + " дБ."
-                      : "; оно совпадает с изображением с этим изменением.";
+    std::string s = w.against_asked + failed + w.of + total + w.pixels + percent + w.differ +
+                    threshold + w.largest + max_error;
+    if (asked.psnr) s += " (PSNR " + fixed(*asked.psnr, 1) + w.db + ")";
+    s += matched.psnr ? w.against_changed + fixed(*matched.psnr, 1) + w.db + "." : w.identical;
     return s;
 }
 

@@ -250,21 +250,13 @@ class CheckTask final : public Task {
                               : rules_.policy == core::CreditPolicy::kPerMistake ? "per_mistake"
                                                                                  : "per_entry");
         w.end_object();
+        // The mistakes recognized, then the parts missing or malformed: the same {code, message}.
+        const auto diagnosis = [&w](std::string_view code, std::string_view message) {
+            w.begin_object().key("code").value(code).key("message").value(message).end_object();
+        };
         w.key("diagnosis").begin_array();
-        for (auto m : r.diagnosis)
-            w.begin_object()
-                .key("code")
-                .value(core::mistake_code(m))
-                .key("message")
-                .value(mistake_message(lang_, ctx, m))
-                .end_object();
-        for (auto p : r.parts)
-            w.begin_object()
-                .key("code")
-                .value(core::part_code(p))
-                .key("message")
-                .value(part_message(lang_, ctx, p))
-                .end_object();
+        for (auto m : r.diagnosis) diagnosis(core::mistake_code(m), mistake_message(lang_, ctx, m));
+        for (auto p : r.parts) diagnosis(core::part_code(p), part_message(lang_, ctx, p));
         w.end_array();
         w.key("entries_wrong").begin_array();
         for (const auto& e : r.wrong) {

@@ -15,6 +15,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "tests/core/transform/matrices_by_hand.h"
+
 namespace shadelab::testing {
 
 /// One rotation problem as the generator writes it: {"point", "rotation": {"axis", "angle_deg",
@@ -51,24 +53,6 @@ struct HandProblem {
 inline const std::vector<std::string> kHandCodes = {
     "transposed",          "angle_sign",            "radians_for_degrees", "translation_order",
     "axis_not_normalized", "translation_misplaced", "through_point_ignored"};
-
-inline glm::dmat4 rodrigues_by_hand(glm::dvec3 u, double a) {
-    const double c = std::cos(a), s = std::sin(a), t = 1 - c;
-    glm::dmat4 m(1.0);
-    const double rows[3][3] = {
-        {c + t * u.x * u.x, t * u.x * u.y - s * u.z, t * u.x * u.z + s * u.y},
-        {t * u.x * u.y + s * u.z, c + t * u.y * u.y, t * u.y * u.z - s * u.x},
-        {t * u.x * u.z - s * u.y, t * u.y * u.z + s * u.x, c + t * u.z * u.z}};
-    for (int r = 0; r < 3; ++r)
-        for (int k = 0; k < 3; ++k) m[k][r] = rows[r][k];
-    return m;
-}
-
-inline glm::dmat4 translation_by_hand(glm::dvec3 t) {
-    glm::dmat4 m(1.0);
-    m[3] = glm::dvec4(t, 1.0);
-    return m;
-}
 
 /// An answer: 16 entries row-major and the point.
 struct HandAnswer {
@@ -117,8 +101,7 @@ inline std::optional<HandAnswer> hand_answer(const HandProblem& h, const std::se
         }
     }
     if (codes.count("transposed")) m = glm::transpose(m);
-    for (int row = 0; row < 4; ++row)
-        for (int col = 0; col < 4; ++col) out.rows[static_cast<std::size_t>(row * 4 + col)] = m[col][row];
+    out.rows = rows_of(m);
     return out;
 }
 

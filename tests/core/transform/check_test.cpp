@@ -7,36 +7,16 @@
 #include <numbers>
 #include <random>
 
+#include "tests/core/transform/matrices_by_hand.h"
+
 namespace shadelab::core {
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-std::array<double, 16> rows_of(const glm::dmat4& m) {
-    std::array<double, 16> a{};
-    for (int r = 0; r < 4; ++r)
-        for (int c = 0; c < 4; ++c) a[static_cast<std::size_t>(r * 4 + c)] = m[c][r];
-    return a;
-}
-
-/// Rodrigues written out here, independently of the code under test, with the axis used as is.
-glm::dmat4 rodrigues_by_hand(glm::dvec3 u, double a) {
-    const double c = std::cos(a), s = std::sin(a), t = 1 - c;
-    glm::dmat4 m(1.0);
-    const double rows[3][3] = {
-        {c + t * u.x * u.x, t * u.x * u.y - s * u.z, t * u.x * u.z + s * u.y},
-        {t * u.x * u.y + s * u.z, c + t * u.y * u.y, t * u.y * u.z - s * u.x},
-        {t * u.x * u.z - s * u.y, t * u.y * u.z + s * u.x, c + t * u.z * u.z}};
-    for (int r = 0; r < 3; ++r)
-        for (int k = 0; k < 3; ++k) m[k][r] = rows[r][k];
-    return m;
-}
-
-glm::dmat4 translation(glm::dvec3 t) {
-    glm::dmat4 m(1.0);
-    m[3] = glm::dvec4(t, 1.0);
-    return m;
-}
+using testing::rodrigues_by_hand;
+using testing::rows_of;
+using testing::translation_by_hand;
 
 glm::dmat4 rx_by_hand(double a) {
     glm::dmat4 m(1.0);
@@ -82,7 +62,8 @@ TransformProblem lecture_1_3() {
 
 TEST(Check, RightAnswerScoresOne) {
     const TransformProblem p = lecture_1_2();
-    const glm::dmat4 m = translation({5, 5, 5}) * rx_by_hand(60 * kDeg) * translation({-5, -5, -5});
+    const glm::dmat4 m =
+        translation_by_hand({5, 5, 5}) * rx_by_hand(60 * kDeg) * translation_by_hand({-5, -5, -5});
     const CheckResult r = run(p, {rows_of(m), apply(m, {10, 0, 10})});
     EXPECT_TRUE(r.correct);
     EXPECT_EQ(grade(p, solve_numeric(p), {rows_of(m), apply(m, {10, 0, 10})}, r, 1e-3, {}).score,
@@ -104,7 +85,8 @@ TEST(Check, RightAnswerScoresOne) {
 
 TEST(Check, WrongEntriesAndScore) {
     const TransformProblem p = lecture_1_2();
-    const glm::dmat4 m = translation({5, 5, 5}) * rx_by_hand(60 * kDeg) * translation({-5, -5, -5});
+    const glm::dmat4 m =
+        translation_by_hand({5, 5, 5}) * rx_by_hand(60 * kDeg) * translation_by_hand({-5, -5, -5});
     auto a = rows_of(m);
     a[1 * 4 + 2] += 1.0;  // row 1, column 2
     const StudentAnswer answer{a, apply(m, {10, 0, 10})};
@@ -125,7 +107,8 @@ TEST(Check, WrongEntriesAndScore) {
 
 TEST(Check, Transposed) {
     const TransformProblem p = lecture_1_2();
-    const glm::dmat4 m = translation({5, 5, 5}) * rx_by_hand(60 * kDeg) * translation({-5, -5, -5});
+    const glm::dmat4 m =
+        translation_by_hand({5, 5, 5}) * rx_by_hand(60 * kDeg) * translation_by_hand({-5, -5, -5});
     const CheckResult r = run(p, {rows_of(glm::transpose(m)), std::nullopt});
     EXPECT_FALSE(r.correct);
     EXPECT_EQ(codes(r), std::vector<std::string_view>{"transposed"});
@@ -138,7 +121,7 @@ TEST(Check, Transposed) {
 TEST(Check, AngleSign) {
     const TransformProblem p = lecture_1_2();
     const glm::dmat4 m =
-        translation({5, 5, 5}) * rx_by_hand(-60 * kDeg) * translation({-5, -5, -5});
+        translation_by_hand({5, 5, 5}) * rx_by_hand(-60 * kDeg) * translation_by_hand({-5, -5, -5});
     const CheckResult r = run(p, {rows_of(m), apply(m, {10, 0, 10})});
     EXPECT_TRUE(has(r, Mistake::kAngleSign));
     EXPECT_FALSE(has(r, Mistake::kTransposed));  // the translation column is not transposed
@@ -155,7 +138,8 @@ TEST(Check, AngleSign) {
 
 TEST(Check, RadiansForDegrees) {
     const TransformProblem p = lecture_1_2();
-    const glm::dmat4 m = translation({5, 5, 5}) * rx_by_hand(60.0) * translation({-5, -5, -5});
+    const glm::dmat4 m =
+        translation_by_hand({5, 5, 5}) * rx_by_hand(60.0) * translation_by_hand({-5, -5, -5});
     const CheckResult r = run(p, {rows_of(m), apply(m, {10, 0, 10})});
     EXPECT_EQ(codes(r), std::vector<std::string_view>{"radians_for_degrees"});
 }
@@ -163,7 +147,8 @@ TEST(Check, RadiansForDegrees) {
 TEST(Check, TranslationOrder) {
     const TransformProblem p = lecture_1_2();
     // T(−c)·R·T(c) instead of T(c)·R·T(−c).
-    const glm::dmat4 m = translation({-5, -5, -5}) * rx_by_hand(60 * kDeg) * translation({5, 5, 5});
+    const glm::dmat4 m =
+        translation_by_hand({-5, -5, -5}) * rx_by_hand(60 * kDeg) * translation_by_hand({5, 5, 5});
     const CheckResult r = run(p, {rows_of(m), apply(m, {10, 0, 10})});
     EXPECT_EQ(codes(r), std::vector<std::string_view>{"translation_order"});
     // A list multiplied in the reverse order: scale then translate was asked.
@@ -172,7 +157,7 @@ TEST(Check, TranslationOrder) {
     q.point = glm::dvec3(1, 1, 1);
     glm::dmat4 s(2.0);
     s[3][3] = 1.0;
-    const glm::dmat4 wrong = s * translation({1, 0, 0});  // translate acting first
+    const glm::dmat4 wrong = s * translation_by_hand({1, 0, 0});  // translate acting first
     const CheckResult r2 = run(q, {rows_of(wrong), apply(wrong, {1, 1, 1})});
     EXPECT_EQ(codes(r2), std::vector<std::string_view>{"translation_order"});
 }
@@ -215,13 +200,14 @@ TEST(Check, EachMistakeRecognisedOverRandomProblems) {
         const glm::dvec3 u = glm::normalize(axis);
         const double a = k * 15 * kDeg;
         // Each mistaken answer built by hand.
-        const glm::dmat4 right = translation(c) * rodrigues_by_hand(u, a) * translation(-c);
+        const glm::dmat4 right =
+            translation_by_hand(c) * rodrigues_by_hand(u, a) * translation_by_hand(-c);
         const glm::dmat4 built[5] = {
             glm::transpose(right),
-            translation(c) * rodrigues_by_hand(u, -a) * translation(-c),
-            translation(c) * rodrigues_by_hand(u, k * 15.0) * translation(-c),
-            translation(-c) * rodrigues_by_hand(u, a) * translation(c),
-            translation(c) * rodrigues_by_hand(axis, a) * translation(-c),
+            translation_by_hand(c) * rodrigues_by_hand(u, -a) * translation_by_hand(-c),
+            translation_by_hand(c) * rodrigues_by_hand(u, k * 15.0) * translation_by_hand(-c),
+            translation_by_hand(-c) * rodrigues_by_hand(u, a) * translation_by_hand(c),
+            translation_by_hand(c) * rodrigues_by_hand(axis, a) * translation_by_hand(-c),
         };
         const Mistake kinds[5] = {Mistake::kTransposed, Mistake::kAngleSign,
                                   Mistake::kRadiansForDegrees, Mistake::kTranslationOrder,
@@ -254,11 +240,13 @@ TEST(Check, TwoMistakesAtOnceAreBothNamed) {
         const double a = k * 15 * kDeg;
         // Built by hand: the row form of the opposite rotation; the radian angle with the
         // translations swapped; the raw axis with the opposite angle.
-        const glm::dmat4 opposite = translation(c) * rodrigues_by_hand(u, -a) * translation(-c);
+        const glm::dmat4 opposite =
+            translation_by_hand(c) * rodrigues_by_hand(u, -a) * translation_by_hand(-c);
         const glm::dmat4 transposed_sign = glm::transpose(opposite);
         const glm::dmat4 radians_order =
-            translation(-c) * rodrigues_by_hand(u, k * 15.0) * translation(c);
-        const glm::dmat4 raw_sign = translation(c) * rodrigues_by_hand(axis, -a) * translation(-c);
+            translation_by_hand(-c) * rodrigues_by_hand(u, k * 15.0) * translation_by_hand(c);
+        const glm::dmat4 raw_sign =
+            translation_by_hand(c) * rodrigues_by_hand(axis, -a) * translation_by_hand(-c);
         using Codes = std::vector<std::string_view>;
         EXPECT_EQ(codes(run(p, {rows_of(transposed_sign), apply(opposite, *p.point)})),
                   (Codes{"transposed", "angle_sign"}))

@@ -11,13 +11,13 @@ if [[ "${SHADELAB_FUZZ_SECONDS:-60}" != 0 ]]; then
   fuzz/run.sh "${SHADELAB_FUZZ_SECONDS:-60}" 2>&1 | tail -n 60
 fi
 ctest --preset ci "$@"
-# Then, when asked, the sanitizer runs, each from a tree that builds only the tests it runs
-# (target sanitize_tests; Debug at -O1, so the SHADELAB_DCHECKs are compiled in): asan-ubsan, the
-# unit and server tests under ASan + UBSan (ctest label asan-ubsan); tsan, the server, queue,
-# job-store and thread-pool tests under ThreadSanitizer (label tsan). SHADELAB_SANITIZERS lists
-# them, e.g. "asan-ubsan tsan"; the default is none: compiled cold they cost more than the 30
-# minutes of CI on 2 cores leave (the README has the figures).
-for preset in ${SHADELAB_SANITIZERS:-}; do
+# Then the sanitizer runs, each from a tree that builds only the tests it runs (target
+# sanitize_tests; Debug at -O1, so the SHADELAB_DCHECKs are compiled in): tsan, the server, queue,
+# job-store and thread-pool tests under ThreadSanitizer (label tsan), by default; asan-ubsan, the
+# unit and server tests under ASan + UBSan (label asan-ubsan), when asked. SHADELAB_SANITIZERS
+# lists them, e.g. "asan-ubsan tsan", or "" for none: compiled cold, asan-ubsan costs more than
+# the 30 minutes of CI on 2 cores leave (the README has the figures).
+for preset in ${SHADELAB_SANITIZERS-tsan}; do
   scripts/build.sh "$preset" sanitize_tests
   ctest --preset "$preset"
 done

@@ -202,14 +202,16 @@ TEST_F(Integration, CancelReachesARunningRender) {
                                 {"request", nlohmann::json::parse(phong_sphere(4096, 256))}};
     const std::string id = k.post("/v1/jobs", job.dump()).json()["id"];
     ASSERT_EQ(testing::wait_for_job(k, id, {"running", "succeeded"})["status"], "running");
-    const auto start = std::chrono::steady_clock::now();
     const Reply canceled = k.post("/v1/jobs/" + id + "/cancel", "");
     ASSERT_EQ(canceled.status, 200) << canceled.body;
     EXPECT_EQ(canceled.json()["status"], "canceled");
-    // The single worker is free soon: a transform answers well before the render would end.
+    // The single worker is free again (a transform waits for it), and the render stopped where
+    // the cancel found it instead of running to its end: its progress stayed below 1.
     const Reply next = k.post("/v1/transform", kLectureProblem);
     EXPECT_EQ(next.status, 200);
-    EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(3));
+    const nlohmann::json after = k.get("/v1/jobs/" + id).json();
+    EXPECT_EQ(after["status"], "canceled");
+    EXPECT_LT(after["progress"].get<double>(), 1.0) << after.dump();
     EXPECT_EQ(k.get("/v1/jobs/" + id + "/result").status, 409);
 }
 

@@ -15,24 +15,25 @@ Image8::Image8(int w, int h, Rgb8 fill) : width(w), height(h) {
     }
 }
 
-void Image8::fill_span(int y, int x0, int x1, Rgb8 c) noexcept {
-    std::uint8_t* p = rgb.data() + index(x0, y);
-    const auto n = static_cast<std::size_t>(x1 - x0) * 3;
-    // Spans are the fills' hot loop: write up to 32 pixels by hand, then double the painted
-    // prefix with memcpy (OpenCV's hline does the same), which runs at the library's widest
-    // stores instead of 3 bytes at a time.
-    const std::size_t first = n < 96 ? n : 96;
-    for (std::size_t i = 0; i < first; i += 3) {
-        p[i] = c[0];
-        p[i + 1] = c[1];
-        p[i + 2] = c[2];
-    }
-    for (std::size_t done = first; done < n;) {
+namespace detail {
+
+/// Long spans: a prefix of 64 pixels in the short spans' word stores, then the painted prefix
+/// doubled with memcpy (OpenCV's hline does the same) until the span is full. On the 4096²
+/// star this was faster than a loop of 16-byte or 32-byte stores of a prepared pattern
+/// (bench/README.md); the prefix in words, not bytes, is what changed.
+void fill_rgb_wide(std::uint8_t* p, std::size_t n, Rgb8 c) noexcept {
+    constexpr std::size_t kPrefix = 2 * kShortRgbSpan * 3;
+    Image8::fill_rgb(p, kShortRgbSpan, c);
+    Image8::fill_rgb(p + kShortRgbSpan * 3, n < kPrefix ? n / 3 - kShortRgbSpan : kShortRgbSpan,
+                     c);
+    for (std::size_t done = kPrefix; done < n;) {
         const std::size_t chunk = done < n - done ? done : n - done;
         std::memcpy(p + done, p, chunk);
         done += chunk;
     }
 }
+
+}  // namespace detail
 
 std::uint8_t quantize(double v, double gamma) noexcept {
     if (!(v > 0.0)) return 0;  // also maps NaN to 0

@@ -27,11 +27,13 @@
 /// compiled for AVX2 standing in for the baseline one.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <span>
+#include <type_traits>
 
 #include "core/shading/lanes.h"
 
@@ -59,6 +61,31 @@ namespace shadelab::core {
         c += 1.0;
     }
     return std::clamp(n, lo, hi);
+}
+
+/// first_centre_at_or_after of both lanes of v, the same two ints: the first guess for both in
+/// two lanes (v − 0.5 truncated, rounded up where below), kept where it is already settled (v in
+/// (lo − 0.5, hi + 0.5] and neither correction step of the scalar function would move it);
+/// otherwise (NaN, off the canvas, a guess off by one) both lanes by the scalar function.
+[[gnu::always_inline]] inline std::array<int, 2> first_centres_at_or_after(Lane2 v, int lo,
+                                                                          int hi) {
+    const Lane2 lo_edge = static_cast<double>(lo) - 0.5, hi_edge = static_cast<double>(hi) + 0.5;
+    if (bits(mask_and(less(lo_edge, v), greater_equal(hi_edge, v))) == Lane2::kAll) {
+        const Lane2 t = v - Lane2(0.5);  // in (lo − 1, hi]: truncation is exact
+        std::array<int, 2> n = truncate(t);
+        const int up = bits(less(Lane2(Double2{static_cast<double>(n[0]),
+                                               static_cast<double>(n[1])}),
+                                 t));
+        n[0] += up & 1;
+        n[1] += up >> 1;
+        const Lane2 c(Double2{static_cast<double>(n[0]), static_cast<double>(n[1])});
+        // Settled: (c − 1) + 0.5 < v (no step down) and c + 0.5 >= v (no step up).
+        if (bits(mask_and(less((c - Lane2(1.0)) + Lane2(0.5), v),
+                          greater_equal(c + Lane2(0.5), v))) == Lane2::kAll)
+            return n;
+    }
+    return {first_centre_at_or_after(get(v, 0), lo, hi),
+            first_centre_at_or_after(get(v, 1), lo, hi)};
 }
 
 /// An edge as the parity rule walks it.
@@ -213,33 +240,42 @@ WalkCounts walk_edges(std::span<const ScanEdge> edges, int row_begin, int row_en
         const double y = static_cast<double>(row) + 0.5;
         if constexpr (kWalk.pairs) {
             if (m == 2) {
-                // Both crossings (and edge parameters) in one two-lane division each, then the
-                // pair ordered as the sort below orders it.
+                // A run of rows crossed by the same two edges (a triangle's or a convex
+                // polygon's rows between two vertices): walked without the list updates, the
+                // edges' terms in registers, both crossings (and edge parameters) in one
+                // two-lane division a row (each lane the one-edge expression: the same values),
+                // the pair ordered per row as the sort below orders it.
+                int stop = std::min(next_end, row_end);
+                if (next < edges.size()) stop = std::min(stop, edges[next].first);
                 const ScanEdge& a = *active[0].edge;
                 const ScanEdge& b = *active[1].edge;
-                const Lane2 yy = y;
-                const Lane2 xs = Lane2(Double2{a.x0, b.x0}) +
-                                 (yy - Lane2(Double2{a.y0, b.y0})) * Lane2(Double2{a.dx, b.dx}) /
-                                     Lane2(Double2{a.dy, b.dy});
-                active[0].x = get(xs, 0);
-                active[1].x = get(xs, 1);
-                if constexpr (kWalk.params) {
-                    const Lane2 ts =
-                        (yy - Lane2(Double2{a.yk, b.yk})) / Lane2(Double2{a.dyk, b.dyk});
-                    active[0].t = get(ts, 0);
-                    active[1].t = get(ts, 1);
+                const Lane2 x0s(Double2{a.x0, b.x0}), y0s(Double2{a.y0, b.y0});
+                const Lane2 dxs(Double2{a.dx, b.dx}), dys(Double2{a.dy, b.dy});
+                const Lane2 yks(Double2{a.yk, b.yk}), dyks(Double2{a.dyk, b.dyk});
+                for (; row < stop; ++row) {
+                    const Lane2 yy = static_cast<double>(row) + 0.5;
+                    const Lane2 xs = x0s + (yy - y0s) * dxs / dys;
+                    ActiveEdge ea{get(xs, 0), 0.0, &a}, eb{get(xs, 1), 0.0, &b};
+                    if constexpr (kWalk.params) {
+                        const Lane2 ts = (yy - yks) / dyks;
+                        ea.t = get(ts, 0);
+                        eb.t = get(ts, 1);
+                    }
+                    const bool swap = crosses_after(ea.x, a.id, eb.x, b.id);
+                    const ActiveEdge& l = swap ? eb : ea;
+                    const ActiveEdge& r = swap ? ea : eb;
+                    if constexpr (!std::is_same_v<std::remove_cvref_t<OnRow>, NoRowHook>) {
+                        const ActiveEdge pair[2] = {l, r};
+                        on_row(row, std::span<const ActiveEdge>(pair, 2));
+                    }
+                    const auto [x0, x1] =
+                        first_centres_at_or_after(Lane2(Double2{l.x, r.x}), 0, width);
+                    if (x0 < x1) {
+                        emit(row, x0, x1, l, r);
+                        ++counts.spans;
+                        counts.pixels += x1 - x0;
+                    }
                 }
-                if (crosses_after(active[0].x, a.id, active[1].x, b.id))
-                    std::swap(active[0], active[1]);
-                on_row(row, std::span<const ActiveEdge>(active, 2));
-                const int x0 = first_centre_at_or_after(active[0].x, 0, width);
-                const int x1 = first_centre_at_or_after(active[1].x, 0, width);
-                if (x0 < x1) {
-                    emit(row, x0, x1, active[0], active[1]);
-                    ++counts.spans;
-                    counts.pixels += x1 - x0;
-                }
-                ++row;
                 continue;
             }
         }

@@ -42,15 +42,17 @@ ParityStats walk(std::span<const Contour> contours, int width, int height, Emit&
     if (width <= 0 || height <= 0) return stats;
     std::size_t total = 0;
     for (const Contour& c : contours) total += c.size();
-    // The kept edges of every contour, numbered contour by contour, into `table`.
-    const auto build = [&](ScanEdge* table) {
+    // The kept edges of every contour, numbered contour by contour, into `table`; `rows` (room
+    // for every vertex) holds each vertex's first row, computed once for its two edges.
+    const auto build = [&](ScanEdge* table, int* rows) {
         ScanEdge* end = table;
         std::uint32_t base = 0;
         for (const Contour& c : contours) {
+            for (std::size_t k = 0; k < c.size(); ++k)
+                rows[k] = first_centre_at_or_after(c[k].y, 0, height);
             end = polygon_edges(
                 c.size(), [&c](std::size_t k) -> const glm::dvec2& { return c[k]; },
-                [&c, height](std::size_t k) { return first_centre_at_or_after(c[k].y, 0, height); },
-                base, end);
+                [rows](std::size_t k) { return rows[k]; }, base, end);
             base += static_cast<std::uint32_t>(c.size());
         }
         return end;
@@ -65,15 +67,17 @@ ParityStats walk(std::span<const Contour> contours, int width, int height, Emit&
         // Most calls (a renderer's or a drawing's triangles): fixed arrays, an insertion sort.
         ScanEdge table[kSmallPolygon];
         ActiveEdge active[kSmallPolygon];
-        ScanEdge* end = build(table);
+        int rows[kSmallPolygon];
+        ScanEdge* end = build(table, rows);
         sort_by_first_row(table, end);
         run(std::span<const ScanEdge>(table, end), active);
         return stats;
     }
     std::pmr::monotonic_buffer_resource memory(
-        total * (sizeof(ScanEdge) + sizeof(ActiveEdge)) + 64);
+        total * (sizeof(ScanEdge) + sizeof(ActiveEdge) + sizeof(int)) + 64);
     std::pmr::vector<ScanEdge> table(total, &memory);
-    table.resize(static_cast<std::size_t>(build(table.data()) - table.data()));
+    std::pmr::vector<int> rows(total, &memory);
+    table.resize(static_cast<std::size_t>(build(table.data(), rows.data()) - table.data()));
     std::sort(table.begin(), table.end(), [](const ScanEdge& l, const ScanEdge& r) {
         return l.first != r.first ? l.first < r.first : l.id < r.id;
     });
@@ -89,7 +93,7 @@ EdgeCrossing crossing(const ActiveEdge& a) { return EdgeCrossing{a.x, a.edge->id
 ParityStats parity_fill(std::span<const Contour> contours, int width, int height, SpanSink& sink,
                         ScanlineObserver& observer) {
     std::vector<EdgeCrossing> crossings;
-    return walk<EdgeWalk{.params = true}>(
+    return walk<EdgeWalk{.params = true, .pairs = true}>(
         contours, width, height,
         [&](int y, int x0, int x1, const ActiveEdge& l, const ActiveEdge& r) {
             sink.span(y, x0, x1);
@@ -105,7 +109,7 @@ ParityStats parity_fill(std::span<const Contour> contours, int width, int height
 }
 
 ParityStats parity_fill(std::span<const Contour> contours, int width, int height, SpanSink& sink) {
-    return walk<EdgeWalk{}>(
+    return walk<EdgeWalk{.pairs = true}>(
         contours, width, height,
         [&sink](int y, int x0, int x1, const ActiveEdge&, const ActiveEdge&) {
             sink.span(y, x0, x1);
@@ -114,7 +118,7 @@ ParityStats parity_fill(std::span<const Contour> contours, int width, int height
 
 ParityStats parity_fill(std::span<const Contour> contours, int width, int height,
                         CrossingSink& sink) {
-    return walk<EdgeWalk{.params = true}>(
+    return walk<EdgeWalk{.params = true, .pairs = true}>(
         contours, width, height,
         [&sink](int y, int x0, int x1, const ActiveEdge& l, const ActiveEdge& r) {
             sink.span(y, x0, x1, crossing(l), crossing(r));

@@ -30,5 +30,19 @@ TEST(Image8, FillSpanIsHalfOpen) {
     EXPECT_EQ(img.at(1, 0), (Rgb8{1, 2, 3}));
 }
 
+TEST(Image8, FillSpanWritesExactlyItsPixelsAtEveryLengthAndOffset) {
+    // Against pixel-by-pixel set(): every span of 0..150 pixels at offsets 0..3 of a 160-pixel
+    // row (short spans in words, long ones in 16-byte stores, overlapping tails), with distinct
+    // bytes in the colour so a pattern out of phase shows.
+    const Rgb8 background{1, 2, 3}, colour{200, 30, 60};
+    for (int x0 = 0; x0 < 4; ++x0)
+        for (int len = 0; len <= 150; ++len) {
+            Image8 got(160, 3, background), want(160, 3, background);
+            got.fill_span(1, x0, x0 + len, colour);
+            for (int x = x0; x < x0 + len; ++x) want.set(x, 1, colour);
+            ASSERT_EQ(got.rgb, want.rgb) << "x0 " << x0 << " length " << len;
+        }
+}
+
 }  // namespace
 }  // namespace shadelab::core

@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
 
+#include "core/raster/edge_walker.h"
 #include "tests/core/raster/raster_test_util.h"
 
 namespace shadelab::core {
@@ -165,6 +167,31 @@ TEST(ParityFill, MatchesBruteForceOracleOnRandomPolygons) {
         nonempty += pixels > 0;
     }
     EXPECT_GT(nonempty, 2000);  // the test exercises real fills, not just empty ones
+}
+
+/// The walker's two-lane first centre (a row's two crossings at once) against the scalar
+/// function, which the oracle tests hold to the rule: centres, exact halves, values next to
+/// them, both ends of the canvas and beyond, huge values, infinities and NaN, in either lane.
+TEST(EdgeWalker, FirstCentresOfTwoLanesAreTheScalarOnes) {
+    const double inf = std::numeric_limits<double>::infinity();
+    std::vector<double> values = {-inf, inf, std::nan(""), -1e300, 1e300, -3e9, 3e9, 0.0, -0.0};
+    for (int i = -3; i <= 40; ++i)
+        for (const double f : {0.0, 0.25, 0.5, 0.75}) {
+            const double v = i + f;
+            values.push_back(v);
+            values.push_back(std::nextafter(v, -inf));
+            values.push_back(std::nextafter(v, inf));
+        }
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(-4, 40);
+    for (int k = 0; k < 2000; ++k) values.push_back(u(rng));
+    for (const int hi : {0, 1, 16, 37})
+        for (std::size_t a = 0; a < values.size(); a += 3)
+            for (const double b : values) {
+                const auto got = first_centres_at_or_after(Lane2(Double2{values[a], b}), 0, hi);
+                ASSERT_EQ(got[0], first_centre_at_or_after(values[a], 0, hi)) << values[a];
+                ASSERT_EQ(got[1], first_centre_at_or_after(b, 0, hi)) << b;
+            }
 }
 
 TEST(ParityFill, HoleIsLeftEmpty) {

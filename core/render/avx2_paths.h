@@ -57,11 +57,14 @@ struct TriangleRow {
 bool triangle_rows(const glm::dvec3* s, const int* vrow, int y0, int y1, int width,
                    std::vector<TriangleRow>& out);
 
-/// span_loops.h's Gouraud and Phong spans on four lanes (da = ar − al).
+/// span_loops.h's Gouraud span and queued Phong span on four lanes (da = ar − al), and the
+/// Phong queue's flush.
 std::int64_t gouraud_span4(const SpanRow& row, const std::array<double, kMaxAttributes>& al,
                            const std::array<double, kMaxAttributes>& da);
 std::int64_t phong_span4(const SpanRow& row, const std::array<double, kMaxAttributes>& al,
                          const std::array<double, kMaxAttributes>& da,
-                         const IlluminationKernel& kernel, const glm::dvec3& face_normal);
+                         const IlluminationKernel& kernel, const glm::dvec3& face_normal,
+                         PhongQueue& queue);
+void phong_flush4(PhongQueue& queue);
 
 }  // namespace shadelab::core::pipeline::avx2

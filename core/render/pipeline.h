@@ -95,9 +95,28 @@ struct Bins {
     std::vector<BinEntry> bins;
 };
 
+/// Phong pixels of the two- and four-lane paths that passed the depth test and wait to be lit:
+/// their interpolated position p and unit normal n (one array per coordinate) and where their
+/// bytes go, in the order the spans wrote their depths. The illumination model runs over
+/// them kWidth entries at a time, so every lane of a group is a pixel even when the spans are
+/// a few pixels long (the 200k sphere's are about 2), and the colours are written in queue
+/// order, so a pixel queued twice takes the later colour, as in the immediate loop. One
+/// material's kernel at a time (a face of another material lights the queue first).
+struct PhongQueue {
+    static constexpr int kCapacity = 64;
+    static constexpr int kSlack = 4;  ///< a group of lanes is stored whole before compaction
+    alignas(32) double p[3][kCapacity + kSlack] = {};
+    alignas(32) double n[3][kCapacity + kSlack] = {};
+    std::uint8_t* pixel[kCapacity + kSlack] = {};
+    const IlluminationKernel* kernel = nullptr;
+    double gamma = 1.0;
+    int count = 0;
+};
+
 /// A worker's scratch for the bands it draws: the band's depth buffer; a seed-filled face's
-/// edges and a row's crossings. Reused from band to band.
+/// edges and a row's crossings; the Phong queue. Reused from band to band.
 struct BandScratch {
+    PhongQueue phong;
     std::vector<double> depth;
     std::vector<ScanEdge> edges;
     std::vector<ActiveEdge> active;

@@ -37,7 +37,7 @@ bool draw_bands(const Frame& frame, const World& world, const Vertices& vertices
         const int y0 = static_cast<int>(b) * kBandRows;
         const int y1 = std::min(scene.height, y0 + kBandRows);
         BandScratch& scratch = per_worker[worker];
-        FaceShader shader(frame, image, scratch.depth);
+        FaceShader shader(frame, image, scratch.depth, scratch.phong);
         shader.begin_band(y0, y1);
         const bool triangles =
             avx2::kBuilt && frame.simd == Simd::kAvx2 && options.fill == FaceFill::kParity;
@@ -113,6 +113,7 @@ bool draw_bands(const Frame& frame, const World& world, const Vertices& vertices
                 }
             }
         }
+        shader.end_band();
         filled[b] = shader.filled_;
         shaded[b] = shader.shaded_;
         std::lock_guard lock(progress_mutex);

@@ -49,9 +49,12 @@ std::int64_t gouraud_span4(const SpanRow& row, const std::array<double, kMaxAttr
 
 std::int64_t phong_span4(const SpanRow& row, const std::array<double, kMaxAttributes>& al,
                          const std::array<double, kMaxAttributes>& da,
-                         const IlluminationKernel& kernel, const glm::dvec3& face_normal) {
-    return phong_span<Lane4>(row, al, da, kernel, face_normal);
+                         const IlluminationKernel& kernel, const glm::dvec3& face_normal,
+                         PhongQueue& queue) {
+    return phong_span_queued<Lane4>(row, al, da, kernel, face_normal, queue);
 }
+
+void phong_flush4(PhongQueue& queue) { phong_flush<Lane4>(queue); }
 
 /// first_centre_at_or_after(x, 0, hi) (edge_walker.h) on four lanes: ceil(x − 0.5) clamped to
 /// [0, hi]. Exactly the smallest n with n + 0.5 >= x: for x >= 0.25, x − 0.5 is exact (for

@@ -10,7 +10,9 @@
 ///
 /// and the pixels that are nearer get their depth and a colour: the face's (flat), the
 /// interpolated intensities (Gouraud) or the illumination model at the interpolated position
-/// and renormalized normal (Phong), quantized as core::quantize does. Include lanes.h first.
+/// and renormalized normal (Phong), quantized as core::quantize does; Phong's two- and four-lane
+/// loops light the pixels that passed from a queue, in full groups (phong_span_queued). Include
+/// lanes.h first.
 
 #include <array>
 #include <cstdint>
@@ -109,30 +111,107 @@ template <class L>
     });
 }
 
-/// Phong: the model at the position a[0..2] + s·da[0..2] with the normal a[3..5] + s·da[3..5]
-/// renormalized (normalized_or_zero), the face normal where that is zero.
+/// Phong's surface point of a group: the position a[0..2] + s·da[0..2] and the normal
+/// a[3..5] + s·da[3..5] renormalized (normalized_or_zero), the face normal where that is zero.
+template <class L>
+[[gnu::always_inline]] inline void phong_point(const std::array<double, kMaxAttributes>& al,
+                                               const std::array<double, kMaxAttributes>& da, L s,
+                                               const glm::dvec3& face_normal, LaneVec3<L>& p,
+                                               LaneVec3<L>& n) {
+    const L zero = 0.0;
+    const L infinity = std::numeric_limits<double>::infinity();
+    p = LaneVec3<L>{al[0] + s * da[0], al[1] + s * da[1], al[2] + s * da[2]};
+    n = LaneVec3<L>{al[3] + s * da[3], al[4] + s * da[4], al[5] + s * da[5]};
+    const L len2 = dot(n, n);
+    const auto usable = mask_and(less(zero, len2), less(len2, infinity));
+    const L inv = 1.0 / sqrt(len2);
+    for (int j = 0; j < 3; ++j) n[j] = n[j] * inv;
+    // The selects only where a lane is not a plain unit normal (rare).
+    if (bits(usable) != L::kAll)
+        for (int j = 0; j < 3; ++j) n[j] = select(usable, n[j], zero);
+    const auto null = mask_and(mask_and(equal(n[0], zero), equal(n[1], zero)), equal(n[2], zero));
+    if (bits(null) != 0)
+        for (int j = 0; j < 3; ++j) n[j] = select(null, L(face_normal[j]), n[j]);
+}
+
+/// Phong: the model at phong_point, each pixel lit as its group passes the depth test (the
+/// reference loop, one lane).
 template <class L>
 [[gnu::always_inline]] inline std::int64_t phong_span(const SpanRow& row,
                                                       const std::array<double, kMaxAttributes>& al,
                                                       const std::array<double, kMaxAttributes>& da,
                                                       const IlluminationKernel& kernel,
                                                       const glm::dvec3& face_normal) {
-    const L zero = 0.0;
-    const L infinity = std::numeric_limits<double>::infinity();
     return for_each_group<L>(row, [&](int i, int nearer, L s, L z) {
-        const LaneVec3<L> p{al[0] + s * da[0], al[1] + s * da[1], al[2] + s * da[2]};
-        LaneVec3<L> n{al[3] + s * da[3], al[4] + s * da[4], al[5] + s * da[5]};
-        const L len2 = dot(n, n);
-        const auto usable = mask_and(less(zero, len2), less(len2, infinity));
-        const L inv = 1.0 / sqrt(len2);
-        for (int j = 0; j < 3; ++j) n[j] = n[j] * inv;
-        // The selects only where a lane is not a plain unit normal (rare).
-        if (bits(usable) != L::kAll)
-            for (int j = 0; j < 3; ++j) n[j] = select(usable, n[j], zero);
-        const auto null = mask_and(mask_and(equal(n[0], zero), equal(n[1], zero)), equal(n[2], zero));
-        if (bits(null) != 0)
-            for (int j = 0; j < 3; ++j) n[j] = select(null, L(face_normal[j]), n[j]);
+        LaneVec3<L> p, n;
+        phong_point(al, da, s, face_normal, p, n);
         return store_lanes(row, i, nearer, z, kernel.shade(p, n));
+    });
+}
+
+/// Lights the queued pixels, L::kWidth at a time (the lanes past the last entry are computed
+/// and dropped), and writes their colours in queue order. Empties the queue.
+template <class L>
+[[gnu::always_inline]] inline void phong_flush(PhongQueue& q) {
+    for (int i = 0; i < q.count; i += L::kWidth) {
+        const LaneVec3<L> p{L::load(q.p[0] + i), L::load(q.p[1] + i), L::load(q.p[2] + i)};
+        const LaneVec3<L> n{L::load(q.n[0] + i), L::load(q.n[1] + i), L::load(q.n[2] + i)};
+        const LaneVec3<L> c = q.kernel->shade(p, n);
+        std::array<std::array<int, L::kWidth>, 3> b;
+        for (int j = 0; j < 3; ++j) b[static_cast<std::size_t>(j)] = quantize_lanes(c[j], q.gamma);
+        for (int k = 0; k < L::kWidth && i + k < q.count; ++k) {
+            const auto lane = static_cast<std::size_t>(k);
+            std::uint8_t* px = q.pixel[i + k];
+            px[0] = static_cast<std::uint8_t>(b[0][lane]);
+            px[1] = static_cast<std::uint8_t>(b[1][lane]);
+            px[2] = static_cast<std::uint8_t>(b[2][lane]);
+        }
+    }
+    q.count = 0;
+}
+
+/// Phong on two or four lanes: each group's depth test and depths as phong_span's, its nearer
+/// pixels' points queued (phong_point) and lit by phong_flush when the queue is full, when a
+/// face of another material comes, and at the end of the band (FaceShader::end_band). Gives
+/// phong_span's bytes: the same operations per pixel, the colours written in the same order.
+template <class L>
+[[gnu::always_inline]] inline std::int64_t phong_span_queued(
+    const SpanRow& row, const std::array<double, kMaxAttributes>& al,
+    const std::array<double, kMaxAttributes>& da, const IlluminationKernel& kernel,
+    const glm::dvec3& face_normal, PhongQueue& q) {
+    static_assert(L::kWidth <= PhongQueue::kSlack);
+    if (q.kernel != &kernel) {
+        if (q.count != 0) phong_flush<L>(q);
+        q.kernel = &kernel;
+    }
+    q.gamma = row.gamma;
+    return for_each_group<L>(row, [&](int i, int nearer, L s, L z) {
+        LaneVec3<L> p, n;
+        phong_point(al, da, s, face_normal, p, n);
+        if (q.count > PhongQueue::kCapacity - L::kWidth) phong_flush<L>(q);
+        // The group stored whole at the queue's end, then its nearer lanes moved down over the
+        // others (lane k to slot m <= k, in order).
+        const int c = q.count;
+        for (int j = 0; j < 3; ++j) {
+            p[j].store(q.p[j] + c);
+            n[j].store(q.n[j] + c);
+        }
+        double zs[L::kWidth];
+        z.store(zs);
+        int m = 0;
+        for (int k = 0; k < L::kWidth && i + k < row.x1; ++k) {
+            if ((nearer & (1 << k)) == 0) continue;
+            row.depth[i + k] = zs[k];
+            if (m != k)
+                for (int j = 0; j < 3; ++j) {
+                    q.p[j][c + m] = q.p[j][c + k];
+                    q.n[j][c + m] = q.n[j][c + k];
+                }
+            q.pixel[c + m] = row.rgb + static_cast<std::size_t>(i + k) * 3;
+            ++m;
+        }
+        q.count = c + m;
+        return static_cast<std::int64_t>(m);
     });
 }
 

@@ -16,8 +16,18 @@ namespace shadelab::core::pipeline {
 void FaceShader::begin_band(int y0, int y1) {
     y0_ = y0;
     y1_ = y1;
+    queue_.count = 0;
+    queue_.kernel = nullptr;
     depth_.assign(static_cast<std::size_t>(y1 - y0) * static_cast<std::size_t>(frame_.width),
                   std::numeric_limits<double>::infinity());
+}
+
+void FaceShader::end_band() {
+    if (queue_.count == 0) return;
+    if (frame_.simd == Simd::kAvx2)
+        avx2::phong_flush4(queue_);
+    else
+        phong_flush<Lane2>(queue_);
 }
 
 void FaceShader::begin_face(const ScreenFace& face, const glm::dvec3& face_normal) {
@@ -78,12 +88,12 @@ void FaceShader::shade_pixels(int y, int x0, int x1, double xl, double inv_width
                 shaded_ += gouraud_span<Lane1>(row, al, da);
             return;
         case Shading::kPhong:
-            // An odd last pixel runs as a pair or quad too, its other lanes masked off (a lane
-            // costs as much as a pair).
+            // Pairs and quads queue their pixels (the model runs on full groups of lanes); one
+            // lane lights each pixel at once, the reference the others are held to.
             if (frame_.simd == Simd::kAvx2)
-                shaded_ += avx2::phong_span4(row, al, da, *kernel_, face_normal_);
+                shaded_ += avx2::phong_span4(row, al, da, *kernel_, face_normal_, queue_);
             else if (frame_.simd == Simd::kSse2)
-                shaded_ += phong_span<Lane2>(row, al, da, *kernel_, face_normal_);
+                shaded_ += phong_span_queued<Lane2>(row, al, da, *kernel_, face_normal_, queue_);
             else
                 shaded_ += phong_span<Lane1>(row, al, da, *kernel_, face_normal_);
             return;

@@ -10,7 +10,9 @@
 /// - flat: the face's colour, lit once in the face stage;
 /// - Gouraud: the interpolated vertex intensities (clamped at quantization);
 /// - Phong: the interpolated position and normal, the normal renormalized (the face normal where
-///   it is zero), lit by the illumination model at every pixel.
+///   it is zero), lit by the illumination model at every pixel (the two- and four-lane paths
+///   queue the pixels that pass the depth test and light them in full groups of lanes,
+///   pipeline.h's PhongQueue; one lane lights each at once).
 ///
 /// The pixel loops are written once over a lane type (span_loops.h); the render's Simd choice
 /// (Frame::simd) picks the width: one lane (the reference), two, or four (render_avx2.cpp), all
@@ -35,12 +37,15 @@ namespace shadelab::core::pipeline {
 /// layout whether the face was indexed or local.
 class FaceShader final : public CrossingSink {
 public:
-    /// `depth`: the band's depth buffer (scratch owned by the caller, one per worker).
-    FaceShader(const Frame& frame, Image8& image, std::vector<double>& depth)
-        : frame_(frame), image_(image), depth_(depth) {}
+    /// `depth`, `queue`: the band's depth buffer and Phong queue (scratch owned by the caller,
+    /// one per worker).
+    FaceShader(const Frame& frame, Image8& image, std::vector<double>& depth, PhongQueue& queue)
+        : frame_(frame), image_(image), depth_(depth), queue_(queue) {}
 
-    /// Starts the band of rows [y0, y1): clears its depth buffer.
+    /// Starts the band of rows [y0, y1): clears its depth buffer and Phong queue.
     void begin_band(int y0, int y1);
+    /// Ends the band: lights the Phong pixels still queued (two- and four-lane paths).
+    void end_band();
     /// Starts a face whose vertices the caller gathers into screen(), rows(), attr().
     void begin_face(const ScreenFace& face, const glm::dvec3& face_normal);
     /// begin_face for a triangle whose vertices the caller keeps (triangle_avx2).
@@ -102,6 +107,7 @@ private:
     const Frame& frame_;
     Image8& image_;
     std::vector<double>& depth_;
+    PhongQueue& queue_;
     int y0_ = 0, y1_ = 0;
     const ScreenFace* face_ = nullptr;
     std::vector<glm::dvec3> screen_;

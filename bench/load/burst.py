@@ -4,7 +4,8 @@
 While N maximal renders (4096 x 4096, a sphere of 1400 segments: 980,000 faces) arrive at once,
 each on its own connection, it measures from outside:
 - GET /healthz latency, every 10 ms on one keep-alive connection (a liveness probe);
-- POST /v1/jobs time to its answer (202 or 503) for another maximal render, every 100 ms;
+- POST /v1/jobs time to its answer (202 or 503) for another maximal render, every 100 ms, each on
+  a new connection (the time includes the TCP connect);
 - the server's RSS (VmRSS, sampled every 20 ms) and peak (VmHWM);
 - the status of every render: each must be 200 or 503 (no 504: nothing waits behind admitted
   work it cannot outrun).
@@ -17,11 +18,18 @@ makes the exit status 1 when one is missed: /healthz max <= 100 ms and p99 <= 50
 submission's p99 <= 5 ms, the peak RSS (VmHWM) <= the memory budget (read from /metrics) plus
 `--rss-margin-mib`, and every render 200 or 503. `--json FILE` writes the figures as one JSON
 object (for the median of several runs), with the load average at the start and the end.
+
+The two probes run in processes of their own (one interpreter lock each), not beside the 70
+render threads of this one, so their figures are the server's latency plus a single client's
+cost, not the wait for this process's lock. The server's own histogram of POST /v1/jobs (from
+its /metrics: header read to answer written) is printed beside them.
 """
 
 import argparse
 import http.client
 import json
+import multiprocessing
+import multiprocessing.connection
 import os
 import statistics
 import subprocess
@@ -70,41 +78,28 @@ def main():
                               args.serve_args, stdout=subprocess.PIPE)
     port = json.loads(server.stdout.readline())["port"]
     budget_bytes = metric_value(port, "shadelab_memory_budget_bytes")
-    stop = threading.Event()
+    # The probes run in processes of their own (spawned: no copy of this one's threads), paced
+    # by waiting on `stop` (a probe ends at once when it is set); `started` holds the job probe
+    # back until the first wave is written, `baseline` is set after the first 30 /healthz answers.
+    mp = multiprocessing.get_context("spawn")
+    stop, started, baseline = mp.Event(), mp.Event(), mp.Event()
     deadline = time.monotonic() + args.seconds
-    health, submits, rss = [], [], []
-    render_status, submit_status = {}, {}
+    rss = []
+    render_status = {}
     lock = threading.Lock()
-
-    def probe_health():
-        c = http.client.HTTPConnection("127.0.0.1", port, timeout=30)
-        while not stop.is_set():
-            t = time.perf_counter()
-            c.request("GET", "/healthz")
-            r = c.getresponse()
-            r.read()
-            health.append((time.perf_counter() - t) * 1000)
-            time.sleep(0.01)
-
-    def probe_submit():
-        started.wait()  # the burst first: every render of the first wave has written its request
-        while not stop.is_set():
-            c = http.client.HTTPConnection("127.0.0.1", port, timeout=30)
-            body = json.dumps({"kind": "render", "request": json.loads(RENDER)}).encode()
-            t = time.perf_counter()
-            c.request("POST", "/v1/jobs", body=body, headers={"Content-Type": "application/json"})
-            r = c.getresponse()
-            r.read()
-            submits.append((time.perf_counter() - t) * 1000)
-            with lock:
-                submit_status[r.status] = submit_status.get(r.status, 0) + 1
-            c.close()
-            time.sleep(0.1)
+    probes = []
+    for path, interval_s, gate in (("/healthz", 0.01, None), ("/v1/jobs", 0.1, started)):
+        receiver, sender = mp.Pipe(duplex=False)
+        proc = mp.Process(target=probe, args=(port, path, interval_s, gate, stop, baseline, sender))
+        proc.start()
+        sender.close()
+        probes.append((proc, receiver))
 
     def sample_rss():
-        while not stop.is_set():
+        while True:
             rss.append(rss_kib(server.pid, "VmRSS"))
-            time.sleep(0.02)
+            if stop.wait(0.02):
+                return
 
     def render():
         c = http.client.HTTPConnection("127.0.0.1", port, timeout=args.seconds)
@@ -122,35 +117,39 @@ def main():
         with lock:
             render_status[status] = render_status.get(status, 0) + 1
 
-    started = threading.Event()
     sent = threading.Semaphore(0)  # one release per render whose request is written (or failed)
 
-    def admitted_bytes():
-        c = http.client.HTTPConnection("127.0.0.1", port, timeout=30)
-        c.request("GET", "/metrics")
-        text = c.getresponse().read().decode()
-        c.close()
-        for line in text.splitlines():
-            if line.startswith("shadelab_memory_admitted_bytes "):
-                return float(line.split()[1])
-        return 0.0
-
-    probes = [threading.Thread(target=f) for f in (probe_health, probe_submit, sample_rss)]
-    for t in probes:
-        t.start()
-    time.sleep(0.3)  # the probes' baseline
+    sampler = threading.Thread(target=sample_rss)
+    sampler.start()
+    # The probes' baseline: 30 answers of /healthz before the first render (or a probe that died).
+    while not baseline.wait(0.1):
+        if any(not proc.is_alive() for proc, _ in probes):
+            break
     start = time.perf_counter()
     for _ in range(max(1, args.waves)):
         if time.monotonic() >= deadline:
             break
         run_wave(render, args.renders, started, sent, deadline)
     burst_s = time.perf_counter() - start
-    # Probe on until the admitted work (a job the probe got in included) has run.
-    while admitted_bytes() > 0 and time.monotonic() < deadline:
-        time.sleep(0.2)
+    # Probe on until the admitted work (a job the probe got in included) has run. The server
+    # tells idleness only through its gauge, so it is read every 200 ms; a probe process that
+    # ends (the server gone) ends the wait at once.
+    sentinels = [proc.sentinel for proc, _ in probes]
+    while admitted_bytes(port) > 0 and time.monotonic() < deadline:
+        if multiprocessing.connection.wait(sentinels, timeout=0.2):
+            break
     stop.set()
-    for t in probes:
-        t.join()
+    sampler.join()
+    results = []
+    for proc, receiver in probes:
+        try:
+            results.append(receiver.recv())  # a blocking read: the probe sends once it stops
+        except EOFError:  # the probe died without sending
+            results.append({"ms": [], "status": {}, "error": "no result"})
+        proc.join()
+    health, submits = results[0]["ms"], results[1]["ms"]
+    submit_status = results[1]["status"]
+    server_jobs = jobs_histogram(port)
     peak = rss_kib(server.pid, "VmHWM")
     server.terminate()
     server.wait(timeout=60)
@@ -171,6 +170,13 @@ def main():
     print()
     print(f"renders by status: {dict(sorted(render_status.items(), key=str))}; "
           f"job submissions by status: {dict(sorted(submit_status.items(), key=str))}")
+    if server_jobs:
+        print(f"server's own POST /v1/jobs time (its /metrics histogram, header read to answer "
+              f"written): {server_jobs['count']} requests, "
+              + ", ".join(f"{v} <= {le} ms" for le, v in server_jobs["le_ms"].items()))
+    for r, name in zip(results, ("/healthz", "/v1/jobs")):
+        if r.get("error"):
+            print(f"probe {name} ended early: {r['error']}")
     bad = {k: v for k, v in render_status.items() if k not in (200, 503)}
     figures = {
         "renders": args.renders, "waves": args.waves, "serve_args": args.serve_args,
@@ -182,6 +188,9 @@ def main():
         "vmhwm_mib": peak / 1024, "budget_mib": budget_bytes / 2**20,
         "render_status": {str(k): v for k, v in render_status.items()},
         "job_status": {str(k): v for k, v in submit_status.items()},
+        "probe": "separate processes",
+        "server_jobs_histogram": server_jobs,
+        "probe_errors": [r["error"] for r in results if r.get("error")],
     }
     missed = check_goals(figures, args.rss_margin_mib, bad) if args.goals else []
     if args.json:
@@ -202,6 +211,72 @@ def run_wave(render, count, started, sent, deadline):
     started.set()
     for t in renders:
         t.join(max(0.0, deadline - time.monotonic()))
+
+
+def probe(port, path, interval_s, gate, stop, baseline, out):
+    """One probe, in a process of its own: GET /healthz on one keep-alive connection, or POST
+    /v1/jobs of a maximal render on a new connection each time, every `interval_s` until `stop`
+    is set (after `gate`, when given). Sends {"ms": [...], "status": {code: n}} through `out`."""
+    times, status = [], {}
+    error = None
+    body = json.dumps({"kind": "render", "request": json.loads(RENDER)}).encode()
+    if gate is not None:
+        while not gate.wait(0.1):
+            if stop.is_set():
+                break
+    c = None
+    try:
+        while not stop.is_set():
+            if c is None:
+                c = http.client.HTTPConnection("127.0.0.1", port, timeout=30)
+            t = time.perf_counter()
+            if path == "/v1/jobs":
+                c.request("POST", path, body=body, headers={"Content-Type": "application/json"})
+            else:
+                c.request("GET", path)
+            r = c.getresponse()
+            r.read()
+            times.append((time.perf_counter() - t) * 1000)
+            status[r.status] = status.get(r.status, 0) + 1
+            if path == "/v1/jobs":
+                c.close()
+                c = None
+            if len(times) == 30:
+                baseline.set()
+            if stop.wait(interval_s):
+                break
+    except OSError as e:
+        error = f"{type(e).__name__}: {e}"
+    out.send({"ms": times, "status": status, "error": error})
+    out.close()
+
+
+def admitted_bytes(port):
+    """The server's admitted work in bytes (its memory gauge)."""
+    return metric_value(port, "shadelab_memory_admitted_bytes")
+
+
+def jobs_histogram(port):
+    """The server's own latency histogram of POST /v1/jobs: count and cumulative counts by
+    upper bound in ms (None when absent)."""
+    c = http.client.HTTPConnection("127.0.0.1", port, timeout=30)
+    c.request("GET", "/metrics")
+    text = c.getresponse().read().decode()
+    c.close()
+    le_ms, count = {}, 0
+    for line in text.splitlines():
+        # The route "/v1/jobs" has one method, POST (a job's own routes are "/v1/jobs/{id}...").
+        if not line.startswith("shadelab_http_request_duration_seconds") or \
+                'route="/v1/jobs"' not in line:
+            continue
+        value = float(line.split()[-1])
+        if "_bucket{" in line:
+            le = line.split('le="')[1].split('"')[0]
+            if le != "+Inf":
+                le_ms[f"{float(le) * 1000:g}"] = int(value)
+        elif "_count{" in line:
+            count = int(value)
+    return {"count": count, "le_ms": le_ms} if count else None
 
 
 def metric_value(port, name):

@@ -41,6 +41,7 @@ add_library(shadelab_server STATIC
   work_routes.cpp
   server.cpp
   static_files.cpp
+  thread_roles.cpp
   work_queue.cpp
   ${OPENAPI_CPP}
   ${SHADELAB_STATIC_SOURCES}

@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include "server/redis_job_backend.h"
+#include "server/thread_roles.h"
 
 namespace shadelab::server {
 
@@ -30,7 +31,8 @@ ResultCache::Options cache_options(const ServerConfig& c) {
 AppState::AppState(ServerConfig c)
     : config(std::move(c)),
       budget(config.memory_budget, [this] { return jobs ? jobs->retained_bytes() : 0; }),
-      compute(static_cast<std::size_t>(config.compute_threads)),
+      compute(static_cast<std::size_t>(config.compute_threads),
+              [](std::size_t i) { enter_thread_role(ThreadRole::kCompute, i); }),
       redis(make_redis(config)),
       cache(cache_options(config), redis.get()),
       queue(config.queue_depth, config.workers, &compute, config.simd) {

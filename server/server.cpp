@@ -4,6 +4,7 @@
 #include <pthread.h>
 
 #include "server/listener.h"
+#include "server/thread_roles.h"
 
 namespace shadelab::server {
 
@@ -38,9 +39,12 @@ std::uint16_t Server::start(const std::function<void(std::uint16_t)>& on_bound) 
     sweeper_ = std::make_unique<net::steady_timer>(*loops_.front());
     sweep_loop();
     app_->jobs->start();
-    for (auto& loop : loops_) {
-        keep_running_.push_back(net::make_work_guard(*loop));
-        threads_.emplace_back([&loop = *loop] { loop.run(); });
+    for (std::size_t i = 0; i < loops_.size(); ++i) {
+        keep_running_.push_back(net::make_work_guard(*loops_[i]));
+        threads_.emplace_back([&loop = *loops_[i], i] {
+            enter_thread_role(ThreadRole::kIo, i);
+            loop.run();
+        });
     }
     return port_;
 }

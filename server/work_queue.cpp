@@ -2,13 +2,22 @@
 
 #include <algorithm>
 
+#include "server/thread_roles.h"
+
 namespace shadelab::server {
 
 WorkQueue::WorkQueue(std::size_t capacity, int workers, core::Executor* compute, core::Simd simd)
     : capacity_(capacity), compute_(compute), simd_(simd) {
     workers_.reserve(static_cast<std::size_t>(workers));
-    for (int i = 0; i < workers; ++i) workers_.emplace_back([this] { worker_loop(); });
-    watchdog_ = std::thread([this] { watchdog_loop(); });
+    for (int i = 0; i < workers; ++i)
+        workers_.emplace_back([this, i] {
+            enter_thread_role(ThreadRole::kWorker, static_cast<std::size_t>(i));
+            worker_loop();
+        });
+    watchdog_ = std::thread([this] {
+        enter_thread_role(ThreadRole::kWatchdog, 0);
+        watchdog_loop();
+    });
 }
 
 WorkQueue::~WorkQueue() { join(); }

@@ -16,10 +16,14 @@ thread_local WorkerIdentity current_worker;
 
 }  // namespace
 
-ThreadPool::ThreadPool(std::size_t threads) {
+ThreadPool::ThreadPool(std::size_t threads, std::function<void(std::size_t)> on_start) {
     const std::size_t n = std::max<std::size_t>(1, threads);
     threads_.reserve(n);
-    for (std::size_t i = 0; i < n; ++i) threads_.emplace_back([this, i] { work(i); });
+    for (std::size_t i = 0; i < n; ++i)
+        threads_.emplace_back([this, i, on_start] {
+            if (on_start) on_start(i);
+            work(i);
+        });
 }
 
 ThreadPool::~ThreadPool() {

@@ -8,6 +8,7 @@
 #include <condition_variable>
 #include <cstddef>
 #include <deque>
+#include <functional>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -18,8 +19,10 @@ namespace shadelab::core {
 
 class ThreadPool final : public Executor {
 public:
-    /// Starts `threads` workers (at least 1).
-    explicit ThreadPool(std::size_t threads);
+    /// Starts `threads` workers (at least 1). `on_start`, when given, runs first on each worker
+    /// thread with its index (0-based): the caller may name the thread or lower its priority
+    /// there (core does neither itself: both are the operating system's business).
+    explicit ThreadPool(std::size_t threads, std::function<void(std::size_t)> on_start = {});
     /// Stops and joins the workers. Precondition: no loop is running.
     ~ThreadPool() override;
     ThreadPool(const ThreadPool&) = delete;

@@ -57,13 +57,13 @@ def metric(client, line_start):
     return None
 
 
-def until(deadline, what, probe, tries=20000):
-    """Asks `probe` until it is true, at most `tries` times and until `deadline`."""
-    for _ in range(tries):
+def until(deadline, what, probe):
+    """Asks `probe` until it is true or `deadline` passes. Bounded by the deadline alone: a
+    count of tries was a time margin in disguise (the probes, a Redis round trip each, outran
+    a render that the server runs at a lower priority than this client)."""
+    while time.monotonic() <= deadline:
         if probe():
             return True
-        if time.monotonic() > deadline:
-            break
     ft.check(False, "timed out waiting for: " + what)
     return False
 

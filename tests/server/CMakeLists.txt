@@ -13,6 +13,7 @@ shadelab_test(NAME server_test LABEL server THREADS SOURCES
   hostile_test.cpp
   integration_test.cpp
   openapi_fields_test.cpp
+  thread_roles_test.cpp
   LIBS shadelab_server_test_support OpenImageIO::OpenImageIO)
 
 # The result cache and the job routes without Redis (a target of its own: it builds quickly).

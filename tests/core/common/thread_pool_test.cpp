@@ -51,6 +51,27 @@ TEST(ThreadPool, RunsEveryItemOnceOnDistinctWorkers) {
     pool.parallel_for(0, item);  // nothing to do: returns
 }
 
+TEST(ThreadPool, OnStartRunsOnceOnEachWorkerBeforeItsItems) {
+    std::atomic<int> started{0};
+    std::atomic<unsigned> seen{0};  // bit i: worker i ran on_start
+    thread_local bool ready = false;
+    std::atomic<bool> item_before_start{false};
+    {
+        ThreadPool pool(3, [&](std::size_t i) {
+            ready = true;
+            seen |= 1u << i;
+            ++started;
+        });
+        auto item = [&](std::size_t, std::size_t) {
+            if (!ready) item_before_start = true;
+        };
+        pool.parallel_for(300, item);
+    }  // joined: every worker has started
+    EXPECT_EQ(started.load(), 3);
+    EXPECT_EQ(seen.load(), 0b111u);
+    EXPECT_FALSE(item_before_start.load());
+}
+
 TEST(ThreadPool, LoopsInsideItemsAreHelpedByTheirWorker) {
     ThreadPool pool(2);
     std::atomic<int> inner{0};

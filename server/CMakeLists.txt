@@ -20,6 +20,7 @@ add_library(shadelab_server STATIC
   cached_run.cpp
   cli.cpp
   config.cpp
+  events.cpp
   execution.cpp
   http_session.cpp
   job_backend.cpp

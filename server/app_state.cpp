@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "server/events.h"
 #include "server/redis_job_backend.h"
 
 namespace shadelab::server {
@@ -39,6 +40,14 @@ AppState::AppState(ServerConfig c)
                                                           &budget);
         replica = backend->consumer();
         jobs = std::move(backend);
+        // One event line a change of the connection, the readiness /readyz answers with.
+        redis->on_state_change([this](bool up, const std::string& why) {
+            nlohmann::ordered_json line = {{"event", up ? "redis_up" : "redis_down"},
+                                           {"replica", replica}};
+            if (up) line["reconnects"] = redis->reconnects();
+            else line["error"] = why;
+            print_event(line);
+        });
     } else {
         jobs = std::make_unique<LocalJobBackend>(config.job_ttl, config.job_memory, queue,
                                                  config.job_deadline);

@@ -1,6 +1,5 @@
 // The `shadelab` binary: `shadelab serve` runs the HTTP service; `shadelab fill|render|
 // transform|check|compare REQUEST.json` run one request offline.
-#include <cstdio>
 #include <cstdlib>
 #include <iostream>
 #include <string_view>
@@ -15,6 +14,7 @@
 #include "api/operation.h"
 #include "server/cli.h"
 #include "server/config.h"
+#include "server/events.h"
 #include "server/server.h"
 
 namespace {
@@ -49,8 +49,7 @@ int serve(shadelab::server::ServerConfig config) {
             {"address", server.host()},
             {"port", port},
             {"version", std::string(shadelab::api::renderer_version())}};
-        std::printf("%s\n", line.dump().c_str());
-        std::fflush(stdout);
+        shadelab::server::print_event(line);
     };
     try {
         server.start(announce);
@@ -59,8 +58,7 @@ int serve(shadelab::server::ServerConfig config) {
         return 1;
     }
     const int code = server.run_until_signal();
-    std::printf("%s\n", nlohmann::json{{"event", "stopped"}}.dump().c_str());
-    std::fflush(stdout);
+    shadelab::server::print_event({{"event", "stopped"}});
     return code;
 }
 

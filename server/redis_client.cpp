@@ -99,15 +99,38 @@ RedisClient::~RedisClient() {
     for (redisContext* c : idle_) redisFree(c);
 }
 
-void RedisClient::mark_down() {
-    std::lock_guard lock(mutex_);
-    if (connected_.exchange(false) || next_attempt_ <= std::chrono::steady_clock::now()) {
-        next_attempt_ = std::chrono::steady_clock::now() + backoff_;
-        backoff_ = std::min(backoff_ * 2, kMaxBackoff);
+void RedisClient::mark_down(const std::string& why) {
+    {
+        std::lock_guard lock(mutex_);
+        if (connected_.exchange(false) || next_attempt_ <= std::chrono::steady_clock::now()) {
+            next_attempt_ = std::chrono::steady_clock::now() + backoff_;
+            backoff_ = std::min(backoff_ * 2, kMaxBackoff);
+        }
+        ++losses_;
+        last_error_ = why;
+        // Every idle connection went to the same server: drop them all.
+        for (redisContext* c : idle_) redisFree(c);
+        idle_.clear();
     }
-    // Every idle connection went to the same server: drop them all.
-    for (redisContext* c : idle_) redisFree(c);
-    idle_.clear();
+    tell_state();
+}
+
+void RedisClient::tell_state() {
+    if (!listener_) return;
+    // The state is read under the listener's lock: of two threads that changed it, the one
+    // that tells last tells what holds now, so the last line is never stale.
+    std::lock_guard told_lock(listener_mutex_);
+    bool up = false;
+    std::string why;
+    {
+        std::lock_guard lock(mutex_);
+        up = connected_.load();
+        if (!up) why = last_error_;
+    }
+    const int now = up ? 1 : 2;
+    if (told_ == now) return;
+    told_ = now;
+    listener_(up, why);
 }
 
 std::expected<redisContext*, std::string> RedisClient::open() {
@@ -156,8 +179,10 @@ std::expected<RedisReply, std::string> RedisClient::command(
     for (int attempt = 0; attempt < 2; ++attempt) {
         redisContext* c = nullptr;
         bool fresh = false;
+        std::uint64_t losses = 0;
         {
             std::lock_guard lock(mutex_);
+            losses = losses_;
             if (!idle_.empty()) {
                 c = idle_.back();
                 idle_.pop_back();
@@ -169,26 +194,32 @@ std::expected<RedisReply, std::string> RedisClient::command(
         if (c == nullptr) {
             auto opened = open();
             if (!opened) {
-                mark_down();
+                mark_down(opened.error());
                 return std::unexpected(opened.error());
             }
             c = *opened;
             fresh = true;
-            std::lock_guard lock(mutex_);
-            if (!connected_.exchange(true)) {
-                backoff_ = kMinBackoff;
-                if (ever_connected_.exchange(true)) reconnects_.fetch_add(1);
+            bool changed = false;
+            {
+                std::lock_guard lock(mutex_);
+                if (!connected_.exchange(true)) {
+                    changed = true;
+                    backoff_ = kMinBackoff;
+                    if (ever_connected_.exchange(true)) reconnects_.fetch_add(1);
+                }
+                losses = losses_;
             }
+            if (changed) tell_state();
         }
         if (timeout.count() > 0) redisSetTimeout(c, to_timeval(timeout));
         auto* r = static_cast<redisReply*>(redisCommandArgv(
             c, static_cast<int>(argv.size()), argv.data(), lens.data()));
         if (r == nullptr) {
-            std::string why = c->errstr;
+            std::string why = std::string("Redis: ") + c->errstr;
             redisFree(c);
             if (fresh || attempt == 1) {
-                mark_down();
-                return std::unexpected("Redis: " + why);
+                mark_down(why);
+                return std::unexpected(why);
             }
             continue;
         }
@@ -196,14 +227,15 @@ std::expected<RedisReply, std::string> RedisClient::command(
         freeReplyObject(r);
         if (timeout.count() > 0) redisSetTimeout(c, to_timeval(command_timeout_));
         {
+            // Back to the pool unless a failure was counted since it was taken: then it may go
+            // to a server that is gone, like the idle ones dropped then.
             std::lock_guard lock(mutex_);
-            if (idle_.size() < kMaxIdle) {
+            if (losses == losses_ && idle_.size() < kMaxIdle) {
                 idle_.push_back(c);
                 c = nullptr;
             }
         }
         if (c != nullptr) redisFree(c);
-        connected_.store(true);
         return reply;
     }
     return std::unexpected("Redis: unreachable");

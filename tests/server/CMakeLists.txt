@@ -15,9 +15,10 @@ shadelab_test(NAME server_test LABEL server THREADS SOURCES
   openapi_fields_test.cpp
   LIBS shadelab_server_test_support OpenImageIO::OpenImageIO)
 
-# The result cache and the job routes without Redis (a target of its own: it builds quickly).
+# The result cache, the Redis client's state events and the job routes without Redis (a target
+# of its own: it builds quickly).
 shadelab_test(NAME server_cache_test LABEL server THREADS SOURCES cache_test.cpp
-  LIBS shadelab_server_test_support)
+  redis_client_test.cpp LIBS shadelab_server_test_support)
 
 # server/openapi.json against the running service, with an independent validator (Debian's
 # python3-jsonschema, JSON Schema 2020-12): every example, every sample in openapi_samples/.

@@ -22,6 +22,20 @@ std::string gauge_text(std::string_view name, std::string_view help, double valu
     return out;
 }
 
+std::string counter_text(
+    std::string_view name, std::string_view help, std::string_view label,
+    std::initializer_list<std::pair<std::string_view, std::uint64_t>> samples) {
+    std::string out;
+    out.append("# HELP ").append(name).append(" ").append(help).append("\n# TYPE ");
+    out.append(name).append(" counter\n");
+    for (const auto& [value, count] : samples) {
+        out.append(name);
+        if (!label.empty()) out.append("{").append(label).append("=\"").append(value).append("\"}");
+        out.append(" ").append(std::to_string(count)).append("\n");
+    }
+    return out;
+}
+
 std::string jobs_by_state_text(const std::array<std::size_t, 5>& counts) {
     std::string text = "# HELP shadelab_jobs Jobs held, by state.\n# TYPE shadelab_jobs gauge\n";
     for (std::size_t i = 0; i < counts.size(); ++i)

@@ -8,9 +8,12 @@
 #include <chrono>
 #include <cstdint>
 #include <expected>
+#include <initializer_list>
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -94,6 +97,11 @@ private:
 
 /// `# HELP`/`# TYPE` and one sample of a gauge, Prometheus text.
 std::string gauge_text(std::string_view name, std::string_view help, double value);
+/// `# HELP`/`# TYPE` and the samples of a counter, Prometheus text: `name{label="value"} count`
+/// for each (value, count) of `samples`, or `name count` for a single sample when `label` is
+/// empty.
+std::string counter_text(std::string_view name, std::string_view help, std::string_view label,
+                         std::initializer_list<std::pair<std::string_view, std::uint64_t>> samples);
 /// The jobs-by-state gauge (`shadelab_jobs{state=...}`).
 std::string jobs_by_state_text(const std::array<std::size_t, 5>& counts);
 

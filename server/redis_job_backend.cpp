@@ -655,27 +655,23 @@ std::string RedisJobBackend::metrics_text() {
     std::string t;
     t += gauge_text("shadelab_redis_up", "1 while this replica reaches Redis.",
                     redis_.connected() ? 1.0 : 0.0);
-    t += "# HELP shadelab_redis_reconnects_total Connections to Redis made again after a loss.\n"
-         "# TYPE shadelab_redis_reconnects_total counter\nshadelab_redis_reconnects_total " +
-         std::to_string(redis_.reconnects()) + "\n";
-    t += "# HELP shadelab_redis_jobs_taken_total Jobs this replica took from the stream, and of "
-         "them those taken over from a silent replica.\n"
-         "# TYPE shadelab_redis_jobs_taken_total counter\n"
-         "shadelab_redis_jobs_taken_total{how=\"new\"} " +
-         std::to_string(taken_.load() - reclaimed_.load()) + "\n" +
-         "shadelab_redis_jobs_taken_total{how=\"reclaimed\"} " + std::to_string(reclaimed_.load()) +
-         "\n";
-    t += "# HELP shadelab_redis_jobs_requeued_total Jobs this replica read from the stream but put "
-         "back at its tail: their estimated memory did not fit its budget then.\n"
-         "# TYPE shadelab_redis_jobs_requeued_total counter\nshadelab_redis_jobs_requeued_total " +
-         std::to_string(requeued_.load()) + "\n";
-    t += "# HELP shadelab_redis_jobs_finished_total Results this replica wrote, and runs whose "
-         "job was finished already (a cancel, or a job run twice: its result was not written "
-         "again).\n# TYPE shadelab_redis_jobs_finished_total counter\n"
-         "shadelab_redis_jobs_finished_total{written=\"true\"} " +
-         std::to_string(finished_here_.load()) + "\n" +
-         "shadelab_redis_jobs_finished_total{written=\"false\"} " +
-         std::to_string(duplicate_finishes_.load()) + "\n";
+    t += counter_text("shadelab_redis_reconnects_total",
+                      "Connections to Redis made again after a loss.", "",
+                      {{"", redis_.reconnects()}});
+    t += counter_text(
+        "shadelab_redis_jobs_taken_total",
+        "Jobs this replica took from the stream, and of them those taken over "
+        "from a silent replica.",
+        "how", {{"new", taken_.load() - reclaimed_.load()}, {"reclaimed", reclaimed_.load()}});
+    t += counter_text("shadelab_redis_jobs_requeued_total",
+                      "Jobs this replica read from the stream but put back at its tail: their "
+                      "estimated memory did not fit its budget then.",
+                      "", {{"", requeued_.load()}});
+    t += counter_text("shadelab_redis_jobs_finished_total",
+                      "Results this replica wrote, and runs whose job was finished already (a "
+                      "cancel, or a job run twice: its result was not written again).",
+                      "written",
+                      {{"true", finished_here_.load()}, {"false", duplicate_finishes_.load()}});
     // Fleet-wide figures from Redis (absent while it cannot be reached).
     auto counts = redis_.command({"HGETALL", key("counts")});
     auto bytes = redis_.command({"GET", key("bytes")});

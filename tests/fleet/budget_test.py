@@ -11,15 +11,17 @@ redis-server and two `shadelab serve` replicas on 127.0.0.1 ephemeral ports:
      back (its requeue counter grows, it takes nothing, J stays queued with no run started);
   4. L is canceled: "big" takes J and runs it.
 
-Checks each step from /metrics and the job's Redis hash. Bounded: every wait is a bounded number
-of requests and a deadline (--deadline, default 120 s). Uses the RESP client and process helpers
-of fleet_test.py beside it.
+Checks each step from /metrics and the job's Redis hash. Every wait is on the event: a change of
+a job's hash, told by a Redis keyspace notification (each put-back rewrites the job's stream
+entry in its hash), after which the step's condition is asked again; bounded by a deadline
+(--deadline, default 120 s). Uses the RESP client, notifications and process helpers of
+fleet_test.py beside it.
 """
 
 import argparse
 import json
 import os
-import subprocess
+import shutil
 import sys
 import tempfile
 import time
@@ -34,17 +36,7 @@ SMALL = {"width": 1024, "height": 1024, "lights": [{"type": "point", "position":
 
 
 def start_replica(fleet, name, extra):
-    log = open(os.path.join(fleet.tmp, name + ".log"), "w")
-    fleet.logs.append(log)
-    proc = subprocess.Popen(
-        [fleet.exe, "serve", "--host", "127.0.0.1", "--port", "0",
-         "--redis", "redis://127.0.0.1:%d" % fleet.redis_port, "--replica-id", name,
-         "--workers", "1", "--io-threads", "1", "--no-access-log"] + extra,
-        stdout=subprocess.PIPE, stderr=log, text=True)
-    event = json.loads(proc.stdout.readline())
-    assert event["event"] == "listening", event
-    fleet.replicas[name] = (proc, event["port"])
-    return ft.Client(event["port"])
+    return ft.Client(fleet.start_replica(name, extra))
 
 
 def metric(client, line_start):
@@ -55,17 +47,6 @@ def metric(client, line_start):
         if line.startswith(line_start + " "):
             return float(line.split()[-1])
     return None
-
-
-def until(deadline, what, probe, tries=20000):
-    """Asks `probe` until it is true, at most `tries` times and until `deadline`."""
-    for _ in range(tries):
-        if probe():
-            return True
-        if time.monotonic() > deadline:
-            break
-    ft.check(False, "timed out waiting for: " + what)
-    return False
 
 
 def main():
@@ -79,6 +60,7 @@ def main():
     try:
         fleet.start_redis()
         redis = ft.Redis(fleet.redis_port)
+        watch = ft.Notifications(fleet.redis_port, ["__keyspace@0__:shadelab:job:*"])
         big = start_replica(fleet, "big", [])
 
         def submit(client, request):
@@ -91,13 +73,16 @@ def main():
             return redis.call("HGET", "shadelab:job:" + job, name)
 
         long_id = submit(big, LONG)
-        until(deadline, "the long job to run on big",
-              lambda: field(long_id, "state") == b"running")
+        watch.until(deadline, lambda: field(long_id, "state") == b"running",
+                    "the long job to run on big")
         small_id = submit(big, SMALL)
 
         small = start_replica(fleet, "small", ["--memory-budget", "4MiB"])
-        until(deadline, "small to put the job back twice",
-              lambda: (metric(small, "shadelab_redis_jobs_requeued_total") or 0) >= 2)
+        # The counter grows before the put-back's script runs, so it is up to date when the
+        # script's change of the hash is told.
+        watch.until(deadline,
+                    lambda: (metric(small, "shadelab_redis_jobs_requeued_total") or 0) >= 2,
+                    "small to put the job back twice")
         ft.check(metric(small, 'shadelab_redis_jobs_taken_total{how="new"}') == 0,
                  "small took no job")
         ft.check(field(small_id, "state") == b"queued", "the job is still queued")
@@ -106,17 +91,19 @@ def main():
 
         status, _, _ = big.request("POST", "/v1/jobs/%s/cancel" % long_id)
         ft.check(status == 200, "cancel of the long job answered %d" % status)
-        until(deadline, "the job to succeed",
-              lambda: field(small_id, "state") in (b"succeeded", b"failed"))
+        watch.until(deadline, lambda: field(small_id, "state") in (b"succeeded", b"failed"),
+                    "the job to succeed")
         ft.check(field(small_id, "state") == b"succeeded", "the job succeeded")
         ft.check(field(small_id, "finished_by") == b"big", "big ran it (%r)"
                  % field(small_id, "finished_by"))
         ft.check(field(small_id, "runs") == b"1", "it ran once")
         ft.check(metric(small, 'shadelab_redis_jobs_taken_total{how="new"}') == 0,
                  "small never took it")
+        watch.close()
         redis.close()
     finally:
         fleet.stop_all()
+        shutil.rmtree(tmp, ignore_errors=True)
     if ft.FAILURES:
         print("%d failure(s)" % len(ft.FAILURES))
         return 1

@@ -17,6 +17,13 @@ every result has the bytes (and ETag) of the same synchronous request, results a
 through replicas other than the one that ran them (directly from each other replica too), and
 all results are still there after the Redis restart. Bounded: a fixed number of requests and a
 deadline for the whole run (--deadline, default 240 s). Figures are printed at the end.
+
+Nothing here sleeps to wait for something to happen: each wait is on the event itself. Redis is
+ready when its log on stdout says "Ready to accept connections", nginx when its log on stderr
+says it started its worker (at start and after a reload), a replica when its event lines on
+stdout say `listening`, `redis_down` and `redis_up`; the job running on the victim and the jobs
+finishing are seen through Redis keyspace notifications (`notify-keyspace-events`) on a
+subscribed connection. Every wait is bounded by the deadline.
 """
 
 import argparse
@@ -46,6 +53,63 @@ def free_port():
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
+
+
+def remaining(deadline):
+    return max(0.0, deadline - time.monotonic())
+
+
+class Output:
+    """The lines of a child's stdout or stderr, read by a thread of its own (a pipe nobody
+    drains would stall the child once full), and a wait for a line to come."""
+
+    def __init__(self, stream):
+        self.lines = []
+        self.cond = threading.Condition()
+        self.closed = False
+        self.thread = threading.Thread(target=self._read, args=(stream,), daemon=True)
+        self.thread.start()
+
+    def _read(self, stream):
+        for line in stream:
+            with self.cond:
+                self.lines.append(line.rstrip("\n"))
+                self.cond.notify_all()
+        with self.cond:
+            self.closed = True
+            self.cond.notify_all()
+
+    def mark(self):
+        """Where the next line will be (for wait's `since`)."""
+        with self.cond:
+            return len(self.lines)
+
+    def wait(self, match, since=0, timeout=20.0):
+        """The first line from number `since` on for which match(line) is true; None when the
+        stream ended or `timeout` seconds passed before one came."""
+        end = time.monotonic() + timeout
+        i = since
+        with self.cond:
+            while True:
+                while i < len(self.lines):
+                    if match(self.lines[i]):
+                        return self.lines[i]
+                    i += 1
+                if self.closed or remaining(end) == 0:
+                    return None
+                self.cond.wait(remaining(end))
+
+    def tail(self, n=20):
+        with self.cond:
+            return "\n".join(self.lines[-n:])
+
+
+def event_of(line):
+    """The `event` of a replica's JSON line on stdout ('' for another line)."""
+    try:
+        return json.loads(line).get("event", "")
+    except (ValueError, AttributeError):
+        return ""
 
 
 # ---- A minimal RESP client (Redis protocol), for the checks that read Redis directly --------
@@ -94,7 +158,8 @@ class Redis:
             return None if n < 0 else [self._reply() for _ in range(n)]
         raise RuntimeError("bad reply %r" % line)
 
-    def call(self, *args):
+    def send(self, *args):
+        """Sends one command without reading its reply."""
         if self.sock is None:
             self._connect()
         out = b"*%d\r\n" % len(args)
@@ -103,6 +168,13 @@ class Redis:
             out += b"$%d\r\n%s\r\n" % (len(a), a)
         try:
             self.sock.sendall(out)
+        except (OSError, ConnectionError):
+            self.sock = None
+            raise
+
+    def call(self, *args):
+        self.send(*args)
+        try:
             return self._reply()
         except (OSError, ConnectionError):
             self.sock = None
@@ -114,6 +186,51 @@ class Redis:
             self.sock = None
 
 
+class Notifications:
+    """Keyspace notifications (the test's Redis has `notify-keyspace-events Khz`: changes of
+    hashes and sorted sets), and the test's own wake-up channel, on a connection of their own in
+    subscribe mode. Subscribed before the caller's first look, so nothing that happens after that
+    look is missed: look, then wait for the next change, then look again."""
+
+    WAKE = "shadelab-fleet-test:wake"
+
+    def __init__(self, port, patterns):
+        self.redis = Redis(port)
+        self.redis.send("PSUBSCRIBE", *patterns)
+        for _ in patterns:
+            self.redis._reply()
+
+    def next(self, deadline):
+        """The key (or channel) of the next notification, once it comes; None past `deadline`."""
+        self.redis.sock.settimeout(max(0.001, remaining(deadline)))
+        try:
+            kind, _, channel, _ = self.redis._reply()
+        except socket.timeout:
+            return None
+        assert kind == b"pmessage", kind
+        channel = channel.decode()
+        return channel.split(":", 1)[1] if channel.startswith("__keyspace@") else channel
+
+    def until(self, deadline, probe, what):
+        """Asks `probe` now and after each notification until it is true; False (and a failed
+        check) when the deadline passes first."""
+        while not probe():
+            if self.next(deadline) is None:
+                check(False, "timed out waiting for: " + what)
+                return False
+        return True
+
+    def close(self):
+        self.redis.close()
+
+    @staticmethod
+    def wake(port):
+        """Wakes every subscriber of WAKE (for a change that Redis does not see)."""
+        r = Redis(port)
+        r.call("PUBLISH", Notifications.WAKE, "1")
+        r.close()
+
+
 # ---- Processes ------------------------------------------------------------------------------
 
 class Fleet:
@@ -123,51 +240,52 @@ class Fleet:
         self.nginx_port = free_port()
         self.replica_count = replicas
         self.redis_proc = None
+        self.redis_out = None
         self.nginx_proc = None
+        self.nginx_err = None
         self.replicas = {}   # name -> (proc, port)
+        self.outputs = {}    # name -> Output of the replica's stdout (its event lines)
         self.logs = []
 
     def start_redis(self):
+        """Starts redis-server on its append-only file and returns once it accepts commands:
+        its log (on stdout, `logfile ""`) says so after the AOF is loaded."""
         conf = os.path.join(self.tmp, "redis.conf")
         with open(conf, "w") as f:
             f.write("bind 127.0.0.1\nport %d\ndir %s\nappendonly yes\nappendfsync always\n"
-                    "save \"\"\ndaemonize no\nprotected-mode yes\nlogfile %s\n"
-                    % (self.redis_port, self.tmp, os.path.join(self.tmp, "redis.log")))
-        self.redis_proc = subprocess.Popen(["redis-server", conf], stdout=subprocess.DEVNULL,
-                                           stderr=subprocess.DEVNULL)
-        r = Redis(self.redis_port)
-        deadline = time.monotonic() + 20
-        while True:
-            try:
-                if r.call("PING") == "PONG":
-                    # A freshly started Redis answers LOADING while it reads its AOF.
-                    r.call("DBSIZE")
-                    break
-            except (OSError, ConnectionError, RuntimeError):
-                pass
-            if time.monotonic() > deadline or self.redis_proc.poll() is not None:
-                raise RuntimeError("redis-server did not start")
-            time.sleep(0.05)
-        r.close()
+                    "save \"\"\ndaemonize no\nprotected-mode yes\nlogfile \"\"\n"
+                    "notify-keyspace-events Khz\n" % (self.redis_port, self.tmp))
+        self.redis_proc = subprocess.Popen(["redis-server", conf], stdout=subprocess.PIPE,
+                                           stderr=subprocess.STDOUT, text=True)
+        self.redis_out = Output(self.redis_proc.stdout)
+        if self.redis_out.wait(lambda line: "Ready to accept connections" in line) is None:
+            raise RuntimeError("redis-server did not start:\n" + self.redis_out.tail())
 
     def stop_redis(self):
         self.redis_proc.send_signal(signal.SIGTERM)
         self.redis_proc.wait(timeout=20)
 
-    def start_replica(self, name):
+    def start_replica(self, name, extra=("--redis-visibility-timeout", "2")):
+        """Starts a replica and returns its port once it listens and reaches Redis (its event
+        lines `listening` and `redis_up`)."""
         log = open(os.path.join(self.tmp, name + ".log"), "w")
         self.logs.append(log)
         proc = subprocess.Popen(
             [self.exe, "serve", "--host", "127.0.0.1", "--port", "0",
              "--redis", "redis://127.0.0.1:%d" % self.redis_port,
              "--replica-id", name, "--workers", "1", "--io-threads", "1",
-             "--redis-visibility-timeout", "2", "--no-access-log"],
+             "--no-access-log"] + list(extra),
             stdout=subprocess.PIPE, stderr=log, text=True)
-        line = proc.stdout.readline()
-        event = json.loads(line)
-        assert event["event"] == "listening", line
-        self.replicas[name] = (proc, event["port"])
-        return event["port"]
+        out = Output(proc.stdout)
+        self.outputs[name] = out
+        line = out.wait(lambda l: event_of(l) != "")
+        if line is None or event_of(line) != "listening":
+            raise RuntimeError("%s did not start: %s" % (name, out.tail()))
+        port = json.loads(line)["port"]
+        if out.wait(lambda l: event_of(l) == "redis_up") is None:
+            raise RuntimeError("%s did not reach Redis: %s" % (name, out.tail()))
+        self.replicas[name] = (proc, port)
+        return port
 
     def write_nginx(self):
         servers = "".join("        server 127.0.0.1:%d max_fails=1 fail_timeout=2s;\n" % port
@@ -182,24 +300,30 @@ class Fleet:
             f.write(conf)
         return path
 
+    def _nginx_started_workers(self, since, what):
+        # The master logs "start worker process PID" (notice) once the listening socket of the
+        # configuration is open and a worker is forked for it: at start and after a reload.
+        line = self.nginx_err.wait(lambda l: "start worker process " in l or "[emerg]" in l,
+                                   since)
+        if line is None or "[emerg]" in line:
+            raise RuntimeError("nginx did not %s:\n%s" % (what, self.nginx_err.tail()))
+
     def start_nginx(self):
         path = self.write_nginx()
-        self.nginx_proc = subprocess.Popen(["nginx", "-p", self.tmp, "-c", path],
-                                           stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-        deadline = time.monotonic() + 20
-        while True:
-            try:
-                with socket.create_connection(("127.0.0.1", self.nginx_port), timeout=1):
-                    break
-            except OSError:
-                if time.monotonic() > deadline or self.nginx_proc.poll() is not None:
-                    raise RuntimeError("nginx did not start: %s" %
-                                       self.nginx_proc.stderr.read().decode())
-                time.sleep(0.05)
+        # -e stderr: the log before the configuration is read goes there too (not /var/log).
+        self.nginx_proc = subprocess.Popen(["nginx", "-e", "stderr", "-p", self.tmp, "-c", path],
+                                           stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                           text=True)
+        self.nginx_err = Output(self.nginx_proc.stderr)
+        self._nginx_started_workers(0, "start")
 
     def reload_nginx(self):
+        """Points nginx at the current replicas; returns once a worker runs the new
+        configuration."""
         self.write_nginx()
+        since = self.nginx_err.mark()
         self.nginx_proc.send_signal(signal.SIGHUP)
+        self._nginx_started_workers(since, "reload")
 
     def stop_all(self):
         for proc, _ in self.replicas.values():
@@ -258,20 +382,28 @@ class Client:
 
 
 RETRYABLE = {0, 502, 503, 504}
+RETRIES = {}  # status -> retries made (a figure)
+RETRIES_LOCK = threading.Lock()
 
 
-def with_retries(client, deadline, method, path, body=None, headers=None):
-    """Retries what a client should retry (lost connection, 502, 503 with Retry-After, 504)."""
-    delay = 0.05
-    while True:
+def with_retries(client, deadline, method, path, body=None, headers=None, attempts=5):
+    """Retries what a client should retry, `attempts` tries in all and none past `deadline`: a
+    lost connection, 502 and 504 at once (nginx has marked the replica that failed, and sends
+    the next try to another), 503 after its Retry-After."""
+    for attempt in range(attempts):
         status, hdrs, payload = client.request(method, path, body, headers)
-        if status not in RETRYABLE or time.monotonic() > deadline:
+        if status not in RETRYABLE or attempt + 1 == attempts or time.monotonic() > deadline:
             return status, hdrs, payload
-        wait = delay
-        if "retry-after" in hdrs:
-            wait = min(float(hdrs["retry-after"]), 1.0)
-        time.sleep(wait)
-        delay = min(delay * 2, 0.5)
+        with RETRIES_LOCK:
+            RETRIES[status] = RETRIES.get(status, 0) + 1
+        if status == 503:
+            # The delay the server asked for (Retry-After, RFC 9110 section 10.2.3): a client
+            # that honours it follows the protocol; it is not a wait for an event. The test
+            # stays under every limit that answers 503 (8 clients against a queue depth of 64
+            # and a memory budget of 896 MiB, no job submitted while Redis is away), so a
+            # passing run makes none; the figures count every retry.
+            time.sleep(float(hdrs.get("retry-after", "1")))
+    return status, hdrs, payload
 
 
 # ---- The jobs -------------------------------------------------------------------------------
@@ -365,8 +497,15 @@ def main():
         total = args.jobs + args.second_wave
         jobs = [job_of(i, candidates) for i in range(total)]
         ids = [None] * total
-        lock = threading.Lock()
+        progress = threading.Condition()   # guards ids and the counts below
         submitted = [0]
+        submitters_done = [0]
+
+        def wake():
+            try:
+                Notifications.wake(fleet.redis_port)
+            except (OSError, ConnectionError):
+                pass  # nobody waits on it while Redis is away
 
         def submit_range(indices):
             client = Client(fleet.nginx_port)
@@ -375,12 +514,23 @@ def main():
                 status, hdrs, payload = with_retries(
                     client, deadline, "POST", "/v1/jobs", {"kind": kind, "request": request},
                     {"Idempotency-Key": "fleet-%d" % i})
-                if check(status == 202, "job %d: submit answered %d %s" % (i, status, payload[:200])):
-                    ids[i] = json.loads(payload)["id"]
-                with lock:
+                ok = check(status == 202, "job %d: submit answered %d %s" % (i, status, payload[:200]))
+                with progress:
+                    if ok:
+                        ids[i] = json.loads(payload)["id"]
                     submitted[0] += 1
+                    progress.notify_all()
+                if ok and heavy(i):
+                    # The victim search looks at a heavy job when Redis tells that its hash
+                    # changed; one that started before its id was known here is looked at now.
+                    wake()
+            with progress:
+                submitters_done[0] += 1
+            wake()
 
         def run_wave(first, count):
+            with progress:
+                submitters_done[0] = 0
             threads = []
             for c in range(args.clients):
                 idx = list(range(first + c, first + count, args.clients))
@@ -393,36 +543,52 @@ def main():
         t_burst = time.monotonic()
         threads = run_wave(0, args.jobs)
         victim = "r2"
+        victim_proc = fleet.replicas[victim][0]
         victim_job = None
-        # Mid-burst: once 40 % of the wave is in, a heavy job running on the victim.
-        while victim_job is None and time.monotonic() < deadline:
-            with lock:
-                count = submitted[0]
-                known = [(i, x) for i, x in enumerate(ids[: args.jobs]) if x and heavy(i)]
-            if count < args.jobs * 0.4:
-                time.sleep(0.01)
-                continue
-            for _, job_id in known:
-                fields = redis.call("HMGET", "shadelab:job:" + job_id, "state", "worker")
-                if fields[0] == b"running" and fields[1] == victim.encode():
-                    # Frozen before the second look: a stopped replica writes nothing more, so a
-                    # job still running on it now dies with it.
-                    fleet.replicas[victim][0].send_signal(signal.SIGSTOP)
-                    fields = redis.call("HMGET", "shadelab:job:" + job_id, "state", "worker")
-                    if fields[0] == b"running" and fields[1] == victim.encode():
-                        victim_job = job_id
-                        break
-                    fleet.replicas[victim][0].send_signal(signal.SIGCONT)
-            if victim_job is None and all(not t.is_alive() for t in threads):
-                # Everything is in: go on looking while a heavy job is unfinished.
-                left = [x for _, x in known if redis.call(
-                    "HGET", "shadelab:job:" + x, "state") in (b"queued", b"running")]
-                if not left:
-                    break
+
+        def runs_on_victim(job_id):
+            fields = redis.call("HMGET", "shadelab:job:" + job_id, "state", "worker")
+            return fields[0] == b"running" and fields[1] == victim.encode()
+
+        def frozen_running(job_id):
+            """True when the victim runs job_id and still does once frozen (SIGSTOP)."""
+            if not runs_on_victim(job_id):
+                return False
+            # Frozen before the second look: a stopped replica writes nothing more, so a job
+            # still running on it now dies with it.
+            victim_proc.send_signal(signal.SIGSTOP)
+            if runs_on_victim(job_id):
+                return True
+            victim_proc.send_signal(signal.SIGCONT)
+            return False
+
+        # Mid-burst: once 40 % of the wave is in, a heavy job running on the victim. Looked at
+        # when Redis tells that the job's hash changed (it starts: state running, the worker),
+        # and all of them when a submitter learns a heavy job's id or ends.
+        with progress:
+            progress.wait_for(lambda: submitted[0] >= args.jobs * 0.4, remaining(deadline))
+        watch = Notifications(fleet.redis_port,
+                              ["__keyspace@0__:shadelab:job:*", Notifications.WAKE])
+        key = Notifications.WAKE  # first a look at every heavy job known so far
+        while victim_job is None and key is not None:
+            with progress:
+                known = {x for i, x in enumerate(ids[: args.jobs]) if x and heavy(i)}
+                all_in = submitters_done[0] == args.clients
+            if key == Notifications.WAKE:
+                victim_job = next((x for x in sorted(known) if frozen_running(x)), None)
+                if victim_job is None and all_in and not any(
+                        redis.call("HGET", "shadelab:job:" + x, "state") in (b"queued", b"running")
+                        for x in known):
+                    break  # every heavy job finished without one running on the victim
+            elif key.startswith("shadelab:job:") and key[len("shadelab:job:"):] in known:
+                if frozen_running(key[len("shadelab:job:"):]):
+                    victim_job = key[len("shadelab:job:"):]
+            if victim_job is None:
+                key = watch.next(deadline)
+        watch.close()
         check(victim_job is not None, "found a job running on %s to kill it under" % victim)
-        proc, _ = fleet.replicas[victim]
-        proc.send_signal(signal.SIGKILL)
-        proc.wait()
+        victim_proc.send_signal(signal.SIGKILL)
+        victim_proc.wait()
         if victim_job:
             fields = redis.call("HMGET", "shadelab:job:" + victim_job, "state", "worker")
             check(fields == [b"running", victim.encode()],
@@ -437,6 +603,14 @@ def main():
             t.join()
         figures["wave1_submit_s"] = round(time.monotonic() - t_burst, 2)
 
+        def told_by_every_replica(event, marks, timeout):
+            """Waits for each replica's `event` line after its mark in `marks`."""
+            end = time.monotonic() + timeout
+            for name in sorted(fleet.replicas):
+                line = fleet.outputs[name].wait(lambda l: event_of(l) == event, marks[name],
+                                                min(remaining(end), remaining(deadline)))
+                check(line is not None, "%s printed %s" % (name, event))
+
         # Redis restarted on its append-only file, with jobs still unfinished.
         unfinished = 0
         for job_id in ids[: args.jobs]:
@@ -444,16 +618,15 @@ def main():
                 unfinished += 1
         figures["unfinished_at_redis_restart"] = unfinished
         redis.close()
+        marks = {name: out.mark() for name, out in fleet.outputs.items()}
         fleet.stop_redis()
+        t_lost = time.monotonic()
         # Without Redis a replica is not ready and job routes are 503 problems, at once.
+        told_by_every_replica("redis_down", marks, 10)
+        figures["redis_down_told_s"] = round(time.monotonic() - t_lost, 2)
         name, (_, port) = sorted(fleet.replicas.items())[0]
         probe = Client(port)
-        t_lost = time.monotonic()
-        while time.monotonic() < t_lost + 5:
-            s_ready, h_ready, _ = probe.request("GET", "/readyz")
-            if s_ready == 503:
-                break
-            time.sleep(0.05)
+        s_ready, h_ready, _ = probe.request("GET", "/readyz")
         check(s_ready == 503 and "retry-after" in h_ready, "%s /readyz without Redis: %d" % (name, s_ready))
         t_req = time.monotonic()
         s_job, h_job, b_job = probe.request("POST", "/v1/jobs", {"kind": "transform",
@@ -463,35 +636,42 @@ def main():
               and "retry-after" in h_job, "POST /v1/jobs without Redis: %d %s" % (s_job, b_job[:200]))
         s_sync, _, _ = probe.request("POST", "/v1/transform", transform_request(1))
         check(s_sync == 200, "sync route without Redis: %d" % s_sync)
+        marks = {name: out.mark() for name, out in fleet.outputs.items()}
         fleet.start_redis()
         t_back = time.monotonic()
-        while time.monotonic() < t_back + 15:
-            s_ready, _, _ = probe.request("GET", "/readyz")
-            if s_ready == 200:
-                break
-            time.sleep(0.05)
-        check(s_ready == 200, "%s ready again after Redis came back" % name)
+        # The replicas reconnect with backoff (100 ms doubling to 5 s).
+        told_by_every_replica("redis_up", marks, 20)
         figures["ready_again_after_redis_s"] = round(time.monotonic() - t_back, 2)
+        for name, (_, port) in sorted(fleet.replicas.items()):
+            s_ready, _, _ = Client(port).request("GET", "/readyz")
+            check(s_ready == 200, "%s ready again after Redis came back: %d" % (name, s_ready))
         threads = run_wave(args.jobs, args.second_wave)
         for t in threads:
             t.join()
 
-        # Every job to the end, through nginx.
+        # Every job to its end. The finish script adds the job to the sorted set `finished`
+        # (a notification); after each, the jobs not in it yet are asked for again.
+        watch = Notifications(fleet.redis_port, ["__keyspace@0__:shadelab:finished"])
+        pending = [x for x in ids if x]
+
+        def all_finished():
+            if pending:
+                scores = redis.call("ZMSCORE", "shadelab:finished", *pending)
+                pending[:] = [x for x, score in zip(pending, scores) if score is None]
+            return not pending
+
+        watch.until(deadline, all_finished, "every job to finish")
+        watch.close()
+        check(not pending, "%d jobs unfinished at the deadline: %s" % (len(pending), pending[:5]))
+        done_at = time.monotonic()
+        # Their state, through nginx, once each.
         state = {}
         for i, job_id in enumerate(ids):
             if not job_id:
                 continue
-            while True:
-                status, hdrs, payload = with_retries(front, deadline, "GET", "/v1/jobs/" + job_id)
-                if status != 200:
-                    check(False, "job %d status answered %d" % (i, status))
-                    break
-                body = json.loads(payload)
-                if body["status"] not in ("queued", "running") or time.monotonic() > deadline:
-                    state[i] = body["status"]
-                    break
-                time.sleep(0.05)
-        done_at = time.monotonic()
+            status, _, payload = with_retries(front, deadline, "GET", "/v1/jobs/" + job_id)
+            if check(status == 200, "job %d status answered %d" % (i, status)):
+                state[i] = json.loads(payload)["status"]
         bad = {i: s for i, s in state.items() if s != "succeeded"}
         check(not bad, "jobs not succeeded: %s" % list(bad.items())[:10])
         check(len(state) == total, "%d of %d jobs were followed" % (len(state), total))
@@ -576,6 +756,7 @@ def main():
             "results_fetched_from_another_replica": other_replica_fetches,
             "results_through_nginx_from_another_replica": via_nginx_elsewhere,
             "all_jobs_done_s": round(done_at - t_burst, 2),
+            "retries_by_status": {str(k): v for k, v in sorted(RETRIES.items())},
             "total_s": round(time.monotonic() - t0, 2),
         })
     finally:
@@ -584,6 +765,11 @@ def main():
             path = os.path.join(tmp, name + ".log")
             if FAILURES and os.path.exists(path):
                 sys.stdout.write("--- %s stderr ---\n%s" % (name, open(path).read()[-2000:]))
+                if name in fleet.outputs:
+                    sys.stdout.write("--- %s stdout ---\n%s\n" % (name, fleet.outputs[name].tail()))
+        for name, out in (("redis", fleet.redis_out), ("nginx", fleet.nginx_err)):
+            if FAILURES and out is not None:
+                sys.stdout.write("--- %s log ---\n%s\n" % (name, out.tail()))
         subprocess.run(["rm", "-rf", tmp])
     print("fleet figures:", json.dumps(figures, indent=1))
     if FAILURES:

@@ -55,6 +55,25 @@ def free_port():
         return s.getsockname()[1]
 
 
+def connections_to(pid, port):
+    """The local ports of the process's TCP connections to `port` on 127.0.0.1 (from /proc)."""
+    inodes = set()
+    for fd in os.listdir("/proc/%d/fd" % pid):
+        try:
+            link = os.readlink("/proc/%d/fd/%s" % (pid, fd))
+        except OSError:
+            continue
+        if link.startswith("socket:["):
+            inodes.add(link[len("socket:["):-1])
+    ports = []
+    with open("/proc/net/tcp") as table:
+        for row in table.read().splitlines()[1:]:
+            f = row.split()
+            if f[9] in inodes and int(f[2].split(":")[1], 16) == port:
+                ports.append(int(f[1].split(":")[1], 16))
+    return ports
+
+
 def remaining(deadline):
     return max(0.0, deadline - time.monotonic())
 
@@ -555,9 +574,20 @@ def main():
             if not runs_on_victim(job_id):
                 return False
             # Frozen before the second look: a stopped replica writes nothing more, so a job
-            # still running on it now dies with it.
+            # still running on it now dies with it. The signal only asks: the stop is done when
+            # waitpid reports it (every thread stopped). What it wrote before may still wait in
+            # Redis's socket (a finish with its result takes several reads): its connections
+            # are closed from Redis's side, which drops a command not run yet. Then the look
+            # sees every change the victim will ever make.
             victim_proc.send_signal(signal.SIGSTOP)
-            if runs_on_victim(job_id):
+            os.waitpid(victim_proc.pid, os.WUNTRACED)
+            cut = True
+            for port in connections_to(victim_proc.pid, fleet.redis_port):
+                try:
+                    redis.call("CLIENT", "KILL", "127.0.0.1:%d" % port)
+                except RuntimeError:
+                    cut = False  # not accepted by Redis yet: its commands may still run
+            if cut and runs_on_victim(job_id):
                 return True
             victim_proc.send_signal(signal.SIGCONT)
             return False

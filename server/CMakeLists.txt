@@ -56,6 +56,10 @@ target_link_libraries(shadelab_server
   PRIVATE PkgConfig::HIREDIS shadelab_warnings)
 target_compile_definitions(shadelab_server PUBLIC BOOST_BEAST_USE_STD_STRING_VIEW
   BOOST_ASIO_NO_DEPRECATED)
+# redis_job_backend.cpp repeats job_store.cpp's kJobOverhead and result_cache.cpp's now_ms().
+set_source_files_properties(${OPENAPI_CPP} ${SHADELAB_STATIC_SOURCES} redis_job_backend.cpp
+  PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+shadelab_sanitizer_unity(shadelab_server)   # cmake/sanitize.cmake
 
 add_executable(shadelab main.cpp)
 target_link_libraries(shadelab PRIVATE shadelab::server shadelab_warnings)

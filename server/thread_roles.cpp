@@ -25,6 +25,13 @@ const char* role_name(ThreadRole role) {
 }  // namespace
 
 void enter_thread_role(ThreadRole role, std::size_t index) {
+    if (role == ThreadRole::kWorker || role == ThreadRole::kCompute) {
+        // On Linux setpriority(PRIO_PROCESS, tid) sets one thread's nice value (threads are
+        // tasks of their own; POSIX would have it per process). Lowering needs no privilege.
+        const int nice = std::min(19, this_thread_nice() + kBackgroundNice);
+        setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), nice);
+    }
+    // The name last: a thread seen by its role's name (ps, /proc) already runs at its priority.
     // Names are at most 15 characters (the kernel's comm).
     char name[16];
     if (role == ThreadRole::kWatchdog)
@@ -32,12 +39,6 @@ void enter_thread_role(ThreadRole role, std::size_t index) {
     else
         std::snprintf(name, sizeof name, "sl-%s-%zu", role_name(role), index);
     pthread_setname_np(pthread_self(), name);
-
-    if (role != ThreadRole::kWorker && role != ThreadRole::kCompute) return;
-    // On Linux setpriority(PRIO_PROCESS, tid) sets one thread's nice value (threads are tasks
-    // of their own; POSIX would have it per process). Lowering needs no privilege.
-    const int nice = std::min(19, this_thread_nice() + kBackgroundNice);
-    setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), nice);
 }
 
 int this_thread_nice() {

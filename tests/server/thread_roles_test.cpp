@@ -57,12 +57,16 @@ TEST(ThreadRoles, WorkersAndComputeThreadsRunBelowTheIoThreads) {
     config.workers = 2;
     config.compute_threads = 3;
     testing::RunningServer server(config);
-    // The workers and the pool start before start() returns; the I/O threads name themselves
-    // as their first step, which may come after: wait for them (bounded, no sleep).
+    // Each thread takes its role (priority, then name) as its first step, which may come after
+    // start() returns: wait until every one is named (bounded, no sleep); the checks below then
+    // read the priorities of that moment.
     std::multimap<std::string, int> threads;
-    ASSERT_TRUE(testing::eventually([&] {
+    EXPECT_TRUE(testing::eventually([&] {
         threads = threads_by_name();
-        return threads.count("sl-io-0") == 1 && threads.count("sl-io-1") == 1;
+        for (const char* name : {"sl-io-0", "sl-io-1", "sl-watchdog", "sl-worker-0",
+                                 "sl-worker-1", "sl-compute-0", "sl-compute-1", "sl-compute-2"})
+            if (threads.count(name) == 0) return false;
+        return true;
     }));
     auto nice_of = [&](const std::string& name) {
         EXPECT_EQ(threads.count(name), 1u) << name;

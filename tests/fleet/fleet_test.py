@@ -5,7 +5,7 @@ Everything listens on 127.0.0.1 ephemeral ports, with its configuration generate
 temporary folder that is removed at the end. The test
 
   1. submits a burst of mixed jobs (render, fill, transform, check, compare) through nginx, each
-     with an Idempotency-Key (a client retries 502/503/504 and lost connections with the same
+     with an Idempotency-Key (a client retries 502/504 and lost connections with the same
      key, as a grading script should);
   2. SIGKILLs one replica while Redis shows it running a job, and starts a new one in its place;
   3. stops Redis (SIGTERM) with jobs still unfinished and starts it again on its append-only file;
@@ -400,28 +400,23 @@ class Client:
         return 0, {}, b""
 
 
-RETRYABLE = {0, 502, 503, 504}
+RETRYABLE = {0, 502, 504}
 RETRIES = {}  # status -> retries made (a figure)
 RETRIES_LOCK = threading.Lock()
 
 
 def with_retries(client, deadline, method, path, body=None, headers=None, attempts=5):
-    """Retries what a client should retry, `attempts` tries in all and none past `deadline`: a
-    lost connection, 502 and 504 at once (nginx has marked the replica that failed, and sends
-    the next try to another), 503 after its Retry-After."""
+    """Retries what a client should retry at once, `attempts` tries in all and none past
+    `deadline`: a lost connection, 502 and 504 (nginx has marked the replica that failed, and
+    sends the next try to another). A 503 is answered to the caller, whose check fails on it:
+    the test stays under every limit that answers 503 (8 clients against a queue depth of 64 and
+    a memory budget of 896 MiB, no job submitted while Redis is away), so none is expected."""
     for attempt in range(attempts):
         status, hdrs, payload = client.request(method, path, body, headers)
         if status not in RETRYABLE or attempt + 1 == attempts or time.monotonic() > deadline:
             return status, hdrs, payload
         with RETRIES_LOCK:
             RETRIES[status] = RETRIES.get(status, 0) + 1
-        if status == 503:
-            # The delay the server asked for (Retry-After, RFC 9110 section 10.2.3): a client
-            # that honours it follows the protocol; it is not a wait for an event. The test
-            # stays under every limit that answers 503 (8 clients against a queue depth of 64
-            # and a memory budget of 896 MiB, no job submitted while Redis is away), so a
-            # passing run makes none; the figures count every retry.
-            time.sleep(float(hdrs.get("retry-after", "1")))
     return status, hdrs, payload
 
 

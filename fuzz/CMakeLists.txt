@@ -1,5 +1,7 @@
-# libFuzzer targets (SHADELAB_BUILD_FUZZ=ON, clang only). fuzz/run.sh configures a clang build
-# with AddressSanitizer and UBSan and runs the target for a bounded time.
+# libFuzzer targets (SHADELAB_BUILD_FUZZ=ON, clang only; the asan-ubsan preset turns it on).
+# fuzz/run.sh builds request_fuzz in that tree and runs it for a bounded time: the tree's tests
+# link the same instrumented core and api objects (the coverage hooks are the sanitizer runtime's
+# no-ops there).
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "SHADELAB_BUILD_FUZZ needs clang (libFuzzer): use fuzz/run.sh")
 endif()

@@ -1,24 +1,22 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer target with clang (AddressSanitizer + UBSan) and runs it for a bounded
-# time on a seed corpus made from the example requests. Usage: fuzz/run.sh [SECONDS]   (default 60)
+# Builds the libFuzzer target in the asan-ubsan tree (clang 16, AddressSanitizer + UBSan, Debug at
+# -O1 so the SHADELAB_DCHECKs are on; core and api carry -fsanitize=fuzzer-no-link there, so the
+# tree's tests and the fuzzer share their objects) and runs it for a bounded time on a seed corpus
+# made from the example requests. Usage: fuzz/run.sh [SECONDS]   (default 60)
 #
 # Compiler: clang 16 (Debian's clang-16 + libclang-rt-16-dev). libstdc++ 12 declares
 # std::expected only when __cpp_concepts >= 202002; clang 16 implements what <expected> needs
-# (P0848, conditionally trivial special members) but still reports 201907, so the macro is
-# raised for this build. Clang 14 cannot compile <expected> at all.
+# (P0848, conditionally trivial special members) but still reports 201907, so the preset raises
+# the macro (CMakePresets.json). Clang 14 cannot compile <expected> at all.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
-cxx=${SHADELAB_FUZZ_CXX:-clang++-16}
-if ! command -v "$cxx" >/dev/null; then
-  echo "fuzz/run.sh: $cxx not found (apt-get install clang-16 libclang-rt-16-dev)" >&2
+if ! command -v clang++-16 >/dev/null; then
+  echo "fuzz/run.sh: clang++-16 not found (apt-get install clang-16 libclang-rt-16-dev)" >&2
   exit 2
 fi
-build=build/fuzz
-cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER="$cxx" \
-  -DSHADELAB_BUILD_FUZZ=ON -DSHADELAB_BUILD_TESTS=OFF -DSHADELAB_SANITIZE=address,undefined \
-  "-DCMAKE_CXX_FLAGS=-D__cpp_concepts=202002L -Wno-macro-redefined" >/dev/null
-cmake --build "$build" --target request_fuzz --parallel "${SHADELAB_JOBS:-$(nproc)}"
+build=build/asan-ubsan
+scripts/build.sh asan-ubsan request_fuzz
 
 # Seed corpus: each example request, prefixed with the byte of its kind (render 0, fill 1,
 # transform 2, check 3, compare 4).

@@ -23,3 +23,8 @@ add_subdirectory(fill)        # POST /v1/fill
 add_subdirectory(render)      # POST /v1/render
 add_subdirectory(transform)   # POST /v1/transform, /v1/check, problem sets
 add_subdirectory(compare)     # POST /v1/compare
+# transform_json.cpp repeats render_request.cpp's kRadPerDeg, check_text.cpp problem_json.cpp's
+# vec_text: both compile on their own.
+set_source_files_properties(transform/transform_json.cpp transform/check_text.cpp
+  PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+shadelab_sanitizer_unity(shadelab_api)   # cmake/sanitize.cmake

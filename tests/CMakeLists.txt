@@ -26,6 +26,7 @@ function(shadelab_test)
     add_dependencies(sanitize_tests ${T_NAME})
   endif()
   gtest_discover_tests(${T_NAME} PROPERTIES LABELS ${labels} DISCOVERY_TIMEOUT 120)
+  shadelab_sanitizer_unity(${T_NAME})   # unity batches in sanitizer trees (cmake/sanitize.cmake)
 endfunction()
 
 # The layering rule of STYLE.md: core is std + GLM only. Boost, nlohmann and OIIO headers all

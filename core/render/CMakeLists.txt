@@ -14,5 +14,5 @@ target_sources(shadelab_core PRIVATE
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
   target_sources(shadelab_core PRIVATE render_avx2.cpp)
   set_source_files_properties(render_avx2.cpp TARGET_DIRECTORY shadelab_core
-                              PROPERTIES COMPILE_OPTIONS -mavx2)
+                              PROPERTIES COMPILE_OPTIONS -mavx2 SKIP_UNITY_BUILD_INCLUSION ON)
 endif()

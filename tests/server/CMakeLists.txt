@@ -39,5 +39,3 @@ shadelab_test(NAME server_process_test LABEL server THREADS SOURCES process_test
 target_compile_definitions(server_process_test PRIVATE SHADELAB_EXE="$<TARGET_FILE:shadelab>")
 add_dependencies(server_process_test shadelab)
 
-# Sanitizer trees compile these in unity batches (cmake/sanitize.cmake): Beast in every file.
-shadelab_sanitizer_unity(server_test server_cache_test playground_test server_process_test)

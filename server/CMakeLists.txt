@@ -41,6 +41,7 @@ add_library(shadelab_server STATIC
   service_routes.cpp
   work_routes.cpp
   server.cpp
+  session_timer.cpp
   static_files.cpp
   thread_roles.cpp
   work_queue.cpp

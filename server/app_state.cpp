@@ -36,7 +36,8 @@ AppState::AppState(ServerConfig c)
               [](std::size_t i) { enter_thread_role(ThreadRole::kCompute, i); }),
       redis(make_redis(config)),
       cache(cache_options(config), redis.get()),
-      queue(config.queue_depth, config.workers, &compute, config.simd) {
+      queue(config.queue_depth, config.workers, &compute, config.simd,
+            [this] { idle.notify(); }) {
     if (redis) {
         auto backend = std::make_unique<RedisJobBackend>(config, *redis, queue, cache, metrics,
                                                           &budget);

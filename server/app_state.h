@@ -5,9 +5,12 @@
 /// ended.
 
 #include <atomic>
+#include <chrono>
+#include <condition_variable>
 #include <cstdint>
 #include <cstdio>
 #include <memory>
+#include <mutex>
 #include <string_view>
 
 #include "core/common/thread_pool.h"
@@ -27,6 +30,28 @@ inline constexpr std::string_view kVersionHeader = "X-Shadelab-Version";
 /// With --redis (or --replica-id), the replica that answered; on a job's result, the one that
 /// ran it is in X-Shadelab-Ran-By.
 inline constexpr std::string_view kReplicaHeader = "X-Shadelab-Replica";
+
+/// Wakes the drain's wait (Server::wait_drained) when the server may have become idle: the last
+/// request in flight was answered, or the work queue ran dry. The waiter checks its condition
+/// under the mutex and notify() takes it after the change, so no change is missed.
+class IdleSignal {
+public:
+    /// After the change (an atomic or another mutex's state): never called with that mutex held.
+    void notify() {
+        { std::lock_guard lock(mutex_); }
+        changed_.notify_all();
+    }
+    /// Waits until `done()` (checked under the mutex) or `deadline`; the last value of done().
+    template <class Pred>
+    bool wait_until(std::chrono::steady_clock::time_point deadline, Pred done) {
+        std::unique_lock lock(mutex_);
+        return changed_.wait_until(lock, deadline, done);
+    }
+
+private:
+    std::mutex mutex_;
+    std::condition_variable changed_;
+};
 
 struct AppState {
     /// Throws std::invalid_argument for a --redis URL that does not parse.
@@ -49,6 +74,8 @@ struct AppState {
     Metrics metrics;
     /// Before `queue`: the workers' closures point into it (the queue is joined first).
     std::unique_ptr<JobBackend> jobs;
+    /// Before `queue`, which notifies it when it runs dry; sessions when in_flight drops to 0.
+    IdleSignal idle;
     WorkQueue queue;
     /// The replica's name for X-Shadelab-Replica ("" when neither --redis nor --replica-id).
     std::string replica;

@@ -23,7 +23,13 @@ bool contains_comma(std::string_view s) { return s.find(',') != std::string_view
 }  // namespace
 
 HttpSession::HttpSession(tcp::socket&& socket, AppState& app, Router& router)
-    : stream_(std::move(socket)), timer_(stream_.get_executor()), app_(app), router_(router) {
+    : stream_(std::move(socket)),
+      wait_timer_(stream_.get_executor()),
+      timer_(SessionTimer::Timeouts{app.config.idle_timeout, app.config.header_timeout,
+                                    app.config.body_timeout, app.config.write_timeout,
+                                    kLingerTime}),
+      app_(app),
+      router_(router) {
     ++app_.connections_open;
     ++app_.connections_accepted;
     beast::error_code ec;
@@ -42,35 +48,28 @@ void HttpSession::start() {
     net::dispatch(stream_.get_executor(), [self = shared_from_this()] { self->wait_for_request(); });
 }
 
-// One timer per session, armed lazily: a phase sets its deadline, and the timer is moved only
-// when it would wake later than that deadline. A timer that wakes early (for an earlier phase)
-// re-arms itself for the current one. In steady keep-alive traffic no timer is touched per
-// request; moving it each phase cost a cancel, an allocation and a strand hand-off each time.
-void HttpSession::arm_timer(std::chrono::milliseconds timeout) {
-    timer_fired_ = false;
-    phase_armed_ = true;
-    phase_deadline_ = net::steady_timer::clock_type::now() + timeout;
-    if (timer_waiting_ && timer_.expiry() <= phase_deadline_) return;
-    start_timer(phase_deadline_);
+// One timer per session, moved lazily (SessionTimer decides: a phase sets its deadline, and the
+// timer is moved only when it would wake later than that deadline; a timer that wakes early, for
+// an earlier phase, waits again for the current one). In steady keep-alive traffic no timer is
+// touched per request; moving it each phase cost a cancel, an allocation and a strand hand-off
+// each time.
+void HttpSession::begin_phase(SessionTimer::Phase phase) {
+    if (const auto wait = timer_.begin(phase, net::steady_timer::clock_type::now()))
+        start_wait(*wait);
 }
 
-void HttpSession::disarm_timer() { phase_armed_ = false; }
-
-void HttpSession::start_timer(net::steady_timer::time_point at) {
-    timer_.expires_at(at);  // a wait already pending completes as aborted, with an old generation
-    timer_waiting_ = true;
-    const std::uint64_t generation = ++timer_generation_;
+void HttpSession::start_wait(SessionTimer::Wait wait) {
+    wait_timer_.expires_at(wait.at);  // a wait already pending completes aborted, superseded
     // A weak reference: a waiting timer must not keep a closed connection alive.
-    timer_.async_wait([weak = weak_from_this(), generation](beast::error_code ec) {
+    wait_timer_.async_wait([weak = weak_from_this(), generation = wait.generation](
+                               beast::error_code ec) {
         auto self = weak.lock();
-        if (!self || generation != self->timer_generation_) return;  // superseded
-        self->timer_waiting_ = false;
-        if (ec || !self->phase_armed_) return;
-        if (net::steady_timer::clock_type::now() < self->phase_deadline_)
-            return self->start_timer(self->phase_deadline_);
-        self->timer_fired_ = true;
-        self->phase_armed_ = false;
-        // Cancel the pending operation; its handler sees timer_fired_ and answers or closes.
+        if (!self) return;
+        const auto wake = self->timer_.on_wake(generation, ec.failed(),
+                                               net::steady_timer::clock_type::now());
+        if (wake.wait_again) return self->start_wait(*wake.wait_again);
+        if (!wake.expire) return;
+        // Cancel the pending operation; its handler sees timer_.expired() and answers or closes.
         beast::error_code ignored;
         self->stream_.socket().cancel(ignored);
     });
@@ -82,13 +81,13 @@ void HttpSession::wait_for_request() {
     // Idle keep-alive: read the first bytes of the next request; silence closes quietly. A read,
     // not an async_wait for readability: asio re-registers the socket with epoll (a syscall) for
     // every wait, while a read after a drained socket simply waits for the next edge.
-    arm_timer(app_.config.idle_timeout);
+    begin_phase(SessionTimer::Phase::kIdle);
     stream_.socket().async_read_some(
         buffer_.prepare(kFirstReadBytes),
         [self = shared_from_this()](beast::error_code ec, std::size_t n) {
-            self->disarm_timer();
+            self->timer_.end();
             self->buffer_.commit(n);
-            if (ec || self->timer_fired_)
+            if (ec || self->timer_.expired())
                 return self->close_socket();
             self->read_header();
         });
@@ -103,7 +102,7 @@ void HttpSession::read_header() {
     version_ = 11;
     head_ = false;
     started_ = std::chrono::steady_clock::now();
-    arm_timer(app_.config.header_timeout);
+    begin_phase(SessionTimer::Phase::kHeader);
     http::async_read_header(stream_, buffer_, *parser_,
                             [self = shared_from_this()](beast::error_code ec, std::size_t) {
                                 self->on_header(ec);
@@ -111,8 +110,8 @@ void HttpSession::read_header() {
 }
 
 void HttpSession::on_header(beast::error_code ec) {
-    disarm_timer();
-    if (timer_fired_)
+    timer_.end();
+    if (timer_.expired())
         return reject(408, "the request header was not received within the header timeout");
     if (ec == http::error::end_of_stream || ec == net::error::eof)
         return close_socket();
@@ -164,11 +163,11 @@ void HttpSession::on_header(beast::error_code ec) {
     if (beast::iequals(req[http::field::expect], "100-continue")) {
         auto cont = std::make_shared<http::response<http::empty_body>>(http::status::continue_,
                                                                        version_);
-        arm_timer(app_.config.write_timeout);
+        begin_phase(SessionTimer::Phase::kWrite);
         http::async_write(stream_, *cont,
                           [self = shared_from_this(), cont](beast::error_code wec, std::size_t) {
-                              self->disarm_timer();
-                              if (wec || self->timer_fired_)
+                              self->timer_.end();
+                              if (wec || self->timer_.expired())
                                   return self->close_socket();
                               self->read_body();
                           });
@@ -178,7 +177,7 @@ void HttpSession::on_header(beast::error_code ec) {
 }
 
 void HttpSession::read_body() {
-    arm_timer(app_.config.body_timeout);
+    begin_phase(SessionTimer::Phase::kBody);
     http::async_read(stream_, buffer_, *parser_,
                      [self = shared_from_this()](beast::error_code ec, std::size_t) {
                          self->on_body(ec);
@@ -186,8 +185,8 @@ void HttpSession::read_body() {
 }
 
 void HttpSession::on_body(beast::error_code ec) {
-    disarm_timer();
-    if (timer_fired_)
+    timer_.end();
+    if (timer_.expired())
         return reject(408, "the request body was not received within the body timeout");
     if (ec == http::error::body_limit)
         return reject(413, "the body exceeds the limit of " +
@@ -236,7 +235,7 @@ void HttpSession::send(Answer answer, bool close) {
                                  seconds);
     log_access(answer, head_ ? 0 : body_bytes);
     // The write phase: a client that does not read its answer is cut by the session timer.
-    arm_timer(app_.config.write_timeout);
+    begin_phase(SessionTimer::Phase::kWrite);
     http::async_write(stream_, *out_,
                       [self = shared_from_this(), close](beast::error_code ec, std::size_t) {
                           self->on_write(close, ec);
@@ -244,9 +243,9 @@ void HttpSession::send(Answer answer, bool close) {
 }
 
 void HttpSession::on_write(bool close, beast::error_code ec) {
-    disarm_timer();
+    timer_.end();
     out_.reset();
-    --app_.in_flight;
+    if (--app_.in_flight == 0) app_.idle.notify();  // a drain may be waiting for it
     if (ec)
         return close_socket();
     if (close) return linger_close();
@@ -256,7 +255,7 @@ void HttpSession::on_write(bool close, beast::error_code ec) {
 void HttpSession::linger_close() {
     beast::error_code ignored;
     stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
-    arm_timer(kLingerTime);
+    begin_phase(SessionTimer::Phase::kLinger);
     linger_read();
 }
 
@@ -264,8 +263,8 @@ void HttpSession::linger_read() {
     stream_.socket().async_read_some(
         net::buffer(discard_), [self = shared_from_this()](beast::error_code ec, std::size_t n) {
             self->discarded_ += n;
-            if (ec || self->timer_fired_ || self->discarded_ >= kLingerBytes) {
-                self->disarm_timer();
+            if (ec || self->timer_.expired() || self->discarded_ >= kLingerBytes) {
+                self->timer_.end();
                 self->close_socket();
                 return;
             }

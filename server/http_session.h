@@ -16,6 +16,7 @@
 #include "server/app_state.h"
 #include "server/beast.h"
 #include "server/router.h"
+#include "server/session_timer.h"
 
 namespace shadelab::server {
 
@@ -44,22 +45,18 @@ private:
     /// Closes the connection at once (errors ignored: it is going away either way).
     void close_socket();
     void linger_read();
-    /// Starts a timed phase: past `timeout` from now, the pending operation is canceled and
-    /// timer_fired_ is set. disarm_timer() ends the phase (the timer itself may keep waiting).
-    void arm_timer(std::chrono::milliseconds timeout);
-    void disarm_timer();
-    void start_timer(net::steady_timer::time_point at);
+    /// Starts a timed phase (SessionTimer decides its deadline): past it, the pending operation
+    /// is canceled and timer_.expired() is true. timer_.end() ends the phase (the real timer may
+    /// keep waiting).
+    void begin_phase(SessionTimer::Phase phase);
+    void start_wait(SessionTimer::Wait wait);
     void log_access(const Answer& answer, std::size_t bytes) const;
 
     beast::tcp_stream stream_;
     beast::flat_buffer buffer_;
     std::optional<http::request_parser<http::string_body>> parser_;
-    net::steady_timer timer_;
-    bool timer_fired_ = false;
-    bool phase_armed_ = false;    ///< a timed phase is running
-    bool timer_waiting_ = false;  ///< an async_wait of timer_ is pending
-    net::steady_timer::time_point phase_deadline_{};
-    std::uint64_t timer_generation_ = 0;  ///< only the latest wait of timer_ acts
+    net::steady_timer wait_timer_;  ///< the session's one timer, moved as timer_ decides
+    SessionTimer timer_;
     AppState& app_;
     Router& router_;
     std::string remote_;

@@ -68,12 +68,10 @@ void Server::begin_drain() {
 }
 
 bool Server::wait_drained() {
-    const auto deadline = std::chrono::steady_clock::now() + app_->config.drain_timeout;
-    while (std::chrono::steady_clock::now() < deadline) {
-        if (app_->in_flight.load() == 0 && app_->queue.idle()) return true;
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    return false;
+    // Woken when the last request in flight is answered or the queue runs dry (no polling).
+    return app_->idle.wait_until(
+        std::chrono::steady_clock::now() + app_->config.drain_timeout,
+        [this] { return app_->in_flight.load() == 0 && app_->queue.idle(); });
 }
 
 void Server::stop() {

@@ -6,8 +6,9 @@
 
 namespace shadelab::server {
 
-WorkQueue::WorkQueue(std::size_t capacity, int workers, core::Executor* compute, core::Simd simd)
-    : capacity_(capacity), compute_(compute), simd_(simd) {
+WorkQueue::WorkQueue(std::size_t capacity, int workers, core::Executor* compute, core::Simd simd,
+                     std::function<void()> on_idle)
+    : capacity_(capacity), compute_(compute), simd_(simd), on_idle_(std::move(on_idle)) {
     workers_.reserve(static_cast<std::size_t>(workers));
     for (int i = 0; i < workers; ++i)
         workers_.emplace_back([this, i] {
@@ -53,10 +54,15 @@ bool WorkQueue::idle() const {
 }
 
 bool WorkQueue::remove(const std::shared_ptr<WorkItem>& item) {
-    std::lock_guard lock(mutex_);
-    auto it = std::find(queue_.begin(), queue_.end(), item);
-    if (it == queue_.end()) return false;
-    queue_.erase(it);
+    bool now_idle = false;
+    {
+        std::lock_guard lock(mutex_);
+        auto it = std::find(queue_.begin(), queue_.end(), item);
+        if (it == queue_.end()) return false;
+        queue_.erase(it);
+        now_idle = queue_.empty() && running_.empty();
+    }
+    if (now_idle && on_idle_) on_idle_();
     return true;
 }
 
@@ -103,14 +109,17 @@ void WorkQueue::worker_loop() {
             item->run();
         } catch (...) {
         }
+        bool now_idle = false;
         bool last = false;
         {
             std::lock_guard lock(mutex_);
             running_.erase(std::find(running_.begin(), running_.end(), item));
-            last = stopping_ && queue_.empty() && running_.empty();
+            now_idle = queue_.empty() && running_.empty();
+            last = stopping_ && now_idle;
         }
         // A finished item needs no watching; the watchdog is woken only to let it exit.
         if (last) watchdog_wake_.notify_one();
+        if (now_idle && on_idle_) on_idle_();
     }
 }
 

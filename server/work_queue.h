@@ -52,9 +52,11 @@ class WorkQueue {
 public:
     /// Starts `workers` threads and the deadline watchdog. `capacity` bounds the waiting items.
     /// Every item runs with `compute` (not owned; the pool its parallel loops share, null: none)
-    /// and `simd` in its RunControl.
+    /// and `simd` in its RunControl. `on_idle` (if set) is called, without the queue's lock held,
+    /// each time the queue becomes idle (an item ended or was removed, nothing else waits or
+    /// runs).
     WorkQueue(std::size_t capacity, int workers, core::Executor* compute = nullptr,
-              core::Simd simd = core::Simd::kAuto);
+              core::Simd simd = core::Simd::kAuto, std::function<void()> on_idle = {});
     /// Runs close() and join().
     ~WorkQueue();
     WorkQueue(const WorkQueue&) = delete;
@@ -85,6 +87,7 @@ private:
     const std::size_t capacity_;
     core::Executor* const compute_;
     const core::Simd simd_;
+    const std::function<void()> on_idle_;
     mutable std::mutex mutex_;
     std::condition_variable work_ready_;
     std::condition_variable watchdog_wake_;

@@ -5,6 +5,7 @@ target_link_libraries(shadelab_server_test_support PUBLIC shadelab::server GTest
 
 shadelab_test(NAME server_test LABEL server THREADS SOURCES
   http_text_test.cpp
+  session_timer_test.cpp
   http_rfc_test.cpp
   admission_test.cpp
   server_test.cpp

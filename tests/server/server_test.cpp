@@ -264,32 +264,20 @@ TEST_F(ServerTest, OversizedHeadersAre431) {
     EXPECT_EQ(client_.get("/healthz").status, 200);
 }
 
-TEST_F(ServerTest, TricklingHeaderIsCutWithin408) {
-    net::io_context ioc;
-    beast::tcp_stream s(ioc);
-    s.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), server_.port()));
-    const auto start = std::chrono::steady_clock::now();
-    // One byte every 50 ms: each byte would reset a per-read timer, not the header deadline.
-    const std::string head = "GET /healthz HTTP/1.1\r\nHost: x\r\nX-Slow: aaaaaaaaaaaaaaaaaaaa";
-    std::string got;
-    beast::error_code ec;
-    for (char c : head) {
-        net::write(s.socket(), net::buffer(&c, 1), ec);
-        if (ec) break;
-        std::this_thread::sleep_for(std::chrono::milliseconds(50));
-        if (std::chrono::steady_clock::now() - start > std::chrono::seconds(3)) break;
-    }
-    s.expires_after(std::chrono::seconds(3));
-    char buf[2048];
-    for (;;) {
-        const std::size_t n = s.read_some(net::buffer(buf), ec);
-        got.append(buf, n);
-        if (ec) break;
-    }
+// Over a real socket, event-driven: a header that never ends is answered 408 and closed, not
+// before the header timeout (300 ms in the test config) and long before the client gives up.
+// How reads within the header do not move its deadline (a trickle): SessionTimer's tests.
+TEST_F(ServerTest, HeaderThatNeverEndsIs408AfterTheHeaderTimeout) {
+    const auto start = std::chrono::steady_clock::now();  // before the first byte is sent
+    bool closed = false;
+    const std::string raw = testing::raw_exchange(
+        server_.port(), "GET /healthz HTTP/1.1\r\nHost: x\r\nX-Slow: aaaa",
+        std::chrono::milliseconds(10'000), &closed);
     const auto elapsed = std::chrono::steady_clock::now() - start;
-    EXPECT_EQ(testing::raw_status(got), 408) << got;
-    // Header timeout 300 ms in the test config: cut well before the trickle would end.
-    EXPECT_LT(elapsed, std::chrono::milliseconds(2500));
+    EXPECT_EQ(testing::raw_status(raw), 408) << raw;
+    EXPECT_TRUE(closed);
+    EXPECT_GE(elapsed, std::chrono::milliseconds(300));
+    EXPECT_LT(elapsed, std::chrono::milliseconds(10'000));
     EXPECT_EQ(client_.get("/healthz").status, 200);
 }
 
@@ -303,6 +291,8 @@ TEST_F(ServerTest, BodyThatNeverCompletesIs408WithinTheBodyTimeout) {
         std::chrono::milliseconds(3000), &closed);
     EXPECT_EQ(testing::raw_status(raw), 408) << raw;
     EXPECT_TRUE(closed);
+    // Body timeout 300 ms in the test config, counted from the end of the header (later).
+    EXPECT_GE(std::chrono::steady_clock::now() - start, std::chrono::milliseconds(300));
     EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::milliseconds(2500));
 }
 
@@ -317,27 +307,21 @@ TEST_F(ServerTest, SilentConnectionIsClosedAfterIdleTimeout) {
 
 // The session's one timer is moved only when a phase needs an earlier deadline: after a request
 // (header phase, 100 ms) the timer still wakes at the old header deadline, and must then wait on
-// for the idle timeout instead of closing the connection early.
+// for the idle timeout instead of closing the connection early (SessionTimer's tests drive this
+// with explicit times). Over a real socket, event-driven: the close is awaited, and it cannot
+// come sooner than the idle timeout after the request was sent (the server counts from the end
+// of its answer, later); a close at the old header deadline would come about 100 ms after.
 TEST_F(ServerTest, IdleTimeoutCountsFromTheLastAnswerNotFromAnEarlierPhase) {
     ServerConfig c = gated_config(gate_);
     c.header_timeout = std::chrono::milliseconds(100);
     c.idle_timeout = std::chrono::milliseconds(1200);
     RunningServer quick(std::move(c));
     Client idle(quick.port());
-    std::chrono::steady_clock::time_point answered;
-    for (int i = 0; i < 2; ++i) {
-        EXPECT_EQ(idle.get("/healthz").status, 200);
-        answered = std::chrono::steady_clock::now();  // at or after the server's answer
-        // The stimulus, not a wait for an event: the old header deadline (100 ms) must pass
-        // while the connection is idle.
-        std::this_thread::sleep_for(std::chrono::milliseconds(400));
-    }
+    EXPECT_EQ(idle.get("/healthz").status, 200);
+    const auto sent = std::chrono::steady_clock::now();  // before the second request
+    EXPECT_EQ(idle.get("/healthz").status, 200);
     EXPECT_TRUE(idle.closed_by_server(std::chrono::seconds(10)));
-    const auto idle_for = std::chrono::steady_clock::now() - answered;
-    // Early (the bug) is a close at the old header deadline, seen after the 400 ms sleep: about
-    // 400 ms; right is 1200 ms or more (counted from a time at or after the answer, so never
-    // less). The bound sits between them, 400 ms from each; a slow machine only adds time.
-    EXPECT_GT(idle_for, std::chrono::milliseconds(800));
+    EXPECT_GE(std::chrono::steady_clock::now() - sent, std::chrono::milliseconds(1200));
 }
 
 TEST_F(ServerTest, KeepAliveServesManyRequestsOnOneConnection) {

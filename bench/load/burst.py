@@ -4,14 +4,17 @@
 While N maximal renders (4096 x 4096, a sphere of 1400 segments: 980,000 faces) arrive at once,
 each on its own connection, it measures from outside:
 - GET /healthz latency, every 10 ms on one keep-alive connection (a liveness probe);
-- POST /v1/jobs time to its answer (202 or 503) for another maximal render, every 100 ms, each on
-  a new connection (the time includes the TCP connect);
+- POST /v1/jobs time to its answer (202 or 503) for another maximal render, every
+  `--job-interval-ms` (20), each on a new connection (the time includes the TCP connect); waves
+  go on past `--waves` until the job probe has `--min-job-probes` answers (200, so that its p99
+  is not its maximum), at most `--max-waves` (40) and `--seconds`;
 - the server's RSS (VmRSS, sampled every 20 ms) and peak (VmHWM);
 - the status of every render: each must be 200 or 503 (no 504: nothing waits behind admitted
   work it cannot outrun).
 
 Usage: bench/load/burst.py [--exe build/release/server/shadelab] [--renders 20]
-                           [--seconds 120] [--goals] [--rss-margin-mib 160] [--json FILE]
+                           [--seconds 120] [--waves 1] [--min-job-probes 200] [--max-waves 40]
+                           [--job-interval-ms 20] [--goals] [--rss-margin-mib 160] [--json FILE]
                            [-- extra serve flags]
 Prints one Markdown table. Needs only python3. `--goals` adds a line per goal (met or not) and
 makes the exit status 1 when one is missed: /healthz max <= 100 ms and p99 <= 50 ms, the job
@@ -66,6 +69,14 @@ def main():
     ap.add_argument("--seconds", type=float, default=120)
     ap.add_argument("--waves", type=int, default=1,
                     help="bursts one after the other (each once the previous one is answered)")
+    ap.add_argument("--min-job-probes", type=int, default=200,
+                    help="more waves until the job probe has this many answers")
+    ap.add_argument("--max-waves", type=int, default=40, help="at most this many waves in all")
+    ap.add_argument("--job-interval-ms", type=float, default=20,
+                    help="pause between two job submissions of the probe")
+    ap.add_argument("--control", action="store_true",
+                    help="after the burst, the same job probe against a server that renders "
+                         "nothing (a 1 MiB budget: every job 413), for as many answers")
     ap.add_argument("--goals", action="store_true", help="check the goals (exit 1 on a miss)")
     ap.add_argument("--rss-margin-mib", type=float, default=160,
                     help="RSS allowed over the memory budget (the mapped libraries, the stacks)")
@@ -83,14 +94,18 @@ def main():
     # back until the first wave is written, `baseline` is set after the first 30 /healthz answers.
     mp = multiprocessing.get_context("spawn")
     stop, started, baseline = mp.Event(), mp.Event(), mp.Event()
+    job_answers = mp.Value("i", 0)  # answers the job probe has had so far
     deadline = time.monotonic() + args.seconds
     rss = []
     render_status = {}
     lock = threading.Lock()
     probes = []
-    for path, interval_s, gate in (("/healthz", 0.01, None), ("/v1/jobs", 0.1, started)):
+    for path, interval_s, gate, counter in (
+            ("/healthz", 0.01, None, None),
+            ("/v1/jobs", args.job_interval_ms / 1000.0, started, job_answers)):
         receiver, sender = mp.Pipe(duplex=False)
-        proc = mp.Process(target=probe, args=(port, path, interval_s, gate, stop, baseline, sender))
+        proc = mp.Process(target=probe,
+                          args=(port, path, interval_s, gate, stop, baseline, sender, counter))
         proc.start()
         sender.close()
         probes.append((proc, receiver))
@@ -126,10 +141,12 @@ def main():
         if any(not proc.is_alive() for proc, _ in probes):
             break
     start = time.perf_counter()
-    for _ in range(max(1, args.waves)):
-        if time.monotonic() >= deadline:
-            break
+    waves = 0
+    while time.monotonic() < deadline and (
+            waves < max(1, args.waves) or
+            (job_answers.value < args.min_job_probes and waves < args.max_waves)):
         run_wave(render, args.renders, started, sent, deadline)
+        waves += 1
     burst_s = time.perf_counter() - start
     # Probe on until the admitted work (a job the probe got in included) has run. The server
     # tells idleness only through its gauge, so it is read every 200 ms; a probe process that
@@ -153,8 +170,9 @@ def main():
     peak = rss_kib(server.pid, "VmHWM")
     server.terminate()
     server.wait(timeout=60)
+    control = run_control(args, mp, len(submits)) if args.control else None
 
-    print(f"{args.waves} x {args.renders} renders of 4096x4096, 980,000 faces at once; "
+    print(f"{waves} x {args.renders} renders of 4096x4096, 980,000 faces at once; "
           f"`shadelab serve {' '.join(args.serve_args)}`, {os.cpu_count()} cores; "
           f"renders answered within {burst_s:.1f} s, probed {time.perf_counter() - start:.1f} s; "
           f"{time.strftime('%Y-%m-%dT%H:%M:%SZ', time.gmtime())}")
@@ -165,6 +183,10 @@ def main():
           f"{percentile(health, 99):.2f} | {max(health):.2f} |")
     print(f"| POST /v1/jobs (maximal render) to its answer, ms | {len(submits)} | "
           f"{percentile(submits, 50):.2f} | {percentile(submits, 99):.2f} | {max(submits):.2f} |")
+    if control is not None:
+        c = control["ms"]
+        print(f"| the same, control: nothing renders (every job 413), ms | {len(c)} | "
+              f"{percentile(c, 50):.2f} | {percentile(c, 99):.2f} | {max(c, default=0):.2f} |")
     print(f"| server RSS, MiB | {len(rss)} | {statistics.median(rss) / 1024:.0f} | "
           f"{percentile(rss, 99) / 1024:.0f} | {max(rss) / 1024:.0f} (VmHWM {peak / 1024:.0f}) |")
     print()
@@ -179,11 +201,13 @@ def main():
             print(f"probe {name} ended early: {r['error']}")
     bad = {k: v for k, v in render_status.items() if k not in (200, 503)}
     figures = {
-        "renders": args.renders, "waves": args.waves, "serve_args": args.serve_args,
+        "renders": args.renders, "waves": waves, "serve_args": args.serve_args,
+        "job_interval_ms": args.job_interval_ms,
         "utc": time.strftime('%Y-%m-%dT%H:%M:%SZ', time.gmtime()),
         "loadavg_start": load_before[0], "loadavg_end": os.getloadavg()[0],
         "burst_s": burst_s,
         "healthz_ms": summary(health), "jobs_ms": summary(submits),
+        "control_jobs_ms": summary(control["ms"]) if control else None,
         "rss_mib_p50": statistics.median(rss) / 1024 if rss else None,
         "vmhwm_mib": peak / 1024, "budget_mib": budget_bytes / 2**20,
         "render_status": {str(k): v for k, v in render_status.items()},
@@ -213,10 +237,39 @@ def run_wave(render, count, started, sent, deadline):
         t.join(max(0.0, deadline - time.monotonic()))
 
 
-def probe(port, path, interval_s, gate, stop, baseline, out):
+def run_control(args, mp, answers):
+    """The job probe alone, for `answers` answers (at least --min-job-probes), against a second
+    server whose 1 MiB budget refuses every maximal render (413): the same parsing, validation
+    and estimate on its I/O thread, nothing rendering. What the probe's tail is on this machine
+    in the same minutes without the burst."""
+    flags = [a for a in args.serve_args if not a.startswith("--memory-budget")]
+    server = subprocess.Popen([args.exe, "serve", "--port", "0", "--no-access-log"] + flags +
+                              ["--memory-budget", "1048576"], stdout=subprocess.PIPE)
+    try:
+        port = json.loads(server.stdout.readline())["port"]
+        stop, baseline = mp.Event(), mp.Event()
+        receiver, sender = mp.Pipe(duplex=False)
+        proc = mp.Process(target=probe, args=(port, "/v1/jobs", args.job_interval_ms / 1000.0,
+                                              None, stop, baseline, sender, None,
+                                              max(answers, args.min_job_probes)))
+        proc.start()
+        sender.close()
+        try:
+            result = receiver.recv()  # sent when the probe has its answers (or failed)
+        except EOFError:
+            result = {"ms": [], "status": {}, "error": "no result"}
+        proc.join()
+        return result
+    finally:
+        server.terminate()
+        server.wait(timeout=60)
+
+
+def probe(port, path, interval_s, gate, stop, baseline, out, counter=None, max_answers=None):
     """One probe, in a process of its own: GET /healthz on one keep-alive connection, or POST
     /v1/jobs of a maximal render on a new connection each time, every `interval_s` until `stop`
-    is set (after `gate`, when given). Sends {"ms": [...], "status": {code: n}} through `out`."""
+    is set (after `gate`, when given). Sends {"ms": [...], "status": {code: n}} through `out`;
+    counts its answers in `counter` (a shared value) when given; ends after `max_answers`."""
     times, status = [], {}
     error = None
     body = json.dumps({"kind": "render", "request": json.loads(RENDER)}).encode()
@@ -238,11 +291,16 @@ def probe(port, path, interval_s, gate, stop, baseline, out):
             r.read()
             times.append((time.perf_counter() - t) * 1000)
             status[r.status] = status.get(r.status, 0) + 1
+            if counter is not None:
+                with counter.get_lock():
+                    counter.value += 1
             if path == "/v1/jobs":
                 c.close()
                 c = None
             if len(times) == 30:
                 baseline.set()
+            if max_answers is not None and len(times) >= max_answers:
+                break
             if stop.wait(interval_s):
                 break
     except OSError as e:

@@ -4,6 +4,9 @@
 #include "server/server.h"
 
 #include <atomic>
+#include <condition_variable>
+#include <future>
+#include <mutex>
 #include <regex>
 #include <thread>
 
@@ -259,6 +262,55 @@ TEST(JobStoreTtl, FinishedJobsExpireWhenTheTtlHasPassedOnTheStoresClock) {
     EXPECT_FALSE(store.get(id).has_value()) << "gone once the TTL has passed";
     EXPECT_EQ(store.result_bytes(), 0u);
     EXPECT_EQ(store.count_by_state()[static_cast<std::size_t>(JobState::kSucceeded)], 0u);
+}
+
+// The queue tells when it runs dry (the drain waits on that instead of polling): after the last
+// item ran or was removed, never while another waits or runs.
+TEST(WorkQueueIdle, TellsWhenTheLastItemEndsOrIsRemovedAndNotBefore) {
+    std::mutex m;
+    std::condition_variable cv;
+    int told = 0;
+    const auto tell = [&] {
+        std::lock_guard lock(m);
+        ++told;
+        cv.notify_all();
+    };
+    const auto told_now = [&] {
+        std::lock_guard lock(m);
+        return told;
+    };
+    const auto far = WorkItem::Clock::now() + std::chrono::seconds(600);
+    {
+        WorkQueue queue(4, 1, nullptr, core::Simd::kAuto, tell);
+        std::promise<void> started, release;
+        auto released = release.get_future().share();
+        std::atomic<bool> second_ran{false};
+        ASSERT_TRUE(queue.try_submit(std::make_shared<WorkItem>(far, [&](WorkItem&) {
+            started.set_value();
+            released.wait();
+        })));
+        started.get_future().wait();  // the one worker holds the first item
+        ASSERT_TRUE(queue.try_submit(
+            std::make_shared<WorkItem>(far, [&](WorkItem&) { second_ran = true; })));
+        const auto third = std::make_shared<WorkItem>(far, [](WorkItem&) {});
+        ASSERT_TRUE(queue.try_submit(third));
+        EXPECT_TRUE(queue.remove(third));  // the second still waits, the first runs
+        EXPECT_EQ(told_now(), 0);
+        release.set_value();
+        std::unique_lock lock(m);
+        ASSERT_TRUE(cv.wait_for(lock, std::chrono::seconds(30), [&] { return told > 0; }));
+        EXPECT_TRUE(second_ran.load()) << "told before the second item ran";
+        EXPECT_TRUE(queue.idle());
+    }
+    EXPECT_EQ(told_now(), 1);
+    // Without a worker the item only waits: removing it leaves the queue idle, told at once.
+    WorkQueue dry(4, 0, nullptr, core::Simd::kAuto, tell);
+    const auto waiting = std::make_shared<WorkItem>(far, [](WorkItem&) {});
+    ASSERT_TRUE(dry.try_submit(waiting));
+    EXPECT_FALSE(dry.idle());
+    EXPECT_TRUE(dry.remove(waiting));
+    EXPECT_EQ(told_now(), 2);
+    EXPECT_TRUE(dry.idle());
 }
 
 TEST_F(JobsTest, MemoryCapEvictsTheOldestFinishedFirst) {

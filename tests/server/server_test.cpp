@@ -2,6 +2,7 @@
 // statuses, headers, content negotiation, errors, limits, timeouts, overload.
 #include "server/server.h"
 
+#include <future>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -519,6 +520,35 @@ TEST(ServerDrain, WorkInFlightCompletesBeforeTheDrainEnds) {
     request.join();
     EXPECT_TRUE(drained);
     EXPECT_EQ(status, 200);
+}
+
+// The drain's wait is woken when the work runs dry and the last answer is out (no polling, no
+// wait for its timeout): with a drain timeout of 120 s it ends within a fraction of that once the
+// held work is released. (The wait may begin after the release; the outcome is the same, only
+// the wake-up is not exercised then.)
+TEST(ServerDrain, TheWaitEndsWithTheLastAnswerNotAtTheDrainTimeout) {
+    auto gate = std::make_shared<Gate>();
+    ServerConfig c = gated_config(gate);
+    c.drain_timeout = std::chrono::seconds(120);
+    RunningServer server(std::move(c));
+    int status = 0;  // read after join()
+    std::thread request([&] {
+        Client k(server.port());
+        status = k.post("/v1/fill", R"({"test":"gate"})").status;
+    });
+    ASSERT_TRUE(gate->wait_for_waiters(1));
+    server.server().begin_drain();
+    auto waited = std::async(std::launch::async, [&] {
+        const auto start = std::chrono::steady_clock::now();
+        const bool drained = server.server().wait_drained();
+        return std::pair(drained, std::chrono::steady_clock::now() - start);
+    });
+    gate->open();
+    const auto [drained, took] = waited.get();
+    request.join();
+    EXPECT_TRUE(drained);
+    EXPECT_EQ(status, 200);
+    EXPECT_LT(took, std::chrono::seconds(60));
 }
 
 }  // namespace

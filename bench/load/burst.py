@@ -14,13 +14,15 @@ each on its own connection, it measures from outside:
 
 Usage: bench/load/burst.py [--exe build/release/server/shadelab] [--renders 20]
                            [--seconds 120] [--waves 1] [--min-job-probes 200] [--max-waves 40]
-                           [--job-interval-ms 20] [--goals] [--rss-margin-mib 160] [--json FILE]
-                           [-- extra serve flags]
+                           [--job-interval-ms 20] [--control] [--goals] [--rss-margin-mib 160]
+                           [--json FILE] [-- extra serve flags]
 Prints one Markdown table. Needs only python3. `--goals` adds a line per goal (met or not) and
 makes the exit status 1 when one is missed: /healthz max <= 100 ms and p99 <= 50 ms, the job
 submission's p99 <= 5 ms, the peak RSS (VmHWM) <= the memory budget (read from /metrics) plus
 `--rss-margin-mib`, and every render 200 or 503. `--json FILE` writes the figures as one JSON
 object (for the median of several runs), with the load average at the start and the end.
+`--control` then runs the job probe alone, for as many answers, against a second server whose
+1 MiB budget refuses every maximal render (413): the probe's tail with nothing rendering.
 
 The two probes run in processes of their own (one interpreter lock each), not beside the 70
 render threads of this one, so their figures are the server's latency plus a single client's

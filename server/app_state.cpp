@@ -53,7 +53,7 @@ AppState::AppState(ServerConfig c)
         });
     } else {
         jobs = std::make_unique<LocalJobBackend>(config.job_ttl, config.job_memory, queue,
-                                                 config.job_deadline);
+                                                 config.job_deadline, [this] { idle.notify(); });
         replica = config.replica_id;
     }
 }

@@ -32,11 +32,14 @@ inline constexpr std::string_view kVersionHeader = "X-Shadelab-Version";
 inline constexpr std::string_view kReplicaHeader = "X-Shadelab-Replica";
 
 /// Wakes the drain's wait (Server::wait_drained) when the server may have become idle: the last
-/// request in flight was answered, or the work queue ran dry. The waiter checks its condition
-/// under the mutex and notify() takes it after the change, so no change is missed.
+/// request in flight was answered, the work queue ran dry, or the last finished job nobody had
+/// fetched was fetched, deleted or evicted. The waiter checks its condition under the mutex and
+/// notify() takes it after the change, so no change is missed.
 class IdleSignal {
 public:
-    /// After the change (an atomic or another mutex's state): never called with that mutex held.
+    /// After the change (an atomic or another mutex's state): never called with a mutex held
+    /// that the waiter's condition takes (the queue's). The job store's count is an atomic, so
+    /// the store notifies under its own lock.
     void notify() {
         { std::lock_guard lock(mutex_); }
         changed_.notify_all();
@@ -74,7 +77,8 @@ struct AppState {
     Metrics metrics;
     /// Before `queue`: the workers' closures point into it (the queue is joined first).
     std::unique_ptr<JobBackend> jobs;
-    /// Before `queue`, which notifies it when it runs dry; sessions when in_flight drops to 0.
+    /// Before `queue`, which notifies it when it runs dry; sessions when in_flight drops to 0;
+    /// the embedded job store when a result is fetched (its callback, set in the constructor).
     IdleSignal idle;
     WorkQueue queue;
     /// The replica's name for X-Shadelab-Replica ("" when neither --redis nor --replica-id).

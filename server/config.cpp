@@ -40,9 +40,9 @@ void add_size(CLI::App& command, const std::string& flag, Bytes& target,
     add_value(command, flag, target, help)->transform(CLI::AsSizeValue(false));
 }
 
-/// A duration option in seconds (fractions allowed: `--header-timeout 0.2`).
+/// A duration option in seconds (fractions allowed: `--header-timeout 0.2`), at least `least`.
 void add_seconds(CLI::App& command, const std::string& flag, std::chrono::milliseconds& target,
-                 const std::string& help) {
+                 const std::string& help, double least = 0.001) {
     command
         .add_option_function<double>(
             flag,
@@ -51,7 +51,7 @@ void add_seconds(CLI::App& command, const std::string& flag, std::chrono::millis
             },
             help + " (seconds)")
         ->envname(env_of(flag))
-        ->check(CLI::Range(0.001, 86'400.0))
+        ->check(CLI::Range(least, 86'400.0))
         ->default_str(CLI::detail::to_string(static_cast<double>(target.count()) / 1000.0));
 }
 
@@ -99,6 +99,10 @@ void add_server_options(CLI::App& command, ServerConfig& c) {
              "bytes of admitted work and kept results together (503 past it)");
     add_seconds(command, "--drain-timeout", c.drain_timeout,
                 "on SIGTERM/SIGINT, running and queued work may finish within this time");
+    add_seconds(command, "--drain-linger", c.drain_linger,
+                "then, embedded jobs: wait at most this long for clients to fetch the finished "
+                "jobs' results (0: exit at once; within --drain-timeout; not with --redis)",
+                0.0);
     add_value(command, "--max-dimension", c.limits.max_dimension, "width and height 1..N")
         ->check(CLI::Range(1, 1 << 20));
     add_value(command, "--max-pixels", c.limits.max_pixels, "width * height")

@@ -47,6 +47,10 @@ struct ServerConfig {
     /// process under 1 GiB (server/README.md: the margin).
     std::uint64_t memory_budget = 896ull << 20;
     std::chrono::milliseconds drain_timeout{30'000};   ///< SIGTERM: finish work within this
+    /// SIGTERM, embedded jobs: after the work ended, wait this long at most for clients to fetch
+    /// the finished jobs' outcomes (0: exit at once; never past drain_timeout; no effect with
+    /// Redis, whose results outlive the process).
+    std::chrono::milliseconds drain_linger{10'000};
     bool access_log = true;          ///< one JSON line per request on stdout
     /// Jobs in Redis (`redis://host:port[/db]`); empty: the embedded in-memory store.
     std::string redis_url;

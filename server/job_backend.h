@@ -51,6 +51,11 @@ public:
     virtual ChangeStatus forget(const std::string& id) = 0;
     /// Retention by time and bytes (the server calls it every second).
     virtual void sweep() = 0;
+    /// A client received the outcome of finished job `id` (JobStore::mark_fetched).
+    virtual void mark_fetched(const std::string& /*id*/) {}
+    /// Finished jobs kept in this process whose outcome no client fetched yet: the drain
+    /// lingers for them (`--drain-linger`). 0 with Redis: its results outlive the process.
+    [[nodiscard]] virtual std::size_t unfetched() const { return 0; }
     /// False while the backend cannot take or serve jobs (Redis lost): /readyz is 503.
     [[nodiscard]] virtual bool ready() const = 0;
     /// Why not ready, for the /readyz problem.
@@ -73,9 +78,12 @@ api::Problem backend_unavailable_problem(const std::string& why);
 /// The embedded default: JobStore and the local work queue, exactly as without an interface.
 class LocalJobBackend final : public JobBackend {
 public:
+    /// `on_fetched`: JobStore's (the drain's wake-up).
     LocalJobBackend(std::chrono::milliseconds ttl, std::uint64_t memory_cap, WorkQueue& queue,
-                    std::chrono::milliseconds deadline)
-        : store_(ttl, memory_cap), queue_(queue), deadline_(deadline) {}
+                    std::chrono::milliseconds deadline, std::function<void()> on_fetched = {})
+        : store_(ttl, memory_cap, &JobStore::Clock::now, std::move(on_fetched)),
+          queue_(queue),
+          deadline_(deadline) {}
 
     Submitted submit(JobSubmission s) override;
     std::expected<std::optional<JobView>, api::Problem> get(const std::string& id,
@@ -83,6 +91,8 @@ public:
     ChangeStatus cancel(const std::string& id, std::optional<JobView>& view) override;
     ChangeStatus forget(const std::string& id) override { return store_.forget(id); }
     void sweep() override { store_.sweep(); }
+    void mark_fetched(const std::string& id) override { store_.mark_fetched(id); }
+    [[nodiscard]] std::size_t unfetched() const override { return store_.unfetched(); }
     [[nodiscard]] bool ready() const override { return true; }
     [[nodiscard]] std::uint64_t retained_bytes() override { return store_.result_bytes(); }
     [[nodiscard]] std::string metrics_text() override;

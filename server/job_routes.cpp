@@ -114,6 +114,9 @@ void job_status(Exchange& ex, std::string_view) {
         return ex.answer(with_retry_after(problem_response(found.error()), kRetryAfterBusy), id);
     auto& job = *found;
     if (!job) return ex.answer(not_found_job(), id);
+    // A failed job's status carries its error: that is its outcome, delivered.
+    if (job->state == JobState::kFailed && ex.request().method() != http::verb::head)
+        app.jobs->mark_fetched(id);
     ex.answer(status_response(http::status::ok, *job), id);
 }
 
@@ -125,7 +128,11 @@ void job_result(Exchange& ex, std::string_view) {
         return ex.answer(with_retry_after(problem_response(found.error()), kRetryAfterBusy), id);
     auto& job = *found;
     if (!job) return ex.answer(not_found_job(), id);
+    // The outcome is delivered by a GET (not HEAD) that is answered 200, 304 or, for a failed
+    // job, 409 (the drain lingers until then: Server::wait_drained).
+    const bool delivers = ex.request().method() != http::verb::head;
     if (job->state != JobState::kSucceeded) {
+        if (delivers && job->state == JobState::kFailed) app.jobs->mark_fetched(id);
         const std::string detail =
             job->finished() ? "the job " + std::string(job_state_name(job->state)) +
                                   "; GET /v1/jobs/" + id + " says why"
@@ -143,6 +150,7 @@ void job_result(Exchange& ex, std::string_view) {
         if (auto inm = ex.request().find(http::field::if_none_match); inm != ex.request().end()) {
             const std::string tag = representation_etag(*job->result, format);
             if (if_none_match(inm->value(), tag)) {
+                if (delivers) app.jobs->mark_fetched(id);
                 Response res{http::status::not_modified, 11};
                 res.set(http::field::etag, tag);
                 res.set(http::field::vary, "Accept");
@@ -152,6 +160,7 @@ void job_result(Exchange& ex, std::string_view) {
         }
     }
     Response res = result_response(*job->result, format);
+    if (delivers) app.jobs->mark_fetched(id);
     if (!job->ran_by.empty()) res.set("X-Shadelab-Ran-By", job->ran_by);
     ex.answer(std::move(res), id);
 }

@@ -27,6 +27,7 @@ struct JobStore::Job {
     std::uint64_t bytes = 0;  ///< counted in bytes_ once finished
     std::multimap<Clock::time_point, std::string>::iterator order;
     bool in_order = false;
+    bool unfetched = false;  ///< succeeded or failed, and no client fetched its outcome yet
 };
 
 std::string_view job_state_name(JobState state) {
@@ -77,8 +78,13 @@ nlohmann::json JobView::to_json() const {
     };
 }
 
-JobStore::JobStore(std::chrono::milliseconds ttl, std::uint64_t memory_cap, Now now)
-    : ttl_(ttl), memory_cap_(memory_cap), now_(std::move(now)), rng_(std::random_device{}()) {}
+JobStore::JobStore(std::chrono::milliseconds ttl, std::uint64_t memory_cap, Now now,
+                   std::function<void()> on_fetched)
+    : ttl_(ttl),
+      memory_cap_(memory_cap),
+      now_(std::move(now)),
+      on_fetched_(std::move(on_fetched)),
+      rng_(std::random_device{}()) {}
 
 JobView JobStore::view_of(const Job& job) {
     JobView v;
@@ -162,6 +168,10 @@ void JobStore::finish(const std::shared_ptr<Job>& job, WorkOutcome outcome) {
         job->state = JobState::kFailed;
         job->error = std::move(outcome.error());
     }
+    if (job->state != JobState::kCanceled) {
+        job->unfetched = true;
+        ++unfetched_;
+    }
     job->bytes = kJobOverhead + (job->result ? job->result->body.size() : 0);
     bytes_ += job->bytes;
     job->order = finished_order_.emplace(now_(), job->id);
@@ -204,6 +214,15 @@ JobStore::ChangeStatus JobStore::cancel(const std::string& id, WorkQueue& queue,
     return ChangeStatus::kDone;
 }
 
+void JobStore::mark_fetched(const std::string& id) {
+    std::lock_guard lock(mutex_);
+    auto it = jobs_.find(id);
+    if (it == jobs_.end() || !it->second->unfetched) return;
+    it->second->unfetched = false;
+    --unfetched_;
+    if (on_fetched_) on_fetched_();
+}
+
 JobStore::ChangeStatus JobStore::forget(const std::string& id) {
     std::lock_guard lock(mutex_);
     sweep_locked(now_());
@@ -227,7 +246,12 @@ void JobStore::erase_locked(const std::string& id) {
         auto k = keys_.find(job.key);
         if (k != keys_.end() && k->second.second == id) keys_.erase(k);
     }
+    const bool was_unfetched = job.unfetched;
     jobs_.erase(it);
+    if (was_unfetched) {
+        --unfetched_;
+        if (on_fetched_) on_fetched_();
+    }
 }
 
 void JobStore::sweep_locked(Clock::time_point now) {

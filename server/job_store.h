@@ -5,6 +5,7 @@
 /// evicted first. `Idempotency-Key` maps a key and a request fingerprint to one job.
 
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
@@ -57,7 +58,10 @@ public:
     /// The clock of the TTL (tests inject one they move by hand).
     using Now = std::function<Clock::time_point()>;
 
-    JobStore(std::chrono::milliseconds ttl, std::uint64_t memory_cap, Now now = &Clock::now);
+    /// `on_fetched` (if set) is called each time a result nobody fetched yet leaves that count
+    /// (fetched, deleted or evicted), with the store's lock held: it may not call the store.
+    JobStore(std::chrono::milliseconds ttl, std::uint64_t memory_cap, Now now = &Clock::now,
+             std::function<void()> on_fetched = {});
 
     enum class SubmitStatus { kCreated, kReplayed, kKeyConflict, kOverloaded, kUnavailable };
     struct Submitted {
@@ -84,6 +88,14 @@ public:
     /// Forgets a finished job and frees its result. kConflict while queued or running.
     ChangeStatus forget(const std::string& id);
 
+    /// The outcome of a finished job was delivered to a client: a succeeded job's result (GET
+    /// .../result, 200 or 304), a failed job's error (its status or its result route). Nothing
+    /// for an unknown or unfinished job, or a canceled one (the client that canceled knows).
+    void mark_fetched(const std::string& id);
+    /// Succeeded and failed jobs still kept whose outcome no client fetched yet (mark_fetched):
+    /// the drain lingers for them. Lock-free (read under the drain's own mutex).
+    [[nodiscard]] std::size_t unfetched() const noexcept { return unfetched_.load(); }
+
     /// Drops expired jobs and enforces the memory cap. Called on every access and by a timer.
     void sweep();
 
@@ -103,12 +115,15 @@ private:
     const std::chrono::milliseconds ttl_;
     const std::uint64_t memory_cap_;
     const Now now_;
+    const std::function<void()> on_fetched_;
     std::mutex mutex_;
     std::unordered_map<std::string, std::shared_ptr<Job>> jobs_;
     /// Finished jobs in the order they finished: eviction takes the front.
     std::multimap<Clock::time_point, std::string> finished_order_;
     std::unordered_map<std::string, std::pair<std::string, std::string>> keys_;  ///< key -> (fp, id)
     std::uint64_t bytes_ = 0;
+    /// Jobs whose `unfetched` is set; changed under mutex_, read without it.
+    std::atomic<std::size_t> unfetched_{0};
     std::mt19937_64 rng_;
 };
 

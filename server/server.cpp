@@ -1,5 +1,7 @@
 #include "server/server.h"
 
+#include <algorithm>
+#include <chrono>
 #include <csignal>
 #include <pthread.h>
 
@@ -68,10 +70,22 @@ void Server::begin_drain() {
 }
 
 bool Server::wait_drained() {
-    // Woken when the last request in flight is answered or the queue runs dry (no polling).
-    return app_->idle.wait_until(
-        std::chrono::steady_clock::now() + app_->config.drain_timeout,
-        [this] { return app_->in_flight.load() == 0 && app_->queue.idle(); });
+    // Each wait is woken when the last request in flight is answered, the queue runs dry or an
+    // unfetched result is fetched, deleted or evicted (no polling).
+    const auto deadline = std::chrono::steady_clock::now() + app_->config.drain_timeout;
+    auto work_done = [this] { return app_->in_flight.load() == 0 && app_->queue.idle(); };
+    if (!app_->idle.wait_until(deadline, work_done)) return false;
+    // The linger: results of embedded jobs that no client fetched yet are lost with the process;
+    // give their clients --drain-linger from the end of the work (0 with Redis: nothing waits).
+    if (app_->config.drain_linger.count() > 0 && app_->jobs->unfetched() > 0) {
+        const auto linger_end =
+            std::min(deadline, std::chrono::steady_clock::now() + app_->config.drain_linger);
+        app_->idle.wait_until(linger_end,
+                              [&] { return app_->jobs->unfetched() == 0 && work_done(); });
+        // A fetch still being answered when the linger ends is answered.
+        return app_->idle.wait_until(deadline, work_done);
+    }
+    return true;
 }
 
 void Server::stop() {

@@ -36,8 +36,10 @@ public:
     /// SIGTERM behaviour: stop accepting, report not ready, refuse new work; queued and running
     /// work goes on. Thread-safe, idempotent.
     void begin_drain();
-    /// After begin_drain(): waits until no request is in flight and the queue is idle, or the
-    /// drain timeout passes. True when everything finished.
+    /// After begin_drain(): waits until no request is in flight and the queue is idle, then (the
+    /// drain linger) until every kept embedded job's outcome was fetched or the linger passes,
+    /// all within the drain timeout. True when the work finished (whether or not every result
+    /// was fetched), false at the drain timeout.
     bool wait_drained();
     /// Stops the I/O threads and the workers, and joins them.
     void stop();

@@ -151,6 +151,7 @@ const std::vector<Option>& options() {
         {"--job-memory", "SHADELAB_JOB_MEMORY", "8MiB", [](const ServerConfig& c) { return c.job_memory == 8u << 20; }},
         {"--memory-budget", "SHADELAB_MEMORY_BUDGET", "300MiB", [](const ServerConfig& c) { return c.memory_budget == 300u << 20; }},
         {"--drain-timeout", "SHADELAB_DRAIN_TIMEOUT", "7", [](const ServerConfig& c) { return c.drain_timeout == milliseconds(7000); }},
+        {"--drain-linger", "SHADELAB_DRAIN_LINGER", "0", [](const ServerConfig& c) { return c.drain_linger == milliseconds(0); }},
         {"--max-dimension", "SHADELAB_MAX_DIMENSION", "100", [](const ServerConfig& c) { return c.limits.max_dimension == 100; }},
         {"--max-pixels", "SHADELAB_MAX_PIXELS", "1000", [](const ServerConfig& c) { return c.limits.max_pixels == 1000; }},
         {"--max-vertices", "SHADELAB_MAX_VERTICES", "11", [](const ServerConfig& c) { return c.limits.max_vertices == 11; }},
@@ -195,6 +196,8 @@ TEST(ServerOptions, DefaultsAreTheDocumentedLimits) {
     EXPECT_EQ(c.job_memory, 512u << 20);
     EXPECT_EQ(c.memory_budget, 896u << 20);
     EXPECT_EQ(c.drain_timeout, milliseconds(30'000));
+    EXPECT_EQ(c.drain_linger, milliseconds(10'000));  // below the drain timeout
+    EXPECT_LT(c.drain_linger, c.drain_timeout);
     EXPECT_EQ(c.limits.max_dimension, 8192);
     EXPECT_EQ(c.limits.max_pixels, 16'777'216);
     EXPECT_EQ(c.limits.max_vertices, 2'000'000);
@@ -298,6 +301,7 @@ TEST(ServerOptions, EveryEnvironmentVariableSetsItsFieldAndTheFlagWins) {
 TEST(ServerOptions, ValuesOutOfRangeAreRefused) {
     for (const auto& bad : std::vector<std::vector<std::string>>{
              {"--queue-depth", "0"}, {"--header-timeout", "0"}, {"--workers", "257"},
+             {"--drain-linger", "-1"},
              {"--max-dimension", "0"}, {"--simd", "mmx"}, {"--body-limit", "lots"}}) {
         EXPECT_THROW(parse(bad), CLI::ParseError) << bad[0] << " " << bad[1];
     }

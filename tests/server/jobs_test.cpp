@@ -405,7 +405,95 @@ TEST_F(JobsTest, DuringTheDrainStatusAndResultsStayFetchableOnOpenAndNewConnecti
         last = poll.get("/v1/jobs/" + running).json();
     }
     EXPECT_EQ(last["status"], "succeeded");
+    // Its result fetched too, nothing is left to linger for.
+    EXPECT_EQ(Client(server_.port()).get("/v1/jobs/" + running + "/result").status, 200);
     EXPECT_TRUE(server_.server().wait_drained());
+}
+
+// The drain lingers for finished jobs whose outcome no client fetched yet, and its wait is woken
+// by the fetch of the last one (and by a DELETE): with a linger of 60 s and a drain timeout of
+// 120 s it ends within a fraction of that once both are claimed. Status reads of a succeeded job
+// do not count (they do not carry the result). (The wait may begin after the fetch; the outcome
+// is the same, only the wake-up is not exercised then.)
+TEST(JobsDrain, TheLingerEndsWhenTheLastUnfetchedResultIsFetched) {
+    auto gate = std::make_shared<Gate>();
+    ServerConfig c = gated_config(gate);
+    c.drain_timeout = std::chrono::seconds(120);
+    c.drain_linger = std::chrono::seconds(60);
+    RunningServer server(std::move(c));
+    Client client(server.port());
+    auto submit = [&](const std::string& request) {
+        const Reply r = client.post("/v1/jobs", job_body("fill", request));
+        EXPECT_EQ(r.status, 202) << r.body;
+        return r.json().value("id", "");
+    };
+    const std::string fetched_before = submit(R"({"test":"image","width":2,"height":2})");
+    const std::string kept = submit(R"({"test":"image","width":3,"height":2})");
+    const std::string deleted = submit(R"({"test":"doc"})");
+    for (const auto& id : {fetched_before, kept, deleted})
+        ASSERT_EQ(testing::wait_for_job(client, id, {"succeeded", "failed"})["status"],
+                  "succeeded");
+    // Fetched before the drain: not waited for.
+    ASSERT_EQ(client.get("/v1/jobs/" + fetched_before + "/result").status, 200);
+    EXPECT_EQ(server.server().state().jobs->unfetched(), 2u);
+    server.server().begin_drain();
+    auto waited = std::async(std::launch::async, [&] {
+        const auto start = std::chrono::steady_clock::now();
+        const bool drained = server.server().wait_drained();
+        return std::pair(drained, std::chrono::steady_clock::now() - start);
+    });
+    EXPECT_EQ(Client(server.port()).get("/v1/jobs/" + kept).status, 200);  // a status read
+    EXPECT_EQ(Client(server.port()).request(http::verb::delete_, "/v1/jobs/" + deleted).status, 204);
+    EXPECT_EQ(server.server().state().jobs->unfetched(), 1u);
+    EXPECT_NE(waited.wait_for(std::chrono::seconds(0)), std::future_status::ready);
+    const Reply result = Client(server.port()).get("/v1/jobs/" + kept + "/result");
+    EXPECT_EQ(result.status, 200);
+    EXPECT_EQ(result.header("content-type"), "image/png");
+    const auto [drained, took] = waited.get();
+    EXPECT_TRUE(drained);
+    EXPECT_EQ(server.server().state().jobs->unfetched(), 0u);
+    EXPECT_LT(took, std::chrono::seconds(30));
+}
+
+// Nobody fetches: the drain's wait ends after the linger (from the end of the work), not at the
+// drain timeout, and says the work finished.
+TEST(JobsDrain, AnUnfetchedResultHoldsTheDrainForTheLingerOnly) {
+    auto gate = std::make_shared<Gate>();
+    ServerConfig c = gated_config(gate);
+    c.drain_timeout = std::chrono::seconds(120);
+    c.drain_linger = std::chrono::milliseconds(300);
+    RunningServer server(std::move(c));
+    Client client(server.port());
+    const Reply r = client.post("/v1/jobs", job_body("fill", R"({"test":"doc"})"));
+    ASSERT_EQ(r.status, 202) << r.body;
+    ASSERT_EQ(testing::wait_for_job(client, r.json()["id"], {"succeeded", "failed"})["status"],
+              "succeeded");
+    server.server().begin_drain();
+    const auto start = std::chrono::steady_clock::now();
+    EXPECT_TRUE(server.server().wait_drained());
+    const auto took = std::chrono::steady_clock::now() - start;
+    EXPECT_GE(took, std::chrono::milliseconds(300));
+    EXPECT_LT(took, std::chrono::seconds(60));
+    EXPECT_EQ(server.server().state().jobs->unfetched(), 1u);  // lost with the process
+}
+
+// A linger of 0: the wait ends with the work, as without one.
+TEST(JobsDrain, ALingerOfZeroDoesNotWait) {
+    auto gate = std::make_shared<Gate>();
+    ServerConfig c = gated_config(gate);
+    c.drain_timeout = std::chrono::seconds(120);
+    c.drain_linger = std::chrono::milliseconds(0);
+    RunningServer server(std::move(c));
+    Client client(server.port());
+    const Reply r = client.post("/v1/jobs", job_body("fill", R"({"test":"doc"})"));
+    ASSERT_EQ(r.status, 202) << r.body;
+    ASSERT_EQ(testing::wait_for_job(client, r.json()["id"], {"succeeded", "failed"})["status"],
+              "succeeded");
+    server.server().begin_drain();
+    const auto start = std::chrono::steady_clock::now();
+    EXPECT_TRUE(server.server().wait_drained());
+    EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(60));
+    EXPECT_EQ(server.server().state().jobs->unfetched(), 1u);
 }
 
 }  // namespace

@@ -148,9 +148,9 @@ std::string job_status(std::uint16_t port, const std::string& id) {
 // One worker: job A renders, job B (a transform) and a synchronous render S wait in the queue,
 // in that order, when SIGTERM comes. Each precondition is asserted from outside (the job status
 // route, /metrics); then every piece of work reaches its end during the drain and the results
-// of both jobs are fetched on new connections while the drain still has work to wait for (S).
-// What the drain cannot keep is documented (server/README.md): results are not kept past the
-// process, which exits once S has been answered.
+// of both jobs are fetched on new connections. The drain lingers (--drain-linger 600, far past
+// the test's waits) until both results are fetched, so the process exits after the last of
+// S's answer and the two fetches, whichever order they come in, and never before a fetch.
 /// The value of a gauge in /metrics text (NaN when absent).
 double gauge(const std::string& metrics, const std::string& name) {
     const auto at = metrics.find("\n" + name + " ");
@@ -174,7 +174,7 @@ TEST(ServeProcess, SigtermLetsRunningAndQueuedWorkFinishAndServesTheirResults) {
     // under the sanitizers; nothing here may be cut by a deadline.
     Child child({"serve", "--port", "0", "--workers", "1", "--compute-threads", "1",
                  "--no-access-log", "--cache-bytes", "0", "--job-deadline", "600",
-                 "--drain-timeout", "600"});
+                 "--drain-timeout", "900", "--drain-linger", "600"});
     const std::uint16_t port = listening_port(child);
     const std::string render =
         R"({"width":1536,"height":1536,"camera":{"eye":[0,0,5],"target":[0,0,0],"up":[0,1,0]},)"
@@ -235,11 +235,38 @@ TEST(ServeProcess, SigtermLetsRunningAndQueuedWorkFinishAndServesTheirResults) {
     EXPECT_NEAR(point[1].get<double>(), 1.0, 1e-9);
     EXPECT_NEAR(point[2].get<double>(), 0.0, 1e-9);
 
-    // S, queued when the signal came, is answered; then the process exits 0.
+    // S, queued when the signal came, is answered; then, every result fetched, the process
+    // exits 0 at once (not after the 600 s linger).
     sync.join();
     EXPECT_EQ(sync_status, 200);
     EXPECT_EQ(sync_type, "image/png");  // or the client's error
-    EXPECT_EQ(child.wait_exit(std::chrono::seconds(300)), 0);
+    EXPECT_EQ(child.wait_exit(std::chrono::seconds(60)), 0);
+}
+
+// Two jobs finished before SIGTERM; one result is fetched during the drain (after the work
+// ended, on a new connection), nobody fetches the other: the process waits the linger for it
+// (1 s from the end of the work, which came before the signal), then exits 0.
+TEST(ServeProcess, SigtermLingersForAnUnfetchedResultThenExits) {
+    Child child({"serve", "--port", "0", "--no-access-log", "--drain-timeout", "600",
+                 "--drain-linger", "1"});
+    const std::uint16_t port = listening_port(child);
+    const std::string transform = R"({"kind":"transform","request":{"point":[1,0,0],)"
+                                  R"("rotation":{"axis":"z","angle_deg":90}}})";
+    std::vector<std::string> ids;
+    for (int i = 0; i < 2; ++i) {
+        const auto r = once(port, http::verb::post, "/v1/jobs", transform);
+        ASSERT_EQ(r.status, 202) << r.body;
+        ids.push_back(r.json()["id"]);
+    }
+    for (const auto& id : ids)
+        ASSERT_TRUE(testing::eventually([&] { return job_status(port, id) == "succeeded"; }));
+    const auto start = std::chrono::steady_clock::now();
+    child.signal(SIGTERM);
+    ASSERT_TRUE(testing::eventually(
+        [&] { return once(port, http::verb::get, "/readyz").status == 503; }));
+    EXPECT_EQ(once(port, http::verb::get, "/v1/jobs/" + ids[0] + "/result").status, 200);
+    EXPECT_EQ(child.wait_exit(std::chrono::seconds(60)), 0);
+    EXPECT_GE(std::chrono::steady_clock::now() - start, std::chrono::seconds(1));
 }
 
 }  // namespace

@@ -58,7 +58,9 @@ int serve(shadelab::server::ServerConfig config) {
         return 1;
     }
     const int code = server.run_until_signal();
-    shadelab::server::print_event({{"event", "stopped"}});
+    // Results of embedded jobs that no client fetched during the drain's linger are lost here.
+    shadelab::server::print_event(
+        {{"event", "stopped"}, {"unfetched", server.state().jobs->unfetched()}});
     return code;
 }
 

@@ -241,6 +241,9 @@ TEST(ServeProcess, SigtermLetsRunningAndQueuedWorkFinishAndServesTheirResults) {
     EXPECT_EQ(sync_status, 200);
     EXPECT_EQ(sync_type, "image/png");  // or the client's error
     EXPECT_EQ(child.wait_exit(std::chrono::seconds(60)), 0);
+    const auto stopped = nlohmann::json::parse(child.line());  // no access-log lines
+    EXPECT_EQ(stopped["event"], "stopped");
+    EXPECT_EQ(stopped["unfetched"], 0);
 }
 
 // Two jobs finished before SIGTERM; one result is fetched during the drain (after the work
@@ -267,6 +270,9 @@ TEST(ServeProcess, SigtermLingersForAnUnfetchedResultThenExits) {
     EXPECT_EQ(once(port, http::verb::get, "/v1/jobs/" + ids[0] + "/result").status, 200);
     EXPECT_EQ(child.wait_exit(std::chrono::seconds(60)), 0);
     EXPECT_GE(std::chrono::steady_clock::now() - start, std::chrono::seconds(1));
+    const auto stopped = nlohmann::json::parse(child.line());  // no access-log lines
+    EXPECT_EQ(stopped["event"], "stopped");
+    EXPECT_EQ(stopped["unfetched"], 1);  // the one nobody fetched, lost with the process
 }
 
 }  // namespace

@@ -96,8 +96,8 @@ struct Bins {
 };
 
 /// Phong pixels of the two- and four-lane paths that passed the depth test and wait to be lit:
-/// their interpolated position p and unit normal n (one array per coordinate) and where their
-/// bytes go, in the order the spans wrote their depths. The illumination model runs over
+/// their interpolated position p and normal n, not yet renormalized, their face's normal f (the
+/// fallback where n is zero), one array per coordinate, and where their bytes go, in the order the spans wrote their depths. The illumination model runs over
 /// them kWidth entries at a time, so every lane of a group is a pixel even when the spans are
 /// a few pixels long (the 200k sphere's are about 2), and the colours are written in queue
 /// order, so a pixel queued twice takes the later colour, as in the immediate loop. One
@@ -107,6 +107,7 @@ struct PhongQueue {
     static constexpr int kSlack = 4;  ///< a group of lanes is stored whole before compaction
     alignas(32) double p[3][kCapacity + kSlack] = {};
     alignas(32) double n[3][kCapacity + kSlack] = {};
+    alignas(32) double f[3][kCapacity + kSlack] = {};
     std::uint8_t* pixel[kCapacity + kSlack] = {};
     const IlluminationKernel* kernel = nullptr;
     double gamma = 1.0;

@@ -111,17 +111,12 @@ template <class L>
     });
 }
 
-/// Phong's surface point of a group: the position a[0..2] + s·da[0..2] and the normal
-/// a[3..5] + s·da[3..5] renormalized (normalized_or_zero), the face normal where that is zero.
+/// Phong's normal of a group: the interpolated normal n renormalized (normalized_or_zero), the
+/// face normal f where that is zero.
 template <class L>
-[[gnu::always_inline]] inline void phong_point(const std::array<double, kMaxAttributes>& al,
-                                               const std::array<double, kMaxAttributes>& da, L s,
-                                               const glm::dvec3& face_normal, LaneVec3<L>& p,
-                                               LaneVec3<L>& n) {
+[[gnu::always_inline]] inline void phong_normal(LaneVec3<L>& n, const LaneVec3<L>& f) {
     const L zero = 0.0;
     const L infinity = std::numeric_limits<double>::infinity();
-    p = LaneVec3<L>{al[0] + s * da[0], al[1] + s * da[1], al[2] + s * da[2]};
-    n = LaneVec3<L>{al[3] + s * da[3], al[4] + s * da[4], al[5] + s * da[5]};
     const L len2 = dot(n, n);
     const auto usable = mask_and(less(zero, len2), less(len2, infinity));
     const L inv = 1.0 / sqrt(len2);
@@ -131,7 +126,27 @@ template <class L>
         for (int j = 0; j < 3; ++j) n[j] = select(usable, n[j], zero);
     const auto null = mask_and(mask_and(equal(n[0], zero), equal(n[1], zero)), equal(n[2], zero));
     if (bits(null) != 0)
-        for (int j = 0; j < 3; ++j) n[j] = select(null, L(face_normal[j]), n[j]);
+        for (int j = 0; j < 3; ++j) n[j] = select(null, f[j], n[j]);
+}
+
+/// Phong's interpolated position a[0..2] + s·da[0..2] and normal a[3..5] + s·da[3..5] of a
+/// group (before phong_normal).
+template <class L>
+[[gnu::always_inline]] inline void phong_interpolate(const std::array<double, kMaxAttributes>& al,
+                                                     const std::array<double, kMaxAttributes>& da,
+                                                     L s, LaneVec3<L>& p, LaneVec3<L>& n) {
+    p = LaneVec3<L>{al[0] + s * da[0], al[1] + s * da[1], al[2] + s * da[2]};
+    n = LaneVec3<L>{al[3] + s * da[3], al[4] + s * da[4], al[5] + s * da[5]};
+}
+
+/// Phong's surface point of a group: phong_interpolate, then phong_normal.
+template <class L>
+[[gnu::always_inline]] inline void phong_point(const std::array<double, kMaxAttributes>& al,
+                                               const std::array<double, kMaxAttributes>& da, L s,
+                                               const glm::dvec3& face_normal, LaneVec3<L>& p,
+                                               LaneVec3<L>& n) {
+    phong_interpolate(al, da, s, p, n);
+    phong_normal(n, LaneVec3<L>{L(face_normal[0]), L(face_normal[1]), L(face_normal[2])});
 }
 
 /// Phong: the model at phong_point, each pixel lit as its group passes the depth test (the
@@ -149,13 +164,15 @@ template <class L>
     });
 }
 
-/// Lights the queued pixels, L::kWidth at a time (the lanes past the last entry are computed
-/// and dropped), and writes their colours in queue order. Empties the queue.
+/// Renormalizes the queued normals (phong_normal) and lights the queued pixels, L::kWidth at a
+/// time (the lanes past the last entry are computed and dropped), and writes their colours in
+/// queue order. Empties the queue.
 template <class L>
 [[gnu::always_inline]] inline void phong_flush(PhongQueue& q) {
     for (int i = 0; i < q.count; i += L::kWidth) {
         const LaneVec3<L> p{L::load(q.p[0] + i), L::load(q.p[1] + i), L::load(q.p[2] + i)};
-        const LaneVec3<L> n{L::load(q.n[0] + i), L::load(q.n[1] + i), L::load(q.n[2] + i)};
+        LaneVec3<L> n{L::load(q.n[0] + i), L::load(q.n[1] + i), L::load(q.n[2] + i)};
+        phong_normal(n, LaneVec3<L>{L::load(q.f[0] + i), L::load(q.f[1] + i), L::load(q.f[2] + i)});
         const LaneVec3<L> c = q.kernel->shade(p, n);
         std::array<std::array<int, L::kWidth>, 3> b;
         for (int j = 0; j < 3; ++j) b[static_cast<std::size_t>(j)] = quantize_lanes(c[j], q.gamma);
@@ -170,31 +187,42 @@ template <class L>
     q.count = 0;
 }
 
-/// Phong on two or four lanes: each group's depth test and depths as phong_span's, its nearer
-/// pixels' points queued (phong_point) and lit by phong_flush when the queue is full, when a
-/// face of another material comes, and at the end of the band (FaceShader::end_band). Gives
-/// phong_span's bytes: the same operations per pixel, the colours written in the same order.
+/// phong_flush, out of line (the queued loops call it once in kCapacity pixels; inlined, its body
+/// would crowd the per-group loop). Internal linkage: each source file keeps the copy compiled
+/// with its own flags.
 template <class L>
+[[gnu::noinline]] static void phong_flush_queue(PhongQueue& q) {
+    phong_flush<L>(q);
+}
+
+/// Phong on two or four lanes: each group's depth test and depths as phong_span's, its nearer
+/// pixels' interpolated points queued (phong_interpolate, with the face normal), renormalized
+/// and lit by phong_flush (on Flush lanes) when the queue is full, when a face of another
+/// material comes, and at the end of the band (FaceShader::end_band). Gives phong_span's
+/// bytes: the same operations per pixel, the colours written in the same order.
+template <class L, class Flush = L>
 [[gnu::always_inline]] inline std::int64_t phong_span_queued(
     const SpanRow& row, const std::array<double, kMaxAttributes>& al,
     const std::array<double, kMaxAttributes>& da, const IlluminationKernel& kernel,
     const glm::dvec3& face_normal, PhongQueue& q) {
     static_assert(L::kWidth <= PhongQueue::kSlack);
     if (q.kernel != &kernel) {
-        if (q.count != 0) phong_flush<L>(q);
+        if (q.count != 0) phong_flush_queue<Flush>(q);
         q.kernel = &kernel;
     }
     q.gamma = row.gamma;
+    const LaneVec3<L> f{L(face_normal[0]), L(face_normal[1]), L(face_normal[2])};
     return for_each_group<L>(row, [&](int i, int nearer, L s, L z) {
         LaneVec3<L> p, n;
-        phong_point(al, da, s, face_normal, p, n);
-        if (q.count > PhongQueue::kCapacity - L::kWidth) phong_flush<L>(q);
+        phong_interpolate(al, da, s, p, n);
+        if (q.count > PhongQueue::kCapacity - L::kWidth) phong_flush_queue<Flush>(q);
         // The group stored whole at the queue's end, then its nearer lanes moved down over the
         // others (lane k to slot m <= k, in order).
         const int c = q.count;
         for (int j = 0; j < 3; ++j) {
             p[j].store(q.p[j] + c);
             n[j].store(q.n[j] + c);
+            f[j].store(q.f[j] + c);
         }
         double zs[L::kWidth];
         z.store(zs);
@@ -205,7 +233,7 @@ template <class L>
             if (m != k)
                 for (int j = 0; j < 3; ++j) {
                     q.p[j][c + m] = q.p[j][c + k];
-                    q.n[j][c + m] = q.n[j][c + k];
+                    q.n[j][c + m] = q.n[j][c + k];  // f: the same in every lane
                 }
             q.pixel[c + m] = row.rgb + static_cast<std::size_t>(i + k) * 3;
             ++m;

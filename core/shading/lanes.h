@@ -10,7 +10,8 @@
 /// - Lane1: one double, the reference (plain scalar code once inlined);
 /// - Lane2: two doubles (one SSE2 register: the x86-64 baseline; GCC vectors elsewhere);
 /// - Lane4: four doubles (one AVX2 register), defined only where the file including this header
-///   is compiled for AVX2 (core/render/render_avx2.cpp).
+///   is compiled for AVX2 (core/render/render_avx2.cpp);
+/// - Lane8: eight doubles (two AVX2 registers, two independent halves), likewise.
 ///
 /// This is the only header with intrinsics; the model's header (illumination.h) has none. Every
 /// function here is always inlined, so no out-of-line copy compiled for AVX2 can stand in for
@@ -191,6 +192,87 @@ SHADELAB_LANE double get(Lane4 a, int k) {
 SHADELAB_LANE std::array<int, 4> truncate(Lane4 a) {
     alignas(16) std::array<int, 4> out;
     _mm_store_si128(reinterpret_cast<__m128i*>(out.data()), _mm256_cvttpd_epi32(a.v));
+    return out;
+}
+
+// ---- Eight lanes (two AVX2 registers) ----------------------------------------------------
+
+/// Two four-lane values side by side, every operation on both: the same per-lane operations as
+/// Lane4, but two independent chains of dependent instructions in one loop body, so the long
+/// latencies of the model (square roots, divisions, the shininess power) of one half overlap
+/// those of the other (the Phong queue's flush).
+struct Mask8 {
+    __m256d lo, hi;
+};
+struct Lane8 {
+    static constexpr int kWidth = 8;
+    static constexpr int kAll = 255;
+    __m256d lo, hi;
+    Lane8() = default;
+    Lane8(double x) : lo(_mm256_set1_pd(x)), hi(lo) {}  // NOLINT(google-explicit-constructor)
+    Lane8(__m256d l, __m256d h) : lo(l), hi(h) {}
+    [[gnu::always_inline]] static Lane8 iota(int i) {
+        return {Lane4::iota(i).v, Lane4::iota(i + 4).v};
+    }
+    [[gnu::always_inline]] static Lane8 load_depth(const double* p, int count) {
+        if (count >= 8) return {_mm256_loadu_pd(p), _mm256_loadu_pd(p + 4)};
+        return {Lane4::load_depth(p, count).v,
+                count > 4 ? Lane4::load_depth(p + 4, count - 4).v
+                          : _mm256_set1_pd(-std::numeric_limits<double>::infinity())};
+    }
+    [[gnu::always_inline]] static Lane8 load(const double* p) {
+        return {_mm256_loadu_pd(p), _mm256_loadu_pd(p + 4)};
+    }
+    [[gnu::always_inline]] void store(double* p) const {
+        _mm256_storeu_pd(p, lo);
+        _mm256_storeu_pd(p + 4, hi);
+    }
+};
+SHADELAB_LANE Lane8 operator+(Lane8 a, Lane8 b) {
+    return {_mm256_add_pd(a.lo, b.lo), _mm256_add_pd(a.hi, b.hi)};
+}
+SHADELAB_LANE Lane8 operator-(Lane8 a, Lane8 b) {
+    return {_mm256_sub_pd(a.lo, b.lo), _mm256_sub_pd(a.hi, b.hi)};
+}
+SHADELAB_LANE Lane8 operator*(Lane8 a, Lane8 b) {
+    return {_mm256_mul_pd(a.lo, b.lo), _mm256_mul_pd(a.hi, b.hi)};
+}
+SHADELAB_LANE Lane8 operator/(Lane8 a, Lane8 b) {
+    return {_mm256_div_pd(a.lo, b.lo), _mm256_div_pd(a.hi, b.hi)};
+}
+SHADELAB_LANE Lane8 operator-(Lane8 a) {
+    const __m256d sign = _mm256_set1_pd(-0.0);
+    return {_mm256_xor_pd(a.lo, sign), _mm256_xor_pd(a.hi, sign)};
+}
+SHADELAB_LANE Lane8 sqrt(Lane8 a) { return {_mm256_sqrt_pd(a.lo), _mm256_sqrt_pd(a.hi)}; }
+SHADELAB_LANE Mask8 less(Lane8 a, Lane8 b) {
+    return {_mm256_cmp_pd(a.lo, b.lo, _CMP_LT_OQ), _mm256_cmp_pd(a.hi, b.hi, _CMP_LT_OQ)};
+}
+SHADELAB_LANE Mask8 equal(Lane8 a, Lane8 b) {
+    return {_mm256_cmp_pd(a.lo, b.lo, _CMP_EQ_OQ), _mm256_cmp_pd(a.hi, b.hi, _CMP_EQ_OQ)};
+}
+SHADELAB_LANE Mask8 greater_equal(Lane8 a, Lane8 b) {
+    return {_mm256_cmp_pd(a.lo, b.lo, _CMP_GE_OQ), _mm256_cmp_pd(a.hi, b.hi, _CMP_GE_OQ)};
+}
+SHADELAB_LANE Mask8 mask_and(Mask8 a, Mask8 b) {
+    return {_mm256_and_pd(a.lo, b.lo), _mm256_and_pd(a.hi, b.hi)};
+}
+SHADELAB_LANE Lane8 select(Mask8 m, Lane8 a, Lane8 b) {
+    return {_mm256_blendv_pd(b.lo, a.lo, m.lo), _mm256_blendv_pd(b.hi, a.hi, m.hi)};
+}
+SHADELAB_LANE int bits(Mask8 m) {
+    return _mm256_movemask_pd(m.lo) | (_mm256_movemask_pd(m.hi) << 4);
+}
+SHADELAB_LANE double get(Lane8 a, int k) {
+    alignas(32) double lanes[8];
+    _mm256_store_pd(lanes, a.lo);
+    _mm256_store_pd(lanes + 4, a.hi);
+    return lanes[k];
+}
+SHADELAB_LANE std::array<int, 8> truncate(Lane8 a) {
+    alignas(32) std::array<int, 8> out;
+    _mm256_store_si256(reinterpret_cast<__m256i*>(out.data()),
+                       _mm256_set_m128i(_mm256_cvttpd_epi32(a.hi), _mm256_cvttpd_epi32(a.lo)));
     return out;
 }
 #endif

@@ -19,9 +19,12 @@
 
 #include "core/geometry/primitives.h"
 #include "core/render/avx2_paths.h"
+#include "core/render/pipeline.h"
 #include "core/render/renderer.h"
 #include "core/shading/illumination.h"
 #include "core/shading/lanes.h"
+
+#include "core/render/span_loops.h"
 
 namespace shadelab::core {
 namespace {
@@ -242,4 +245,76 @@ TEST(SimdPaths, AutoIsTheWidestThisCpuRuns) {
 }
 
 }  // namespace
+/// Phong's span loops on rows whose interpolated normal vanishes at one pixel (a corner normal
+/// and its opposite: at s = 1/2, pixel 5, a + s·(−2a) is exactly zero): the one-lane loop, the
+/// two-lane queue and the four-lane queue (which renormalize in the flush) give the same bytes
+/// and depths, with the row's own face normal at that pixel, over rows of eight faces sharing
+/// one queue (flushed when full and at the end) and pixels failing the depth test (pixel 4 among
+/// them, so pixel 5 moves down in the queue).
+TEST(SimdPaths, PhongQueuesTakeEachFacesNormalWhereTheNormalVanishes) {
+    using namespace pipeline;
+    Lighting lighting;
+    lighting.ambient = glm::dvec3(0.1);
+    lighting.eye = {0.0, 0.0, 5.0};
+    lighting.lights = {Light{LightType::kPoint, {1.0, 2.0, 6.0}, {}, {1.0, 1.0, 1.0}}};
+    finish_lighting(lighting);
+    Material m;
+    m.kd = {0.7, 0.4, 0.3};
+    m.ks = 0.5;
+    m.shininess = 32.0;
+    const IlluminationKernel kernel(lighting, m);
+    constexpr int kRows = 8, kWidth = 20, kX1 = 17;  // 17: a last group of one pixel
+    const auto face_normal = [](int r) { return glm::normalize(glm::dvec3(0.3 * r, 1.0, 3.0)); };
+    const auto attributes = [](int r, std::array<double, kMaxAttributes>& al,
+                               std::array<double, kMaxAttributes>& da) {
+        const glm::dvec3 n = glm::normalize(glm::dvec3(0.1 * r, 0.6, 0.8));
+        al = {-1.0 + 0.1 * r, 0.2, 0.0, n.x, n.y, n.z};
+        da = {2.0, 0.1, 0.0, -2.0 * n.x, -2.0 * n.y, -2.0 * n.z};
+    };
+    struct Target {
+        std::vector<std::uint8_t> rgb = std::vector<std::uint8_t>(kRows * kWidth * 3, 7);
+        std::vector<double> depth = std::vector<double>(kRows * kWidth, 1e9);
+    };
+    const auto row_of = [](Target& t, int r) {
+        t.depth[static_cast<std::size_t>(r * kWidth + 2)] = -1.0;  // nearer than the face
+        t.depth[static_cast<std::size_t>(r * kWidth + 4)] = -1.0;
+        if (r % 3 == 0) t.depth[static_cast<std::size_t>(r * kWidth + 9)] = -1.0;
+        return SpanRow{0, kX1, 1.5, 0.125, 0.0, 0.5, t.depth.data() + r * kWidth,
+                       t.rgb.data() + r * kWidth * 3, 1.0};
+    };
+    // s = (i + 0.5 − 1.5)·1/8: pixel 0 clamped to 0, pixel 5 at s = 1/2, pixels 9.. at 1.
+    Target one, two, four;
+    PhongQueue q2, q4;
+    for (int r = 0; r < kRows; ++r) {
+        std::array<double, kMaxAttributes> al, da;
+        attributes(r, al, da);
+        phong_span<Lane1>(row_of(one, r), al, da, kernel, face_normal(r));
+        phong_span_queued<Lane2>(row_of(two, r), al, da, kernel, face_normal(r), q2);
+        if (resolve_simd(Simd::kAvx2) == Simd::kAvx2)
+            avx2::phong_span4(row_of(four, r), al, da, kernel, face_normal(r), q4);
+    }
+    phong_flush<Lane2>(q2);
+    EXPECT_EQ(two.rgb, one.rgb);
+    EXPECT_EQ(two.depth, one.depth);
+    if (resolve_simd(Simd::kAvx2) == Simd::kAvx2) {
+        avx2::phong_flush4(q4);
+        EXPECT_EQ(four.rgb, one.rgb);
+        EXPECT_EQ(four.depth, one.depth);
+    }
+    // The pixel where the normal vanishes is lit with its face's normal (not the ambient term
+    // alone), and the pixels behind the depth buffer keep their bytes.
+    for (int r = 0; r < kRows; ++r) {
+        std::array<double, kMaxAttributes> al, da;
+        attributes(r, al, da);
+        const glm::dvec3 p{al[0] + 0.5 * da[0], al[1] + 0.5 * da[1], al[2] + 0.5 * da[2]};
+        const glm::dvec3 want = kernel(p, face_normal(r));
+        ASSERT_NE(quantize(want.x, 1.0), quantize(lighting.ambient.x, 1.0));
+        const std::uint8_t* px = one.rgb.data() + (r * kWidth + 5) * 3;
+        EXPECT_EQ(px[0], quantize(want.x, 1.0)) << "row " << r;
+        EXPECT_EQ(px[1], quantize(want.y, 1.0)) << "row " << r;
+        EXPECT_EQ(px[2], quantize(want.z, 1.0)) << "row " << r;
+        EXPECT_EQ(one.rgb[static_cast<std::size_t>((r * kWidth + 2) * 3)], 7);
+    }
+}
+
 }  // namespace shadelab::core

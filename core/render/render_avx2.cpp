@@ -373,6 +373,22 @@ bool FaceShader::triangle_avx2(const glm::dvec3* s, const int* vrow,
         zc[k] = shading == Shading::kGouraud ? _mm256_set_pd(a[2], a[1], a[0], s[k].z)
                                              : _mm256_set_pd(0.0, 0.0, 0.0, s[k].z);
     }
+    // Phong: vertex k's attributes and depth as (x, y, z, nx), (ny, nz, depth, 0), and edge k's
+    // differences to vertex k + 1 (at_crossing's a1 − a0).
+    __m256d pa[3], pb[3], ea[3], eb[3];
+    if (!gouraud_or_flat) {
+        for (int k = 0; k < 3; ++k) {
+            const double* a = attr + static_cast<std::size_t>(k) * stride;
+            pa[k] = _mm256_loadu_pd(a);
+            pb[k] = _mm256_set_pd(0.0, s[k].z, a[5], a[4]);
+        }
+        for (int k = 0; k < 3; ++k) {
+            const int k1 = k == 2 ? 0 : k + 1;
+            ea[k] = pa[k1] - pa[k];
+            eb[k] = pb[k1] - pb[k];
+        }
+    }
+    const std::size_t fw = static_cast<std::size_t>(frame_.width);
     return walk_triangle4(s, vrow, y0_, y1_, width, [&](int r0, int rows, const RowQuad& q)
                                                         __attribute__((always_inline)) {
         const std::array<int, 4>& ix0 = q.x0;
@@ -386,19 +402,27 @@ bool FaceShader::triangle_avx2(const glm::dvec3* s, const int* vrow,
                         zc[q.kr[j] == 2 ? 0 : q.kr[j] + 1], q.c[j][3], gamma);
             return;
         }
+        // Phong: a crossing's position, normal and depth as two four-lane values (x, y, z, nx)
+        // and (ny, nz, depth, 0): at_crossing's a0 + t·(a1 − a0) on each lane.
         for (int j = 0; j < rows; ++j) {
             if (ix0[j] >= ix1[j]) continue;
-            std::array<double, kMaxAttributes> al{}, ar{};
-            const auto at = [&](int k0, double t, std::array<double, kMaxAttributes>& out) {
-                const int k1 = k0 == 2 ? 0 : k0 + 1;
-                const double* a0 = attr + static_cast<std::size_t>(k0) * stride;
-                const double* a1 = attr + static_cast<std::size_t>(k1) * stride;
-                for (std::size_t i = 0; i < stride; ++i) out[i] = a0[i] + t * (a1[i] - a0[i]);
-                return s[k0].z + t * (s[k1].z - s[k0].z);
-            };
-            const double zl = at(q.kl[j], q.c[j][2], al);
-            const double zr = at(q.kr[j], q.c[j][3], ar);
-            shade_pixels(r0 + j, ix0[j], ix1[j], q.c[j][0], q.inv[j], zl, zr, al, ar);
+            const int kl = q.kl[j], kr = q.kr[j];
+            const __m256d tl = _mm256_set1_pd(q.c[j][2]), tr = _mm256_set1_pd(q.c[j][3]);
+            const __m256d la = pa[kl] + tl * ea[kl], lb = pb[kl] + tl * eb[kl];
+            const __m256d ra = pa[kr] + tr * ea[kr], rb = pb[kr] + tr * eb[kr];
+            alignas(32) double lv[8], dv[8];
+            _mm256_store_pd(lv, la);
+            _mm256_store_pd(lv + 4, lb);
+            _mm256_store_pd(dv, ra - la);  // da[j] = ar[j] − al[j], dz = zr − zl
+            _mm256_store_pd(dv + 4, rb - lb);
+            const std::array<double, kMaxAttributes> al{lv[0], lv[1], lv[2], lv[3], lv[4], lv[5]};
+            const std::array<double, kMaxAttributes> da{dv[0], dv[1], dv[2], dv[3], dv[4], dv[5]};
+            const int y = r0 + j;
+            filled_ += ix1[j] - ix0[j];
+            const SpanRow row{ix0[j], ix1[j], q.c[j][0], q.inv[j], lv[6], dv[6],
+                              depth_.data() + static_cast<std::size_t>(y - y0_) * fw,
+                              image_.rgb.data() + static_cast<std::size_t>(y) * fw * 3, gamma};
+            shaded_ += phong_span_queued<Lane4, Lane8>(row, al, da, *kernel_, face_normal_, queue_);
         }
     });
 }

@@ -28,15 +28,18 @@
 namespace shadelab::core {
 
 /// x^k by binary exponentiation: the shininess power of the specular term for integer n (several
-/// times faster than std::pow and as deterministic).
+/// times faster than std::pow and as deterministic). The product of the squares x^(2^i) of k's
+/// set bits, lowest first: ((x^(2^i0) · x^(2^i1)) · x^(2^i2)) ...; the lowest square stands for
+/// 1 · x^(2^i0) (exactly it), and no square is taken past the highest bit.
 template <class L>
 L integer_power(L x, unsigned k) noexcept {
-    L result = 1.0;
+    if (k == 0) return 1.0;
     L base = x;
-    while (k != 0) {
-        if (k & 1u) result = result * base;
+    for (; (k & 1u) == 0; k >>= 1) base = base * base;
+    L result = base;
+    for (k >>= 1; k != 0; k >>= 1) {
         base = base * base;
-        k >>= 1;
+        if (k & 1u) result = result * base;
     }
     return result;
 }

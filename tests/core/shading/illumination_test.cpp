@@ -169,5 +169,33 @@ TEST(Illumination, KernelIsBitIdenticalToTheModel) {
     }
 }
 
+// integer_power against binary exponentiation written out with its first product by 1
+// (result = 1, then result·x^(2^i) for each set bit i, lowest first), bit for bit, and against
+// the product x·x·...·x within rounding, on random x (subnormal to huge) and every n the kernel
+// takes (0..4096).
+TEST(Illumination, IntegerPowerIsBinaryExponentiationBitForBit) {
+    std::mt19937_64 rng(20261217);
+    std::uniform_real_distribution<double> u(-1.5, 1.5);
+    const double specials[] = {0.0, -0.0, 1.0, -1.0, 1e-310, 0.9999999, 1.0000001, 1e300};
+    for (unsigned k = 0; k <= 4096; ++k) {
+        for (int trial = 0; trial < 12; ++trial) {
+            const double x = trial < 8 ? specials[trial] : u(rng);
+            double result = 1.0, base = x;
+            for (unsigned e = k; e != 0; e >>= 1) {
+                if (e & 1u) result = result * base;
+                base = base * base;
+            }
+            const double got = integer_power(x, k);
+            EXPECT_EQ(std::bit_cast<std::uint64_t>(got), std::bit_cast<std::uint64_t>(result))
+                << "x = " << x << ", n = " << k;
+        }
+    }
+    for (unsigned k = 0; k <= 40; ++k) {
+        double product = 1.0;
+        for (unsigned i = 0; i < k; ++i) product *= 0.97;
+        EXPECT_NEAR(integer_power(0.97, k), product, 1e-14) << "n = " << k;
+    }
+}
+
 }  // namespace
 }  // namespace shadelab::core

@@ -15,10 +15,11 @@
 namespace shadelab::core::pipeline {
 
 bool face_stage(const Frame& frame, const World& world, const Vertices& vertices,
-                RunControl& control, Executor& executor, std::vector<Chunk>& chunks) {
+                RunControl& control, Executor& executor, std::vector<Chunk>& chunks,
+                std::vector<glm::dvec3>& face_normal) {
     const Scene& scene = *frame.scene;
     const RenderOptions& options = *frame.options;
-    const std::size_t face_count = world.face_newell.size();
+    const glm::dvec3* position = world.position.data();
     const glm::dmat4& clip_from_world = frame.clip_from_world;
     const double width_d = scene.width, height_d = scene.height;
     const std::vector<glm::dvec3>& screen = vertices.screen;
@@ -29,8 +30,19 @@ bool face_stage(const Frame& frame, const World& world, const Vertices& vertices
     const bool phong = options.shading == Shading::kPhong;
     const bool flat = options.shading == Shading::kFlat;
     std::atomic<bool> canceled{false};
-    const std::size_t chunk_count = (face_count + kChunkFaces - 1) / kChunkFaces;
+    // Work items: chunks of kChunkFaces faces of one object (one material).
+    struct Item {
+        std::size_t object, begin, end;
+    };
+    std::vector<Item> items;
+    for (std::size_t i = 0; i + 1 < world.object_face.size(); ++i)
+        for (std::size_t b = world.object_face[i]; b < world.object_face[i + 1]; b += kChunkFaces)
+            items.push_back({i, b, std::min(world.object_face[i + 1], b + kChunkFaces)});
+    const std::size_t chunk_count = items.size();
     chunks.resize(chunk_count);
+    // Phong's bands read the unit normal of every drawn face (written below, each chunk its own
+    // slots); slots of faces not drawn are never read.
+    if (phong) face_normal.resize(world.face_count());
     const std::size_t stride = frame.stride;
     std::mutex progress_mutex;
     std::size_t chunks_done = 0;
@@ -49,18 +61,21 @@ bool face_stage(const Frame& frame, const World& world, const Vertices& vertices
         std::vector<glm::dvec3> projected;
         std::vector<glm::dvec3> flat_point, flat_normal, flat_color;  // per drawn face, flat only
         Contour outline;
-        const std::size_t end = std::min(face_count, (c + 1) * kChunkFaces);
-        chunk.faces.reserve(end - c * kChunkFaces);
+        const std::size_t end = items[c].end;
+        const std::uint32_t material = scene.objects[items[c].object].material;
+        const IlluminationKernel& kernel = frame.kernels[material];
+        chunk.faces.reserve(end - items[c].begin);
         // Flat faces are lit after the loop, four at a time where the CPU allows: at the
         // centroid (the mean of the face's vertices) with the unit face normal.
-        const auto light_flat = [&](std::size_t f, std::uint32_t k_begin, std::uint32_t k_end) {
+        const auto light_flat = [&](const glm::dvec3& newell, std::uint32_t k_begin,
+                                    std::uint32_t k_end) {
             glm::dvec3 centroid(0.0);
             for (std::uint32_t k = k_begin; k < k_end; ++k) centroid += world.position[world.indices[k]];
             centroid /= static_cast<double>(k_end - k_begin);
             flat_point.push_back(centroid);
-            flat_normal.push_back(unit_face_normal(world.face_newell[f]));
+            flat_normal.push_back(unit_face_normal(newell));
         };
-        for (std::size_t f = c * kChunkFaces; f < end; ++f) {
+        for (std::size_t f = items[c].begin; f < end; ++f) {
             // Poll often enough that a deadline stops even a scene of huge seed-filled faces.
             if ((options.fill == FaceFill::kSeed || (f & 255u) == 0) && control.canceled()) {
                 canceled = true;
@@ -68,13 +83,17 @@ bool face_stage(const Frame& frame, const World& world, const Vertices& vertices
             }
             ScreenFace out;
             out.face = static_cast<std::uint32_t>(f);
-            if (degenerate_newell(world.face_newell[f])) {
+            const std::uint32_t k_begin = world.face_offsets[f], k_end = world.face_offsets[f + 1];
+            const std::uint32_t n_in = k_end - k_begin;
+            const std::uint32_t* idx = world.indices.data() + k_begin;
+            // Newell's vector (world.h), here where it is read: a zero one is a degenerate face.
+            const glm::dvec3 newell =
+                n_in == 3 ? newell_triangle(position[idx[0]], position[idx[1]], position[idx[2]])
+                          : newell_vector(position, idx, n_in);
+            if (degenerate_newell(newell)) {
                 ++chunk.stats.faces_degenerate;
                 continue;
             }
-            const IlluminationKernel& kernel = frame.kernels[world.face_material[f]];
-            const std::uint32_t k_begin = world.face_offsets[f], k_end = world.face_offsets[f + 1];
-            const std::uint32_t n_in = k_end - k_begin;
             std::uint8_t all_flags = kInside | kOwnNormal;
             for (std::uint32_t k = k_begin; k < k_end; ++k)
                 all_flags &= vertex_flags[world.indices[k]];
@@ -83,14 +102,12 @@ bool face_stage(const Frame& frame, const World& world, const Vertices& vertices
             // Local vertices when the face is cut, or when a corner is lit with the face normal.
             const bool local = !all_inside || (!own_normals && stride > 0);
             // The unit face normal where something reads it: local corners here, flat lighting
-            // below (drawn faces only), Phong's bands (normalized for every face beforehand).
+            // and Phong's bands below (drawn faces only).
             glm::dvec3 nf(0.0);
-            if (phong || (local && !own_normals)) nf = phong ? world.face_normal[f]
-                                                              : unit_face_normal(world.face_newell[f]);
+            if (local && (phong || !own_normals)) nf = unit_face_normal(newell);
             if (!local && n_in == 3 && options.fill == FaceFill::kParity) {
                 // The usual face, an indexed triangle: the loops below unrolled (the same
                 // operations in the same order), unless a y is NaN (then they decide).
-                const std::uint32_t* idx = world.indices.data() + k_begin;
                 const glm::dvec3& a = screen[idx[0]];
                 const glm::dvec3& b = screen[idx[1]];
                 const glm::dvec3& d = screen[idx[2]];
@@ -104,7 +121,8 @@ bool face_stage(const Frame& frame, const World& world, const Vertices& vertices
                         continue;
                     }
                     ++chunk.stats.faces_drawn;
-                    if (flat) light_flat(f, k_begin, k_end);
+                    if (flat) light_flat(newell, k_begin, k_end);
+                    if (phong) face_normal[f] = unit_face_normal(newell);
                     const int r0 = vertex_row[idx[0]], r1 = vertex_row[idx[1]], r2 = vertex_row[idx[2]];
                     ScreenFace& kept_face = chunk.faces.emplace_back();
                     kept_face.face = static_cast<std::uint32_t>(f);
@@ -113,7 +131,7 @@ bool face_stage(const Frame& frame, const World& world, const Vertices& vertices
                     kept_face.count = 3;
                     kept_face.row_lo = std::min(std::min(std::min(scene.height, r0), r1), r2);
                     kept_face.row_hi = std::max(std::max(std::max(0, r0), r1), r2);
-                    kept_face.material = world.face_material[f];
+                    kept_face.material = material;
                     continue;
                 }
             }
@@ -193,8 +211,9 @@ bool face_stage(const Frame& frame, const World& world, const Vertices& vertices
             if (clipped) ++chunk.stats.faces_clipped;
             ++chunk.stats.faces_drawn;
             out.count = static_cast<std::uint32_t>(n);
-            out.material = world.face_material[f];
-            if (flat) light_flat(f, k_begin, k_end);
+            out.material = material;
+            if (flat) light_flat(newell, k_begin, k_end);
+            if (phong) face_normal[f] = local ? nf : unit_face_normal(newell);
             // Rows j whose centre j + 0.5 lies in [y_min, y_max), by the fill's own rule: every
             // edge's rows are among them (binning only has to be conservative; the fill decides
             // the exact rows), and a face is not binned into a band its rows do not reach.

@@ -31,10 +31,10 @@ namespace pipeline {
 std::size_t Scratch::bytes() const {
     std::size_t n = world.position.capacity() * sizeof(glm::dvec3) +
                     world.normal.capacity() * sizeof(glm::dvec3) +
-                    (world.face_normal.capacity() + world.face_newell.capacity()) *
-                        sizeof(glm::dvec3) +
-                    (world.indices.capacity() + world.face_offsets.capacity() +
-                     vertices.row.capacity() + world.face_material.capacity() +
+                    world.face_normal.capacity() * sizeof(glm::dvec3) +
+                    world.object_face.capacity() * sizeof(std::size_t) +
+                    (world.own_indices.capacity() + world.own_offsets.capacity() +
+                     vertices.row.capacity() +
                      vertices.material.capacity() + bins.start.capacity()) *
                         sizeof(std::uint32_t) +
                     bins.bins.capacity() * sizeof(BinEntry) +
@@ -120,12 +120,11 @@ Result<RenderResult> run_pipeline(const Scene& scene, const RenderOptions& optio
     result.image = Image8(scene.width, scene.height, to_rgb8(scene.background, 1.0));
     const auto canceled = [] { return fail(ErrorCode::kCanceled, "canceled"); };
 
-    // 1. World space. Phong reads every drawn face's unit normal in the bands; the other
-    //    shadings normalize in the face stage, and only the faces that need it.
+    // 1. World space: vertices and normals.
     World& world = scratch.world;
-    build_world(scene, options.shading == Shading::kPhong, executor, world);
+    build_world(scene, executor, world);
     result.stats.vertices = static_cast<std::int64_t>(world.position.size());
-    result.stats.faces = static_cast<std::int64_t>(world.face_newell.size());
+    result.stats.faces = static_cast<std::int64_t>(world.face_count());
 
     // The frame every stage reads: the lighting, one illumination kernel per material.
     Frame frame;
@@ -147,9 +146,10 @@ Result<RenderResult> run_pipeline(const Scene& scene, const RenderOptions& optio
     if (!vertex_stage(frame, world, control, executor, scratch.vertices)) return canceled();
     control.set_progress(0.05);
 
-    // 3. Faces: clip, project, cull, flat shading.
+    // 3. Faces: Newell normals, clip, project, cull, flat shading.
     std::vector<Chunk>& chunks = scratch.chunks;
-    if (!face_stage(frame, world, scratch.vertices, control, executor, chunks)) return canceled();
+    if (!face_stage(frame, world, scratch.vertices, control, executor, chunks, world.face_normal))
+        return canceled();
     for (const Chunk& c : chunks) {
         result.stats.faces_drawn += c.stats.faces_drawn;
         result.stats.faces_culled += c.stats.faces_culled;

@@ -1,5 +1,5 @@
 /// \file
-/// World space (see world.h): transforms, Newell normals, derived vertex normals.
+/// World space (see world.h): transforms, the faces' indices, derived vertex normals.
 
 #include "core/render/world.h"
 
@@ -14,7 +14,7 @@
 
 namespace shadelab::core::pipeline {
 
-void build_world(const Scene& scene, bool all_unit_normals, Executor& executor, World& w) {
+void build_world(const Scene& scene, Executor& executor, World& w) {
     struct Span {
         std::size_t vertex, index, face;  // first slots of the object
     };
@@ -27,12 +27,8 @@ void build_world(const Scene& scene, bool all_unit_normals, Executor& executor, 
     const Span total = base.back();
     w.position.resize(total.vertex);
     w.normal.resize(total.vertex);
-    w.indices.resize(total.index);
-    w.face_offsets.resize(total.face + 1);
-    w.face_material.resize(total.face);
-    w.face_newell.resize(total.face);
-    w.face_normal.resize(total.face);
-    w.face_offsets[0] = 0;
+    w.object_face.resize(scene.objects.size() + 1);
+    for (std::size_t i = 0; i <= scene.objects.size(); ++i) w.object_face[i] = base[i].face;
 
     // Per object: the linear part's cofactor matrix transforms normals (the inverse transpose
     // times det, defined for singular matrices too; the sign of det keeps its direction).
@@ -51,92 +47,91 @@ void build_world(const Scene& scene, bool all_unit_normals, Executor& executor, 
                           det < 0.0});
     }
 
-    // Work items: (object, chunk of its vertices or faces), in a fixed order.
+    // The faces: one object that keeps its vertex numbers and order reads the mesh's arrays;
+    // otherwise they are renumbered into one range (and reversed where the object mirrors: a
+    // mirroring transform, det < 0, would turn its faces clockwise seen from outside).
+    if (scene.objects.size() == 1 && !frames[0].mirrored) {
+        w.indices = scene.objects[0].mesh.indices;
+        w.face_offsets = scene.objects[0].mesh.face_offsets;
+    } else {
+        w.own_indices.resize(total.index);
+        w.own_offsets.resize(total.face + 1);
+        w.own_offsets[0] = 0;
+        for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+            const Mesh& m = scene.objects[i].mesh;
+            const Span& b = base[i];
+            const auto vb = static_cast<std::uint32_t>(b.vertex);
+            for (std::size_t f = 0; f < m.face_count(); ++f) {
+                const std::size_t start = b.index + m.face_offsets[f];
+                const std::size_t count = m.face_offsets[f + 1] - m.face_offsets[f];
+                for (std::size_t k = 0; k < count; ++k)
+                    w.own_indices[start + k] = vb + m.indices[m.face_offsets[f] + k];
+                if (frames[i].mirrored)
+                    std::reverse(w.own_indices.begin() + static_cast<std::ptrdiff_t>(start),
+                                 w.own_indices.begin() + static_cast<std::ptrdiff_t>(start + count));
+                w.own_offsets[b.face + f + 1] = static_cast<std::uint32_t>(start + count);
+            }
+        }
+        w.indices = w.own_indices;
+        w.face_offsets = w.own_offsets;
+    }
+
+    // Work items: (object, chunk of its vertices), in a fixed order; each notes whether it left
+    // a vertex without a normal.
     struct Item {
         std::size_t object, begin, end;
+        bool zero_normal;
     };
-    std::vector<Item> vertex_items, face_items;
+    std::vector<Item> items;
     for (std::size_t i = 0; i < scene.objects.size(); ++i) {
         const Mesh& m = scene.objects[i].mesh;
         for (std::size_t b = 0; b < m.positions.size(); b += kChunkVertices)
-            vertex_items.push_back({i, b, std::min(m.positions.size(), b + kChunkVertices)});
-        for (std::size_t b = 0; b < m.face_count(); b += kChunkFaces)
-            face_items.push_back({i, b, std::min(m.face_count(), b + kChunkFaces)});
+            items.push_back({i, b, std::min(m.positions.size(), b + kChunkVertices), false});
     }
     const auto transform_vertices = [&](std::size_t t, std::size_t) {
-        const Item& it = vertex_items[t];
+        Item& it = items[t];
         const SceneObject& o = scene.objects[it.object];
         const std::size_t vb = base[it.object].vertex;
-        const bool has_normals = !o.mesh.normals.empty();
+        if (o.mesh.normals.empty()) {
+            for (std::size_t v = it.begin; v < it.end; ++v) {
+                w.position[vb + v] =
+                    glm::dvec3(o.world_from_model * glm::dvec4(o.mesh.positions[v], 1.0));
+                w.normal[vb + v] = glm::dvec3(0.0);
+            }
+            it.zero_normal = it.begin < it.end;
+            return;
+        }
+        bool zero = false;
         for (std::size_t v = it.begin; v < it.end; ++v) {
             w.position[vb + v] = glm::dvec3(o.world_from_model * glm::dvec4(o.mesh.positions[v], 1.0));
-            w.normal[vb + v] = has_normals ? normalized_or_zero(frames[it.object].normal_from_model *
-                                                                o.mesh.normals[v])
-                                           : glm::dvec3(0.0);
+            const glm::dvec3 n =
+                normalized_or_zero(frames[it.object].normal_from_model * o.mesh.normals[v]);
+            w.normal[vb + v] = n;
+            zero = zero || n == glm::dvec3(0.0);
         }
+        it.zero_normal = zero;
     };
-    executor.parallel_for(vertex_items.size(), transform_vertices);
-    const auto build_faces = [&](std::size_t t, std::size_t) {
-        const Item& it = face_items[t];
-        const SceneObject& o = scene.objects[it.object];
-        const Span& b = base[it.object];
-        const auto vb = static_cast<std::uint32_t>(b.vertex);
-        for (std::size_t f = it.begin; f < it.end; ++f) {
-            const auto face = o.mesh.face(f);
-            const std::size_t start = b.index + o.mesh.face_offsets[f];
-            for (std::size_t k = 0; k < face.size(); ++k) w.indices[start + k] = vb + face[k];
-            // A mirroring transform (det < 0) would turn the faces clockwise seen from outside:
-            // reverse their vertex order so they stay front faces.
-            if (frames[it.object].mirrored)
-                std::reverse(w.indices.begin() + static_cast<std::ptrdiff_t>(start),
-                             w.indices.begin() + static_cast<std::ptrdiff_t>(start + face.size()));
-            w.face_offsets[b.face + f + 1] = static_cast<std::uint32_t>(start + face.size());
-            w.face_material[b.face + f] = o.material;
-            glm::dvec3 n(0.0);
-            const std::size_t count = face.size();
-            if (count == 3) {
-                // The loop below unrolled for the usual face (the same sums in the same order).
-                const std::uint32_t* idx = w.indices.data() + start;
-                const glm::dvec3& p0 = w.position[idx[0]];
-                const glm::dvec3& p1 = w.position[idx[1]];
-                const glm::dvec3& p2 = w.position[idx[2]];
-                n.x += (p0.y - p1.y) * (p0.z + p1.z);
-                n.y += (p0.z - p1.z) * (p0.x + p1.x);
-                n.z += (p0.x - p1.x) * (p0.y + p1.y);
-                n.x += (p1.y - p2.y) * (p1.z + p2.z);
-                n.y += (p1.z - p2.z) * (p1.x + p2.x);
-                n.z += (p1.x - p2.x) * (p1.y + p2.y);
-                n.x += (p2.y - p0.y) * (p2.z + p0.z);
-                n.y += (p2.z - p0.z) * (p2.x + p0.x);
-                n.z += (p2.x - p0.x) * (p2.y + p0.y);
-            } else {
-                for (std::size_t i = 0; i < count; ++i) {
-                    const glm::dvec3& p = w.position[w.indices[start + i]];
-                    const glm::dvec3& q =
-                        w.position[w.indices[start + (i + 1 == count ? 0 : i + 1)]];
-                    n.x += (p.y - q.y) * (p.z + q.z);
-                    n.y += (p.z - q.z) * (p.x + q.x);
-                    n.z += (p.x - q.x) * (p.y + q.y);
-                }
-            }
-            w.face_newell[b.face + f] = n;
-            if (all_unit_normals) w.face_normal[b.face + f] = unit_face_normal(n);
-        }
-    };
-    executor.parallel_for(face_items.size(), build_faces);
+    executor.parallel_for(items.size(), transform_vertices);
 
-    // Derived vertex normals: normalized sum of the unit normals of the adjacent faces.
+    // Derived vertex normals: normalized sum of the unit normals of the adjacent faces, for the
+    // objects that left a vertex without one.
+    std::vector<bool> needs(scene.objects.size(), false);
+    for (const Item& it : items) needs[it.object] = needs[it.object] || it.zero_normal;
+    bool any = false;
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) any = any || needs[i];
+    if (!any) return;
+    w.face_normal.resize(total.face);
     std::vector<glm::dvec3> sum;
     for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+        if (!needs[i]) continue;
         const Span& b = base[i];
         const std::size_t nv = base[i + 1].vertex - b.vertex;
-        bool needs = false;
-        for (std::size_t v = 0; v < nv && !needs; ++v) needs = w.normal[b.vertex + v] == glm::dvec3(0.0);
-        if (!needs) continue;
         sum.assign(nv, glm::dvec3(0.0));
-        if (!all_unit_normals)
-            for (std::size_t f = b.face; f < base[i + 1].face; ++f)
-                w.face_normal[f] = unit_face_normal(w.face_newell[f]);
+        for (std::size_t f = b.face; f < base[i + 1].face; ++f) {
+            const std::uint32_t k0 = w.face_offsets[f], k1 = w.face_offsets[f + 1];
+            w.face_normal[f] = unit_face_normal(
+                newell_vector(w.position.data(), w.indices.data() + k0, k1 - k0));
+        }
         for (std::size_t f = b.face; f < base[i + 1].face; ++f)
             for (std::uint32_t k = w.face_offsets[f]; k < w.face_offsets[f + 1]; ++k)
                 sum[w.indices[k] - b.vertex] += w.face_normal[f];

@@ -10,9 +10,9 @@ target_sources(shadelab_core PRIVATE
   span_shading.cpp
   renderer.cpp
 )
-# The four-lane loops: the one file compiled for AVX2, chosen at run time per render.
+# The four-lane loops: the files compiled for AVX2, chosen at run time per render.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
-  target_sources(shadelab_core PRIVATE render_avx2.cpp)
-  set_source_files_properties(render_avx2.cpp TARGET_DIRECTORY shadelab_core
+  target_sources(shadelab_core PRIVATE render_avx2.cpp geometry_avx2.cpp)
+  set_source_files_properties(render_avx2.cpp geometry_avx2.cpp TARGET_DIRECTORY shadelab_core
                               PROPERTIES COMPILE_OPTIONS -mavx2)
 endif()

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <vector>
 
+#include <glm/mat3x3.hpp>
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
@@ -66,5 +67,36 @@ std::int64_t phong_span4(const SpanRow& row, const std::array<double, kMaxAttrib
                          const IlluminationKernel& kernel, const glm::dvec3& face_normal,
                          PhongQueue& queue);
 void phong_flush4(PhongQueue& queue);
+
+// ---- The geometry stages' loops (geometry_avx2.cpp) ----------------------------------------
+
+/// build_world's vertex loop for vertices [begin, end) four at a time: world_position[v] =
+/// GLM's m · (position[v], 1) and, unless `normal` is null, world_normal[v] =
+/// normalized_or_zero(normal_from_model · normal[v]); zero_normal: whether a normal came out
+/// zero. Returns the first vertex left to the scalar loop.
+std::size_t transform_quads(const glm::dmat4& m, const glm::dmat3& normal_from_model,
+                            const glm::dvec3* position, const glm::dvec3* normal,
+                            std::size_t begin, std::size_t end, glm::dvec3* world_position,
+                            glm::dvec3* world_normal, bool& zero_normal);
+
+/// Four triangles' figures for the face stage: the Newell vector of each (newell_triangle),
+/// which are degenerate (degenerate_newell), which wind backwards in pixels (the stage's
+/// signed area below zero), which have a vertex whose screen y is NaN (bit t: triangle t), and
+/// the AND of the vertex flags of each.
+struct FaceQuad {
+    alignas(32) double newell[3][4];  ///< component j of triangle t: newell[j][t]
+    int degenerate = 0, back = 0, nan_y = 0;
+    std::uint8_t flags[4] = {};
+};
+
+/// face_quad of the triangles idx[0..3), idx[3..6), idx[6..9), idx[9..12) (vertex numbers into
+/// position, screen and flags; screen values of vertices outside near/far may be anything).
+void face_quad(const glm::dvec3* position, const glm::dvec3* screen, const std::uint8_t* flags,
+               const std::uint32_t* idx, FaceQuad& out);
+
+/// Flat shading's point and normal of four faces: point[k] = sum[k] / count[k] (the centroid
+/// from the sum of the vertices) and normal[k] = unit_face_normal(newell[k]).
+void flat_quad(const glm::dvec3* sum, const double* count, const glm::dvec3* newell,
+               glm::dvec3* point, glm::dvec3* normal);
 
 }  // namespace shadelab::core::pipeline::avx2

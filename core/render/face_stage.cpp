@@ -16,7 +16,7 @@ namespace shadelab::core::pipeline {
 
 bool face_stage(const Frame& frame, const World& world, const Vertices& vertices,
                 RunControl& control, Executor& executor, std::vector<Chunk>& chunks,
-                std::vector<glm::dvec3>& face_normal) {
+                std::vector<FaceScratch>& per_worker, std::vector<glm::dvec3>& face_normal) {
     const Scene& scene = *frame.scene;
     const RenderOptions& options = *frame.options;
     const glm::dvec3* position = world.position.data();
@@ -46,7 +46,12 @@ bool face_stage(const Frame& frame, const World& world, const Vertices& vertices
     const std::size_t stride = frame.stride;
     std::mutex progress_mutex;
     std::size_t chunks_done = 0;
-    const auto prepare_chunk = [&](std::size_t c, std::size_t) {
+    per_worker.resize(executor.workers());
+    // Four triangles at a time (AVX2): their Newell vectors, winding and flags in one pass.
+    const bool quads = avx2::kBuilt && frame.simd == Simd::kAvx2;
+    const std::uint32_t* offsets = world.face_offsets.data();
+    const std::uint32_t* indices = world.indices.data();
+    const auto prepare_chunk = [&](std::size_t c, std::size_t worker) {
         if (canceled || control.canceled()) {
             canceled = true;
             return;
@@ -57,24 +62,31 @@ bool face_stage(const Frame& frame, const World& world, const Vertices& vertices
         chunk.attr.clear();
         chunk.spans.clear();
         chunk.stats = {};
-        std::vector<ClipVertex> polygon, scratch;
-        std::vector<glm::dvec3> projected;
-        std::vector<glm::dvec3> flat_point, flat_normal, flat_color;  // per drawn face, flat only
-        Contour outline;
+        FaceScratch& fs = per_worker[worker];
+        std::vector<ClipVertex>& polygon = fs.polygon;
+        std::vector<ClipVertex>& scratch = fs.clip_scratch;
+        std::vector<glm::dvec3>& projected = fs.projected;
+        Contour& outline = fs.outline;
+        fs.flat_sum.clear();
+        fs.flat_count.clear();
+        fs.flat_newell.clear();
         const std::size_t end = items[c].end;
         const std::uint32_t material = scene.objects[items[c].object].material;
         const IlluminationKernel& kernel = frame.kernels[material];
         chunk.faces.reserve(end - items[c].begin);
         // Flat faces are lit after the loop, four at a time where the CPU allows: at the
-        // centroid (the mean of the face's vertices) with the unit face normal.
+        // centroid (the mean of the face's vertices: their sum here, divided there) with the
+        // unit face normal.
         const auto light_flat = [&](const glm::dvec3& newell, std::uint32_t k_begin,
                                     std::uint32_t k_end) {
-            glm::dvec3 centroid(0.0);
-            for (std::uint32_t k = k_begin; k < k_end; ++k) centroid += world.position[world.indices[k]];
-            centroid /= static_cast<double>(k_end - k_begin);
-            flat_point.push_back(centroid);
-            flat_normal.push_back(unit_face_normal(newell));
+            glm::dvec3 sum(0.0);
+            for (std::uint32_t k = k_begin; k < k_end; ++k) sum += position[indices[k]];
+            fs.flat_sum.push_back(sum);
+            fs.flat_count.push_back(static_cast<double>(k_end - k_begin));
+            fs.flat_newell.push_back(newell);
         };
+        avx2::FaceQuad quad;
+        std::size_t quad_end = 0;  // faces [quad_end − 4, quad_end) are in `quad`
         for (std::size_t f = items[c].begin; f < end; ++f) {
             // Poll often enough that a deadline stops even a scene of huge seed-filled faces.
             if ((options.fill == FaceFill::kSeed || (f & 255u) == 0) && control.canceled()) {
@@ -83,20 +95,38 @@ bool face_stage(const Frame& frame, const World& world, const Vertices& vertices
             }
             ScreenFace out;
             out.face = static_cast<std::uint32_t>(f);
-            const std::uint32_t k_begin = world.face_offsets[f], k_end = world.face_offsets[f + 1];
+            const std::uint32_t k_begin = offsets[f], k_end = offsets[f + 1];
             const std::uint32_t n_in = k_end - k_begin;
-            const std::uint32_t* idx = world.indices.data() + k_begin;
-            // Newell's vector (world.h), here where it is read: a zero one is a degenerate face.
-            const glm::dvec3 newell =
-                n_in == 3 ? newell_triangle(position[idx[0]], position[idx[1]], position[idx[2]])
-                          : newell_vector(position, idx, n_in);
-            if (degenerate_newell(newell)) {
-                ++chunk.stats.faces_degenerate;
-                continue;
+            const std::uint32_t* idx = indices + k_begin;
+            // Four triangles' figures at once where this face starts four triangles.
+            if (quads && f >= quad_end && f + 4 <= end && offsets[f + 4] - k_begin == 12 &&
+                n_in == 3 && offsets[f + 2] - offsets[f + 1] == 3 &&
+                offsets[f + 3] - offsets[f + 2] == 3) {
+                avx2::face_quad(position, screen.data(), vertex_flags.data(), idx, quad);
+                quad_end = f + 4;
             }
+            const int lane = f < quad_end ? static_cast<int>(f + 4 - quad_end) : -1;
+            // Newell's vector (world.h), here where it is read: a zero one is a degenerate face.
+            glm::dvec3 newell;
             std::uint8_t all_flags = kInside | kOwnNormal;
-            for (std::uint32_t k = k_begin; k < k_end; ++k)
-                all_flags &= vertex_flags[world.indices[k]];
+            if (lane >= 0) {
+                if ((quad.degenerate >> lane) & 1) {
+                    ++chunk.stats.faces_degenerate;
+                    continue;
+                }
+                newell = {quad.newell[0][lane], quad.newell[1][lane], quad.newell[2][lane]};
+                all_flags = quad.flags[lane];
+            } else {
+                newell = n_in == 3
+                             ? newell_triangle(position[idx[0]], position[idx[1]], position[idx[2]])
+                             : newell_vector(position, idx, n_in);
+                if (degenerate_newell(newell)) {
+                    ++chunk.stats.faces_degenerate;
+                    continue;
+                }
+                for (std::uint32_t k = k_begin; k < k_end; ++k)
+                    all_flags &= vertex_flags[indices[k]];
+            }
             const bool all_inside = (all_flags & kInside) != 0;
             const bool own_normals = (all_flags & kOwnNormal) != 0;
             // Local vertices when the face is cut, or when a corner is lit with the face normal.
@@ -108,15 +138,23 @@ bool face_stage(const Frame& frame, const World& world, const Vertices& vertices
             if (!local && n_in == 3 && options.fill == FaceFill::kParity) {
                 // The usual face, an indexed triangle: the loops below unrolled (the same
                 // operations in the same order), unless a y is NaN (then they decide).
-                const glm::dvec3& a = screen[idx[0]];
-                const glm::dvec3& b = screen[idx[1]];
-                const glm::dvec3& d = screen[idx[2]];
-                if (!(a.y != a.y || b.y != b.y || d.y != d.y)) {
+                bool nan_y, back;
+                if (lane >= 0) {
+                    nan_y = ((quad.nan_y >> lane) & 1) != 0;
+                    back = ((quad.back >> lane) & 1) != 0;
+                } else {
+                    const glm::dvec3& a = screen[idx[0]];
+                    const glm::dvec3& b = screen[idx[1]];
+                    const glm::dvec3& d = screen[idx[2]];
+                    nan_y = a.y != a.y || b.y != b.y || d.y != d.y;
                     double area2 = 0.0;
                     area2 -= a.x * b.y - b.x * a.y;
                     area2 -= b.x * d.y - d.x * b.y;
                     area2 -= d.x * a.y - a.x * d.y;
-                    if (options.cull_backfaces && area2 < 0.0) {
+                    back = area2 < 0.0;
+                }
+                if (!nan_y) {
+                    if (options.cull_backfaces && back) {
                         ++chunk.stats.faces_culled;
                         continue;
                     }
@@ -276,26 +314,30 @@ bool face_stage(const Frame& frame, const World& world, const Vertices& vertices
             kept_face.span_count = out.span_count;
         }
         if (flat) {
-            // Flat colours: the kernel at each drawn face's centroid, four faces of one material
-            // at a time with AVX2 (bit for bit the scalar kernel), else one by one.
+            // Flat colours: the kernel at each drawn face's centroid, four faces at a time with
+            // AVX2 (bit for bit the scalar kernel; a chunk's faces share a material), else one
+            // by one.
             const std::size_t drawn_count = chunk.faces.size();
-            flat_color.resize(drawn_count);
-            for (std::size_t i = 0; i < drawn_count;) {
-                if (avx2::kBuilt && frame.simd == Simd::kAvx2 && i + 4 <= drawn_count) {
-                    const std::uint32_t m = chunk.faces[i].material;
-                    if (chunk.faces[i + 1].material == m && chunk.faces[i + 2].material == m &&
-                        chunk.faces[i + 3].material == m) {
-                        avx2::light_four(frame.kernels[m], &flat_point[i], &flat_normal[i],
-                                         &flat_color[i]);
-                        i += 4;
-                        continue;
-                    }
+            std::vector<glm::dvec3>& point = fs.flat_point;
+            std::vector<glm::dvec3>& normal = fs.flat_normal;
+            std::vector<glm::dvec3>& color = fs.flat_color;
+            point.resize(drawn_count);
+            normal.resize(drawn_count);
+            color.resize(drawn_count);
+            std::size_t i = 0;
+            if (quads)
+                for (; i + 4 <= drawn_count; i += 4) {
+                    avx2::flat_quad(&fs.flat_sum[i], &fs.flat_count[i], &fs.flat_newell[i],
+                                    &point[i], &normal[i]);
+                    avx2::light_four(kernel, &point[i], &normal[i], &color[i]);
                 }
-                flat_color[i] = frame.kernels[chunk.faces[i].material](flat_point[i], flat_normal[i]);
-                ++i;
+            for (; i < drawn_count; ++i) {
+                point[i] = fs.flat_sum[i] / fs.flat_count[i];
+                normal[i] = unit_face_normal(fs.flat_newell[i]);
+                color[i] = kernel(point[i], normal[i]);
             }
-            for (std::size_t i = 0; i < drawn_count; ++i)
-                chunk.faces[i].flat = to_rgb8(flat_color[i], options.gamma);
+            for (std::size_t j = 0; j < drawn_count; ++j)
+                chunk.faces[j].flat = to_rgb8(color[j], options.gamma);
         }
         std::lock_guard lock(progress_mutex);
         ++chunks_done;

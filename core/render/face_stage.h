@@ -21,9 +21,10 @@ namespace shadelab::core::pipeline {
 
 /// Fills chunks[c] for every chunk of faces (kChunkFaces faces of one object), each with its
 /// drawn faces in scene order and its counts; under Phong shading, face_normal[f] for each drawn
-/// face f (sized here). False when `control` asked to stop.
+/// face f (sized here). per_worker: one scratch per executor worker (sized here). False when
+/// `control` asked to stop.
 bool face_stage(const Frame& frame, const World& world, const Vertices& vertices,
                 RunControl& control, Executor& executor, std::vector<Chunk>& chunks,
-                std::vector<glm::dvec3>& face_normal);
+                std::vector<FaceScratch>& per_worker, std::vector<glm::dvec3>& face_normal);
 
 }  // namespace shadelab::core::pipeline

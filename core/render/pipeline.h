@@ -17,6 +17,7 @@
 #include "core/image/image.h"
 #include "core/raster/edge_walker.h"
 #include "core/raster/parity_fill.h"
+#include "core/render/clip.h"
 #include "core/render/face_seed_fill.h"
 #include "core/render/scene.h"
 #include "core/render/world.h"
@@ -89,6 +90,17 @@ struct Chunk {
     RenderStats stats;
 };
 
+/// A worker's scratch for the chunks of faces it prepares (face stage): a cut face's polygon,
+/// its projected vertices and outline; flat shading's per drawn face vertex sum, vertex count
+/// and Newell vector, then centroid, unit normal and colour. Reused from chunk to chunk.
+struct FaceScratch {
+    std::vector<ClipVertex> polygon, clip_scratch;
+    std::vector<glm::dvec3> projected;
+    Contour outline;
+    std::vector<glm::dvec3> flat_sum, flat_newell, flat_point, flat_normal, flat_color;
+    std::vector<double> flat_count;
+};
+
 /// The bands' faces: band b's are bins[start[b]] .. bins[start[b + 1] - 1], in scene order.
 struct Bins {
     std::vector<std::uint32_t> start;
@@ -139,6 +151,7 @@ struct Scratch {
     Vertices vertices;
     std::vector<Chunk> chunks;
     Bins bins;
+    std::vector<FaceScratch> faces;  ///< one per executor worker
     std::vector<BandScratch> bands;  ///< one per executor worker
 
     [[nodiscard]] std::size_t bytes() const;

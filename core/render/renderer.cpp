@@ -43,6 +43,13 @@ std::size_t Scratch::bytes() const {
     for (const Chunk& c : chunks)
         n += c.faces.capacity() * sizeof(ScreenFace) + c.screen.capacity() * sizeof(glm::dvec3) +
              c.attr.capacity() * sizeof(double) + c.spans.capacity() * sizeof(RowSpan);
+    for (const FaceScratch& f : faces)
+        n += (f.polygon.capacity() + f.clip_scratch.capacity()) * sizeof(ClipVertex) +
+             f.projected.capacity() * sizeof(glm::dvec3) + f.outline.capacity() * sizeof(glm::dvec2) +
+             (f.flat_sum.capacity() + f.flat_newell.capacity() + f.flat_point.capacity() +
+              f.flat_normal.capacity() + f.flat_color.capacity()) *
+                 sizeof(glm::dvec3) +
+             f.flat_count.capacity() * sizeof(double);
     for (const BandScratch& b : bands) n += b.depth.capacity() * sizeof(double);
     return n;
 }
@@ -122,7 +129,8 @@ Result<RenderResult> run_pipeline(const Scene& scene, const RenderOptions& optio
 
     // 1. World space: vertices and normals.
     World& world = scratch.world;
-    build_world(scene, executor, world);
+    const Simd simd = resolve_simd(options.simd);
+    build_world(scene, simd, executor, world);
     result.stats.vertices = static_cast<std::int64_t>(world.position.size());
     result.stats.faces = static_cast<std::int64_t>(world.face_count());
 
@@ -140,7 +148,7 @@ Result<RenderResult> run_pipeline(const Scene& scene, const RenderOptions& optio
     for (const Material& m : scene.materials) frame.kernels.emplace_back(frame.lighting, m);
     frame.clip_from_world =
         clip_from_view(scene.camera, scene.width, scene.height) * view_from_world(scene.camera);
-    frame.simd = resolve_simd(options.simd);
+    frame.simd = simd;
 
     // 2. Vertices: clip space, pixels where inside near/far, Gouraud's intensities.
     if (!vertex_stage(frame, world, control, executor, scratch.vertices)) return canceled();
@@ -148,7 +156,8 @@ Result<RenderResult> run_pipeline(const Scene& scene, const RenderOptions& optio
 
     // 3. Faces: Newell normals, clip, project, cull, flat shading.
     std::vector<Chunk>& chunks = scratch.chunks;
-    if (!face_stage(frame, world, scratch.vertices, control, executor, chunks, world.face_normal))
+    if (!face_stage(frame, world, scratch.vertices, control, executor, chunks, scratch.faces,
+                    world.face_normal))
         return canceled();
     for (const Chunk& c : chunks) {
         result.stats.faces_drawn += c.stats.faces_drawn;

@@ -10,11 +10,12 @@
 #include <glm/geometric.hpp>
 #include <glm/mat3x3.hpp>
 
+#include "core/render/avx2_paths.h"
 #include "core/render/pipeline.h"
 
 namespace shadelab::core::pipeline {
 
-void build_world(const Scene& scene, Executor& executor, World& w) {
+void build_world(const Scene& scene, Simd simd, Executor& executor, World& w) {
     struct Span {
         std::size_t vertex, index, face;  // first slots of the object
     };
@@ -88,28 +89,32 @@ void build_world(const Scene& scene, Executor& executor, World& w) {
         for (std::size_t b = 0; b < m.positions.size(); b += kChunkVertices)
             items.push_back({i, b, std::min(m.positions.size(), b + kChunkVertices), false});
     }
+    const bool quads = avx2::kBuilt && simd == Simd::kAvx2;
     const auto transform_vertices = [&](std::size_t t, std::size_t) {
         Item& it = items[t];
         const SceneObject& o = scene.objects[it.object];
         const std::size_t vb = base[it.object].vertex;
-        if (o.mesh.normals.empty()) {
-            for (std::size_t v = it.begin; v < it.end; ++v) {
-                w.position[vb + v] =
-                    glm::dvec3(o.world_from_model * glm::dvec4(o.mesh.positions[v], 1.0));
-                w.normal[vb + v] = glm::dvec3(0.0);
-            }
-            it.zero_normal = it.begin < it.end;
-            return;
-        }
+        const bool given = !o.mesh.normals.empty();
         bool zero = false;
-        for (std::size_t v = it.begin; v < it.end; ++v) {
+        std::size_t v = it.begin;
+        if (quads)
+            v = avx2::transform_quads(o.world_from_model, frames[it.object].normal_from_model,
+                                      o.mesh.positions.data(), given ? o.mesh.normals.data() : nullptr,
+                                      it.begin, it.end, w.position.data() + vb, w.normal.data() + vb,
+                                      zero);
+        zero = zero || !given;
+        for (; v < it.end; ++v) {
             w.position[vb + v] = glm::dvec3(o.world_from_model * glm::dvec4(o.mesh.positions[v], 1.0));
+            if (!given) continue;
             const glm::dvec3 n =
                 normalized_or_zero(frames[it.object].normal_from_model * o.mesh.normals[v]);
             w.normal[vb + v] = n;
             zero = zero || n == glm::dvec3(0.0);
         }
-        it.zero_normal = zero;
+        if (!given)
+            std::fill(w.normal.begin() + static_cast<std::ptrdiff_t>(vb + it.begin),
+                      w.normal.begin() + static_cast<std::ptrdiff_t>(vb + it.end), glm::dvec3(0.0));
+        it.zero_normal = zero && it.begin < it.end;
     };
     executor.parallel_for(items.size(), transform_vertices);
 

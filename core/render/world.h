@@ -100,7 +100,8 @@ inline bool degenerate_newell(const glm::dvec3& newell) {
 /// slots, so the result is the same for any thread count); the faces' indices (a view of the
 /// mesh's where nothing changes them); for the objects some of whose vertex normals are not
 /// given, the unit normals of their faces and the derived vertex normals. Each face's Newell
-/// vector is the face stage's (computed where it is read, once per face).
-void build_world(const Scene& scene, Executor& executor, World& w);
+/// vector is the face stage's (computed where it is read, once per face). simd: the render's
+/// loops (kAvx2: four vertices at a time, the same values).
+void build_world(const Scene& scene, Simd simd, Executor& executor, World& w);
 
 }  // namespace shadelab::core::pipeline

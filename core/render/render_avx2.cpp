@@ -169,10 +169,12 @@ struct FaceShaderAvx2 {
         alignas(32) double av[4], dv[4];
         _mm256_store_pd(av, a);
         _mm256_store_pd(dv, da);
-        const __m256d lane = _mm256_set_pd(3.0, 2.0, 1.0, 0.0);
+        // The pixel centres i + k + 0.5, stepped by 4 (exact values); lane k of the quad at i
+        // is inside the span when its centre is below x1 + 0.5 (i + k < x1).
+        __m256d centre = _mm256_set_pd(3.0, 2.0, 1.0, 0.0) + (static_cast<double>(x0) + 0.5);
+        const __m256d end = _mm256_set1_pd(static_cast<double>(x1) + 0.5);
         std::int64_t shaded = 0;
-        for (int i = x0; i < x1; i += 4) {
-            const __m256d centre = (_mm256_set1_pd(static_cast<double>(i)) + lane) + 0.5;
+        for (int i = x0; i < x1; i += 4, centre = centre + 4.0) {
             const __m256d t = (centre - xl) * inv_width;
             // std::clamp(t, 0.0, 1.0)
             const __m256d s = select4(
@@ -180,8 +182,7 @@ struct FaceShaderAvx2 {
                 select4(_mm256_cmp_pd(one, t, _CMP_LT_OQ), one, t));
             const __m256d z = zl + s * dz;
             // Lanes at or past x1 are never nearer.
-            const __m256d inside = _mm256_cmp_pd(
-                lane, _mm256_set1_pd(static_cast<double>(x1 - i)), _CMP_LT_OQ);
+            const __m256d inside = _mm256_cmp_pd(centre, end, _CMP_LT_OQ);
             const __m256d nearer =
                 _mm256_and_pd(inside, _mm256_cmp_pd(z, _mm256_loadu_pd(depth + i), _CMP_LT_OQ));
             const int bits = _mm256_movemask_pd(nearer);

@@ -66,10 +66,11 @@ template <class L>
 /// written (the sum of what `pixels` returns).
 template <class L, class Pixels>
 [[gnu::always_inline]] inline std::int64_t for_each_group(const SpanRow& row, Pixels&& pixels) {
-    const L zero = 0.0, one = 1.0;
+    const L zero = 0.0, one = 1.0, step = static_cast<double>(L::kWidth);
     std::int64_t shaded = 0;
-    for (int i = row.x0; i < row.x1; i += L::kWidth) {
-        const L centre = L::iota(i) + 0.5;
+    // The pixel centres i + k + 0.5, stepped by kWidth: every value is exact (|i| < 2^52).
+    L centre = L::iota(row.x0) + 0.5;
+    for (int i = row.x0; i < row.x1; i += L::kWidth, centre = centre + step) {
         const L t = (centre - row.xl) * row.inv_width;
         const L s = select(less(t, zero), zero, select(less(one, t), one, t));  // std::clamp
         const L z = row.zl + s * row.dz;

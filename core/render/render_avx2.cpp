@@ -147,9 +147,9 @@ constexpr std::array<std::array<std::uint8_t, 16>, 16> kPixelBytes = [] {
 struct FaceShaderAvx2 {
     /// Gouraud (gamma 1) or flat pixels [x0, x1) of a row, four at a time without a branch per
     /// pixel: per lane the scalar loop's s, z, depth test, colour a + s·da (Gouraud; lanes 1-3
-    /// of `a` / `da`, lane 0 being z) and q(v, 1.0) (quantize4), written through masks: depth
-    /// by a masked store, the 12 bytes of the quad's pixels by reading them and blending in the
-    /// nearer lanes. Precondition: x1 + 3 <= width, so the 12 bytes of every quad lie in the
+    /// of `a` / `da`, lane 0 being z) and q(v, 1.0) (quantize4), written through masks: the
+    /// quad's four depths and its 12 bytes read, the nearer lanes blended in, all written back.
+    /// Precondition: x1 + 3 <= width, so the four depths and 12 bytes of every quad lie in the
     /// row (a row belongs to one band, so no other thread writes them).
     static void masked_quads(FaceShader& sh, int x0, int x1, double xl, double inv_width,
                                                       double zl, double dz, __m256d a, __m256d da,
@@ -183,12 +183,14 @@ struct FaceShaderAvx2 {
             const __m256d z = zl + s * dz;
             // Lanes at or past x1 are never nearer.
             const __m256d inside = _mm256_cmp_pd(centre, end, _CMP_LT_OQ);
-            const __m256d nearer =
-                _mm256_and_pd(inside, _mm256_cmp_pd(z, _mm256_loadu_pd(depth + i), _CMP_LT_OQ));
+            const __m256d old_z = _mm256_loadu_pd(depth + i);
+            const __m256d nearer = _mm256_and_pd(inside, _mm256_cmp_pd(z, old_z, _CMP_LT_OQ));
             const int bits = _mm256_movemask_pd(nearer);
             if (bits == 0) continue;
             shaded += __builtin_popcount(static_cast<unsigned>(bits));
-            _mm256_maskstore_pd(depth + i, _mm256_castpd_si256(nearer), z);
+            // The nearer lanes' depths blended into the four read (a masked store is slow on
+            // some CPUs, e.g. AMD's); the others are written back unchanged.
+            _mm256_storeu_pd(depth + i, _mm256_blendv_pd(old_z, z, nearer));
             if (!flat) {
                 __m128i q[3];
                 for (int j = 0; j < 3; ++j) q[j] = quantize4(av[j + 1] + s * dv[j + 1]);

@@ -115,7 +115,7 @@ struct Bins {
 /// order, so a pixel queued twice takes the later colour, as in the immediate loop. One
 /// material's kernel at a time (a face of another material lights the queue first).
 struct PhongQueue {
-    static constexpr int kCapacity = 64;
+    static constexpr int kCapacity = 128;
     static constexpr int kSlack = 4;  ///< a group of lanes is stored whole before compaction
     alignas(32) double p[3][kCapacity + kSlack] = {};
     alignas(32) double n[3][kCapacity + kSlack] = {};

@@ -248,7 +248,7 @@ TEST(SimdPaths, AutoIsTheWidestThisCpuRuns) {
 /// Phong's span loops on rows whose interpolated normal vanishes at one pixel (a corner normal
 /// and its opposite: at s = 1/2, pixel 5, a + s·(−2a) is exactly zero): the one-lane loop, the
 /// two-lane queue and the four-lane queue (which renormalize in the flush) give the same bytes
-/// and depths, with the row's own face normal at that pixel, over rows of eight faces sharing
+/// and depths, with the row's own face normal at that pixel, over rows of 24 faces sharing
 /// one queue (flushed when full and at the end) and pixels failing the depth test (pixel 4 among
 /// them, so pixel 5 moves down in the queue).
 TEST(SimdPaths, PhongQueuesTakeEachFacesNormalWhereTheNormalVanishes) {
@@ -263,7 +263,8 @@ TEST(SimdPaths, PhongQueuesTakeEachFacesNormalWhereTheNormalVanishes) {
     m.ks = 0.5;
     m.shininess = 32.0;
     const IlluminationKernel kernel(lighting, m);
-    constexpr int kRows = 8, kWidth = 20, kX1 = 17;  // 17: a last group of one pixel
+    constexpr int kRows = 24, kWidth = 20, kX1 = 17;  // 17: a last group of one pixel
+    static_assert(kRows * (kX1 - 3) > PhongQueue::kCapacity);  // the queue fills at least once
     const auto face_normal = [](int r) { return glm::normalize(glm::dvec3(0.3 * r, 1.0, 3.0)); };
     const auto attributes = [](int r, std::array<double, kMaxAttributes>& al,
                                std::array<double, kMaxAttributes>& da) {

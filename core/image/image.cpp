@@ -7,11 +7,20 @@
 namespace shadelab::core {
 
 Image8::Image8(int w, int h, Rgb8 fill) : width(w), height(h) {
-    rgb.resize(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 3);
-    for (std::size_t i = 0; i < rgb.size(); i += 3) {
-        rgb[i] = fill[0];
-        rgb[i + 1] = fill[1];
-        rgb[i + 2] = fill[2];
+    const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 3;
+    // A grey (black, white) fill is one byte value: the vector's own fill. Otherwise the first
+    // pixel, then the filled prefix copied onto what follows it, doubling each time.
+    if (fill[0] == fill[1] && fill[1] == fill[2]) {
+        rgb.assign(n, fill[0]);
+        return;
+    }
+    rgb.resize(n);
+    if (n == 0) return;
+    std::memcpy(rgb.data(), fill.data(), 3);
+    for (std::size_t done = 3; done < n;) {
+        const std::size_t step = std::min(done, n - done);
+        std::memcpy(rgb.data() + done, rgb.data(), step);
+        done += step;
     }
 }
 

@@ -13,6 +13,8 @@ namespace shadelab::core::pipeline {
 
 /// The bins of `band_count` bands of the drawn faces of `chunks`; an indexed triangle's record
 /// carries its three vertex numbers.
-void bin_faces(const std::vector<Chunk>& chunks, const World& world, int band_count, Bins& out);
+/// On the executor, with the same bins for any number of workers.
+void bin_faces(const std::vector<Chunk>& chunks, const World& world, int band_count,
+               Executor& executor, Bins& out);
 
 }  // namespace shadelab::core::pipeline

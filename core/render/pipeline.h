@@ -105,6 +105,7 @@ struct FaceScratch {
 struct Bins {
     std::vector<std::uint32_t> start;
     std::vector<BinEntry> bins;
+    std::vector<std::uint32_t> chunk_band;  ///< binning's scratch: per (chunk, band) a count, then a slot
 };
 
 /// Phong pixels of the two- and four-lane paths that passed the depth test and wait to be lit:

@@ -35,7 +35,8 @@ std::size_t Scratch::bytes() const {
                     world.object_face.capacity() * sizeof(std::size_t) +
                     (world.own_indices.capacity() + world.own_offsets.capacity() +
                      vertices.row.capacity() +
-                     vertices.material.capacity() + bins.start.capacity()) *
+                     vertices.material.capacity() + bins.start.capacity() +
+                     bins.chunk_band.capacity()) *
                         sizeof(std::uint32_t) +
                     bins.bins.capacity() * sizeof(BinEntry) +
                     (vertices.screen.capacity() + vertices.color.capacity()) * sizeof(glm::dvec3) +
@@ -89,9 +90,11 @@ std::optional<Error> check_scene(const Scene& scene) {
         if (!o.mesh.positions.empty() || o.mesh.face_count() > 0)
             if (o.material >= scene.materials.size())
                 return Error{ErrorCode::kInvalidArgument, "material index out of range"};
-        for (std::uint32_t idx : o.mesh.indices)
-            if (idx >= o.mesh.positions.size())
-                return Error{ErrorCode::kInvalidArgument, "vertex index out of range"};
+        // The largest index, without a branch per index (the loop vectorizes).
+        std::uint32_t largest = 0;
+        for (std::uint32_t idx : o.mesh.indices) largest = std::max(largest, idx);
+        if (!o.mesh.indices.empty() && largest >= o.mesh.positions.size())
+            return Error{ErrorCode::kInvalidArgument, "vertex index out of range"};
         if (!o.mesh.normals.empty() && o.mesh.normals.size() != o.mesh.positions.size())
             return Error{ErrorCode::kInvalidArgument, "normals must match the vertices"};
     }
@@ -170,7 +173,7 @@ Result<RenderResult> run_pipeline(const Scene& scene, const RenderOptions& optio
     // 4. Bin the faces into bands of rows, in scene order.
     const int band_count = (scene.height + kBandRows - 1) / kBandRows;
     result.stats.bands = band_count;
-    bin_faces(chunks, world, band_count, scratch.bins);
+    bin_faces(chunks, world, band_count, executor, scratch.bins);
 
     // 5. Fill the bands: rows by the parity rule (or the seed fill's spans), spans shaded.
     scratch.bands.resize(executor.workers());

@@ -20,6 +20,18 @@ TEST(Quantize, RoundsHalfUpAfterClamp) {
     EXPECT_EQ(quantize(0.25, 2.0), 128);        // sqrt(0.25) = 0.5
 }
 
+TEST(Image8, ConstructorFillsEveryPixel) {
+    // Grey fills (one byte value) and colours, at sizes around the doubling copies' steps.
+    for (const Rgb8 fill : {Rgb8{0, 0, 0}, Rgb8{7, 7, 7}, Rgb8{1, 2, 3}, Rgb8{255, 0, 128}})
+        for (const int w : {1, 2, 3, 5, 64, 101})
+            for (const int h : {1, 2, 7}) {
+                const Image8 img(w, h, fill);
+                ASSERT_EQ(img.rgb.size(), static_cast<std::size_t>(w * h * 3));
+                for (int y = 0; y < h; ++y)
+                    for (int x = 0; x < w; ++x) ASSERT_EQ(img.at(x, y), fill) << w << "x" << h;
+            }
+}
+
 TEST(Image8, FillSpanIsHalfOpen) {
     Image8 img(4, 2, {1, 2, 3});
     img.fill_span(1, 1, 3, {9, 9, 9});

@@ -85,26 +85,76 @@ bool face_stage(const Frame& frame, const World& world, const Vertices& vertices
             fs.flat_count.push_back(static_cast<double>(k_end - k_begin));
             fs.flat_newell.push_back(newell);
         };
+        // The usual face, an indexed triangle inside near/far whose corners are lit per vertex
+        // (or not at all), drawn: its record (with its vertices' rows, known per vertex) and
+        // its flat or Phong figures.
+        const auto keep_triangle = [&](std::size_t f, std::uint32_t k_begin,
+                                       const glm::dvec3& newell) {
+            ++chunk.stats.faces_drawn;
+            if (flat) light_flat(newell, k_begin, k_begin + 3);
+            if (phong) face_normal[f] = unit_face_normal(newell);
+            const std::uint32_t* idx = indices + k_begin;
+            const int r0 = vertex_row[idx[0]], r1 = vertex_row[idx[1]], r2 = vertex_row[idx[2]];
+            ScreenFace& kept_face = chunk.faces.emplace_back();
+            kept_face.face = static_cast<std::uint32_t>(f);
+            kept_face.chunk = ScreenFace::kIndexed;
+            kept_face.first = k_begin;
+            kept_face.count = 3;
+            kept_face.row_lo = std::min(std::min(std::min(scene.height, r0), r1), r2);
+            kept_face.row_hi = std::max(std::max(std::max(0, r0), r1), r2);
+            kept_face.material = material;
+        };
+        const bool parity = options.fill == FaceFill::kParity;
         avx2::FaceQuad quad;
         std::size_t quad_end = 0;  // faces [quad_end − 4, quad_end) are in `quad`
+        std::size_t next_poll = items[c].begin;
         for (std::size_t f = items[c].begin; f < end; ++f) {
             // Poll often enough that a deadline stops even a scene of huge seed-filled faces.
-            if ((options.fill == FaceFill::kSeed || (f & 255u) == 0) && control.canceled()) {
-                canceled = true;
-                return;
+            if (options.fill == FaceFill::kSeed || f >= next_poll) {
+                next_poll = f + 256;
+                if (control.canceled()) {
+                    canceled = true;
+                    return;
+                }
+            }
+            // Four triangles' figures at once where this face starts four triangles; those of
+            // them that take the usual path (degenerate, culled or a kept indexed triangle) are
+            // done here, the first that does not continues below.
+            if (quads && f >= quad_end && f + 4 <= end && offsets[f + 4] - offsets[f] == 12 &&
+                offsets[f + 1] - offsets[f] == 3 && offsets[f + 2] - offsets[f + 1] == 3 &&
+                offsets[f + 3] - offsets[f + 2] == 3) {
+                avx2::face_quad(position, screen.data(), vertex_flags.data(), indices + offsets[f],
+                                quad);
+                quad_end = f + 4;
+                if (parity) {
+                    for (; f < quad_end; ++f) {
+                        const int t = static_cast<int>(f + 4 - quad_end);
+                        if ((quad.degenerate >> t) & 1) {
+                            ++chunk.stats.faces_degenerate;
+                            continue;
+                        }
+                        const std::uint8_t fl = quad.flags[t];
+                        if ((fl & kInside) == 0 || ((fl & kOwnNormal) == 0 && stride > 0) ||
+                            ((quad.nan_y >> t) & 1) != 0)
+                            break;
+                        if (options.cull_backfaces && ((quad.back >> t) & 1) != 0) {
+                            ++chunk.stats.faces_culled;
+                            continue;
+                        }
+                        keep_triangle(f, offsets[f],
+                                      {quad.newell[0][t], quad.newell[1][t], quad.newell[2][t]});
+                    }
+                    if (f == quad_end) {
+                        --f;  // the loop's step moves to quad_end
+                        continue;
+                    }
+                }
             }
             ScreenFace out;
             out.face = static_cast<std::uint32_t>(f);
             const std::uint32_t k_begin = offsets[f], k_end = offsets[f + 1];
             const std::uint32_t n_in = k_end - k_begin;
             const std::uint32_t* idx = indices + k_begin;
-            // Four triangles' figures at once where this face starts four triangles.
-            if (quads && f >= quad_end && f + 4 <= end && offsets[f + 4] - k_begin == 12 &&
-                n_in == 3 && offsets[f + 2] - offsets[f + 1] == 3 &&
-                offsets[f + 3] - offsets[f + 2] == 3) {
-                avx2::face_quad(position, screen.data(), vertex_flags.data(), idx, quad);
-                quad_end = f + 4;
-            }
             const int lane = f < quad_end ? static_cast<int>(f + 4 - quad_end) : -1;
             // Newell's vector (world.h), here where it is read: a zero one is a degenerate face.
             glm::dvec3 newell;
@@ -158,18 +208,7 @@ bool face_stage(const Frame& frame, const World& world, const Vertices& vertices
                         ++chunk.stats.faces_culled;
                         continue;
                     }
-                    ++chunk.stats.faces_drawn;
-                    if (flat) light_flat(newell, k_begin, k_end);
-                    if (phong) face_normal[f] = unit_face_normal(newell);
-                    const int r0 = vertex_row[idx[0]], r1 = vertex_row[idx[1]], r2 = vertex_row[idx[2]];
-                    ScreenFace& kept_face = chunk.faces.emplace_back();
-                    kept_face.face = static_cast<std::uint32_t>(f);
-                    kept_face.chunk = ScreenFace::kIndexed;
-                    kept_face.first = k_begin;
-                    kept_face.count = 3;
-                    kept_face.row_lo = std::min(std::min(std::min(scene.height, r0), r1), r2);
-                    kept_face.row_hi = std::max(std::max(std::max(0, r0), r1), r2);
-                    kept_face.material = material;
+                    keep_triangle(f, k_begin, newell);
                     continue;
                 }
             }

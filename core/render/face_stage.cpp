@@ -16,7 +16,8 @@ namespace shadelab::core::pipeline {
 
 bool face_stage(const Frame& frame, const World& world, const Vertices& vertices,
                 RunControl& control, Executor& executor, std::vector<Chunk>& chunks,
-                std::vector<FaceScratch>& per_worker, std::vector<glm::dvec3>& face_normal) {
+                std::vector<FaceScratch>& per_worker, std::vector<glm::dvec3>& face_normal,
+                std::uint8_t* drawn_vertex) {
     const Scene& scene = *frame.scene;
     const RenderOptions& options = *frame.options;
     const glm::dvec3* position = world.position.data();
@@ -25,7 +26,12 @@ bool face_stage(const Frame& frame, const World& world, const Vertices& vertices
     const std::vector<glm::dvec3>& screen = vertices.screen;
     const std::vector<int>& vertex_row = vertices.row;
     const std::vector<std::uint8_t>& vertex_flags = vertices.flags;
-    const std::vector<glm::dvec3>& vertex_color = vertices.color;
+    // Gouraud: the vertices of the kept indexed faces (their colours, lit after this stage, are
+    // read in the bands); several chunks may mark one vertex, all with the same value.
+    const auto mark_drawn = [drawn_vertex](const std::uint32_t* idx, std::uint32_t count) {
+        for (std::uint32_t k = 0; k < count; ++k)
+            std::atomic_ref<std::uint8_t>(drawn_vertex[idx[k]]).store(1, std::memory_order_relaxed);
+    };
     const bool gouraud = options.shading == Shading::kGouraud;
     const bool phong = options.shading == Shading::kPhong;
     const bool flat = options.shading == Shading::kFlat;
@@ -94,6 +100,7 @@ bool face_stage(const Frame& frame, const World& world, const Vertices& vertices
             if (flat) light_flat(newell, k_begin, k_begin + 3);
             if (phong) face_normal[f] = unit_face_normal(newell);
             const std::uint32_t* idx = indices + k_begin;
+            if (gouraud) mark_drawn(idx, 3);
             const int r0 = vertex_row[idx[0]], r1 = vertex_row[idx[1]], r2 = vertex_row[idx[2]];
             ScreenFace& kept_face = chunk.faces.emplace_back();
             kept_face.face = static_cast<std::uint32_t>(f);
@@ -223,9 +230,9 @@ bool face_stage(const Frame& frame, const World& world, const Vertices& vertices
                     cv.clip = clip_from_world * glm::dvec4(world.position[v], 1.0);
                     const bool own = world.normal[v] != glm::dvec3(0.0);
                     if (gouraud) {
-                        const glm::dvec3 color =
-                            own ? vertex_color[v]
-                                : kernel(world.position[v], nf);
+                        // The vertex's own colour (its object's material is the face's) or the
+                        // face normal's.
+                        const glm::dvec3 color = kernel(world.position[v], own ? world.normal[v] : nf);
                         cv.attr = {color.r, color.g, color.b, 0, 0, 0};
                     } else if (phong) {
                         const glm::dvec3& p = world.position[v];
@@ -284,6 +291,7 @@ bool face_stage(const Frame& frame, const World& world, const Vertices& vertices
             } else {
                 out.chunk = ScreenFace::kIndexed;
                 out.first = k_begin;
+                if (gouraud && options.fill == FaceFill::kParity) mark_drawn(idx, n_in);
             }
             if (clipped) ++chunk.stats.faces_clipped;
             ++chunk.stats.faces_drawn;
@@ -328,8 +336,9 @@ bool face_stage(const Frame& frame, const World& world, const Vertices& vertices
                     for (std::uint32_t k = k_begin; k < k_end; ++k) {
                         const std::uint32_t v = world.indices[k];
                         if (gouraud) {
-                            chunk.attr.insert(chunk.attr.end(),
-                                              {vertex_color[v].r, vertex_color[v].g, vertex_color[v].b});
+                            // The vertex's own colour (a kept face's vertices all have a normal).
+                            const glm::dvec3 color = kernel(world.position[v], world.normal[v]);
+                            chunk.attr.insert(chunk.attr.end(), {color.r, color.g, color.b});
                         } else if (phong) {
                             const glm::dvec3& p = world.position[v];
                             const glm::dvec3& nv = world.normal[v];

@@ -21,10 +21,12 @@ namespace shadelab::core::pipeline {
 
 /// Fills chunks[c] for every chunk of faces (kChunkFaces faces of one object), each with its
 /// drawn faces in scene order and its counts; under Phong shading, face_normal[f] for each drawn
-/// face f (sized here). per_worker: one scratch per executor worker (sized here). False when
-/// `control` asked to stop.
+/// face f (sized here); under Gouraud shading, drawn_vertex[v] = 1 for each vertex of a kept
+/// indexed face (the bands read those vertices' colours). per_worker: one scratch per executor
+/// worker (sized here). False when `control` asked to stop.
 bool face_stage(const Frame& frame, const World& world, const Vertices& vertices,
                 RunControl& control, Executor& executor, std::vector<Chunk>& chunks,
-                std::vector<FaceScratch>& per_worker, std::vector<glm::dvec3>& face_normal);
+                std::vector<FaceScratch>& per_worker, std::vector<glm::dvec3>& face_normal,
+                std::uint8_t* drawn_vertex);
 
 }  // namespace shadelab::core::pipeline

@@ -53,7 +53,8 @@ struct Vertices {
     std::vector<glm::dvec3> screen;  ///< x, y px, z ndc (written for vertices inside near/far)
     std::vector<int> row;            ///< vertex_first_row of each screen vertex
     std::vector<std::uint8_t> flags;  ///< kInside | kOwnNormal of each vertex
-    std::vector<glm::dvec3> color;   ///< Gouraud: the lit vertex (vertices with a normal)
+    std::vector<glm::dvec3> color;   ///< Gouraud: the lit vertex (the vertices marked in drawn)
+    std::vector<std::uint8_t> drawn;  ///< Gouraud: 1 for a vertex of a kept indexed face
     std::vector<std::uint32_t> material;  ///< Gouraud: the material of each vertex
 };
 

@@ -40,7 +40,7 @@ std::size_t Scratch::bytes() const {
                         sizeof(std::uint32_t) +
                     bins.bins.capacity() * sizeof(BinEntry) +
                     (vertices.screen.capacity() + vertices.color.capacity()) * sizeof(glm::dvec3) +
-                    vertices.flags.capacity();
+                    vertices.flags.capacity() + vertices.drawn.capacity();
     for (const Chunk& c : chunks)
         n += c.faces.capacity() * sizeof(ScreenFace) + c.screen.capacity() * sizeof(glm::dvec3) +
              c.attr.capacity() * sizeof(double) + c.spans.capacity() * sizeof(RowSpan);
@@ -153,14 +153,18 @@ Result<RenderResult> run_pipeline(const Scene& scene, const RenderOptions& optio
         clip_from_view(scene.camera, scene.width, scene.height) * view_from_world(scene.camera);
     frame.simd = simd;
 
-    // 2. Vertices: clip space, pixels where inside near/far, Gouraud's intensities.
+    // 2. Vertices: clip space, pixels where inside near/far.
     if (!vertex_stage(frame, world, control, executor, scratch.vertices)) return canceled();
     control.set_progress(0.05);
 
     // 3. Faces: Newell normals, clip, project, cull, flat shading.
     std::vector<Chunk>& chunks = scratch.chunks;
     if (!face_stage(frame, world, scratch.vertices, control, executor, chunks, scratch.faces,
-                    world.face_normal))
+                    world.face_normal, scratch.vertices.drawn.data()))
+        return canceled();
+    // Gouraud's intensities of the vertices the kept faces share.
+    if (options.shading == Shading::kGouraud &&
+        !light_drawn_vertices(frame, world, control, executor, scratch.vertices))
         return canceled();
     for (const Chunk& c : chunks) {
         result.stats.faces_drawn += c.stats.faces_drawn;

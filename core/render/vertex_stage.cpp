@@ -21,8 +21,10 @@ bool vertex_stage(const Frame& frame, const World& world, RunControl& control, E
     out.row.resize(vertex_count);
     out.flags.resize(vertex_count);
     const bool gouraud = frame.options->shading == Shading::kGouraud;
-    // Read only for vertices with their own normal, which are all written.
+    // Gouraud: colours are read only for the marked vertices, which are all lit (all have a
+    // normal of their own); the marks start clear.
     out.color.resize(gouraud ? vertex_count : 0);
+    out.drawn.assign(gouraud ? vertex_count : 0, 0);
     // Gouraud lights a vertex with its object's material.
     if (gouraud) {
         out.material.resize(vertex_count);
@@ -63,16 +65,29 @@ bool vertex_stage(const Frame& frame, const World& world, RunControl& control, E
                 vertex_row[v] = vertex_first_row(screen[v], scene.height);
             }
         }
-        // Gouraud's vertex intensities (vertices without a normal of their own are lit per
-        // face): four at a time where four neighbours share a material (AVX2), else one by one.
-        if (!gouraud) return;
-        const glm::dvec3 zero(0.0);
+    };
+    executor.parallel_for((vertex_count + kChunkVertices - 1) / kChunkVertices, project);
+    return !canceled;
+}
+
+bool light_drawn_vertices(const Frame& frame, const World& world, RunControl& control,
+                          Executor& executor, Vertices& out) {
+    const std::size_t vertex_count = world.position.size();
+    std::atomic<bool> canceled{false};
+    const auto light = [&](std::size_t c, std::size_t) {
+        if (control.canceled()) {
+            canceled = true;
+            return;
+        }
+        const std::size_t end = std::min(vertex_count, (c + 1) * kChunkVertices);
+        // Four at a time where four neighbours are marked and share a material (AVX2), else
+        // one by one.
         for (std::size_t v = c * kChunkVertices; v < end;) {
             if (avx2::kBuilt && frame.simd == Simd::kAvx2 && v + 4 <= end) {
                 const std::uint32_t m = out.material[v];
                 bool quad = true;
                 for (std::size_t k = 0; k < 4; ++k)
-                    quad = quad && out.material[v + k] == m && world.normal[v + k] != zero;
+                    quad = quad && out.drawn[v + k] != 0 && out.material[v + k] == m;
                 if (quad) {
                     avx2::light_four(frame.kernels[m], &world.position[v], &world.normal[v],
                                      &out.color[v]);
@@ -80,12 +95,12 @@ bool vertex_stage(const Frame& frame, const World& world, RunControl& control, E
                     continue;
                 }
             }
-            if (world.normal[v] != zero)
+            if (out.drawn[v] != 0)
                 out.color[v] = frame.kernels[out.material[v]](world.position[v], world.normal[v]);
             ++v;
         }
     };
-    executor.parallel_for((vertex_count + kChunkVertices - 1) / kChunkVertices, project);
+    executor.parallel_for((vertex_count + kChunkVertices - 1) / kChunkVertices, light);
     return !canceled;
 }
 

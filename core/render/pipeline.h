@@ -53,7 +53,8 @@ struct Vertices {
     std::vector<glm::dvec3> screen;  ///< x, y px, z ndc (written for vertices inside near/far)
     std::vector<int> row;            ///< vertex_first_row of each screen vertex
     std::vector<std::uint8_t> flags;  ///< kInside | kOwnNormal of each vertex
-    std::vector<glm::dvec3> color;   ///< Gouraud: the lit vertex (vertices with a normal)
+    std::vector<glm::dvec3> color;   ///< Gouraud: the lit vertex (the vertices marked in drawn)
+    std::vector<std::uint8_t> drawn;  ///< Gouraud: 1 for a vertex of a kept indexed face
     std::vector<std::uint32_t> material;  ///< Gouraud: the material of each vertex
 };
 
@@ -105,6 +106,7 @@ struct FaceScratch {
 struct Bins {
     std::vector<std::uint32_t> start;
     std::vector<BinEntry> bins;
+    std::vector<std::uint32_t> chunk_band;  ///< binning's scratch: per (chunk, band) a count, then a slot
 };
 
 /// Phong pixels of the two- and four-lane paths that passed the depth test and wait to be lit:

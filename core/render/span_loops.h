@@ -225,6 +225,13 @@ template <class L, class Flush = L>
             n[j].store(q.n[j] + c);
             f[j].store(q.f[j] + c);
         }
+        if (nearer == L::kAll) {  // every lane nearer (so inside the span): nothing moves
+            z.store(row.depth + i);
+            for (int k = 0; k < L::kWidth; ++k)
+                q.pixel[c + k] = row.rgb + static_cast<std::size_t>(i + k) * 3;
+            q.count = c + L::kWidth;
+            return static_cast<std::int64_t>(L::kWidth);
+        }
         double zs[L::kWidth];
         z.store(zs);
         int m = 0;

@@ -766,5 +766,81 @@ TEST(RendererPaths, AvxSse2AndScalarPathsGiveTheSameBytes) {
     EXPECT_EQ(random_render_hashes(Simd::kAvx2), scalar);
 }
 
+// Scenes of several objects through the geometry stages' paths: a sphere whose normals are
+// partly derived (zeros) beside a mirrored box, a torus of quads and of triangles, degenerate
+// faces and an empty object, cut by the near plane in one view; flat, Gouraud and Phong, parity
+// and seed fill, one thread and three. The four-lane world transform, face quads and flat
+// quads, and Gouraud's lighting of the kept faces' vertices must give the one-lane bytes.
+std::string object_scene_hashes(Simd simd, std::int64_t* clipped = nullptr,
+                                std::int64_t* degenerate = nullptr) {
+    std::string out;
+    for (int view = 0; view < 2; ++view) {
+        Scene s;
+        s.width = 97;
+        s.height = 71;
+        s.camera.eye = {0.3, 0.2, view == 0 ? 3.0 : 2.2};
+        s.camera.near = view == 0 ? 0.1 : 1.9;  // the second view cuts the nearest faces
+        s.ambient = glm::dvec3(0.1);
+        s.lights = {Light{LightType::kPoint, {3, 4, 5}, {}, {1, 0.9, 0.8}}};
+        Material a, b;
+        a.kd = {0.7, 0.4, 0.3};
+        a.ks = 0.5;
+        a.shininess = 32;
+        b.kd = {0.2, 0.6, 0.3};
+        b.ks = 0.3;
+        b.shininess = 8;
+        s.materials = {a, b};
+        Mesh sphere = triangulate_fan(sphere_mesh({0, 0, 0}, 1.0, 23));
+        for (std::size_t v = 0; v < sphere.normals.size(); v += 3) sphere.normals[v] = glm::dvec3(0.0);
+        glm::dmat4 mirror(1.0);
+        mirror[0][0] = -1.0;
+        mirror[3] = glm::dvec4(0.9, 0.4, 0.3, 1.0);
+        glm::dmat4 left(1.0);
+        left[3] = glm::dvec4(-0.8, -0.5, 0.5, 1.0);
+        Mesh flat_faces;  // two degenerate faces and a quad
+        flat_faces.positions = {{0, 0, 1}, {0.5, 0, 1}, {0.5, 0, 1}, {0.2, 0.3, 1.2}};
+        flat_faces.add_face({0, 1, 2});
+        flat_faces.add_face({3, 3, 3});
+        flat_faces.add_face({0, 1, 3, 2});
+        s.objects = {SceneObject{sphere, glm::dmat4(1.0), 0},
+                     SceneObject{box_mesh({0, 0, 0}, glm::dvec3(0.7)), mirror, 1},
+                     SceneObject{torus_mesh({0, 0, 0}, 0.6, 0.2, 12, 6), left, 0},
+                     SceneObject{triangulate_fan(torus_mesh({0, 0, 0}, 0.5, 0.15, 9, 5)), mirror, 1},
+                     SceneObject{flat_faces, glm::dmat4(1.0), 1},
+                     SceneObject{Mesh{}, glm::dmat4(1.0), 0}};
+        for (Shading shading : {Shading::kFlat, Shading::kGouraud, Shading::kPhong})
+            for (FaceFill fill : {FaceFill::kParity, FaceFill::kSeed})
+                for (int threads : {1, 3}) {
+                    RenderOptions o;
+                    o.shading = shading;
+                    o.fill = fill;
+                    o.threads = threads;
+                    o.simd = simd;
+                    const RenderResult r = render_ok(s, o);
+                    if (clipped != nullptr) *clipped += r.stats.faces_clipped;
+                    if (degenerate != nullptr) *degenerate += r.stats.faces_degenerate;
+                    std::uint64_t h = 1469598103934665603ull;
+                    for (std::uint8_t byte : r.image.rgb) h = (h ^ byte) * 1099511628211ull;
+                    out += std::to_string(h) + " " + std::to_string(r.stats.faces_drawn) + " " +
+                           std::to_string(r.stats.faces_culled) + " " +
+                           std::to_string(r.stats.faces_clipped) + " " +
+                           std::to_string(r.stats.faces_degenerate) + " " +
+                           std::to_string(r.stats.pixels_shaded) + "\n";
+                }
+    }
+    return out;
+}
+
+TEST(RendererPaths, ObjectScenesGiveTheSameBytesOnEveryPath) {
+    std::int64_t clipped = 0, degenerate = 0;
+    const std::string scalar = object_scene_hashes(Simd::kScalar, &clipped, &degenerate);
+    // The scenes reach what they are for: cut faces and degenerate ones.
+    EXPECT_GT(clipped, 0);
+    EXPECT_GT(degenerate, 0);
+    EXPECT_EQ(object_scene_hashes(Simd::kSse2), scalar);
+    if (resolve_simd(Simd::kAvx2) != Simd::kAvx2) GTEST_SKIP() << "no AVX2 on this CPU";
+    EXPECT_EQ(object_scene_hashes(Simd::kAvx2), scalar);
+}
+
 }  // namespace
 }  // namespace shadelab::core

@@ -34,6 +34,35 @@ namespace {
     for (int k = 0; k < 4; ++k) out[k] = {lx[k], ly[k], lz[k]};
 }
 
+static_assert(sizeof(glm::dvec3) == 3 * sizeof(double), "dvec3 arrays are packed doubles");
+
+/// Four consecutive dvec3 (12 doubles from p) as their x, y and z lanes: three loads and five
+/// shuffles instead of twelve loads.
+[[gnu::always_inline]] inline void load_soa(const glm::dvec3* p, __m256d& x, __m256d& y,
+                                            __m256d& z) {
+    const double* d = &p[0].x;
+    const __m256d a = _mm256_loadu_pd(d);      // x0 y0 z0 x1
+    const __m256d b = _mm256_loadu_pd(d + 4);  // y1 z1 x2 y2
+    const __m256d c = _mm256_loadu_pd(d + 8);  // z2 x3 y3 z3
+    const __m256d m1 = _mm256_blend_pd(a, b, 0b1100);          // x0 y0 x2 y2
+    const __m256d m2 = _mm256_permute2f128_pd(a, c, 0x21);     // z0 x1 z2 x3
+    const __m256d m3 = _mm256_blend_pd(b, c, 0b1100);          // y1 z1 y3 z3
+    x = _mm256_shuffle_pd(m1, m2, 0b1010);
+    y = _mm256_shuffle_pd(m1, m3, 0b0101);
+    z = _mm256_shuffle_pd(m2, m3, 0b1010);
+}
+
+/// The inverse of load_soa: lanes x, y, z stored as four consecutive dvec3.
+[[gnu::always_inline]] inline void store_aos(__m256d x, __m256d y, __m256d z, glm::dvec3* p) {
+    double* d = &p[0].x;
+    const __m256d m1 = _mm256_shuffle_pd(x, y, 0b0000);  // x0 y0 x2 y2
+    const __m256d m2 = _mm256_shuffle_pd(z, x, 0b1010);  // z0 x1 z2 x3
+    const __m256d m3 = _mm256_shuffle_pd(y, z, 0b1111);  // y1 z1 y3 z3
+    _mm256_storeu_pd(d, _mm256_permute2f128_pd(m1, m2, 0x20));
+    _mm256_storeu_pd(d + 4, _mm256_blend_pd(m3, m1, 0b1100));
+    _mm256_storeu_pd(d + 8, _mm256_permute2f128_pd(m2, m3, 0x31));
+}
+
 /// normalized_or_zero (world.h) of four vectors: zero where |v|² = (x·x + y·y) + z·z is not a
 /// positive finite number, else v · (1 / sqrt(|v|²)). `ok`: the lanes that were normalized.
 [[gnu::always_inline]] inline void normalize4(__m256d& x, __m256d& y, __m256d& z, __m256d& ok) {
@@ -57,20 +86,16 @@ std::size_t transform_quads(const glm::dmat4& m, const glm::dmat3& normal_from_m
     int zero_bits = 0;
     std::size_t v = begin;
     for (; v + 4 <= end; v += 4) {
-        const glm::dvec3* p = position + v;
-        const __m256d x = lanes_of(p[0], p[1], p[2], p[3], 0);
-        const __m256d y = lanes_of(p[0], p[1], p[2], p[3], 1);
-        const __m256d z = lanes_of(p[0], p[1], p[2], p[3], 2);
+        __m256d x, y, z;
+        load_soa(position + v, x, y, z);
         __m256d w[3];
         for (int i = 0; i < 3; ++i)
             w[i] = (_mm256_set1_pd(m[0][i]) * x + _mm256_set1_pd(m[1][i]) * y) +
                    (_mm256_set1_pd(m[2][i]) * z + _mm256_set1_pd(m[3][i]) * one);
-        store_vec3(w[0], w[1], w[2], world_position + v);
+        store_aos(w[0], w[1], w[2], world_position + v);
         if (normal == nullptr) continue;
-        const glm::dvec3* q = normal + v;
-        const __m256d nx = lanes_of(q[0], q[1], q[2], q[3], 0);
-        const __m256d ny = lanes_of(q[0], q[1], q[2], q[3], 1);
-        const __m256d nz = lanes_of(q[0], q[1], q[2], q[3], 2);
+        __m256d nx, ny, nz;
+        load_soa(normal + v, nx, ny, nz);
         // GLM's dmat3 · dvec3: row i is (m[0][i]·x + m[1][i]·y) + m[2][i]·z.
         __m256d n[3];
         for (int i = 0; i < 3; ++i)
@@ -80,7 +105,7 @@ std::size_t transform_quads(const glm::dmat4& m, const glm::dmat3& normal_from_m
         __m256d ok;
         normalize4(n[0], n[1], n[2], ok);
         zero_bits |= ~_mm256_movemask_pd(ok) & 0xf;
-        store_vec3(n[0], n[1], n[2], world_normal + v);
+        store_aos(n[0], n[1], n[2], world_normal + v);
     }
     zero_normal = zero_bits != 0;
     return v;

@@ -42,6 +42,20 @@ void light_four(const IlluminationKernel& kernel, const glm::dvec3* position,
     }
 }
 
+void light_eight(const IlluminationKernel& kernel, const glm::dvec3* position,
+                 const glm::dvec3* normal, glm::dvec3* color) {
+    LaneVec3<Lane8> p, n;
+    for (int j = 0; j < 3; ++j) {
+        p[j] = Lane8(_mm256_set_pd(position[3][j], position[2][j], position[1][j], position[0][j]),
+                     _mm256_set_pd(position[7][j], position[6][j], position[5][j], position[4][j]));
+        n[j] = Lane8(_mm256_set_pd(normal[3][j], normal[2][j], normal[1][j], normal[0][j]),
+                     _mm256_set_pd(normal[7][j], normal[6][j], normal[5][j], normal[4][j]));
+    }
+    const LaneVec3<Lane8> c = kernel.shade(p, n);
+    for (int j = 0; j < 3; ++j)
+        for (int k = 0; k < 8; ++k) color[k][j] = get(c[j], k);
+}
+
 std::int64_t gouraud_span4(const SpanRow& row, const std::array<double, kMaxAttributes>& al,
                            const std::array<double, kMaxAttributes>& da) {
     return gouraud_span<Lane4>(row, al, da);

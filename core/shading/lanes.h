@@ -11,7 +11,8 @@
 /// - Lane2: two doubles (one SSE2 register: the x86-64 baseline; GCC vectors elsewhere);
 /// - Lane4: four doubles (one AVX2 register), defined only where the file including this header
 ///   is compiled for AVX2 (core/render/render_avx2.cpp);
-/// - Lane8: eight doubles (two AVX2 registers, two independent halves), likewise.
+/// - Lane8: eight doubles (two AVX2 registers, two independent halves), likewise; the model's
+///   operations only (the Phong queue's flush).
 ///
 /// This is the only header with intrinsics; the model's header (illumination.h) has none. Every
 /// function here is always inlined, so no out-of-line copy compiled for AVX2 can stand in for
@@ -200,7 +201,8 @@ SHADELAB_LANE std::array<int, 4> truncate(Lane4 a) {
 /// Two four-lane values side by side, every operation on both: the same per-lane operations as
 /// Lane4, but two independent chains of dependent instructions in one loop body, so the long
 /// latencies of the model (square roots, divisions, the shininess power) of one half overlap
-/// those of the other (the Phong queue's flush).
+/// those of the other. For the model and the Phong queue's flush only: no iota / load_depth
+/// (the span loops run on Lane4).
 struct Mask8 {
     __m256d lo, hi;
 };
@@ -211,15 +213,6 @@ struct Lane8 {
     Lane8() = default;
     Lane8(double x) : lo(_mm256_set1_pd(x)), hi(lo) {}  // NOLINT(google-explicit-constructor)
     Lane8(__m256d l, __m256d h) : lo(l), hi(h) {}
-    [[gnu::always_inline]] static Lane8 iota(int i) {
-        return {Lane4::iota(i).v, Lane4::iota(i + 4).v};
-    }
-    [[gnu::always_inline]] static Lane8 load_depth(const double* p, int count) {
-        if (count >= 8) return {_mm256_loadu_pd(p), _mm256_loadu_pd(p + 4)};
-        return {Lane4::load_depth(p, count).v,
-                count > 4 ? Lane4::load_depth(p + 4, count - 4).v
-                          : _mm256_set1_pd(-std::numeric_limits<double>::infinity())};
-    }
     [[gnu::always_inline]] static Lane8 load(const double* p) {
         return {_mm256_loadu_pd(p), _mm256_loadu_pd(p + 4)};
     }

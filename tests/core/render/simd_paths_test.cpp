@@ -1,6 +1,6 @@
 // The three widths of the renderer's loops (core/shading/lanes.h: one lane, two, four) against
 // each other and against the lecture's model written out here, all in this process: the
-// illumination kernel bit for bit on random points, and whole renders byte for byte on random
+// illumination kernel bit for bit on random points (also on the eight lanes of the Phong flush), and whole renders byte for byte on random
 // scenes that reach every path (flat, Gouraud, Phong; parity and seed fill; faces cut by the
 // near plane, faces without normals, polygons too big for the row walker, W curves, directional
 // and attenuated lights, parallel and perspective cameras, gamma).
@@ -146,6 +146,17 @@ TEST(SimdPaths, KernelOnEveryWidthIsTheLectureModelBitForBit) {
             for (int k = 0; k < 4; ++k)
                 expect_same_bits(got[k], want[k],
                                  "trial " + std::to_string(trial) + " four lanes, lane " +
+                                     std::to_string(k));
+            // Eight lanes: the four points, then the same in reverse order.
+            glm::dvec3 p8[8], n8[8], got8[8];
+            for (int k = 0; k < 4; ++k) {
+                p8[k] = p8[7 - k] = p[k];
+                n8[k] = n8[7 - k] = n[k];
+            }
+            pipeline::avx2::light_eight(kernel, p8, n8, got8);
+            for (int k = 0; k < 8; ++k)
+                expect_same_bits(got8[k], want[k < 4 ? k : 7 - k],
+                                 "trial " + std::to_string(trial) + " eight lanes, lane " +
                                      std::to_string(k));
         }
     }

@@ -17,6 +17,7 @@
 #include "core/image/image.h"
 #include "core/raster/edge_walker.h"
 #include "core/raster/parity_fill.h"
+#include "core/render/clip.h"
 #include "core/render/face_seed_fill.h"
 #include "core/render/scene.h"
 #include "core/render/world.h"
@@ -52,7 +53,8 @@ struct Vertices {
     std::vector<glm::dvec3> screen;  ///< x, y px, z ndc (written for vertices inside near/far)
     std::vector<int> row;            ///< vertex_first_row of each screen vertex
     std::vector<std::uint8_t> flags;  ///< kInside | kOwnNormal of each vertex
-    std::vector<glm::dvec3> color;   ///< Gouraud: the lit vertex (vertices with a normal)
+    std::vector<glm::dvec3> color;   ///< Gouraud: the lit vertex (the vertices marked in drawn)
+    std::vector<std::uint8_t> drawn;  ///< Gouraud: 1 for a vertex of a kept indexed face
     std::vector<std::uint32_t> material;  ///< Gouraud: the material of each vertex
 };
 
@@ -89,24 +91,37 @@ struct Chunk {
     RenderStats stats;
 };
 
+/// A worker's scratch for the chunks of faces it prepares (face stage): a cut face's polygon,
+/// its projected vertices and outline; flat shading's per drawn face vertex sum, vertex count
+/// and Newell vector, then centroid, unit normal and colour. Reused from chunk to chunk.
+struct FaceScratch {
+    std::vector<ClipVertex> polygon, clip_scratch;
+    std::vector<glm::dvec3> projected;
+    Contour outline;
+    std::vector<glm::dvec3> flat_sum, flat_newell, flat_point, flat_normal, flat_color;
+    std::vector<double> flat_count;
+};
+
 /// The bands' faces: band b's are bins[start[b]] .. bins[start[b + 1] - 1], in scene order.
 struct Bins {
     std::vector<std::uint32_t> start;
     std::vector<BinEntry> bins;
+    std::vector<std::uint32_t> chunk_band;  ///< binning's scratch: per (chunk, band) a count, then a slot
 };
 
 /// Phong pixels of the two- and four-lane paths that passed the depth test and wait to be lit:
-/// their interpolated position p and unit normal n (one array per coordinate) and where their
-/// bytes go, in the order the spans wrote their depths. The illumination model runs over
+/// their interpolated position p and normal n, not yet renormalized, their face's normal f (the
+/// fallback where n is zero), one array per coordinate, and where their bytes go, in the order the spans wrote their depths. The illumination model runs over
 /// them kWidth entries at a time, so every lane of a group is a pixel even when the spans are
 /// a few pixels long (the 200k sphere's are about 2), and the colours are written in queue
 /// order, so a pixel queued twice takes the later colour, as in the immediate loop. One
 /// material's kernel at a time (a face of another material lights the queue first).
 struct PhongQueue {
-    static constexpr int kCapacity = 64;
+    static constexpr int kCapacity = 128;
     static constexpr int kSlack = 4;  ///< a group of lanes is stored whole before compaction
     alignas(32) double p[3][kCapacity + kSlack] = {};
     alignas(32) double n[3][kCapacity + kSlack] = {};
+    alignas(32) double f[3][kCapacity + kSlack] = {};
     std::uint8_t* pixel[kCapacity + kSlack] = {};
     const IlluminationKernel* kernel = nullptr;
     double gamma = 1.0;
@@ -139,6 +154,7 @@ struct Scratch {
     Vertices vertices;
     std::vector<Chunk> chunks;
     Bins bins;
+    std::vector<FaceScratch> faces;  ///< one per executor worker
     std::vector<BandScratch> bands;  ///< one per executor worker
 
     [[nodiscard]] std::size_t bytes() const;

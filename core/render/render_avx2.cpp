@@ -42,6 +42,20 @@ void light_four(const IlluminationKernel& kernel, const glm::dvec3* position,
     }
 }
 
+void light_eight(const IlluminationKernel& kernel, const glm::dvec3* position,
+                 const glm::dvec3* normal, glm::dvec3* color) {
+    LaneVec3<Lane8> p, n;
+    for (int j = 0; j < 3; ++j) {
+        p[j] = Lane8(_mm256_set_pd(position[3][j], position[2][j], position[1][j], position[0][j]),
+                     _mm256_set_pd(position[7][j], position[6][j], position[5][j], position[4][j]));
+        n[j] = Lane8(_mm256_set_pd(normal[3][j], normal[2][j], normal[1][j], normal[0][j]),
+                     _mm256_set_pd(normal[7][j], normal[6][j], normal[5][j], normal[4][j]));
+    }
+    const LaneVec3<Lane8> c = kernel.shade(p, n);
+    for (int j = 0; j < 3; ++j)
+        for (int k = 0; k < 8; ++k) color[k][j] = get(c[j], k);
+}
+
 std::int64_t gouraud_span4(const SpanRow& row, const std::array<double, kMaxAttributes>& al,
                            const std::array<double, kMaxAttributes>& da) {
     return gouraud_span<Lane4>(row, al, da);
@@ -51,10 +65,10 @@ std::int64_t phong_span4(const SpanRow& row, const std::array<double, kMaxAttrib
                          const std::array<double, kMaxAttributes>& da,
                          const IlluminationKernel& kernel, const glm::dvec3& face_normal,
                          PhongQueue& queue) {
-    return phong_span_queued<Lane4>(row, al, da, kernel, face_normal, queue);
+    return phong_span_queued<Lane4, Lane8>(row, al, da, kernel, face_normal, queue);
 }
 
-void phong_flush4(PhongQueue& queue) { phong_flush<Lane4>(queue); }
+void phong_flush4(PhongQueue& queue) { phong_flush<Lane8>(queue); }
 
 /// first_centre_at_or_after(x, 0, hi) (edge_walker.h) on four lanes: ceil(x − 0.5) clamped to
 /// [0, hi]. Exactly the smallest n with n + 0.5 >= x: for x >= 0.25, x − 0.5 is exact (for
@@ -147,9 +161,9 @@ constexpr std::array<std::array<std::uint8_t, 16>, 16> kPixelBytes = [] {
 struct FaceShaderAvx2 {
     /// Gouraud (gamma 1) or flat pixels [x0, x1) of a row, four at a time without a branch per
     /// pixel: per lane the scalar loop's s, z, depth test, colour a + s·da (Gouraud; lanes 1-3
-    /// of `a` / `da`, lane 0 being z) and q(v, 1.0) (quantize4), written through masks: depth
-    /// by a masked store, the 12 bytes of the quad's pixels by reading them and blending in the
-    /// nearer lanes. Precondition: x1 + 3 <= width, so the 12 bytes of every quad lie in the
+    /// of `a` / `da`, lane 0 being z) and q(v, 1.0) (quantize4), written through masks: the
+    /// quad's four depths and its 12 bytes read, the nearer lanes blended in, all written back.
+    /// Precondition: x1 + 3 <= width, so the four depths and 12 bytes of every quad lie in the
     /// row (a row belongs to one band, so no other thread writes them).
     static void masked_quads(FaceShader& sh, int x0, int x1, double xl, double inv_width,
                                                       double zl, double dz, __m256d a, __m256d da,
@@ -169,10 +183,12 @@ struct FaceShaderAvx2 {
         alignas(32) double av[4], dv[4];
         _mm256_store_pd(av, a);
         _mm256_store_pd(dv, da);
-        const __m256d lane = _mm256_set_pd(3.0, 2.0, 1.0, 0.0);
+        // The pixel centres i + k + 0.5, stepped by 4 (exact values); lane k of the quad at i
+        // is inside the span when its centre is below x1 + 0.5 (i + k < x1).
+        __m256d centre = _mm256_set_pd(3.0, 2.0, 1.0, 0.0) + (static_cast<double>(x0) + 0.5);
+        const __m256d end = _mm256_set1_pd(static_cast<double>(x1) + 0.5);
         std::int64_t shaded = 0;
-        for (int i = x0; i < x1; i += 4) {
-            const __m256d centre = (_mm256_set1_pd(static_cast<double>(i)) + lane) + 0.5;
+        for (int i = x0; i < x1; i += 4, centre = centre + 4.0) {
             const __m256d t = (centre - xl) * inv_width;
             // std::clamp(t, 0.0, 1.0)
             const __m256d s = select4(
@@ -180,14 +196,15 @@ struct FaceShaderAvx2 {
                 select4(_mm256_cmp_pd(one, t, _CMP_LT_OQ), one, t));
             const __m256d z = zl + s * dz;
             // Lanes at or past x1 are never nearer.
-            const __m256d inside = _mm256_cmp_pd(
-                lane, _mm256_set1_pd(static_cast<double>(x1 - i)), _CMP_LT_OQ);
-            const __m256d nearer =
-                _mm256_and_pd(inside, _mm256_cmp_pd(z, _mm256_loadu_pd(depth + i), _CMP_LT_OQ));
+            const __m256d inside = _mm256_cmp_pd(centre, end, _CMP_LT_OQ);
+            const __m256d old_z = _mm256_loadu_pd(depth + i);
+            const __m256d nearer = _mm256_and_pd(inside, _mm256_cmp_pd(z, old_z, _CMP_LT_OQ));
             const int bits = _mm256_movemask_pd(nearer);
             if (bits == 0) continue;
             shaded += __builtin_popcount(static_cast<unsigned>(bits));
-            _mm256_maskstore_pd(depth + i, _mm256_castpd_si256(nearer), z);
+            // The nearer lanes' depths blended into the four read (a masked store is slow on
+            // some CPUs, e.g. AMD's); the others are written back unchanged.
+            _mm256_storeu_pd(depth + i, _mm256_blendv_pd(old_z, z, nearer));
             if (!flat) {
                 __m128i q[3];
                 for (int j = 0; j < 3; ++j) q[j] = quantize4(av[j + 1] + s * dv[j + 1]);
@@ -373,6 +390,22 @@ bool FaceShader::triangle_avx2(const glm::dvec3* s, const int* vrow,
         zc[k] = shading == Shading::kGouraud ? _mm256_set_pd(a[2], a[1], a[0], s[k].z)
                                              : _mm256_set_pd(0.0, 0.0, 0.0, s[k].z);
     }
+    // Phong: vertex k's attributes and depth as (x, y, z, nx), (ny, nz, depth, 0), and edge k's
+    // differences to vertex k + 1 (at_crossing's a1 − a0).
+    __m256d pa[3], pb[3], ea[3], eb[3];
+    if (!gouraud_or_flat) {
+        for (int k = 0; k < 3; ++k) {
+            const double* a = attr + static_cast<std::size_t>(k) * stride;
+            pa[k] = _mm256_loadu_pd(a);
+            pb[k] = _mm256_set_pd(0.0, s[k].z, a[5], a[4]);
+        }
+        for (int k = 0; k < 3; ++k) {
+            const int k1 = k == 2 ? 0 : k + 1;
+            ea[k] = pa[k1] - pa[k];
+            eb[k] = pb[k1] - pb[k];
+        }
+    }
+    const std::size_t fw = static_cast<std::size_t>(frame_.width);
     return walk_triangle4(s, vrow, y0_, y1_, width, [&](int r0, int rows, const RowQuad& q)
                                                         __attribute__((always_inline)) {
         const std::array<int, 4>& ix0 = q.x0;
@@ -386,19 +419,27 @@ bool FaceShader::triangle_avx2(const glm::dvec3* s, const int* vrow,
                         zc[q.kr[j] == 2 ? 0 : q.kr[j] + 1], q.c[j][3], gamma);
             return;
         }
+        // Phong: a crossing's position, normal and depth as two four-lane values (x, y, z, nx)
+        // and (ny, nz, depth, 0): at_crossing's a0 + t·(a1 − a0) on each lane.
         for (int j = 0; j < rows; ++j) {
             if (ix0[j] >= ix1[j]) continue;
-            std::array<double, kMaxAttributes> al{}, ar{};
-            const auto at = [&](int k0, double t, std::array<double, kMaxAttributes>& out) {
-                const int k1 = k0 == 2 ? 0 : k0 + 1;
-                const double* a0 = attr + static_cast<std::size_t>(k0) * stride;
-                const double* a1 = attr + static_cast<std::size_t>(k1) * stride;
-                for (std::size_t i = 0; i < stride; ++i) out[i] = a0[i] + t * (a1[i] - a0[i]);
-                return s[k0].z + t * (s[k1].z - s[k0].z);
-            };
-            const double zl = at(q.kl[j], q.c[j][2], al);
-            const double zr = at(q.kr[j], q.c[j][3], ar);
-            shade_pixels(r0 + j, ix0[j], ix1[j], q.c[j][0], q.inv[j], zl, zr, al, ar);
+            const int kl = q.kl[j], kr = q.kr[j];
+            const __m256d tl = _mm256_set1_pd(q.c[j][2]), tr = _mm256_set1_pd(q.c[j][3]);
+            const __m256d la = pa[kl] + tl * ea[kl], lb = pb[kl] + tl * eb[kl];
+            const __m256d ra = pa[kr] + tr * ea[kr], rb = pb[kr] + tr * eb[kr];
+            alignas(32) double lv[8], dv[8];
+            _mm256_store_pd(lv, la);
+            _mm256_store_pd(lv + 4, lb);
+            _mm256_store_pd(dv, ra - la);  // da[j] = ar[j] − al[j], dz = zr − zl
+            _mm256_store_pd(dv + 4, rb - lb);
+            const std::array<double, kMaxAttributes> al{lv[0], lv[1], lv[2], lv[3], lv[4], lv[5]};
+            const std::array<double, kMaxAttributes> da{dv[0], dv[1], dv[2], dv[3], dv[4], dv[5]};
+            const int y = r0 + j;
+            filled_ += ix1[j] - ix0[j];
+            const SpanRow row{ix0[j], ix1[j], q.c[j][0], q.inv[j], lv[6], dv[6],
+                              depth_.data() + static_cast<std::size_t>(y - y0_) * fw,
+                              image_.rgb.data() + static_cast<std::size_t>(y) * fw * 3, gamma};
+            shaded_ += phong_span_queued<Lane4, Lane8>(row, al, da, *kernel_, face_normal_, queue_);
         }
     });
 }

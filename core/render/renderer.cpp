@@ -31,18 +31,26 @@ namespace pipeline {
 std::size_t Scratch::bytes() const {
     std::size_t n = world.position.capacity() * sizeof(glm::dvec3) +
                     world.normal.capacity() * sizeof(glm::dvec3) +
-                    (world.face_normal.capacity() + world.face_newell.capacity()) *
-                        sizeof(glm::dvec3) +
-                    (world.indices.capacity() + world.face_offsets.capacity() +
-                     vertices.row.capacity() + world.face_material.capacity() +
-                     vertices.material.capacity() + bins.start.capacity()) *
+                    world.face_normal.capacity() * sizeof(glm::dvec3) +
+                    world.object_face.capacity() * sizeof(std::size_t) +
+                    (world.own_indices.capacity() + world.own_offsets.capacity() +
+                     vertices.row.capacity() +
+                     vertices.material.capacity() + bins.start.capacity() +
+                     bins.chunk_band.capacity()) *
                         sizeof(std::uint32_t) +
                     bins.bins.capacity() * sizeof(BinEntry) +
                     (vertices.screen.capacity() + vertices.color.capacity()) * sizeof(glm::dvec3) +
-                    vertices.flags.capacity();
+                    vertices.flags.capacity() + vertices.drawn.capacity();
     for (const Chunk& c : chunks)
         n += c.faces.capacity() * sizeof(ScreenFace) + c.screen.capacity() * sizeof(glm::dvec3) +
              c.attr.capacity() * sizeof(double) + c.spans.capacity() * sizeof(RowSpan);
+    for (const FaceScratch& f : faces)
+        n += (f.polygon.capacity() + f.clip_scratch.capacity()) * sizeof(ClipVertex) +
+             f.projected.capacity() * sizeof(glm::dvec3) + f.outline.capacity() * sizeof(glm::dvec2) +
+             (f.flat_sum.capacity() + f.flat_newell.capacity() + f.flat_point.capacity() +
+              f.flat_normal.capacity() + f.flat_color.capacity()) *
+                 sizeof(glm::dvec3) +
+             f.flat_count.capacity() * sizeof(double);
     for (const BandScratch& b : bands) n += b.depth.capacity() * sizeof(double);
     return n;
 }
@@ -82,9 +90,11 @@ std::optional<Error> check_scene(const Scene& scene) {
         if (!o.mesh.positions.empty() || o.mesh.face_count() > 0)
             if (o.material >= scene.materials.size())
                 return Error{ErrorCode::kInvalidArgument, "material index out of range"};
-        for (std::uint32_t idx : o.mesh.indices)
-            if (idx >= o.mesh.positions.size())
-                return Error{ErrorCode::kInvalidArgument, "vertex index out of range"};
+        // The largest index, without a branch per index (the loop vectorizes).
+        std::uint32_t largest = 0;
+        for (std::uint32_t idx : o.mesh.indices) largest = std::max(largest, idx);
+        if (!o.mesh.indices.empty() && largest >= o.mesh.positions.size())
+            return Error{ErrorCode::kInvalidArgument, "vertex index out of range"};
         if (!o.mesh.normals.empty() && o.mesh.normals.size() != o.mesh.positions.size())
             return Error{ErrorCode::kInvalidArgument, "normals must match the vertices"};
     }
@@ -120,12 +130,12 @@ Result<RenderResult> run_pipeline(const Scene& scene, const RenderOptions& optio
     result.image = Image8(scene.width, scene.height, to_rgb8(scene.background, 1.0));
     const auto canceled = [] { return fail(ErrorCode::kCanceled, "canceled"); };
 
-    // 1. World space. Phong reads every drawn face's unit normal in the bands; the other
-    //    shadings normalize in the face stage, and only the faces that need it.
+    // 1. World space: vertices and normals.
     World& world = scratch.world;
-    build_world(scene, options.shading == Shading::kPhong, executor, world);
+    const Simd simd = resolve_simd(options.simd);
+    build_world(scene, simd, executor, world);
     result.stats.vertices = static_cast<std::int64_t>(world.position.size());
-    result.stats.faces = static_cast<std::int64_t>(world.face_newell.size());
+    result.stats.faces = static_cast<std::int64_t>(world.face_count());
 
     // The frame every stage reads: the lighting, one illumination kernel per material.
     Frame frame;
@@ -141,15 +151,21 @@ Result<RenderResult> run_pipeline(const Scene& scene, const RenderOptions& optio
     for (const Material& m : scene.materials) frame.kernels.emplace_back(frame.lighting, m);
     frame.clip_from_world =
         clip_from_view(scene.camera, scene.width, scene.height) * view_from_world(scene.camera);
-    frame.simd = resolve_simd(options.simd);
+    frame.simd = simd;
 
-    // 2. Vertices: clip space, pixels where inside near/far, Gouraud's intensities.
+    // 2. Vertices: clip space, pixels where inside near/far.
     if (!vertex_stage(frame, world, control, executor, scratch.vertices)) return canceled();
     control.set_progress(0.05);
 
-    // 3. Faces: clip, project, cull, flat shading.
+    // 3. Faces: Newell normals, clip, project, cull, flat shading.
     std::vector<Chunk>& chunks = scratch.chunks;
-    if (!face_stage(frame, world, scratch.vertices, control, executor, chunks)) return canceled();
+    if (!face_stage(frame, world, scratch.vertices, control, executor, chunks, scratch.faces,
+                    world.face_normal, scratch.vertices.drawn.data()))
+        return canceled();
+    // Gouraud's intensities of the vertices the kept faces share.
+    if (options.shading == Shading::kGouraud &&
+        !light_drawn_vertices(frame, world, control, executor, scratch.vertices))
+        return canceled();
     for (const Chunk& c : chunks) {
         result.stats.faces_drawn += c.stats.faces_drawn;
         result.stats.faces_culled += c.stats.faces_culled;
@@ -161,7 +177,7 @@ Result<RenderResult> run_pipeline(const Scene& scene, const RenderOptions& optio
     // 4. Bin the faces into bands of rows, in scene order.
     const int band_count = (scene.height + kBandRows - 1) / kBandRows;
     result.stats.bands = band_count;
-    bin_faces(chunks, world, band_count, scratch.bins);
+    bin_faces(chunks, world, band_count, executor, scratch.bins);
 
     // 5. Fill the bands: rows by the parity rule (or the seed fill's spans), spans shaded.
     scratch.bands.resize(executor.workers());

@@ -4,6 +4,9 @@
 #include "server/server.h"
 
 #include <atomic>
+#include <condition_variable>
+#include <future>
+#include <mutex>
 #include <regex>
 #include <thread>
 
@@ -261,6 +264,55 @@ TEST(JobStoreTtl, FinishedJobsExpireWhenTheTtlHasPassedOnTheStoresClock) {
     EXPECT_EQ(store.count_by_state()[static_cast<std::size_t>(JobState::kSucceeded)], 0u);
 }
 
+// The queue tells when it runs dry (the drain waits on that instead of polling): after the last
+// item ran or was removed, never while another waits or runs.
+TEST(WorkQueueIdle, TellsWhenTheLastItemEndsOrIsRemovedAndNotBefore) {
+    std::mutex m;
+    std::condition_variable cv;
+    int told = 0;
+    const auto tell = [&] {
+        std::lock_guard lock(m);
+        ++told;
+        cv.notify_all();
+    };
+    const auto told_now = [&] {
+        std::lock_guard lock(m);
+        return told;
+    };
+    const auto far = WorkItem::Clock::now() + std::chrono::seconds(600);
+    {
+        WorkQueue queue(4, 1, nullptr, core::Simd::kAuto, tell);
+        std::promise<void> started, release;
+        auto released = release.get_future().share();
+        std::atomic<bool> second_ran{false};
+        ASSERT_TRUE(queue.try_submit(std::make_shared<WorkItem>(far, [&](WorkItem&) {
+            started.set_value();
+            released.wait();
+        })));
+        started.get_future().wait();  // the one worker holds the first item
+        ASSERT_TRUE(queue.try_submit(
+            std::make_shared<WorkItem>(far, [&](WorkItem&) { second_ran = true; })));
+        const auto third = std::make_shared<WorkItem>(far, [](WorkItem&) {});
+        ASSERT_TRUE(queue.try_submit(third));
+        EXPECT_TRUE(queue.remove(third));  // the second still waits, the first runs
+        EXPECT_EQ(told_now(), 0);
+        release.set_value();
+        std::unique_lock lock(m);
+        ASSERT_TRUE(cv.wait_for(lock, std::chrono::seconds(30), [&] { return told > 0; }));
+        EXPECT_TRUE(second_ran.load()) << "told before the second item ran";
+        EXPECT_TRUE(queue.idle());
+    }
+    EXPECT_EQ(told_now(), 1);
+    // Without a worker the item only waits: removing it leaves the queue idle, told at once.
+    WorkQueue dry(4, 0, nullptr, core::Simd::kAuto, tell);
+    const auto waiting = std::make_shared<WorkItem>(far, [](WorkItem&) {});
+    ASSERT_TRUE(dry.try_submit(waiting));
+    EXPECT_FALSE(dry.idle());
+    EXPECT_TRUE(dry.remove(waiting));
+    EXPECT_EQ(told_now(), 2);
+    EXPECT_TRUE(dry.idle());
+}
+
 TEST_F(JobsTest, MemoryCapEvictsTheOldestFinishedFirst) {
     ServerConfig c = gated_config(gate_);
     c.workers = 1;  // jobs finish in submission order
@@ -353,7 +405,95 @@ TEST_F(JobsTest, DuringTheDrainStatusAndResultsStayFetchableOnOpenAndNewConnecti
         last = poll.get("/v1/jobs/" + running).json();
     }
     EXPECT_EQ(last["status"], "succeeded");
+    // Its result fetched too, nothing is left to linger for.
+    EXPECT_EQ(Client(server_.port()).get("/v1/jobs/" + running + "/result").status, 200);
     EXPECT_TRUE(server_.server().wait_drained());
+}
+
+// The drain lingers for finished jobs whose outcome no client fetched yet, and its wait is woken
+// by the fetch of the last one (and by a DELETE): with a linger of 60 s and a drain timeout of
+// 120 s it ends within a fraction of that once both are claimed. Status reads of a succeeded job
+// do not count (they do not carry the result). (The wait may begin after the fetch; the outcome
+// is the same, only the wake-up is not exercised then.)
+TEST(JobsDrain, TheLingerEndsWhenTheLastUnfetchedResultIsFetched) {
+    auto gate = std::make_shared<Gate>();
+    ServerConfig c = gated_config(gate);
+    c.drain_timeout = std::chrono::seconds(120);
+    c.drain_linger = std::chrono::seconds(60);
+    RunningServer server(std::move(c));
+    Client client(server.port());
+    auto submit = [&](const std::string& request) {
+        const Reply r = client.post("/v1/jobs", job_body("fill", request));
+        EXPECT_EQ(r.status, 202) << r.body;
+        return r.json().value("id", "");
+    };
+    const std::string fetched_before = submit(R"({"test":"image","width":2,"height":2})");
+    const std::string kept = submit(R"({"test":"image","width":3,"height":2})");
+    const std::string deleted = submit(R"({"test":"doc"})");
+    for (const auto& id : {fetched_before, kept, deleted})
+        ASSERT_EQ(testing::wait_for_job(client, id, {"succeeded", "failed"})["status"],
+                  "succeeded");
+    // Fetched before the drain: not waited for.
+    ASSERT_EQ(client.get("/v1/jobs/" + fetched_before + "/result").status, 200);
+    EXPECT_EQ(server.server().state().jobs->unfetched(), 2u);
+    server.server().begin_drain();
+    auto waited = std::async(std::launch::async, [&] {
+        const auto start = std::chrono::steady_clock::now();
+        const bool drained = server.server().wait_drained();
+        return std::pair(drained, std::chrono::steady_clock::now() - start);
+    });
+    EXPECT_EQ(Client(server.port()).get("/v1/jobs/" + kept).status, 200);  // a status read
+    EXPECT_EQ(Client(server.port()).request(http::verb::delete_, "/v1/jobs/" + deleted).status, 204);
+    EXPECT_EQ(server.server().state().jobs->unfetched(), 1u);
+    EXPECT_NE(waited.wait_for(std::chrono::seconds(0)), std::future_status::ready);
+    const Reply result = Client(server.port()).get("/v1/jobs/" + kept + "/result");
+    EXPECT_EQ(result.status, 200);
+    EXPECT_EQ(result.header("content-type"), "image/png");
+    const auto [drained, took] = waited.get();
+    EXPECT_TRUE(drained);
+    EXPECT_EQ(server.server().state().jobs->unfetched(), 0u);
+    EXPECT_LT(took, std::chrono::seconds(30));
+}
+
+// Nobody fetches: the drain's wait ends after the linger (from the end of the work), not at the
+// drain timeout, and says the work finished.
+TEST(JobsDrain, AnUnfetchedResultHoldsTheDrainForTheLingerOnly) {
+    auto gate = std::make_shared<Gate>();
+    ServerConfig c = gated_config(gate);
+    c.drain_timeout = std::chrono::seconds(120);
+    c.drain_linger = std::chrono::milliseconds(300);
+    RunningServer server(std::move(c));
+    Client client(server.port());
+    const Reply r = client.post("/v1/jobs", job_body("fill", R"({"test":"doc"})"));
+    ASSERT_EQ(r.status, 202) << r.body;
+    ASSERT_EQ(testing::wait_for_job(client, r.json()["id"], {"succeeded", "failed"})["status"],
+              "succeeded");
+    server.server().begin_drain();
+    const auto start = std::chrono::steady_clock::now();
+    EXPECT_TRUE(server.server().wait_drained());
+    const auto took = std::chrono::steady_clock::now() - start;
+    EXPECT_GE(took, std::chrono::milliseconds(300));
+    EXPECT_LT(took, std::chrono::seconds(60));
+    EXPECT_EQ(server.server().state().jobs->unfetched(), 1u);  // lost with the process
+}
+
+// A linger of 0: the wait ends with the work, as without one.
+TEST(JobsDrain, ALingerOfZeroDoesNotWait) {
+    auto gate = std::make_shared<Gate>();
+    ServerConfig c = gated_config(gate);
+    c.drain_timeout = std::chrono::seconds(120);
+    c.drain_linger = std::chrono::milliseconds(0);
+    RunningServer server(std::move(c));
+    Client client(server.port());
+    const Reply r = client.post("/v1/jobs", job_body("fill", R"({"test":"doc"})"));
+    ASSERT_EQ(r.status, 202) << r.body;
+    ASSERT_EQ(testing::wait_for_job(client, r.json()["id"], {"succeeded", "failed"})["status"],
+              "succeeded");
+    server.server().begin_drain();
+    const auto start = std::chrono::steady_clock::now();
+    EXPECT_TRUE(server.server().wait_drained());
+    EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(60));
+    EXPECT_EQ(server.server().state().jobs->unfetched(), 1u);
 }
 
 }  // namespace

@@ -6,10 +6,11 @@ redis-server and two `shadelab serve` replicas on 127.0.0.1 ephemeral ports:
 
   1. "big" (default budget, one worker) runs a long job L (a maximal render), so it takes
      nothing else;
-  2. a job J (a 1024 x 1024 render, estimated about 20 MB) is submitted through "big";
+  2. a job J (a 1024 x 1024 render, estimated about 20 MB) is submitted through "big", and big
+     is frozen (SIGSTOP), so however soon L would end, big cannot take J before step 4;
   3. "small" (a budget of 4 MiB) starts: it reads J from the stream, cannot admit it and puts it
      back (its requeue counter grows, it takes nothing, J stays queued with no run started);
-  4. L is canceled: "big" takes J and runs it.
+  4. big is let go (SIGCONT) and L canceled: "big" takes J and runs it.
 
 Checks each step from /metrics and the job's Redis hash. Every wait is on the event: a change of
 a job's hash, told by a Redis keyspace notification (each put-back rewrites the job's stream
@@ -22,6 +23,7 @@ import argparse
 import json
 import os
 import shutil
+import signal
 import sys
 import tempfile
 import time
@@ -76,6 +78,13 @@ def main():
         watch.until(deadline, lambda: field(long_id, "state") == b"running",
                     "the long job to run on big")
         small_id = submit(big, SMALL)
+        # Big is frozen while it runs the long job (SIGSTOP, done once waitpid reports it), so
+        # it takes the small job only once it is let go again, however soon the long job would
+        # end: until then only small can take it.
+        big_proc = fleet.replicas["big"][0]
+        big_proc.send_signal(signal.SIGSTOP)
+        os.waitpid(big_proc.pid, os.WUNTRACED)
+        ft.check(field(long_id, "state") == b"running", "the long job runs on big when frozen")
 
         small = start_replica(fleet, "small", ["--memory-budget", "4MiB"])
         # The counter grows before the put-back's script runs, so it is up to date when the
@@ -87,10 +96,10 @@ def main():
                  "small took no job")
         ft.check(field(small_id, "state") == b"queued", "the job is still queued")
         ft.check(field(small_id, "runs") == b"0", "no run of the job was started")
-        ft.check(field(long_id, "state") == b"running", "the long job still runs on big")
-
+        big_proc.send_signal(signal.SIGCONT)
+        # The cancel frees big's worker at once; a long job that ended meanwhile is a 409.
         status, _, _ = big.request("POST", "/v1/jobs/%s/cancel" % long_id)
-        ft.check(status == 200, "cancel of the long job answered %d" % status)
+        ft.check(status in (200, 409), "cancel of the long job answered %d" % status)
         watch.until(deadline, lambda: field(small_id, "state") in (b"succeeded", b"failed"),
                     "the job to succeed")
         ft.check(field(small_id, "state") == b"succeeded", "the job succeeded")
@@ -102,6 +111,8 @@ def main():
         watch.close()
         redis.close()
     finally:
+        for proc, _ in fleet.replicas.values():
+            proc.send_signal(signal.SIGCONT)  # a frozen replica could not stop
         fleet.stop_all()
         shutil.rmtree(tmp, ignore_errors=True)
     if ft.FAILURES:

@@ -170,7 +170,7 @@ TEST(ServeProcess, SigtermLetsRunningAndQueuedWorkFinishAndServesTheirResults) {
             if (t.joinable()) t.join();
         }
     } join_sync{sync};
-    // Deadlines far away: the renders take about half a second in the ci build, much longer
+    // Deadlines far away: the renders take a fraction of a second in the ci build, much longer
     // under the sanitizers; nothing here may be cut by a deadline.
     Child child({"serve", "--port", "0", "--workers", "1", "--compute-threads", "1",
                  "--no-access-log", "--cache-bytes", "0", "--job-deadline", "600",
@@ -180,8 +180,15 @@ TEST(ServeProcess, SigtermLetsRunningAndQueuedWorkFinishAndServesTheirResults) {
         R"({"width":1536,"height":1536,"camera":{"eye":[0,0,5],"target":[0,0,0],"up":[0,1,0]},)"
         R"("lights":[{"type":"point","position":[5,5,5],"intensity":[1,1,1]}],)"
         R"("objects":[{"type":"sphere","radius":1.5,"segments":128}],"shading":"phong"})";
+    // A is four times S's pixels and sixteen times its faces (a few tenths of a second of one compute
+    // thread in the ci build on an idle machine): the looks at its state below, which need it
+    // running, take milliseconds, and the workers run below the test's own priority.
+    const std::string long_render =
+        R"({"width":2048,"height":2048,"camera":{"eye":[0,0,5],"target":[0,0,0],"up":[0,1,0]},)"
+        R"("lights":[{"type":"point","position":[5,5,5],"intensity":[1,1,1]}],)"
+        R"("objects":[{"type":"sphere","radius":1.5,"segments":512}],"shading":"phong"})";
     testing::Client probe(port);
-    const auto a = probe.post("/v1/jobs", R"({"kind":"render","request":)" + render + "}");
+    const auto a = probe.post("/v1/jobs", R"({"kind":"render","request":)" + long_render + "}");
     ASSERT_EQ(a.status, 202) << a.body;
     const std::string id_a = a.json()["id"];
     ASSERT_TRUE(testing::eventually([&] {

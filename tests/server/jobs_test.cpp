@@ -25,6 +25,8 @@ using testing::GatedServerTest;
 using testing::Reply;
 using testing::RunningServer;
 using testing::gated_config;
+using testing::timed_drain;
+using testing::timed_drain_async;
 
 std::string job_body(const std::string& kind, const std::string& request) {
     return R"({"kind":")" + kind + R"(","request":)" + request + "}";
@@ -437,11 +439,7 @@ TEST(JobsDrain, TheLingerEndsWhenTheLastUnfetchedResultIsFetched) {
     ASSERT_EQ(client.get("/v1/jobs/" + fetched_before + "/result").status, 200);
     EXPECT_EQ(server.server().state().jobs->unfetched(), 2u);
     server.server().begin_drain();
-    auto waited = std::async(std::launch::async, [&] {
-        const auto start = std::chrono::steady_clock::now();
-        const bool drained = server.server().wait_drained();
-        return std::pair(drained, std::chrono::steady_clock::now() - start);
-    });
+    auto waited = timed_drain_async(server.server());
     EXPECT_EQ(Client(server.port()).get("/v1/jobs/" + kept).status, 200);  // a status read
     EXPECT_EQ(Client(server.port()).request(http::verb::delete_, "/v1/jobs/" + deleted).status, 204);
     EXPECT_EQ(server.server().state().jobs->unfetched(), 1u);
@@ -455,45 +453,44 @@ TEST(JobsDrain, TheLingerEndsWhenTheLastUnfetchedResultIsFetched) {
     EXPECT_LT(took, std::chrono::seconds(30));
 }
 
-// Nobody fetches: the drain's wait ends after the linger (from the end of the work), not at the
-// drain timeout, and says the work finished.
-TEST(JobsDrain, AnUnfetchedResultHoldsTheDrainForTheLingerOnly) {
-    auto gate = std::make_shared<Gate>();
-    ServerConfig c = gated_config(gate);
+// A gated server whose drain lingers `linger` (drain timeout 120 s) has one finished job nobody
+// fetched when its drain begins: how the drain's wait ended, and what was left unfetched.
+struct UnfetchedDrain {
+    testing::DrainWait wait;
+    std::size_t unfetched = 0;
+};
+UnfetchedDrain drain_with_one_unfetched_job(std::chrono::milliseconds linger) {
+    ServerConfig c = gated_config(std::make_shared<Gate>());
     c.drain_timeout = std::chrono::seconds(120);
-    c.drain_linger = std::chrono::milliseconds(300);
+    c.drain_linger = linger;
     RunningServer server(std::move(c));
     Client client(server.port());
     const Reply r = client.post("/v1/jobs", job_body("fill", R"({"test":"doc"})"));
-    ASSERT_EQ(r.status, 202) << r.body;
-    ASSERT_EQ(testing::wait_for_job(client, r.json()["id"], {"succeeded", "failed"})["status"],
+    EXPECT_EQ(r.status, 202) << r.body;
+    EXPECT_EQ(testing::wait_for_job(client, r.json().value("id", ""),
+                                    {"succeeded", "failed"})["status"],
               "succeeded");
     server.server().begin_drain();
-    const auto start = std::chrono::steady_clock::now();
-    EXPECT_TRUE(server.server().wait_drained());
-    const auto took = std::chrono::steady_clock::now() - start;
-    EXPECT_GE(took, std::chrono::milliseconds(300));
-    EXPECT_LT(took, std::chrono::seconds(60));
-    EXPECT_EQ(server.server().state().jobs->unfetched(), 1u);  // lost with the process
+    const testing::DrainWait wait = timed_drain(server.server());
+    return {wait, server.server().state().jobs->unfetched()};
+}
+
+// Nobody fetches: the drain's wait ends after the linger (from the end of the work), not at the
+// drain timeout, and says the work finished.
+TEST(JobsDrain, AnUnfetchedResultHoldsTheDrainForTheLingerOnly) {
+    const UnfetchedDrain d = drain_with_one_unfetched_job(std::chrono::milliseconds(300));
+    EXPECT_TRUE(d.wait.drained);
+    EXPECT_GE(d.wait.took, std::chrono::milliseconds(300));
+    EXPECT_LT(d.wait.took, std::chrono::seconds(60));
+    EXPECT_EQ(d.unfetched, 1u);  // lost with the process
 }
 
 // A linger of 0: the wait ends with the work, as without one.
 TEST(JobsDrain, ALingerOfZeroDoesNotWait) {
-    auto gate = std::make_shared<Gate>();
-    ServerConfig c = gated_config(gate);
-    c.drain_timeout = std::chrono::seconds(120);
-    c.drain_linger = std::chrono::milliseconds(0);
-    RunningServer server(std::move(c));
-    Client client(server.port());
-    const Reply r = client.post("/v1/jobs", job_body("fill", R"({"test":"doc"})"));
-    ASSERT_EQ(r.status, 202) << r.body;
-    ASSERT_EQ(testing::wait_for_job(client, r.json()["id"], {"succeeded", "failed"})["status"],
-              "succeeded");
-    server.server().begin_drain();
-    const auto start = std::chrono::steady_clock::now();
-    EXPECT_TRUE(server.server().wait_drained());
-    EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(60));
-    EXPECT_EQ(server.server().state().jobs->unfetched(), 1u);
+    const UnfetchedDrain d = drain_with_one_unfetched_job(std::chrono::milliseconds(0));
+    EXPECT_TRUE(d.wait.drained);
+    EXPECT_LT(d.wait.took, std::chrono::seconds(60));
+    EXPECT_EQ(d.unfetched, 1u);
 }
 
 }  // namespace

@@ -21,6 +21,7 @@ using testing::GatedServerTest;
 using testing::Reply;
 using testing::RunningServer;
 using testing::gated_config;
+using testing::timed_drain_async;
 
 void expect_problem(const Reply& r, int status) {
     EXPECT_EQ(r.status, status) << r.body;
@@ -498,28 +499,54 @@ TEST_F(ServerTest, DrainRefusesNewWorkAndReportsNotReady) {
 namespace shadelab::server {
 namespace {
 
+// A gated server whose drain (of `drain_timeout`) begins while one fill request is held on the
+// gate; answered() opens the gate and gives the request's status.
+class DrainWithHeldRequest {
+public:
+    explicit DrainWithHeldRequest(std::chrono::milliseconds drain_timeout)
+        : server_(config(gate_, drain_timeout)), request_([this] {
+              Client k(server_.port());
+              status_ = k.post("/v1/fill", R"({"test":"gate"})").status;
+          }) {
+        held_ = gate_->wait_for_waiters(1);
+        server_.server().begin_drain();
+    }
+    ~DrainWithHeldRequest() { answered(); }
+    /// True once the request was seen held on the gate before the drain began.
+    [[nodiscard]] bool held() const { return held_; }
+    Server& server() { return server_.server(); }
+    void release() { gate_->open(); }
+    int answered() {
+        release();
+        if (request_.joinable()) request_.join();
+        return status_;
+    }
+
+private:
+    static ServerConfig config(std::shared_ptr<Gate> gate, std::chrono::milliseconds timeout) {
+        ServerConfig c = gated_config(std::move(gate));
+        c.drain_timeout = timeout;
+        return c;
+    }
+    std::shared_ptr<Gate> gate_ = std::make_shared<Gate>();
+    RunningServer server_;
+    int status_ = 0;  // read after join()
+    std::thread request_;
+    bool held_ = false;
+};
+
 TEST(ServerDrain, WorkInFlightCompletesBeforeTheDrainEnds) {
-    auto gate = std::make_shared<Gate>();
-    ServerConfig c = gated_config(gate);
-    c.drain_timeout = std::chrono::milliseconds(200);
-    RunningServer server(std::move(c));
-    int status = 0;  // read after join()
-    std::thread request([&] {
-        Client k(server.port());
-        status = k.post("/v1/fill", R"({"test":"gate"})").status;
-    });
-    ASSERT_TRUE(gate->wait_for_waiters(1));
-    server.server().begin_drain();
+    DrainWithHeldRequest d(std::chrono::milliseconds(200));
+    ASSERT_TRUE(d.held());
     // Held on the gate, the work cannot finish: the drain runs to its timeout and says so (no
     // sleep: the outcome does not depend on how long the wait takes).
-    EXPECT_FALSE(server.server().wait_drained());
-    gate->open();
+    EXPECT_FALSE(d.server().wait_drained());
+    d.release();
     // Released, it finishes; each wait ends as soon as nothing runs (at most 300 x 200 ms).
     bool drained = false;
-    for (int i = 0; i < 300 && !drained; ++i) drained = server.server().wait_drained();
-    request.join();
+    for (int i = 0; i < 300 && !drained; ++i) drained = d.server().wait_drained();
     EXPECT_TRUE(drained);
-    EXPECT_EQ(status, 200);
+    EXPECT_EQ(d.answered(), 200);
 }
 
 // The drain's wait is woken when the work runs dry and the last answer is out (no polling, no
@@ -527,27 +554,13 @@ TEST(ServerDrain, WorkInFlightCompletesBeforeTheDrainEnds) {
 // held work is released. (The wait may begin after the release; the outcome is the same, only
 // the wake-up is not exercised then.)
 TEST(ServerDrain, TheWaitEndsWithTheLastAnswerNotAtTheDrainTimeout) {
-    auto gate = std::make_shared<Gate>();
-    ServerConfig c = gated_config(gate);
-    c.drain_timeout = std::chrono::seconds(120);
-    RunningServer server(std::move(c));
-    int status = 0;  // read after join()
-    std::thread request([&] {
-        Client k(server.port());
-        status = k.post("/v1/fill", R"({"test":"gate"})").status;
-    });
-    ASSERT_TRUE(gate->wait_for_waiters(1));
-    server.server().begin_drain();
-    auto waited = std::async(std::launch::async, [&] {
-        const auto start = std::chrono::steady_clock::now();
-        const bool drained = server.server().wait_drained();
-        return std::pair(drained, std::chrono::steady_clock::now() - start);
-    });
-    gate->open();
+    DrainWithHeldRequest d(std::chrono::seconds(120));
+    ASSERT_TRUE(d.held());
+    auto waited = timed_drain_async(d.server());
+    d.release();
     const auto [drained, took] = waited.get();
-    request.join();
     EXPECT_TRUE(drained);
-    EXPECT_EQ(status, 200);
+    EXPECT_EQ(d.answered(), 200);
     EXPECT_LT(took, std::chrono::seconds(60));
 }
 

@@ -208,6 +208,16 @@ RunningServer::RunningServer(ServerConfig config)
 
 RunningServer::~RunningServer() { server_->stop(); }
 
+DrainWait timed_drain(Server& server) {
+    const auto start = std::chrono::steady_clock::now();
+    const bool drained = server.wait_drained();
+    return {drained, std::chrono::steady_clock::now() - start};
+}
+
+std::future<DrainWait> timed_drain_async(Server& server) {
+    return std::async(std::launch::async, [&server] { return timed_drain(server); });
+}
+
 nlohmann::json wait_for_job(Client& client, const std::string& id,
                             const std::vector<std::string>& states,
                             std::chrono::milliseconds timeout) {

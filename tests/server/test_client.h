@@ -7,6 +7,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
+#include <future>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -120,6 +121,18 @@ private:
     std::unique_ptr<Server> server_;
     std::uint16_t port_ = 0;
 };
+
+/// How one Server::wait_drained() ended: its answer and how long the call took.
+struct DrainWait {
+    bool drained = false;
+    std::chrono::steady_clock::duration took{};
+};
+
+/// Calls server.wait_drained() once and times it.
+DrainWait timed_drain(Server& server);
+
+/// timed_drain() on a thread of its own, started now: for a wait the test must wake.
+std::future<DrainWait> timed_drain_async(Server& server);
 
 /// The fixture of the HTTP route tests: for each test, a server started from gated_config(gate_)
 /// (its test tasks held by `gate_`) and one keep-alive client of it. A test that needs other

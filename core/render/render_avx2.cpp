@@ -74,13 +74,17 @@ void phong_flush4(PhongQueue& queue) { phong_flush<Lane8>(queue); }
 /// [0, hi]. Exactly the smallest n with n + 0.5 >= x: for x >= 0.25, x − 0.5 is exact (for
 /// x < 2^52; beyond, both clamp to hi), and for x in (−0.5, 0.25) both give 0; NaN gives 0 as
 /// there (max returns its second operand).
-[[gnu::always_inline]] inline std::array<int, 4> first_centres4(__m256d x, int hi) {
+/// The four ints as one vector (first_centres4i) or an array (first_centres4).
+[[gnu::always_inline]] inline __m128i first_centres4i(__m256d x, int hi) {
     const __m256d n =
         _mm256_round_pd(x - _mm256_set1_pd(0.5), _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC);
     const __m256d clamped = _mm256_min_pd(_mm256_max_pd(n, _mm256_setzero_pd()),
                                           _mm256_set1_pd(static_cast<double>(hi)));
+    return _mm256_cvttpd_epi32(clamped);
+}
+[[gnu::always_inline]] inline std::array<int, 4> first_centres4(__m256d x, int hi) {
     alignas(16) std::array<int, 4> out;
-    _mm_store_si128(reinterpret_cast<__m128i*>(out.data()), _mm256_cvttpd_epi32(clamped));
+    _mm_store_si128(reinterpret_cast<__m128i*>(out.data()), first_centres4i(x, hi));
     return out;
 }
 
@@ -127,6 +131,7 @@ std::size_t project_quads(
 }  // namespace avx2
 
 using avx2::first_centres4;
+using avx2::first_centres4i;
 
 namespace {
 
@@ -144,151 +149,38 @@ namespace {
         select4(_mm256_cmp_pd(zero, v, _CMP_LT_OQ), top, zero));
 }
 
-/// The byte mask of the pixels of a quad set in a four-bit lane mask (RGB, 3 bytes each).
-constexpr std::array<std::array<std::uint8_t, 16>, 16> kPixelBytes = [] {
-    std::array<std::array<std::uint8_t, 16>, 16> m{};
-    for (int bits = 0; bits < 16; ++bits)
-        for (int k = 0; k < 4; ++k)
-            if ((bits & (1 << k)) != 0)
-                for (int c = 0; c < 3; ++c)
-                    m[static_cast<std::size_t>(bits)][static_cast<std::size_t>(3 * k + c)] = 0xff;
-    return m;
-}();
-
-}  // namespace
-
-/// The helpers of FaceShader's four-lane loops that read its state.
-struct FaceShaderAvx2 {
-    /// Gouraud (gamma 1) or flat pixels [x0, x1) of a row, four at a time without a branch per
-    /// pixel: per lane the scalar loop's s, z, depth test, colour a + s·da (Gouraud; lanes 1-3
-    /// of `a` / `da`, lane 0 being z) and q(v, 1.0) (quantize4), written through masks: the
-    /// quad's four depths and its 12 bytes read, the nearer lanes blended in, all written back.
-    /// Precondition: x1 + 3 <= width, so the four depths and 12 bytes of every quad lie in the
-    /// row (a row belongs to one band, so no other thread writes them).
-    static void masked_quads(FaceShader& sh, int x0, int x1, double xl, double inv_width,
-                                                      double zl, double dz, __m256d a, __m256d da,
-                                                      double* depth, std::uint8_t* rgb) {
-        const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
-        const bool flat = sh.frame_.options->shading == Shading::kFlat;
-        __m128i bytes = _mm_setzero_si128();  // flat: the face's colour in all four pixels
-        if (flat) {
-            const Rgb8 c = sh.face_->flat;
-            bytes = _mm_setr_epi8(static_cast<char>(c[0]), static_cast<char>(c[1]),
-                                  static_cast<char>(c[2]), static_cast<char>(c[0]),
-                                  static_cast<char>(c[1]), static_cast<char>(c[2]),
-                                  static_cast<char>(c[0]), static_cast<char>(c[1]),
-                                  static_cast<char>(c[2]), static_cast<char>(c[0]),
-                                  static_cast<char>(c[1]), static_cast<char>(c[2]), 0, 0, 0, 0);
-        }
-        alignas(32) double av[4], dv[4];
-        _mm256_store_pd(av, a);
-        _mm256_store_pd(dv, da);
-        // The pixel centres i + k + 0.5, stepped by 4 (exact values); lane k of the quad at i
-        // is inside the span when its centre is below x1 + 0.5 (i + k < x1).
-        __m256d centre = _mm256_set_pd(3.0, 2.0, 1.0, 0.0) + (static_cast<double>(x0) + 0.5);
-        const __m256d end = _mm256_set1_pd(static_cast<double>(x1) + 0.5);
-        std::int64_t shaded = 0;
-        for (int i = x0; i < x1; i += 4, centre = centre + 4.0) {
-            const __m256d t = (centre - xl) * inv_width;
-            // std::clamp(t, 0.0, 1.0)
-            const __m256d s = select4(
-                _mm256_cmp_pd(t, zero, _CMP_LT_OQ), zero,
-                select4(_mm256_cmp_pd(one, t, _CMP_LT_OQ), one, t));
-            const __m256d z = zl + s * dz;
-            // Lanes at or past x1 are never nearer.
-            const __m256d inside = _mm256_cmp_pd(centre, end, _CMP_LT_OQ);
-            const __m256d old_z = _mm256_loadu_pd(depth + i);
-            const __m256d nearer = _mm256_and_pd(inside, _mm256_cmp_pd(z, old_z, _CMP_LT_OQ));
-            const int bits = _mm256_movemask_pd(nearer);
-            if (bits == 0) continue;
-            shaded += __builtin_popcount(static_cast<unsigned>(bits));
-            // The nearer lanes' depths blended into the four read (a masked store is slow on
-            // some CPUs, e.g. AMD's); the others are written back unchanged.
-            _mm256_storeu_pd(depth + i, _mm256_blendv_pd(old_z, z, nearer));
-            if (!flat) {
-                __m128i q[3];
-                for (int j = 0; j < 3; ++j) q[j] = quantize4(av[j + 1] + s * dv[j + 1]);
-                // r0..r3 g0..g3 b0..b3 as bytes, then interleaved to r0 g0 b0 r1 g1 b1 ...
-                const __m128i packed = _mm_packus_epi16(_mm_packus_epi32(q[0], q[1]),
-                                                        _mm_packus_epi32(q[2], q[2]));
-                bytes = _mm_shuffle_epi8(packed, _mm_setr_epi8(0, 4, 8, 1, 5, 9, 2, 6, 10, 3, 7,
-                                                               11, -1, -1, -1, -1));
-            }
-            std::uint8_t* px = rgb + static_cast<std::size_t>(i) * 3;
-            std::int32_t tail;
-            std::memcpy(&tail, px + 8, 4);
-            const __m128i old = _mm_insert_epi32(
-                _mm_loadl_epi64(reinterpret_cast<const __m128i*>(px)), tail, 2);
-            const __m128i mask = _mm_loadu_si128(
-                reinterpret_cast<const __m128i*>(kPixelBytes[static_cast<std::size_t>(bits)].data()));
-            const __m128i out = _mm_blendv_epi8(old, bytes, mask);
-            _mm_storel_epi64(reinterpret_cast<__m128i*>(px), out);
-            tail = _mm_extract_epi32(out, 2);
-            std::memcpy(px + 8, &tail, 4);
-        }
-        sh.shaded_ += shaded;
-    }
-
-    /// shade_pixels for Gouraud and flat on row y, the crossings' depth and colour interpolated
-    /// from the four-lane vertex values (z, r, g, b) at edge parameters tl and tr (at_crossing's
-    /// operations on each lane), the pixels as shade_pixels shades them. gamma: the options'.
-    [[gnu::always_inline]] static inline void gouraud_or_flat_row(
-        FaceShader& sh, int y, int x0, int x1, double xl, double inv_width, __m256d l0, __m256d l1, double tl,
-        __m256d r0, __m256d r1, double tr, double gamma) {
-        const __m256d left = l0 + _mm256_set1_pd(tl) * (l1 - l0);
-        const __m256d right = r0 + _mm256_set1_pd(tr) * (r1 - r0);
-        alignas(32) double lv[4], dv[4];
-        _mm256_store_pd(lv, left);
-        _mm256_store_pd(dv, right - left);  // dz = zr − zl, da[j] = ar[j] − al[j]
-        const double zl = lv[0], dz = dv[0];
-        sh.filled_ += x1 - x0;
-        double* depth = sh.depth_.data() + static_cast<std::size_t>(y - sh.y0_) *
-                                            static_cast<std::size_t>(sh.frame_.width);
-        std::uint8_t* rgb = sh.image_.rgb.data() +
-                            static_cast<std::size_t>(y) * static_cast<std::size_t>(sh.frame_.width) * 3;
-        const SpanRow row{x0, x1, xl, inv_width, zl, dz, depth, rgb, gamma};
-        if (sh.frame_.options->shading == Shading::kFlat) {
-            if (x1 <= sh.frame_.width - 3)
-                masked_quads(sh, x0, x1, xl, inv_width, zl, dz, left, right - left, depth, rgb);
-            else
-                sh.shaded_ += flat_span<Lane1>(row, sh.face_->flat);
-            return;
-        }
-        if (gamma == 1.0 && x1 <= sh.frame_.width - 3) {
-            masked_quads(sh, x0, x1, xl, inv_width, zl, dz, left, right - left, depth, rgb);
-            return;
-        }
-        const std::array<double, kMaxAttributes> al{lv[1], lv[2], lv[3]};
-        const std::array<double, kMaxAttributes> da{dv[1], dv[2], dv[3]};
-        if (x1 - x0 >= 4)
-            sh.shaded_ += gouraud_span<Lane4>(row, al, da);
-        else
-            sh.shaded_ += gouraud_span<Lane1>(row, al, da);
-    }
+/// Edge k of a triangle as the walker sets it up (scan_edge), each figure in every lane; first
+/// and end as doubles (exact), to compare with a row's number in a lane.
+struct EdgeLanes {
+    __m256d x0, y0, dx, dy, yk, dyk, first, end;
 };
 
-namespace {
-
-/// Four rows of a triangle's walk, left crossing first: for row r0 + j, the crossings xl[j],
-/// xr[j] of edges kl[j], kr[j] at edge parameters tl[j], tr[j], the span [x0[j], x1[j]) and
-/// inv[j] = (xr − xl > 0 ? 1 / (xr − xl) : 0).
-struct RowQuad {
-    alignas(32) double c[4][4];  // row j: (xl, xr, tl, tr)
-    int kl[4], kr[4];
-    std::array<int, 4> x0, x1;
-    alignas(32) double inv[4];
+/// Four consecutive rows of a triangle's walk as the lanes of vectors, lane j row r0 + j (the
+/// lanes of rows past the group's end hold values nobody reads). A row of the triangle has two
+/// active edges a < b: a is edge 0 where m0 is set, else 1; b is edge 2 where m2 is set, else
+/// 1. xa, xb: their crossings x0 + (y − y0)·dx / dy, ta, tb: their parameters (y − yk) / dyk
+/// (crossing_x, crossing_t); swap: the lanes where the row's order is (b, a), crosses_after(xa,
+/// a, xb, b) being xa > xb for a < b; xl, xr: the crossings in that order, [x0, x1) the span
+/// (first_centre_at_or_after of each, clipped to the canvas) and inv = (xr − xl > 0 ?
+/// 1 / (xr − xl) : 0), shade_run's.
+struct RowLanes {
+    __m256d m0, m2, swap;
+    __m256d xa, xb, ta, tb;
+    __m256d xl, xr, inv;
+    __m128i x0, x1;
 };
 
-/// walk_face_rows of a triangle in rows [y0, y1), four rows at a time: the edges set up by the
-/// walker's scan_edge (edge_walker.h) from the vertices s (x, y px) and their vertex_first_row
-/// vrow, a row's four quotients (y − y0)·dx / dy of both crossings and (y − yk)·1 / dyk of both
-/// edge parameters (the product by 1 is exact) in one four-lane division, ordered by (x, edge)
-/// as the walker orders them, and the 1 / (xr − xl) of four rows in another. visit(r0, rows,
-/// quad) for each group of `rows` <= 4 rows from r0. False, with nothing visited, when a
-/// vertex's x or y is not finite (the walker drops such edges).
+/// walk_face_rows of a triangle in rows [y0, y1), four rows at a time as the four lanes of
+/// vectors: the edges set up by the walker's scan_edge (edge_walker.h) from the vertices s (x,
+/// y px) and their vertex_first_row vrow; for each group of rows, each lane picks its row's two
+/// active edges by blending the edges' figures, so a group's crossings, edge parameters, order
+/// and spans are a few vector operations and five four-lane divisions, whatever its rows (the
+/// faces of a fine mesh cover one to three rows). Every lane performs the walker's operations
+/// on its row. visit(r0, rows, lanes) for each group of `rows` <= 4 rows from r0. False, with
+/// nothing visited, when a vertex's x or y is not finite (the walker drops such edges).
 template <class Visit>
-[[gnu::always_inline]] inline bool walk_triangle4(const glm::dvec3* s, const int* vrow, int y0,
-                                                  int y1, int width, Visit&& visit) {
+[[gnu::always_inline]] inline bool walk_triangle_lanes(const glm::dvec3* s, const int* vrow,
+                                                       int y0, int y1, int width, Visit&& visit) {
     for (int k = 0; k < 3; ++k)
         if (!std::isfinite(s[k].x) || !std::isfinite(s[k].y)) return false;
     ScanEdge e[3];
@@ -305,51 +197,104 @@ template <class Visit>
     }
     lo = std::max(lo, y0);
     hi = std::min(hi, y1);
-    RowQuad quad;
+    if (lo >= hi) return true;
+    EdgeLanes E[3];
+    for (int k = 0; k < 3; ++k)
+        E[k] = {_mm256_set1_pd(e[k].x0),  _mm256_set1_pd(e[k].y0),
+                _mm256_set1_pd(e[k].dx),  _mm256_set1_pd(e[k].dy),
+                _mm256_set1_pd(e[k].yk),  _mm256_set1_pd(e[k].dyk),
+                _mm256_set1_pd(static_cast<double>(e[k].first)),
+                _mm256_set1_pd(static_cast<double>(e[k].end))};
+    const __m256d iota = _mm256_set_pd(3.0, 2.0, 1.0, 0.0);
     for (int r0 = lo; r0 < hi; r0 += 4) {
-        const int rows = std::min(4, hi - r0);
-        for (int j = rows; j < 4; ++j)
-            for (int i = 0; i < 4; ++i) quad.c[j][i] = 0.0;
-        for (int j = 0; j < rows; ++j) {
-            const int row = r0 + j;
-            // Edge k is active on rows [first, end). On a row of [lo, hi) exactly two are
-            // (edge k's rows are those between its end rows, and around a triangle every
-            // row lies between the rows of 0 or 2 of its edges): a < b, the first and second.
-            const int mask = static_cast<int>(e[0].first <= row && row < e[0].end) |
-                             (static_cast<int>(e[1].first <= row && row < e[1].end) << 1) |
-                             (static_cast<int>(e[2].first <= row && row < e[2].end) << 2);
-            const int a = (mask & 1) != 0 ? 0 : 1;
-            const int b = (mask & 4) != 0 ? 2 : 1;
-            const double y = static_cast<double>(row) + 0.5;
-            // crossing_x and crossing_t of both edges, one lane each.
-            const __m256d num =
-                (_mm256_set1_pd(y) - _mm256_set_pd(e[b].yk, e[a].yk, e[b].y0, e[a].y0)) *
-                _mm256_set_pd(1.0, 1.0, e[b].dx, e[a].dx);
-            const __m256d quotient = num / _mm256_set_pd(e[b].dyk, e[a].dyk, e[b].dy, e[a].dy);
-            // (xa, xb, ta, tb): x0 added on the crossing lanes only (t + 0 could turn −0
-            // into +0).
-            const __m256d v = _mm256_blend_pd(
-                quotient, quotient + _mm256_set_pd(e[b].x0, e[a].x0, e[b].x0, e[a].x0), 0b0011);
-            // crosses_after(xa, a, xb, b) with a < b: xa > xb; swapped without a branch.
-            const __m256d swapped = _mm256_permute_pd(v, 0b0101);
-            const __m256d greater = _mm256_cmp_pd(v, swapped, _CMP_GT_OQ);
-            _mm256_store_pd(quad.c[j], _mm256_blendv_pd(v, swapped,
-                                                        _mm256_permute4x64_pd(greater, 0)));
-            const bool swap = (_mm256_movemask_pd(greater) & 1) != 0;
-            quad.kl[j] = swap ? b : a;
-            quad.kr[j] = a + b - quad.kl[j];
-        }
-        const __m256d xl = _mm256_set_pd(quad.c[3][0], quad.c[2][0], quad.c[1][0], quad.c[0][0]);
-        const __m256d xr = _mm256_set_pd(quad.c[3][1], quad.c[2][1], quad.c[1][1], quad.c[0][1]);
-        quad.x0 = first_centres4(xl, width);
-        quad.x1 = first_centres4(xr, width);
-        // shade_run's 1 / (xr − xl), four rows at once.
-        const __m256d w = xr - xl;
-        _mm256_store_pd(quad.inv, _mm256_and_pd(_mm256_cmp_pd(w, _mm256_setzero_pd(), _CMP_GT_OQ),
-                                                _mm256_set1_pd(1.0) / w));
-        visit(r0, rows, quad);
+        RowLanes q;
+        const __m256d row = _mm256_set1_pd(static_cast<double>(r0)) + iota;
+        const __m256d y = row + 0.5;  // exact
+        // Edge k is active on rows [first, end). On a row of [lo, hi) exactly two are (edge k's
+        // rows are those between its end rows, and around a triangle every row lies between
+        // the rows of 0 or 2 of its edges).
+        q.m0 = _mm256_and_pd(_mm256_cmp_pd(E[0].first, row, _CMP_LE_OQ),
+                             _mm256_cmp_pd(row, E[0].end, _CMP_LT_OQ));
+        q.m2 = _mm256_and_pd(_mm256_cmp_pd(E[2].first, row, _CMP_LE_OQ),
+                             _mm256_cmp_pd(row, E[2].end, _CMP_LT_OQ));
+        const auto a = [&](__m256d EdgeLanes::*f) {
+            return _mm256_blendv_pd(E[1].*f, E[0].*f, q.m0);
+        };
+        const auto b = [&](__m256d EdgeLanes::*f) {
+            return _mm256_blendv_pd(E[1].*f, E[2].*f, q.m2);
+        };
+        q.xa = a(&EdgeLanes::x0) + (y - a(&EdgeLanes::y0)) * a(&EdgeLanes::dx) / a(&EdgeLanes::dy);
+        q.xb = b(&EdgeLanes::x0) + (y - b(&EdgeLanes::y0)) * b(&EdgeLanes::dx) / b(&EdgeLanes::dy);
+        q.ta = (y - a(&EdgeLanes::yk)) / a(&EdgeLanes::dyk);
+        q.tb = (y - b(&EdgeLanes::yk)) / b(&EdgeLanes::dyk);
+        q.swap = _mm256_cmp_pd(q.xa, q.xb, _CMP_GT_OQ);
+        q.xl = _mm256_blendv_pd(q.xa, q.xb, q.swap);
+        q.xr = _mm256_blendv_pd(q.xb, q.xa, q.swap);
+        q.x0 = first_centres4i(q.xl, width);
+        q.x1 = first_centres4i(q.xr, width);
+        const __m256d w = q.xr - q.xl;
+        q.inv = _mm256_and_pd(_mm256_cmp_pd(w, _mm256_setzero_pd(), _CMP_GT_OQ),
+                              _mm256_set1_pd(1.0) / w);
+        visit(r0, std::min(4, hi - r0), q);
     }
     return true;
+}
+
+/// Four rows of a triangle's walk, left crossing first: for row r0 + j, the crossings xl[j],
+/// xr[j] of edges kl[j], kr[j] at edge parameters tl[j], tr[j], the span [x0[j], x1[j]) and
+/// inv[j] = (xr − xl > 0 ? 1 / (xr − xl) : 0).
+struct RowQuad {
+    alignas(32) double c[4][4];  // row j: (xl, xr, tl, tr)
+    int kl[4], kr[4];
+    std::array<int, 4> x0, x1;
+    alignas(32) double inv[4];
+};
+
+/// walk_triangle_lanes with each group's rows written out row by row (RowQuad): visit(r0, rows,
+/// quad); the rows j >= `rows` of the quad are not set.
+template <class Visit>
+[[gnu::always_inline]] inline bool walk_triangle4(const glm::dvec3* s, const int* vrow, int y0,
+                                                  int y1, int width, Visit&& visit) {
+    RowQuad quad;
+    return walk_triangle_lanes(s, vrow, y0, y1, width, [&](int r0, int rows, const RowLanes& q) {
+        const __m256d tl = _mm256_blendv_pd(q.ta, q.tb, q.swap);
+        const __m256d tr = _mm256_blendv_pd(q.tb, q.ta, q.swap);
+        // (xl, xr, tl, tr) of four rows transposed to four rows of (xl, xr, tl, tr).
+        const __m256d lo_x = _mm256_unpacklo_pd(q.xl, q.xr), hi_x = _mm256_unpackhi_pd(q.xl, q.xr);
+        const __m256d lo_t = _mm256_unpacklo_pd(tl, tr), hi_t = _mm256_unpackhi_pd(tl, tr);
+        _mm256_store_pd(quad.c[0], _mm256_permute2f128_pd(lo_x, lo_t, 0x20));
+        _mm256_store_pd(quad.c[1], _mm256_permute2f128_pd(hi_x, hi_t, 0x20));
+        _mm256_store_pd(quad.c[2], _mm256_permute2f128_pd(lo_x, lo_t, 0x31));
+        _mm256_store_pd(quad.c[3], _mm256_permute2f128_pd(hi_x, hi_t, 0x31));
+        const int m0 = _mm256_movemask_pd(q.m0), m2 = _mm256_movemask_pd(q.m2);
+        const int swap = _mm256_movemask_pd(q.swap);
+        for (int j = 0; j < 4; ++j) {
+            const int ea = ((m0 >> j) & 1) != 0 ? 0 : 1;
+            const int eb = ((m2 >> j) & 1) != 0 ? 2 : 1;
+            quad.kl[j] = ((swap >> j) & 1) != 0 ? eb : ea;
+            quad.kr[j] = ea + eb - quad.kl[j];
+        }
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(quad.x0.data()), q.x0);
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(quad.x1.data()), q.x1);
+        _mm256_store_pd(quad.inv, q.inv);
+        visit(r0, rows, quad);
+    });
+}
+
+/// The byte mask of the pixels of a quad set in a four-bit lane mask (RGB, 3 bytes each).
+constexpr std::array<std::array<std::uint8_t, 16>, 16> kPixelBytes = [] {
+    std::array<std::array<std::uint8_t, 16>, 16> m{};
+    for (int bits = 0; bits < 16; ++bits)
+        for (int k = 0; k < 4; ++k)
+            if ((bits & (1 << k)) != 0)
+                for (int c = 0; c < 3; ++c)
+                    m[static_cast<std::size_t>(bits)][static_cast<std::size_t>(3 * k + c)] = 0xff;
+    return m;
+}();
+
+/// Lane j of v in every lane (j < 4).
+[[gnu::always_inline]] inline __m256d lane_of(const double* v, int j) {
+    return _mm256_broadcast_sd(v + j);
 }
 
 }  // namespace
@@ -372,6 +317,162 @@ bool triangle_rows(const glm::dvec3* s, const int* vrow, int y0, int y1, int wid
 
 }  // namespace avx2
 
+/// The helpers of FaceShader's four-lane loops that read its state.
+struct FaceShaderAvx2 {
+    /// Gouraud (gamma 1) or flat pixels [x0, x1) of a row, four at a time without a branch per
+    /// pixel: per lane the scalar loop's s, z, depth test, colour a + s·da (Gouraud) and
+    /// q(v, 1.0) (quantize4), written through masks: the quad's four depths and its 12 bytes
+    /// read, the nearer lanes blended in, all written back. xl, inv, zl, dz, a[c], da[c]: the
+    /// row's figures in every lane; flat_bytes: flat's colour in the quad's four pixels.
+    /// Returns the pixels written. Precondition: x1 + 3 <= width, so the four depths and 12
+    /// bytes of every quad lie in the row (a row belongs to one band, so no other thread writes
+    /// them).
+    template <bool kFlat>
+    [[gnu::always_inline]] static inline std::int64_t masked_quads(
+        int x0, int x1, __m256d xl, __m256d inv, __m256d zl, __m256d dz, const __m256d* a,
+        const __m256d* da, __m128i flat_bytes, double* depth, std::uint8_t* rgb) {
+        const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+        // The pixel centres i + k + 0.5, stepped by 4 (exact values); lane k of the quad at i
+        // is inside the span when its centre is below x1 + 0.5 (i + k < x1).
+        __m256d centre = _mm256_set_pd(3.0, 2.0, 1.0, 0.0) + (static_cast<double>(x0) + 0.5);
+        const __m256d end = _mm256_set1_pd(static_cast<double>(x1) + 0.5);
+        std::int64_t shaded = 0;
+        for (int i = x0; i < x1; i += 4, centre = centre + 4.0) {
+            const __m256d t = (centre - xl) * inv;
+            // std::clamp(t, 0.0, 1.0)
+            const __m256d s = select4(
+                _mm256_cmp_pd(t, zero, _CMP_LT_OQ), zero,
+                select4(_mm256_cmp_pd(one, t, _CMP_LT_OQ), one, t));
+            const __m256d z = zl + s * dz;
+            // Lanes at or past x1 are never nearer.
+            const __m256d inside = _mm256_cmp_pd(centre, end, _CMP_LT_OQ);
+            const __m256d old_z = _mm256_loadu_pd(depth + i);
+            const __m256d nearer = _mm256_and_pd(inside, _mm256_cmp_pd(z, old_z, _CMP_LT_OQ));
+            const int bits = _mm256_movemask_pd(nearer);
+            if (bits == 0) continue;
+            shaded += __builtin_popcount(static_cast<unsigned>(bits));
+            // The nearer lanes' depths blended into the four read (a masked store is slow on
+            // some CPUs, e.g. AMD's); the others are written back unchanged.
+            _mm256_storeu_pd(depth + i, _mm256_blendv_pd(old_z, z, nearer));
+            __m128i bytes = flat_bytes;
+            if constexpr (!kFlat) {
+                __m128i q[3];
+                for (int j = 0; j < 3; ++j) q[j] = quantize4(a[j] + s * da[j]);
+                // r0..r3 g0..g3 b0..b3 as bytes, then interleaved to r0 g0 b0 r1 g1 b1 ...
+                const __m128i packed = _mm_packus_epi16(_mm_packus_epi32(q[0], q[1]),
+                                                        _mm_packus_epi32(q[2], q[2]));
+                bytes = _mm_shuffle_epi8(packed, _mm_setr_epi8(0, 4, 8, 1, 5, 9, 2, 6, 10, 3, 7,
+                                                               11, -1, -1, -1, -1));
+            }
+            std::uint8_t* px = rgb + static_cast<std::size_t>(i) * 3;
+            std::int32_t tail;
+            std::memcpy(&tail, px + 8, 4);
+            const __m128i old = _mm_insert_epi32(
+                _mm_loadl_epi64(reinterpret_cast<const __m128i*>(px)), tail, 2);
+            const __m128i mask = _mm_loadu_si128(
+                reinterpret_cast<const __m128i*>(kPixelBytes[static_cast<std::size_t>(bits)].data()));
+            const __m128i out = _mm_blendv_epi8(old, bytes, mask);
+            _mm_storel_epi64(reinterpret_cast<__m128i*>(px), out);
+            tail = _mm_extract_epi32(out, 2);
+            std::memcpy(px + 8, &tail, 4);
+        }
+        return shaded;
+    }
+
+    /// triangle_avx2 for Gouraud and flat: walk_triangle_lanes' groups of rows, and in each
+    /// group the depth and colours at both crossings of four rows at once: per lane at_crossing's
+    /// z_k + t·(z_k1 − z_k) (and r, g, b) of the row's edges, each edge's differences taken once
+    /// per triangle (the same subtraction); then each row's pixels as shade_pixels shades them
+    /// (masked_quads where a quad fits in the row and gamma is 1, else the span loops).
+    template <bool kFlat>
+    [[gnu::always_inline]] static inline bool gouraud_or_flat_triangle(FaceShader& sh,
+                                                                      const glm::dvec3* s,
+                                                                      const int* vrow,
+                                                                      const double* attr,
+                                                                      int width) {
+        constexpr int kValues = kFlat ? 1 : 4;  // z (and r, g, b)
+        const std::size_t stride = sh.frame_.stride;
+        const double gamma = sh.frame_.options->gamma;
+        // Vertex k's values and edge k's differences to vertex k + 1, each in every lane.
+        __m256d v[3][kValues], d[3][kValues];
+        for (int k = 0; k < 3; ++k) {
+            v[k][0] = _mm256_set1_pd(s[k].z);
+            if constexpr (!kFlat)
+                for (int c = 1; c < 4; ++c)
+                    v[k][c] = _mm256_set1_pd(attr[static_cast<std::size_t>(k) * stride +
+                                                  static_cast<std::size_t>(c - 1)]);
+        }
+        for (int k = 0; k < 3; ++k)
+            for (int c = 0; c < kValues; ++c) d[k][c] = v[k == 2 ? 0 : k + 1][c] - v[k][c];
+        __m128i flat_bytes = _mm_setzero_si128();
+        if constexpr (kFlat) {
+            const Rgb8 c = sh.face_->flat;
+            const int rgb = c[0] | (c[1] << 8) | (c[2] << 16);
+            flat_bytes = _mm_shuffle_epi8(_mm_cvtsi32_si128(rgb),
+                                          _mm_setr_epi8(0, 1, 2, 0, 1, 2, 0, 1, 2, 0, 1, 2, -1, -1,
+                                                        -1, -1));
+        }
+        const bool quads = kFlat || gamma == 1.0;
+        const int fw = sh.frame_.width;
+        return walk_triangle_lanes(s, vrow, sh.y0_, sh.y1_, width, [&](int r0, int rows,
+                                                                       const RowLanes& q)
+                                                                       __attribute__((always_inline)) {
+            // The values at the left crossing and their differences to the right one, per row.
+            alignas(32) double left[kValues][4], diff[kValues][4], xl[4], inv[4];
+            alignas(16) int x0[4], x1[4];
+            for (int c = 0; c < kValues; ++c) {
+                const __m256d va = _mm256_blendv_pd(v[1][c], v[0][c], q.m0) +
+                                   q.ta * _mm256_blendv_pd(d[1][c], d[0][c], q.m0);
+                const __m256d vb = _mm256_blendv_pd(v[1][c], v[2][c], q.m2) +
+                                   q.tb * _mm256_blendv_pd(d[1][c], d[2][c], q.m2);
+                const __m256d l = _mm256_blendv_pd(va, vb, q.swap);
+                _mm256_store_pd(left[c], l);
+                _mm256_store_pd(diff[c], _mm256_blendv_pd(vb, va, q.swap) - l);
+            }
+            _mm256_store_pd(xl, q.xl);
+            _mm256_store_pd(inv, q.inv);
+            _mm_store_si128(reinterpret_cast<__m128i*>(x0), q.x0);
+            _mm_store_si128(reinterpret_cast<__m128i*>(x1), q.x1);
+            for (int j = 0; j < rows; ++j) {
+                if (x0[j] >= x1[j]) continue;
+                const int y = r0 + j;
+                sh.filled_ += x1[j] - x0[j];
+                double* depth = sh.depth_.data() + static_cast<std::size_t>(y - sh.y0_) *
+                                                       static_cast<std::size_t>(fw);
+                std::uint8_t* rgb =
+                    sh.image_.rgb.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(fw) * 3;
+                if (quads && x1[j] <= fw - 3) {
+                    __m256d a[3], da[3];
+                    if constexpr (!kFlat)
+                        for (int c = 0; c < 3; ++c) {
+                            a[c] = lane_of(left[c + 1], j);
+                            da[c] = lane_of(diff[c + 1], j);
+                        }
+                    sh.shaded_ += masked_quads<kFlat>(x0[j], x1[j], lane_of(xl, j),
+                                                      lane_of(inv, j), lane_of(left[0], j),
+                                                      lane_of(diff[0], j), a, da, flat_bytes,
+                                                      depth, rgb);
+                    continue;
+                }
+                const SpanRow row{x0[j], x1[j], xl[j], inv[j], left[0][j], diff[0][j],
+                                  depth, rgb, gamma};
+                if constexpr (kFlat) {
+                    sh.shaded_ += flat_span<Lane1>(row, sh.face_->flat);
+                } else {
+                    const std::array<double, kMaxAttributes> al{left[1][j], left[2][j],
+                                                                left[3][j]};
+                    const std::array<double, kMaxAttributes> da{diff[1][j], diff[2][j],
+                                                                diff[3][j]};
+                    if (x1[j] - x0[j] >= 4)
+                        sh.shaded_ += gouraud_span<Lane4>(row, al, da);
+                    else
+                        sh.shaded_ += gouraud_span<Lane1>(row, al, da);
+                }
+            }
+        });
+    }
+};
+
 /// walk_face_rows + span() of a triangle (the band's usual face) in this band: walk_triangle4's
 /// rows, shaded as span() shades them. s: the vertices (x, y px, z ndc), vrow their
 /// vertex_first_row, attr their attributes (stride each). False, with nothing drawn, when a
@@ -380,16 +481,13 @@ bool FaceShader::triangle_avx2(const glm::dvec3* s, const int* vrow,
                                               const double* attr, int width) {
     const std::size_t stride = frame_.stride;
     const double gamma = frame_.options->gamma;
-    // Gouraud and flat: depth and colour of vertex k as one four-lane value (z, r, g, b;
-    // flat: z, 0, 0, 0), so a crossing's four interpolations are one.
+    // Gouraud and flat: their own walk (FaceShaderAvx2::gouraud_or_flat_triangle).
     const Shading shading = frame_.options->shading;
     const bool gouraud_or_flat = shading != Shading::kPhong;
-    __m256d zc[3];
-    for (int k = 0; k < 3; ++k) {
-        const double* a = attr + static_cast<std::size_t>(k) * stride;
-        zc[k] = shading == Shading::kGouraud ? _mm256_set_pd(a[2], a[1], a[0], s[k].z)
-                                             : _mm256_set_pd(0.0, 0.0, 0.0, s[k].z);
-    }
+    if (gouraud_or_flat)
+        return shading == Shading::kFlat
+                   ? FaceShaderAvx2::gouraud_or_flat_triangle<true>(*this, s, vrow, attr, width)
+                   : FaceShaderAvx2::gouraud_or_flat_triangle<false>(*this, s, vrow, attr, width);
     // Phong: vertex k's attributes and depth as (x, y, z, nx), (ny, nz, depth, 0), and edge k's
     // differences to vertex k + 1 (at_crossing's a1 − a0).
     __m256d pa[3], pb[3], ea[3], eb[3];
@@ -410,15 +508,6 @@ bool FaceShader::triangle_avx2(const glm::dvec3* s, const int* vrow,
                                                         __attribute__((always_inline)) {
         const std::array<int, 4>& ix0 = q.x0;
         const std::array<int, 4>& ix1 = q.x1;
-        if (gouraud_or_flat) {
-            for (int j = 0; j < rows; ++j)
-                if (ix0[j] < ix1[j])
-                    FaceShaderAvx2::gouraud_or_flat_row(
-                        *this, r0 + j, ix0[j], ix1[j], q.c[j][0], q.inv[j], zc[q.kl[j]],
-                        zc[q.kl[j] == 2 ? 0 : q.kl[j] + 1], q.c[j][2], zc[q.kr[j]],
-                        zc[q.kr[j] == 2 ? 0 : q.kr[j] + 1], q.c[j][3], gamma);
-            return;
-        }
         // Phong: a crossing's position, normal and depth as two four-lane values (x, y, z, nx)
         // and (ny, nz, depth, 0): at_crossing's a0 + t·(a1 − a0) on each lane.
         for (int j = 0; j < rows; ++j) {

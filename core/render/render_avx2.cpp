@@ -140,13 +140,14 @@ namespace {
     return _mm256_blendv_pd(b, a, m);
 }
 
-/// q(v, 1.0) on four lanes: 0 where !(v > 0), 255 where v >= 1, else trunc(255·v + 0.5).
-[[gnu::always_inline]] inline __m128i quantize4(__m256d v) {
-    const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
-    const __m256d top = select4(_mm256_cmp_pd(v, one, _CMP_GE_OQ),
-                                                    _mm256_set1_pd(255.0), 255.0 * v + 0.5);
-    return _mm256_cvttpd_epi32(
-        select4(_mm256_cmp_pd(zero, v, _CMP_LT_OQ), top, zero));
+/// q(v, 1.0) on four lanes as 32-bit ints, the bytes once saturated to [0, 255] (packus, as
+/// masked_quads packs them): 0 where !(v > 0), 255 where v >= 1, else trunc(255·v + 0.5). That
+/// is trunc(min(255, u)) for u = 255·v + 0.5: u >= 255.5 for v >= 1 and u in (255, 255.5) below
+/// it both give 255; u in (0.5, 255.5) for v in (0, 1) gives trunc(u) itself; u <= 0.5 for
+/// v <= 0 gives 0 or a negative int (INT_MIN beyond the range), and NaN (min returns its
+/// second operand, u) INT_MIN, which saturate to 0.
+[[gnu::always_inline]] inline __m128i quantize4_unsaturated(__m256d v) {
+    return _mm256_cvttpd_epi32(_mm256_min_pd(_mm256_set1_pd(255.0), 255.0 * v + 0.5));
 }
 
 /// Edge k of a triangle as the walker sets it up (scan_edge), each figure in every lane; first
@@ -321,7 +322,7 @@ bool triangle_rows(const glm::dvec3* s, const int* vrow, int y0, int y1, int wid
 struct FaceShaderAvx2 {
     /// Gouraud (gamma 1) or flat pixels [x0, x1) of a row, four at a time without a branch per
     /// pixel: per lane the scalar loop's s, z, depth test, colour a + s·da (Gouraud) and
-    /// q(v, 1.0) (quantize4), written through masks: the quad's four depths and its 12 bytes
+    /// q(v, 1.0) (quantize4_unsaturated, then packed with saturation), written through masks: the quad's four depths and its 12 bytes
     /// read, the nearer lanes blended in, all written back. xl, inv, zl, dz, a[c], da[c]: the
     /// row's figures in every lane; flat_bytes: flat's colour in the quad's four pixels.
     /// Returns the pixels written. Precondition: x1 + 3 <= width, so the four depths and 12
@@ -329,20 +330,20 @@ struct FaceShaderAvx2 {
     /// them).
     template <bool kFlat>
     [[gnu::always_inline]] static inline std::int64_t masked_quads(
-        int x0, int x1, __m256d xl, __m256d inv, __m256d zl, __m256d dz, const __m256d* a,
-        const __m256d* da, __m128i flat_bytes, double* depth, std::uint8_t* rgb) {
+        int x0, int x1, __m256d centre0, __m256d end, __m256d xl, __m256d inv, __m256d zl,
+        __m256d dz, const __m256d* a, const __m256d* da, __m128i flat_bytes, double* depth,
+        std::uint8_t* rgb) {
         const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
-        // The pixel centres i + k + 0.5, stepped by 4 (exact values); lane k of the quad at i
-        // is inside the span when its centre is below x1 + 0.5 (i + k < x1).
-        __m256d centre = _mm256_set_pd(3.0, 2.0, 1.0, 0.0) + (static_cast<double>(x0) + 0.5);
-        const __m256d end = _mm256_set1_pd(static_cast<double>(x1) + 0.5);
+        // The pixel centres i + k + 0.5, stepped by 4 (exact values; centre0 = x0 + 0.5); lane
+        // k of the quad at i is inside the span when its centre is below end = x1 + 0.5
+        // (i + k < x1).
+        __m256d centre = _mm256_set_pd(3.0, 2.0, 1.0, 0.0) + centre0;
         std::int64_t shaded = 0;
         for (int i = x0; i < x1; i += 4, centre = centre + 4.0) {
             const __m256d t = (centre - xl) * inv;
-            // std::clamp(t, 0.0, 1.0)
-            const __m256d s = select4(
-                _mm256_cmp_pd(t, zero, _CMP_LT_OQ), zero,
-                select4(_mm256_cmp_pd(one, t, _CMP_LT_OQ), one, t));
+            // std::clamp(t, 0.0, 1.0): max and min return their second operand when either is
+            // NaN or both are zeros, so NaN and −0 pass as the clamp passes them.
+            const __m256d s = _mm256_min_pd(one, _mm256_max_pd(zero, t));
             const __m256d z = zl + s * dz;
             // Lanes at or past x1 are never nearer.
             const __m256d inside = _mm256_cmp_pd(centre, end, _CMP_LT_OQ);
@@ -357,7 +358,7 @@ struct FaceShaderAvx2 {
             __m128i bytes = flat_bytes;
             if constexpr (!kFlat) {
                 __m128i q[3];
-                for (int j = 0; j < 3; ++j) q[j] = quantize4(a[j] + s * da[j]);
+                for (int j = 0; j < 3; ++j) q[j] = quantize4_unsaturated(a[j] + s * da[j]);
                 // r0..r3 g0..g3 b0..b3 as bytes, then interleaved to r0 g0 b0 r1 g1 b1 ...
                 const __m128i packed = _mm_packus_epi16(_mm_packus_epi32(q[0], q[1]),
                                                         _mm_packus_epi32(q[2], q[2]));
@@ -414,12 +415,20 @@ struct FaceShaderAvx2 {
         }
         const bool quads = kFlat || gamma == 1.0;
         const int fw = sh.frame_.width;
-        return walk_triangle_lanes(s, vrow, sh.y0_, sh.y1_, width, [&](int r0, int rows,
+        // The band's rows of the depth buffer and image, and the counts, in locals (the byte
+        // stores could alias the shader's members).
+        double* const band_depth = sh.depth_.data();
+        const int band_y0 = sh.y0_;
+        std::uint8_t* const image = sh.image_.rgb.data();
+        std::int64_t filled = 0, shaded = 0;
+        const bool walked = walk_triangle_lanes(s, vrow, sh.y0_, sh.y1_, width, [&](int r0, int rows,
                                                                        const RowLanes& q)
                                                                        __attribute__((always_inline)) {
             // The values at the left crossing and their differences to the right one, per row.
-            alignas(32) double left[kValues][4], diff[kValues][4], xl[4], inv[4];
+            alignas(32) double left[kValues][4], diff[kValues][4], xl[4], inv[4], c0[4], c1[4];
             alignas(16) int x0[4], x1[4];
+            _mm256_store_pd(c0, _mm256_cvtepi32_pd(q.x0) + 0.5);
+            _mm256_store_pd(c1, _mm256_cvtepi32_pd(q.x1) + 0.5);
             for (int c = 0; c < kValues; ++c) {
                 const __m256d va = _mm256_blendv_pd(v[1][c], v[0][c], q.m0) +
                                    q.ta * _mm256_blendv_pd(d[1][c], d[0][c], q.m0);
@@ -436,11 +445,9 @@ struct FaceShaderAvx2 {
             for (int j = 0; j < rows; ++j) {
                 if (x0[j] >= x1[j]) continue;
                 const int y = r0 + j;
-                sh.filled_ += x1[j] - x0[j];
-                double* depth = sh.depth_.data() + static_cast<std::size_t>(y - sh.y0_) *
-                                                       static_cast<std::size_t>(fw);
-                std::uint8_t* rgb =
-                    sh.image_.rgb.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(fw) * 3;
+                filled += x1[j] - x0[j];
+                double* depth = band_depth + static_cast<std::ptrdiff_t>(y - band_y0) * fw;
+                std::uint8_t* rgb = image + static_cast<std::ptrdiff_t>(y) * fw * 3;
                 if (quads && x1[j] <= fw - 3) {
                     __m256d a[3], da[3];
                     if constexpr (!kFlat)
@@ -448,7 +455,8 @@ struct FaceShaderAvx2 {
                             a[c] = lane_of(left[c + 1], j);
                             da[c] = lane_of(diff[c + 1], j);
                         }
-                    sh.shaded_ += masked_quads<kFlat>(x0[j], x1[j], lane_of(xl, j),
+                    shaded += masked_quads<kFlat>(x0[j], x1[j], lane_of(c0, j),
+                                                      lane_of(c1, j), lane_of(xl, j),
                                                       lane_of(inv, j), lane_of(left[0], j),
                                                       lane_of(diff[0], j), a, da, flat_bytes,
                                                       depth, rgb);
@@ -457,19 +465,22 @@ struct FaceShaderAvx2 {
                 const SpanRow row{x0[j], x1[j], xl[j], inv[j], left[0][j], diff[0][j],
                                   depth, rgb, gamma};
                 if constexpr (kFlat) {
-                    sh.shaded_ += flat_span<Lane1>(row, sh.face_->flat);
+                    shaded += flat_span<Lane1>(row, sh.face_->flat);
                 } else {
                     const std::array<double, kMaxAttributes> al{left[1][j], left[2][j],
                                                                 left[3][j]};
                     const std::array<double, kMaxAttributes> da{diff[1][j], diff[2][j],
                                                                 diff[3][j]};
                     if (x1[j] - x0[j] >= 4)
-                        sh.shaded_ += gouraud_span<Lane4>(row, al, da);
+                        shaded += gouraud_span<Lane4>(row, al, da);
                     else
-                        sh.shaded_ += gouraud_span<Lane1>(row, al, da);
+                        shaded += gouraud_span<Lane1>(row, al, da);
                 }
             }
         });
+        sh.filled_ += filled;
+        sh.shaded_ += shaded;
+        return walked;
     }
 };
 

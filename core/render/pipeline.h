@@ -128,9 +128,28 @@ struct PhongQueue {
     int count = 0;
 };
 
+/// Gouraud and flat rows of the four-lane triangle walk (render_avx2.cpp) waiting to be shaded,
+/// so that the walk of many triangles (divisions, a chain of dependent operations per face)
+/// runs back to back, the faces overlapping in the CPU, and then their pixels: per slot (a
+/// row of a group of four, stored whole) the span, the left crossing and 1 / (xr − xl), the
+/// pixel centres x0 + 0.5 and x1 + 0.5, depth and colour at the left crossing (v: z, r, g, b)
+/// and their differences to the right one (d), the row, flat's colour (r | g << 8 | b << 16);
+/// `row`: the slots of the rows with pixels, in the walk's order (the order they are shaded
+/// in, so every pixel sees the depth test it would see shaded at once).
+struct RowBatch {
+    static constexpr int kSlots = 64;  ///< a multiple of four
+    alignas(32) double xl[kSlots], inv[kSlots], c0[kSlots], c1[kSlots];
+    alignas(32) double v[4][kSlots], d[4][kSlots];
+    alignas(16) int x0[kSlots], x1[kSlots], y[kSlots], flat[kSlots];
+    alignas(16) int row[kSlots + 4];  ///< + 4: a group's four slot numbers are stored whole
+    int slots = 0, rows = 0;
+};
+
 /// A worker's scratch for the bands it draws: the band's depth buffer; a seed-filled face's
-/// edges and a row's crossings; the Phong queue. Reused from band to band.
+/// edges and a row's crossings; the Phong queue; the Gouraud and flat rows waiting. Reused
+/// from band to band.
 struct BandScratch {
+    RowBatch rows;
     PhongQueue phong;
     std::vector<double> depth;
     std::vector<ScanEdge> edges;

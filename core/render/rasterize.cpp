@@ -37,7 +37,7 @@ bool draw_bands(const Frame& frame, const World& world, const Vertices& vertices
         const int y0 = static_cast<int>(b) * kBandRows;
         const int y1 = std::min(scene.height, y0 + kBandRows);
         BandScratch& scratch = per_worker[worker];
-        FaceShader shader(frame, image, scratch.depth, scratch.phong);
+        FaceShader shader(frame, image, scratch.depth, scratch.phong, scratch.rows);
         shader.begin_band(y0, y1);
         const bool triangles =
             avx2::kBuilt && frame.simd == Simd::kAvx2 && options.fill == FaceFill::kParity;

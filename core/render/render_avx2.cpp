@@ -293,10 +293,16 @@ constexpr std::array<std::array<std::uint8_t, 16>, 16> kPixelBytes = [] {
     return m;
 }();
 
-/// Lane j of v in every lane (j < 4).
-[[gnu::always_inline]] inline __m256d lane_of(const double* v, int j) {
-    return _mm256_broadcast_sd(v + j);
-}
+/// For a four-bit lane mask, the numbers of its set lanes in order (the rest 0).
+constexpr std::array<std::array<int, 4>, 16> kPackedLanes = [] {
+    std::array<std::array<int, 4>, 16> m{};
+    for (int bits = 0; bits < 16; ++bits) {
+        int n = 0;
+        for (int k = 0; k < 4; ++k)
+            if ((bits & (1 << k)) != 0) m[static_cast<std::size_t>(bits)][static_cast<std::size_t>(n++)] = k;
+    }
+    return m;
+}();
 
 }  // namespace
 
@@ -383,8 +389,8 @@ struct FaceShaderAvx2 {
     /// triangle_avx2 for Gouraud and flat: walk_triangle_lanes' groups of rows, and in each
     /// group the depth and colours at both crossings of four rows at once: per lane at_crossing's
     /// z_k + t·(z_k1 − z_k) (and r, g, b) of the row's edges, each edge's differences taken once
-    /// per triangle (the same subtraction); then each row's pixels as shade_pixels shades them
-    /// (masked_quads where a quad fits in the row and gamma is 1, else the span loops).
+    /// per triangle (the same subtraction); the group stored in the row batch (shade_rows shades
+    /// it later, in order).
     template <bool kFlat>
     [[gnu::always_inline]] static inline bool gouraud_or_flat_triangle(FaceShader& sh,
                                                                       const glm::dvec3* s,
@@ -393,7 +399,6 @@ struct FaceShaderAvx2 {
                                                                       int width) {
         constexpr int kValues = kFlat ? 1 : 4;  // z (and r, g, b)
         const std::size_t stride = sh.frame_.stride;
-        const double gamma = sh.frame_.options->gamma;
         // Vertex k's values and edge k's differences to vertex k + 1, each in every lane.
         __m256d v[3][kValues], d[3][kValues];
         for (int k = 0; k < 3; ++k) {
@@ -405,84 +410,111 @@ struct FaceShaderAvx2 {
         }
         for (int k = 0; k < 3; ++k)
             for (int c = 0; c < kValues; ++c) d[k][c] = v[k == 2 ? 0 : k + 1][c] - v[k][c];
-        __m128i flat_bytes = _mm_setzero_si128();
+        __m128i flat = _mm_setzero_si128();
         if constexpr (kFlat) {
             const Rgb8 c = sh.face_->flat;
-            const int rgb = c[0] | (c[1] << 8) | (c[2] << 16);
-            flat_bytes = _mm_shuffle_epi8(_mm_cvtsi32_si128(rgb),
-                                          _mm_setr_epi8(0, 1, 2, 0, 1, 2, 0, 1, 2, 0, 1, 2, -1, -1,
-                                                        -1, -1));
+            flat = _mm_set1_epi32(c[0] | (c[1] << 8) | (c[2] << 16));
         }
-        const bool quads = kFlat || gamma == 1.0;
-        const int fw = sh.frame_.width;
-        // The band's rows of the depth buffer and image, and the counts, in locals (the byte
-        // stores could alias the shader's members).
-        double* const band_depth = sh.depth_.data();
-        const int band_y0 = sh.y0_;
-        std::uint8_t* const image = sh.image_.rgb.data();
-        std::int64_t filled = 0, shaded = 0;
-        const bool walked = walk_triangle_lanes(s, vrow, sh.y0_, sh.y1_, width, [&](int r0, int rows,
+        RowBatch& b = sh.batch_;
+        return walk_triangle_lanes(s, vrow, sh.y0_, sh.y1_, width, [&](int r0, int rows,
                                                                        const RowLanes& q)
                                                                        __attribute__((always_inline)) {
-            // The values at the left crossing and their differences to the right one, per row.
-            alignas(32) double left[kValues][4], diff[kValues][4], xl[4], inv[4], c0[4], c1[4];
-            alignas(16) int x0[4], x1[4];
-            _mm256_store_pd(c0, _mm256_cvtepi32_pd(q.x0) + 0.5);
-            _mm256_store_pd(c1, _mm256_cvtepi32_pd(q.x1) + 0.5);
+            const int n = b.slots;  // a multiple of 4: the slots are aligned
             for (int c = 0; c < kValues; ++c) {
                 const __m256d va = _mm256_blendv_pd(v[1][c], v[0][c], q.m0) +
                                    q.ta * _mm256_blendv_pd(d[1][c], d[0][c], q.m0);
                 const __m256d vb = _mm256_blendv_pd(v[1][c], v[2][c], q.m2) +
                                    q.tb * _mm256_blendv_pd(d[1][c], d[2][c], q.m2);
                 const __m256d l = _mm256_blendv_pd(va, vb, q.swap);
-                _mm256_store_pd(left[c], l);
-                _mm256_store_pd(diff[c], _mm256_blendv_pd(vb, va, q.swap) - l);
+                _mm256_store_pd(b.v[c] + n, l);
+                _mm256_store_pd(b.d[c] + n, _mm256_blendv_pd(vb, va, q.swap) - l);
             }
-            _mm256_store_pd(xl, q.xl);
-            _mm256_store_pd(inv, q.inv);
-            _mm_store_si128(reinterpret_cast<__m128i*>(x0), q.x0);
-            _mm_store_si128(reinterpret_cast<__m128i*>(x1), q.x1);
-            for (int j = 0; j < rows; ++j) {
-                if (x0[j] >= x1[j]) continue;
-                const int y = r0 + j;
-                filled += x1[j] - x0[j];
-                double* depth = band_depth + static_cast<std::ptrdiff_t>(y - band_y0) * fw;
-                std::uint8_t* rgb = image + static_cast<std::ptrdiff_t>(y) * fw * 3;
-                if (quads && x1[j] <= fw - 3) {
-                    __m256d a[3], da[3];
-                    if constexpr (!kFlat)
-                        for (int c = 0; c < 3; ++c) {
-                            a[c] = lane_of(left[c + 1], j);
-                            da[c] = lane_of(diff[c + 1], j);
-                        }
-                    shaded += masked_quads<kFlat>(x0[j], x1[j], lane_of(c0, j),
-                                                      lane_of(c1, j), lane_of(xl, j),
-                                                      lane_of(inv, j), lane_of(left[0], j),
-                                                      lane_of(diff[0], j), a, da, flat_bytes,
-                                                      depth, rgb);
-                    continue;
-                }
-                const SpanRow row{x0[j], x1[j], xl[j], inv[j], left[0][j], diff[0][j],
-                                  depth, rgb, gamma};
-                if constexpr (kFlat) {
-                    shaded += flat_span<Lane1>(row, sh.face_->flat);
-                } else {
-                    const std::array<double, kMaxAttributes> al{left[1][j], left[2][j],
-                                                                left[3][j]};
-                    const std::array<double, kMaxAttributes> da{diff[1][j], diff[2][j],
-                                                                diff[3][j]};
-                    if (x1[j] - x0[j] >= 4)
-                        shaded += gouraud_span<Lane4>(row, al, da);
-                    else
-                        shaded += gouraud_span<Lane1>(row, al, da);
-                }
-            }
+            _mm256_store_pd(b.xl + n, q.xl);
+            _mm256_store_pd(b.inv + n, q.inv);
+            _mm256_store_pd(b.c0 + n, _mm256_cvtepi32_pd(q.x0) + 0.5);
+            _mm256_store_pd(b.c1 + n, _mm256_cvtepi32_pd(q.x1) + 0.5);
+            _mm_store_si128(reinterpret_cast<__m128i*>(b.x0 + n), q.x0);
+            _mm_store_si128(reinterpret_cast<__m128i*>(b.x1 + n), q.x1);
+            _mm_store_si128(reinterpret_cast<__m128i*>(b.y + n),
+                            _mm_add_epi32(_mm_set1_epi32(r0), _mm_setr_epi32(0, 1, 2, 3)));
+            if constexpr (kFlat) _mm_store_si128(reinterpret_cast<__m128i*>(b.flat + n), flat);
+            // The slots of the group's rows with pixels (j < rows, x0 < x1), packed in order.
+            const int with_pixels =
+                _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpgt_epi32(q.x1, q.x0))) & ((1 << rows) - 1);
+            _mm_storeu_si128(reinterpret_cast<__m128i*>(b.row + b.rows),
+                             _mm_add_epi32(_mm_set1_epi32(n),
+                                           _mm_loadu_si128(reinterpret_cast<const __m128i*>(
+                                               kPackedLanes[static_cast<std::size_t>(with_pixels)].data()))));
+            b.rows += __builtin_popcount(static_cast<unsigned>(with_pixels));
+            b.slots = n + 4;
+            if (b.slots == RowBatch::kSlots) sh.flush_rows();
         });
+    }
+
+    /// The batched rows' pixels as shade_pixels shades them, in the order they were walked:
+    /// masked_quads where a quad fits in the row and gamma is 1, else the span loops.
+    template <bool kFlat>
+    static void shade_rows(FaceShader& sh) {
+        RowBatch& b = sh.batch_;
+        const double gamma = sh.frame_.options->gamma;
+        const bool quads = kFlat || gamma == 1.0;
+        const int fw = sh.frame_.width;
+        double* const band_depth = sh.depth_.data();
+        const int band_y0 = sh.y0_;
+        std::uint8_t* const image = sh.image_.rgb.data();
+        std::int64_t filled = 0, shaded = 0;
+        for (int r = 0; r < b.rows; ++r) {
+            const int i = b.row[r];
+            const int x0 = b.x0[i], x1 = b.x1[i], y = b.y[i];
+            filled += x1 - x0;
+            double* depth = band_depth + static_cast<std::ptrdiff_t>(y - band_y0) * fw;
+            std::uint8_t* rgb = image + static_cast<std::ptrdiff_t>(y) * fw * 3;
+            if (quads && x1 <= fw - 3) {
+                __m256d a[3], da[3];
+                __m128i flat_bytes = _mm_setzero_si128();
+                if constexpr (kFlat)
+                    flat_bytes = _mm_shuffle_epi8(
+                        _mm_cvtsi32_si128(b.flat[i]),
+                        _mm_setr_epi8(0, 1, 2, 0, 1, 2, 0, 1, 2, 0, 1, 2, -1, -1, -1, -1));
+                else
+                    for (int c = 0; c < 3; ++c) {
+                        a[c] = _mm256_broadcast_sd(b.v[c + 1] + i);
+                        da[c] = _mm256_broadcast_sd(b.d[c + 1] + i);
+                    }
+                shaded += masked_quads<kFlat>(
+                    x0, x1, _mm256_broadcast_sd(b.c0 + i), _mm256_broadcast_sd(b.c1 + i),
+                    _mm256_broadcast_sd(b.xl + i), _mm256_broadcast_sd(b.inv + i),
+                    _mm256_broadcast_sd(b.v[0] + i), _mm256_broadcast_sd(b.d[0] + i), a, da,
+                    flat_bytes, depth, rgb);
+                continue;
+            }
+            const SpanRow row{x0, x1, b.xl[i], b.inv[i], b.v[0][i], b.d[0][i], depth, rgb, gamma};
+            if constexpr (kFlat) {
+                const int c = b.flat[i];
+                shaded += flat_span<Lane1>(row, Rgb8{static_cast<std::uint8_t>(c),
+                                                     static_cast<std::uint8_t>(c >> 8),
+                                                     static_cast<std::uint8_t>(c >> 16)});
+            } else {
+                const std::array<double, kMaxAttributes> al{b.v[1][i], b.v[2][i], b.v[3][i]};
+                const std::array<double, kMaxAttributes> da{b.d[1][i], b.d[2][i], b.d[3][i]};
+                if (x1 - x0 >= 4)
+                    shaded += gouraud_span<Lane4>(row, al, da);
+                else
+                    shaded += gouraud_span<Lane1>(row, al, da);
+            }
+        }
+        b.slots = b.rows = 0;
         sh.filled_ += filled;
         sh.shaded_ += shaded;
-        return walked;
     }
 };
+
+void FaceShader::flush_rows() {
+    if (frame_.options->shading == Shading::kFlat)
+        FaceShaderAvx2::shade_rows<true>(*this);
+    else
+        FaceShaderAvx2::shade_rows<false>(*this);
+}
 
 /// walk_face_rows + span() of a triangle (the band's usual face) in this band: walk_triangle4's
 /// rows, shaded as span() shades them. s: the vertices (x, y px, z ndc), vrow their

@@ -18,11 +18,13 @@ void FaceShader::begin_band(int y0, int y1) {
     y1_ = y1;
     queue_.count = 0;
     queue_.kernel = nullptr;
+    batch_.slots = batch_.rows = 0;
     depth_.assign(static_cast<std::size_t>(y1 - y0) * static_cast<std::size_t>(frame_.width),
                   std::numeric_limits<double>::infinity());
 }
 
 void FaceShader::end_band() {
+    if (avx2::kBuilt && batch_.slots != 0) flush_rows();
     if (queue_.count == 0) return;
     if (frame_.simd == Simd::kAvx2)
         avx2::phong_flush4(queue_);
@@ -31,6 +33,7 @@ void FaceShader::end_band() {
 }
 
 void FaceShader::begin_face(const ScreenFace& face, const glm::dvec3& face_normal) {
+    if (avx2::kBuilt && batch_.slots != 0) flush_rows();
     face_ = &face;
     kernel_ = &frame_.kernels[face.material];
     face_normal_ = face_normal;

@@ -37,16 +37,19 @@ namespace shadelab::core::pipeline {
 /// layout whether the face was indexed or local.
 class FaceShader final : public CrossingSink {
 public:
-    /// `depth`, `queue`: the band's depth buffer and Phong queue (scratch owned by the caller,
-    /// one per worker).
-    FaceShader(const Frame& frame, Image8& image, std::vector<double>& depth, PhongQueue& queue)
-        : frame_(frame), image_(image), depth_(depth), queue_(queue) {}
+    /// `depth`, `queue`, `batch`: the band's depth buffer, Phong queue and batch of Gouraud and
+    /// flat rows (scratch owned by the caller, one per worker).
+    FaceShader(const Frame& frame, Image8& image, std::vector<double>& depth, PhongQueue& queue,
+               RowBatch& batch)
+        : frame_(frame), image_(image), depth_(depth), queue_(queue), batch_(batch) {}
 
-    /// Starts the band of rows [y0, y1): clears its depth buffer and Phong queue.
+    /// Starts the band of rows [y0, y1): clears its depth buffer, Phong queue and row batch.
     void begin_band(int y0, int y1);
-    /// Ends the band: lights the Phong pixels still queued (two- and four-lane paths).
+    /// Ends the band: shades the Gouraud and flat rows batched and lights the Phong pixels
+    /// still queued (two- and four-lane paths).
     void end_band();
-    /// Starts a face whose vertices the caller gathers into screen(), rows(), attr().
+    /// Starts a face whose vertices the caller gathers into screen(), rows(), attr() (first
+    /// shading the rows batched, which come before it).
     void begin_face(const ScreenFace& face, const glm::dvec3& face_normal);
     /// begin_face for a triangle whose vertices the caller keeps (triangle_avx2).
     void begin_triangle(const ScreenFace& face, const glm::dvec3& face_normal);
@@ -77,7 +80,11 @@ public:
     /// a time (render_avx2.cpp); the same crossings and spans bit for bit. s: the vertices (x, y
     /// px, z ndc), vrow their vertex_first_row, attr their attributes (stride each). False, with
     /// nothing drawn, when a vertex's x or y is not finite (walk_face_rows skips such edges).
+    /// Gouraud and flat rows go to the row batch, shaded when it is full, by begin_face and
+    /// end_band, or by flush_rows.
     bool triangle_avx2(const glm::dvec3* s, const int* vrow, const double* attr, int width);
+    /// Shades the Gouraud and flat rows batched (render_avx2.cpp), in order.
+    void flush_rows();
 
     /// Depth and attributes where an edge of the current face is crossed.
     void at_crossing(const EdgeCrossing& e, double& z, std::array<double, kMaxAttributes>& a) const {
@@ -108,6 +115,7 @@ private:
     Image8& image_;
     std::vector<double>& depth_;
     PhongQueue& queue_;
+    RowBatch& batch_;
     int y0_ = 0, y1_ = 0;
     const ScreenFace* face_ = nullptr;
     std::vector<glm::dvec3> screen_;

@@ -66,6 +66,12 @@ bool draw_bands(const Frame& frame, const World& world, const Vertices& vertices
             const ScreenFace& face = *entry.face;
             // The usual face, an indexed triangle: its vertices gathered into fixed arrays.
             if (triangles && entry.v[0] != BinEntry::kNotTriangle) {
+                if (!phong) {  // Gouraud and flat read the vertices where they are
+                    shader.begin_triangle(face, glm::dvec3(0.0));
+                    if (shader.indexed_triangle_avx2(screen.data(), vertex_row.data(),
+                                                     vertex_color.data(), entry.v, scene.width))
+                        continue;
+                }
                 shader.begin_triangle(face, phong ? world.face_normal[face.face] : glm::dvec3(0.0));
                 glm::dvec3 ts[3];
                 int tr[3];

@@ -180,16 +180,20 @@ struct RowLanes {
 /// on its row. visit(r0, rows, lanes) for each group of `rows` <= 4 rows from r0. False, with
 /// nothing visited, when a vertex's x or y is not finite (the walker drops such edges).
 template <class Visit>
-[[gnu::always_inline]] inline bool walk_triangle_lanes(const glm::dvec3* s, const int* vrow,
-                                                       int y0, int y1, int width, Visit&& visit) {
+[[gnu::always_inline]] inline bool walk_triangle_lanes(const glm::dvec3& s0, const glm::dvec3& s1,
+                                                       const glm::dvec3& s2, int row0, int row1,
+                                                       int row2, int y0, int y1, int width,
+                                                       Visit&& visit) {
+    const glm::dvec3* const s[3] = {&s0, &s1, &s2};
+    const int vrow[3] = {row0, row1, row2};
     for (int k = 0; k < 3; ++k)
-        if (!std::isfinite(s[k].x) || !std::isfinite(s[k].y)) return false;
+        if (!std::isfinite(s[k]->x) || !std::isfinite(s[k]->y)) return false;
     ScanEdge e[3];
     int lo = y1, hi = y0;
     for (int k = 0; k < 3; ++k) {
         const int k1 = k == 2 ? 0 : k + 1;
         // A horizontal edge has first == end (one y, one row): never active.
-        e[k] = scan_edge(s[k].x, s[k].y, s[k1].x, s[k1].y, vrow[k], vrow[k1],
+        e[k] = scan_edge(s[k]->x, s[k]->y, s[k1]->x, s[k1]->y, vrow[k], vrow[k1],
                          static_cast<std::uint32_t>(k));
         if (e[k].first < e[k].end) {
             lo = std::min(lo, e[k].first);
@@ -257,7 +261,8 @@ template <class Visit>
 [[gnu::always_inline]] inline bool walk_triangle4(const glm::dvec3* s, const int* vrow, int y0,
                                                   int y1, int width, Visit&& visit) {
     RowQuad quad;
-    return walk_triangle_lanes(s, vrow, y0, y1, width, [&](int r0, int rows, const RowLanes& q) {
+    return walk_triangle_lanes(s[0], s[1], s[2], vrow[0], vrow[1], vrow[2], y0, y1, width,
+                               [&](int r0, int rows, const RowLanes& q) {
         const __m256d tl = _mm256_blendv_pd(q.ta, q.tb, q.swap);
         const __m256d tr = _mm256_blendv_pd(q.tb, q.ta, q.swap);
         // (xl, xr, tl, tr) of four rows transposed to four rows of (xl, xr, tl, tr).
@@ -390,23 +395,22 @@ struct FaceShaderAvx2 {
     /// group the depth and colours at both crossings of four rows at once: per lane at_crossing's
     /// z_k + t·(z_k1 − z_k) (and r, g, b) of the row's edges, each edge's differences taken once
     /// per triangle (the same subtraction); the group stored in the row batch (shade_rows shades
-    /// it later, in order).
+    /// it later, in order). s0..s2: the vertices (x, y px, z ndc), row0..row2 their vertex_first_row, c0..c2 their
+    /// intensities (Gouraud; unread for flat).
     template <bool kFlat>
-    [[gnu::always_inline]] static inline bool gouraud_or_flat_triangle(FaceShader& sh,
-                                                                      const glm::dvec3* s,
-                                                                      const int* vrow,
-                                                                      const double* attr,
-                                                                      int width) {
+    [[gnu::always_inline]] static inline bool gouraud_or_flat_triangle(
+        FaceShader& sh, const glm::dvec3& s0, const glm::dvec3& s1, const glm::dvec3& s2,
+        int row0, int row1, int row2, const double* c0, const double* c1, const double* c2,
+        int width) {
         constexpr int kValues = kFlat ? 1 : 4;  // z (and r, g, b)
-        const std::size_t stride = sh.frame_.stride;
+        const glm::dvec3* const s[3] = {&s0, &s1, &s2};
+        const double* const colour[3] = {c0, c1, c2};
         // Vertex k's values and edge k's differences to vertex k + 1, each in every lane.
         __m256d v[3][kValues], d[3][kValues];
         for (int k = 0; k < 3; ++k) {
-            v[k][0] = _mm256_set1_pd(s[k].z);
+            v[k][0] = _mm256_set1_pd(s[k]->z);
             if constexpr (!kFlat)
-                for (int c = 1; c < 4; ++c)
-                    v[k][c] = _mm256_set1_pd(attr[static_cast<std::size_t>(k) * stride +
-                                                  static_cast<std::size_t>(c - 1)]);
+                for (int c = 1; c < 4; ++c) v[k][c] = _mm256_set1_pd(colour[k][c - 1]);
         }
         for (int k = 0; k < 3; ++k)
             for (int c = 0; c < kValues; ++c) d[k][c] = v[k == 2 ? 0 : k + 1][c] - v[k][c];
@@ -416,9 +420,9 @@ struct FaceShaderAvx2 {
             flat = _mm_set1_epi32(c[0] | (c[1] << 8) | (c[2] << 16));
         }
         RowBatch& b = sh.batch_;
-        return walk_triangle_lanes(s, vrow, sh.y0_, sh.y1_, width, [&](int r0, int rows,
-                                                                       const RowLanes& q)
-                                                                       __attribute__((always_inline)) {
+        return walk_triangle_lanes(s0, s1, s2, row0, row1, row2, sh.y0_, sh.y1_, width,
+                                   [&](int r0, int rows, const RowLanes& q)
+                                       __attribute__((always_inline)) {
             const int n = b.slots;  // a multiple of 4: the slots are aligned
             for (int c = 0; c < kValues; ++c) {
                 const __m256d va = _mm256_blendv_pd(v[1][c], v[0][c], q.m0) +
@@ -529,8 +533,12 @@ bool FaceShader::triangle_avx2(const glm::dvec3* s, const int* vrow,
     const bool gouraud_or_flat = shading != Shading::kPhong;
     if (gouraud_or_flat)
         return shading == Shading::kFlat
-                   ? FaceShaderAvx2::gouraud_or_flat_triangle<true>(*this, s, vrow, attr, width)
-                   : FaceShaderAvx2::gouraud_or_flat_triangle<false>(*this, s, vrow, attr, width);
+                   ? FaceShaderAvx2::gouraud_or_flat_triangle<true>(
+                         *this, s[0], s[1], s[2], vrow[0], vrow[1], vrow[2], nullptr, nullptr,
+                         nullptr, width)
+                   : FaceShaderAvx2::gouraud_or_flat_triangle<false>(
+                         *this, s[0], s[1], s[2], vrow[0], vrow[1], vrow[2], attr,
+                         attr + stride, attr + 2 * stride, width);
     // Phong: vertex k's attributes and depth as (x, y, z, nx), (ny, nz, depth, 0), and edge k's
     // differences to vertex k + 1 (at_crossing's a1 − a0).
     __m256d pa[3], pb[3], ea[3], eb[3];
@@ -574,6 +582,19 @@ bool FaceShader::triangle_avx2(const glm::dvec3* s, const int* vrow,
             shaded_ += phong_span_queued<Lane4, Lane8>(row, al, da, *kernel_, face_normal_, queue_);
         }
     });
+}
+
+bool FaceShader::indexed_triangle_avx2(const glm::dvec3* screen, const int* vertex_row,
+                                       const glm::dvec3* colour, const std::uint32_t* v,
+                                       int width) {
+    const glm::dvec3 &a = screen[v[0]], &b = screen[v[1]], &c = screen[v[2]];
+    if (frame_.options->shading == Shading::kFlat)
+        return FaceShaderAvx2::gouraud_or_flat_triangle<true>(
+            *this, a, b, c, vertex_row[v[0]], vertex_row[v[1]], vertex_row[v[2]], nullptr,
+            nullptr, nullptr, width);
+    return FaceShaderAvx2::gouraud_or_flat_triangle<false>(
+        *this, a, b, c, vertex_row[v[0]], vertex_row[v[1]], vertex_row[v[2]],
+        &colour[v[0]].r, &colour[v[1]].r, &colour[v[2]].r, width);
 }
 
 }  // namespace shadelab::core::pipeline

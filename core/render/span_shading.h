@@ -83,6 +83,10 @@ public:
     /// Gouraud and flat rows go to the row batch, shaded when it is full, by begin_face and
     /// end_band, or by flush_rows.
     bool triangle_avx2(const glm::dvec3* s, const int* vrow, const double* attr, int width);
+    /// triangle_avx2 of an indexed Gouraud or flat triangle read straight from the vertex
+    /// stage's arrays: vertices v[0..2] of screen, vertex_row and (Gouraud) colour.
+    bool indexed_triangle_avx2(const glm::dvec3* screen, const int* vertex_row,
+                               const glm::dvec3* colour, const std::uint32_t* v, int width);
     /// Shades the Gouraud and flat rows batched (render_avx2.cpp), in order.
     void flush_rows();
 

@@ -420,6 +420,8 @@ struct FaceShaderAvx2 {
             flat = _mm_set1_epi32(c[0] | (c[1] << 8) | (c[2] << 16));
         }
         RowBatch& b = sh.batch_;
+        std::uint8_t* const image = sh.image_.rgb.data();
+        const int fw = sh.frame_.width;
         return walk_triangle_lanes(s0, s1, s2, row0, row1, row2, sh.y0_, sh.y1_, width,
                                    [&](int r0, int rows, const RowLanes& q)
                                        __attribute__((always_inline)) {
@@ -442,6 +444,12 @@ struct FaceShaderAvx2 {
             _mm_store_si128(reinterpret_cast<__m128i*>(b.y + n),
                             _mm_add_epi32(_mm_set1_epi32(r0), _mm_setr_epi32(0, 1, 2, 3)));
             if constexpr (kFlat) _mm_store_si128(reinterpret_cast<__m128i*>(b.flat + n), flat);
+            // The image bytes the rows will read and write, fetched while the batch fills (the
+            // image is not in the cache at the band's start; the depth rows are, just cleared).
+            for (int j = 0; j < rows; ++j)
+                _mm_prefetch(reinterpret_cast<const char*>(
+                                 image + (static_cast<std::ptrdiff_t>(r0 + j) * fw + b.x0[n + j]) * 3),
+                             _MM_HINT_T0);
             // The slots of the group's rows with pixels (j < rows, x0 < x1), packed in order.
             const int with_pixels =
                 _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpgt_epi32(q.x1, q.x0))) & ((1 << rows) - 1);

@@ -255,6 +255,74 @@ TEST(SimdPaths, AutoIsTheWidestThisCpuRuns) {
     EXPECT_EQ(widest == Simd::kAvx2, pipeline::avx2::kBuilt && pipeline::avx2::cpu_has_avx2());
 }
 
+/// The four-lane path walks Gouraud and flat triangles into a batch of rows and shades them
+/// later (when it is full, before a face of another kind, at the band's end): the pixels must
+/// still be written in scene order. Coplanar faces overlapping everywhere tie in depth, where
+/// the earlier face keeps the pixel, so any change of order changes bytes: a fan of 24
+/// triangles (tall enough that one band's rows fill the batch more than once) under quads
+/// (never batched) and triangles of other materials, drawn in turns.
+TEST(SimdPaths, BatchedRowsKeepTheFacesOrder) {
+    Scene s;
+    s.width = 101;  // not a multiple of four: the rows' last quads take the span loops
+    s.height = 67;
+    s.camera.projection = Projection::kParallel;
+    s.camera.eye = {0.0, 0.0, 5.0};
+    s.camera.view_height = 2.4;
+    s.ambient = glm::dvec3(0.2);
+    s.lights = {Light{LightType::kPoint, {1.0, 2.0, 6.0}, {}, {0.9, 0.9, 0.9}}};
+    for (int k = 0; k < 4; ++k) {
+        Material m;
+        m.ka = glm::dvec3(0.2 * (k + 1));
+        m.kd = {0.1 + 0.2 * k, 0.7 - 0.15 * k, 0.3};
+        s.materials.push_back(m);
+    }
+    const auto add = [&](std::vector<glm::dvec3> corners, std::uint32_t material) {
+        Mesh mesh;
+        std::vector<std::uint32_t> face;
+        for (const glm::dvec3& c : corners) {
+            face.push_back(static_cast<std::uint32_t>(mesh.positions.size()));
+            mesh.positions.push_back(c);
+            // Gouraud: a colour gradient across each face.
+            mesh.normals.push_back(glm::normalize(glm::dvec3(0.3 * c.x, 0.2 * c.y, 1.0)));
+        }
+        mesh.add_face(face);
+        s.objects.push_back(SceneObject{std::move(mesh), glm::dmat4(1.0), material});
+    };
+    for (int t = 0; t < 24; ++t) {
+        const double a = 0.26 * t;
+        add({{-1.1, -1.1, 0.0}, {1.1, -1.0 + 0.05 * std::sin(a), 0.0},
+             {0.2 * std::cos(a), 1.15, 0.0}},
+            0);
+        if (t % 6 == 2) add({{-0.9, -0.8, 0.0}, {0.8, -0.9, 0.0}, {0.9, 0.7, 0.0}, {-0.8, 0.9, 0.0}}, 1);
+        if (t % 6 == 4) add({{-1.2, 0.0, 0.0}, {1.2, -0.1, 0.0}, {0.0, 1.2, 0.0}}, 2 + t % 2);
+    }
+    const bool avx2 = resolve_simd(Simd::kAvx2) == Simd::kAvx2;
+    for (Shading shading : {Shading::kFlat, Shading::kGouraud}) {
+        RenderOptions o;
+        o.shading = shading;
+        o.threads = 1;
+        RunControl control;
+        o.simd = Simd::kScalar;
+        auto scalar = render(s, o, control);
+        ASSERT_TRUE(scalar.has_value());
+        // The first face covers the centre: its colour there, drawn alone.
+        Scene first = s;
+        first.objects.resize(1);
+        auto alone = render(first, o, control);
+        ASSERT_TRUE(alone.has_value());
+        EXPECT_EQ(scalar->image.at(50, 33), alone->image.at(50, 33));
+        for (Simd simd : {Simd::kSse2, Simd::kAvx2}) {
+            if (simd == Simd::kAvx2 && !avx2) continue;
+            o.simd = simd;
+            auto other = render(s, o, control);
+            ASSERT_TRUE(other.has_value());
+            EXPECT_EQ(other->image.rgb, scalar->image.rgb)
+                << "shading " << static_cast<int>(shading) << " simd " << static_cast<int>(simd);
+            EXPECT_EQ(other->stats.pixels_shaded, scalar->stats.pixels_shaded);
+        }
+    }
+}
+
 }  // namespace
 /// Phong's span loops on rows whose interpolated normal vanishes at one pixel (a corner normal
 /// and its opposite: at s = 1/2, pixel 5, a + s·(−2a) is exactly zero): the one-lane loop, the

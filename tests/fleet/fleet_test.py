@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
 """The loopback fleet: redis-server, nginx and three `shadelab serve` replicas, for real.
 
-Everything listens on 127.0.0.1 ephemeral ports, with its configuration generated into a
-temporary folder that is removed at the end. The test
+Everything listens on 127.0.0.1 ephemeral ports (the replicas on port 0, reporting theirs;
+Redis and nginx on ports the test holds for them, another one taken when a port is in use: see
+"Ports" below), with its configuration generated into a temporary folder that is removed at
+the end. The test
 
   1. submits a burst of mixed jobs (render, fill, transform, check, compare) through nginx, each
      with an Idempotency-Key (a client retries 502/504 and lost connections with the same
@@ -49,10 +51,50 @@ def check(cond, what):
     return cond
 
 
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+# ---- Ports ----------------------------------------------------------------------------------
+#
+# The replicas listen on port 0 and print the port they got (their `listening` event line), so
+# nothing can take it from them. redis-server and nginx cannot report a port-0 bind: they are
+# given a port, held by the test as a ReservedPort, and started by start_on_a_port, which takes
+# another port when the child says its port was already in use.
+
+class PortInUse(Exception):
+    """A child could not listen: it said its port was already in use."""
+
+
+class ReservedPort:
+    """A loopback port held for a child server as long as the test needs it, across restarts of
+    the child: a socket bound to port 0 with SO_REUSEADDR that never listens. While it is held
+    the kernel gives the port to no other bind to port 0 and to no outgoing connection (the
+    usual ways a port picked and released is taken before the child binds it), yet a server that
+    sets SO_REUSEADDR too, as redis-server and nginx do, can bind it and listen. Only a process
+    that asks for this very port could still take it, and start_on_a_port copes with that."""
+
+    def __init__(self):
+        self.sock = socket.socket()
+        self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        self.sock.bind(("127.0.0.1", 0))
+        self.port = self.sock.getsockname()[1]
+
+    def close(self):
+        self.sock.close()
+
+
+def start_on_a_port(start, what, reserve=ReservedPort, attempts=5):
+    """Calls start(port) with the port of a new reservation (reserve()) until it returns rather
+    than raising PortInUse, at most `attempts` times; returns the reservation, held. start must
+    wait on the child's own word: listening, or its port in use (then it has stopped it)."""
+    failures = []
+    for _ in range(attempts):
+        reservation = reserve()
+        try:
+            start(reservation.port)
+            return reservation
+        except PortInUse as e:
+            reservation.close()
+            failures.append("port %d: %s" % (reservation.port, e))
+    raise RuntimeError("%s found its port already in use %d times:\n%s"
+                       % (what, attempts, "\n".join(failures)))
 
 
 def connections_to(pid, port):
@@ -94,6 +136,7 @@ class Output:
             with self.cond:
                 self.lines.append(line.rstrip("\n"))
                 self.cond.notify_all()
+        stream.close()
         with self.cond:
             self.closed = True
             self.cond.notify_all()
@@ -253,10 +296,12 @@ class Notifications:
 # ---- Processes ------------------------------------------------------------------------------
 
 class Fleet:
-    def __init__(self, exe, tmp, replicas):
+    def __init__(self, exe, tmp, replicas, reserve=ReservedPort):
         self.exe, self.tmp = exe, tmp
-        self.redis_port = free_port()
-        self.nginx_port = free_port()
+        self.reserve = reserve  # where start_on_a_port takes the ports of Redis and nginx
+        self.reservations = []
+        self.redis_port = None  # known once Redis listens (the same after a restart)
+        self.nginx_port = None
         self.replica_count = replicas
         self.redis_proc = None
         self.redis_out = None
@@ -267,17 +312,40 @@ class Fleet:
         self.logs = []
 
     def start_redis(self):
-        """Starts redis-server on its append-only file and returns once it accepts commands:
-        its log (on stdout, `logfile ""`) says so after the AOF is loaded."""
+        """Starts redis-server on its append-only file and returns once it accepts commands.
+        The first start takes a port (start_on_a_port); a restart listens on the same one, held
+        by the test meanwhile so that nothing else is given it."""
+        if self.redis_port is None:
+            reservation = start_on_a_port(self._run_redis, "redis-server", self.reserve)
+            self.reservations.append(reservation)
+            self.redis_port = reservation.port
+        else:
+            try:
+                self._run_redis(self.redis_port)
+            except PortInUse as e:
+                raise RuntimeError("redis-server could not listen again on its port %d, held by "
+                                   "the test but asked for by another process: %s"
+                                   % (self.redis_port, e)) from None
+
+    def _run_redis(self, port):
+        """redis-server on `port`, once its log (on stdout, `logfile ""`) says it accepts
+        connections (after the AOF is loaded); PortInUse (it has exited) when it says the port
+        is in use."""
         conf = os.path.join(self.tmp, "redis.conf")
         with open(conf, "w") as f:
             f.write("bind 127.0.0.1\nport %d\ndir %s\nappendonly yes\nappendfsync always\n"
                     "save \"\"\ndaemonize no\nprotected-mode yes\nlogfile \"\"\n"
-                    "notify-keyspace-events Khz\n" % (self.redis_port, self.tmp))
+                    "notify-keyspace-events Khz\n" % (port, self.tmp))
         self.redis_proc = subprocess.Popen(["redis-server", conf], stdout=subprocess.PIPE,
                                            stderr=subprocess.STDOUT, text=True)
         self.redis_out = Output(self.redis_proc.stdout)
-        if self.redis_out.wait(lambda line: "Ready to accept connections" in line) is None:
+        line = self.redis_out.wait(lambda l: "Ready to accept connections" in l
+                                   or "Address already in use" in l)
+        if line is not None and "Address already in use" in line:
+            self.redis_proc.wait(timeout=20)  # it aborts by itself
+            self.redis_proc = None
+            raise PortInUse(line)
+        if line is None:
             raise RuntimeError("redis-server did not start:\n" + self.redis_out.tail())
 
     def stop_redis(self):
@@ -324,17 +392,33 @@ class Fleet:
         # configuration is open and a worker is forked for it: at start and after a reload.
         line = self.nginx_err.wait(lambda l: "start worker process " in l or "[emerg]" in l,
                                    since)
+        if line is not None and "[emerg]" in line and "Address already in use" in line:
+            raise PortInUse(line)
         if line is None or "[emerg]" in line:
             raise RuntimeError("nginx did not %s:\n%s" % (what, self.nginx_err.tail()))
 
     def start_nginx(self):
+        """Starts nginx in front of the replicas started so far (their ports known from their
+        `listening` lines) on a port of its own (start_on_a_port)."""
+        self.reservations.append(start_on_a_port(self._run_nginx, "nginx", self.reserve))
+
+    def _run_nginx(self, port):
+        self.nginx_port = port
         path = self.write_nginx()
         # -e stderr: the log before the configuration is read goes there too (not /var/log).
         self.nginx_proc = subprocess.Popen(["nginx", "-e", "stderr", "-p", self.tmp, "-c", path],
                                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                                            text=True)
         self.nginx_err = Output(self.nginx_proc.stderr)
-        self._nginx_started_workers(0, "start")
+        try:
+            self._nginx_started_workers(0, "start")
+        except PortInUse:
+            # nginx would try the bind four times more, half a second apart: stopped at once
+            # (it has no worker yet).
+            self.nginx_proc.kill()
+            self.nginx_proc.wait()
+            self.nginx_proc = self.nginx_port = None
+            raise
 
     def reload_nginx(self):
         """Points nginx at the current replicas; returns once a worker runs the new
@@ -364,6 +448,9 @@ class Fleet:
                     p.wait()
         for log in self.logs:
             log.close()
+        for reservation in self.reservations:
+            reservation.close()
+        self.reservations = []
 
 
 # ---- HTTP -----------------------------------------------------------------------------------

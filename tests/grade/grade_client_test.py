@@ -89,19 +89,15 @@ class Stub:
         self.server.server_close()
 
 
-def free_port():
-    """A loopback port nobody listens on (bound, then released)."""
+@contextlib.contextmanager
+def refused_port():
+    """A loopback port that refuses every connection while the `with` lasts: a socket bound to
+    it that never listens, without SO_REUSEADDR, so that no other socket can bind it meanwhile
+    (a port bound and released at once could be a parallel test's server's by the time the
+    client connects)."""
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-
-def free_port():
-    """A loopback port nobody listens on (bound, then released)."""
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+        yield s.getsockname()[1]
 
 
 OK_CHECK = {"correct": True, "score": 1, "expected": {}, "max_abs_error": 0, "lang": "en",
@@ -281,10 +277,11 @@ class ExitStatusTest(unittest.TestCase):
             os.makedirs(os.path.join(tmp, "subs", "alice"))
             with open(os.path.join(tmp, "subs", "alice", "answers.json"), "w") as f:
                 json.dump({"1.1": {"matrix": [[1, 0, 0, 0]] * 4}}, f)
-            code, err = self.run_main(["--url", f"http://127.0.0.1:{free_port()}",
-                                       "--assignment", os.path.join(EXAMPLES, "assignment.json"),
-                                       "--submissions", os.path.join(tmp, "subs"),
-                                       "--out", os.path.join(tmp, "out")])
+            with refused_port() as port:
+                code, err = self.run_main(["--url", f"http://127.0.0.1:{port}", "--assignment",
+                                           os.path.join(EXAMPLES, "assignment.json"),
+                                           "--submissions", os.path.join(tmp, "subs"),
+                                           "--out", os.path.join(tmp, "out")])
             self.assertEqual(code, grade.EXIT_SERVICE)
             self.assertIn("cannot reach the shadelab service", err)
             self.assertFalse(os.path.exists(os.path.join(tmp, "out", "alice", "results.json")))
@@ -326,9 +323,8 @@ class RetryTest(unittest.TestCase):
         self.assertEqual(retry_after_seconds("Wed, 21 Oct 2015 07:28:00 GMT", 1, 30), 0)
 
     def test_unreachable_service_is_a_clear_error(self):
-        client = Client(f"http://127.0.0.1:{free_port()}", log=lambda m: None)
-        with self.assertRaises(ServiceError) as ctx:
-            client.call("GET", "/healthz")
+        with refused_port() as port, self.assertRaises(ServiceError) as ctx:
+            Client(f"http://127.0.0.1:{port}", log=lambda m: None).call("GET", "/healthz")
         self.assertIn("connection refused", str(ctx.exception))
 
 

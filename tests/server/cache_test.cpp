@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "api/png_codec.h"
+#include "tests/server/refused_port.h"
 #include "tests/server/test_client.h"
 
 namespace shadelab::server {
@@ -219,15 +220,9 @@ TEST(CacheBound, TheLruStaysWithinItsBytesAndEvictsTheLeastRecentlyUsed) {
 }
 
 TEST(RedisLost, JobRoutesAnswer503ProblemsAtOnceAndSyncRoutesStillWork) {
-    // A port nothing listens on: bind one, close it.
-    std::uint16_t dead_port = 0;
-    {
-        net::io_context ioc;
-        tcp::acceptor a(ioc, tcp::endpoint(net::ip::make_address("127.0.0.1"), 0));
-        dead_port = a.local_endpoint().port();
-    }
+    const testing::RefusedPort dead;  // nothing listens there, for the whole test
     ServerConfig c = testing::test_config();
-    c.redis_url = "redis://127.0.0.1:" + std::to_string(dead_port);
+    c.redis_url = "redis://127.0.0.1:" + std::to_string(dead.port());
     c.replica_id = "lonely";
     RunningServer server(c);
     Client client(server.port());

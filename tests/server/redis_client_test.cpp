@@ -1,12 +1,14 @@
 // RedisClient's state listener (the service prints it as the `redis_up` / `redis_down` event
 // lines): one call per change of `connected()`, the first outcome included, none while the
 // state holds; a failure's text with a loss. Against a stand-in for Redis on a loopback port
-// that answers PING (POSIX sockets, one connection), and a port nothing listens on.
+// that answers PING (POSIX sockets, one connection), and a port nothing listens on (held
+// bound, so that no other test's server can listen there meanwhile).
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -16,29 +18,50 @@
 #include <gtest/gtest.h>
 
 #include "server/redis_client.h"
+#include "tests/server/refused_port.h"
 
 namespace shadelab::server {
 namespace {
 
 using namespace std::chrono_literals;
 
-/// Listens on 127.0.0.1 and answers "+PONG" to each PING of one connection, until stop().
+/// A TCP socket bound to 127.0.0.1:port (0: any) with SO_REUSEADDR; -1 when that fails.
+int bound_socket(int port) {
+    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    const int on = 1;
+    sockaddr_in addr{};
+    addr.sin_family = AF_INET;
+    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    addr.sin_port = htons(static_cast<std::uint16_t>(port));
+    if (fd < 0 || ::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &on, sizeof on) != 0 ||
+        ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+        if (fd >= 0) ::close(fd);
+        return -1;
+    }
+    return fd;
+}
+
+/// Listens on 127.0.0.1 and answers "+PONG" to each PING of one connection, until stop(). Its
+/// port stays held until destruction by a second socket bound to it that never listens (both
+/// with SO_REUSEADDR, so the listener may listen beside it): after stop() a connect is refused,
+/// and no bind to port 0 nor outgoing connection elsewhere is given the port.
 class PingServer {
 public:
     PingServer() {
-        listen_fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
+        hold_fd_ = bound_socket(0);
         sockaddr_in addr{};
-        addr.sin_family = AF_INET;
-        addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
         socklen_t len = sizeof addr;
-        if (::bind(listen_fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0 ||
-            ::listen(listen_fd_, 4) != 0 ||
-            ::getsockname(listen_fd_, reinterpret_cast<sockaddr*>(&addr), &len) != 0)
+        if (hold_fd_ < 0 ||
+            ::getsockname(hold_fd_, reinterpret_cast<sockaddr*>(&addr), &len) != 0 ||
+            (listen_fd_ = bound_socket(ntohs(addr.sin_port))) < 0 || ::listen(listen_fd_, 4) != 0)
             throw std::runtime_error("cannot listen");
         port_ = ntohs(addr.sin_port);
         thread_ = std::thread([this] { serve(); });
     }
-    ~PingServer() { stop(); }
+    ~PingServer() {
+        stop();
+        ::close(hold_fd_);
+    }
 
     [[nodiscard]] int port() const { return port_; }
 
@@ -72,6 +95,7 @@ private:
         }
     }
 
+    int hold_fd_ = -1;
     int listen_fd_ = -1;
     std::atomic<int> conn_fd_{-1};
     int port_ = 0;
@@ -113,12 +137,8 @@ TEST(RedisClientState, TellsTheFirstConnectionAndTheLossOnceEach) {
 }
 
 TEST(RedisClientState, TellsAServerNeverReachedOnce) {
-    int port = 0;
-    {
-        PingServer gone;  // a port that was free: nothing listens on it once stopped
-        port = gone.port();
-    }
-    RedisClient client(RedisAddress{"127.0.0.1", port, "", 0}, 500ms, 2000ms);
+    const testing::RefusedPort nothing;  // nothing listens there, for the whole test
+    RedisClient client(RedisAddress{"127.0.0.1", nothing.port(), "", 0}, 500ms, 2000ms);
     std::vector<Told> told;
     client.on_state_change([&](bool up, const std::string& why) { told.push_back({up, why}); });
     EXPECT_FALSE(client.command({"PING"}));

@@ -432,7 +432,10 @@ class PipelineServer:
                 return
             self.connections += 1
             first = True
-            with conn:
+            with conn, contextlib.suppress(ConnectionResetError, BrokenPipeError):
+                # The client may hang up before the batch's last answers are written (it closes
+                # its connection at a 503 and asks again on a new one): that connection ends,
+                # the next is served.
                 data, alive = b"", True
                 while alive:
                     chunk = conn.recv(1 << 20)

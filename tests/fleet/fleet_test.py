@@ -492,15 +492,47 @@ RETRIES = {}  # status -> retries made (a figure)
 RETRIES_LOCK = threading.Lock()
 
 
+class Outages:
+    """Replicas the test cut from Redis and let go again (a freeze of the victim undone after its
+    connections were cut, below): until one is back on Redis, its next `redis_up` line, its job
+    routes answer 503 with Retry-After, as documented for a replica without Redis."""
+
+    def __init__(self):
+        self.lock = threading.Lock()
+        self.cut = {}  # replica name -> (its Output, the mark after which redis_up ends it)
+
+    def begin(self, name, output):
+        with self.lock:
+            self.cut[name] = (output, output.mark())
+
+    def wait_over(self, hdrs, deadline):
+        """True once the replica that answered (X-Shadelab-Replica), if it is one the test cut,
+        is back on Redis or gone (killed: nginx sends the next try elsewhere); False at once for
+        any other replica, and past 10 s (the longest reconnect backoff is 5 s)."""
+        with self.lock:
+            entry = self.cut.get(hdrs.get("x-shadelab-replica"))
+        if entry is None:
+            return False
+        output, since = entry
+        return output.wait(lambda l: event_of(l) == "redis_up", since,
+                           min(10.0, remaining(deadline))) is not None or output.closed
+
+
+OUTAGES = Outages()
+
+
 def with_retries(client, deadline, method, path, body=None, headers=None, attempts=5):
     """Retries what a client should retry at once, `attempts` tries in all and none past
     `deadline`: a lost connection, 502 and 504 (nginx has marked the replica that failed, and
     sends the next try to another). A 503 is answered to the caller, whose check fails on it:
     the test stays under every limit that answers 503 (8 clients against a queue depth of 64 and
-    a memory budget of 896 MiB, no job submitted while Redis is away), so none is expected."""
+    a memory budget of 896 MiB, no job submitted while Redis is away), so none is expected;
+    except from a replica the test itself cut from Redis (OUTAGES), retried once it is back."""
     for attempt in range(attempts):
         status, hdrs, payload = client.request(method, path, body, headers)
-        if status not in RETRYABLE or attempt + 1 == attempts or time.monotonic() > deadline:
+        if attempt + 1 == attempts or time.monotonic() > deadline:
+            return status, hdrs, payload
+        if status not in RETRYABLE and not (status == 503 and OUTAGES.wait_over(hdrs, deadline)):
             return status, hdrs, payload
         with RETRIES_LOCK:
             RETRIES[status] = RETRIES.get(status, 0) + 1
@@ -647,6 +679,8 @@ def main():
         victim_proc = fleet.replicas[victim][0]
         victim_job = None
 
+        freezes_undone = {"before_the_cut": 0, "after_the_cut": 0}  # a figure
+
         def runs_on_victim(job_id):
             fields = redis.call("HMGET", "shadelab:job:" + job_id, "state", "worker")
             return fields[0] == b"running" and fields[1] == victim.encode()
@@ -663,6 +697,13 @@ def main():
             # sees every change the victim will ever make.
             victim_proc.send_signal(signal.SIGSTOP)
             os.waitpid(victim_proc.pid, os.WUNTRACED)
+            # A job that ended between the first look and the stop is seen now, before the
+            # connections are cut: the victim goes on with them intact. Cut and let go, it would
+            # answer 503 to the submissions nginx sends it until it is back on Redis.
+            if not runs_on_victim(job_id):
+                freezes_undone["before_the_cut"] += 1
+                victim_proc.send_signal(signal.SIGCONT)
+                return False
             cut = True
             for port in connections_to(victim_proc.pid, fleet.redis_port):
                 try:
@@ -671,6 +712,10 @@ def main():
                     cut = False  # not accepted by Redis yet: its commands may still run
             if cut and runs_on_victim(job_id):
                 return True
+            # Let go without (some of) its connections, it answers 503 to job routes until it
+            # is back on Redis: with_retries makes those submissions again once it is.
+            freezes_undone["after_the_cut"] += 1
+            OUTAGES.begin(victim, fleet.outputs[victim])
             victim_proc.send_signal(signal.SIGCONT)
             return False
 
@@ -707,6 +752,7 @@ def main():
                   "the victim's job was still running on it when it died: %s" % fields)
         killed_at = submitted[0]
         figures["killed_after_submissions"] = killed_at
+        figures["victim_freezes_undone"] = freezes_undone
         # Its replacement (a new pod, a new name), and nginx told about it.
         del fleet.replicas[victim]
         fleet.start_replica("r4")
@@ -873,7 +919,7 @@ def main():
         })
     finally:
         fleet.stop_all()
-        for name in ("r1", "r3", "r4"):
+        for name in ("r1", "r2", "r3", "r4"):
             path = os.path.join(tmp, name + ".log")
             if FAILURES and os.path.exists(path):
                 sys.stdout.write("--- %s stderr ---\n%s" % (name, open(path).read()[-2000:]))

@@ -23,7 +23,8 @@ set_tests_properties(fleet.consumer_memory_budget PROPERTIES LABELS server TIMEO
   RUN_SERIAL TRUE)
 
 # How the fleet tests start redis-server and nginx when the port they are given is taken
-# (ports_test.py: real servers, first ports held by the test; under a second).
+# (ports_test.py: real servers, first ports held by the test; and the fleet test's retry of a
+# 503 from a replica it cut from Redis; under a second).
 add_test(NAME fleet.ports_taken_by_another_process
   COMMAND ${CMAKE_COMMAND} -E env "PATH=${NGINX_DIR}:${REDIS_DIR}:$ENV{PATH}"
           ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/ports_test.py)

@@ -378,8 +378,8 @@ class Fleet:
         servers = "".join("        server 127.0.0.1:%d max_fails=1 fail_timeout=2s;\n" % port
                           for _, port in self.replicas.values())
         user = "user root;\n" if os.geteuid() == 0 else ""
-        conf = open(os.path.join(os.path.dirname(os.path.abspath(__file__)),
-                                 "nginx.conf.in")).read()
+        with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "nginx.conf.in")) as f:
+            conf = f.read()
         conf = (conf.replace("@USER@", user).replace("@TMP@", self.tmp)
                 .replace("@PORT@", str(self.nginx_port)).replace("@SERVERS@", servers))
         path = os.path.join(self.tmp, "nginx.conf")

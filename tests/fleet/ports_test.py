@@ -4,7 +4,8 @@ given first a port this test already listens on, each child says the port is in 
 start_on_a_port starts it again on another port, where it answers; Redis restarted comes back
 on the port it had; when every port tried is taken the start fails, naming each port, with no
 child left running. And what ReservedPort promises: while held, its port cannot be bound by a
-socket without SO_REUSEADDR and refuses connections, yet redis-server listens on it.
+socket without SO_REUSEADDR and refuses connections, yet redis-server listens on it. And the
+fleet test's retry of a 503 from the replica it cut from Redis (Outages).
 
 Real redis-server and nginx, on loopback; under a second in all. Nothing sleeps: each start
 waits on the child's log line (listening, or its port in use).
@@ -103,7 +104,10 @@ class PortsTest(unittest.TestCase):
         fleet.start_nginx()
         self.assertEqual(len(candidates.given), 2)
         self.assertEqual(fleet.nginx_port, candidates.given[1])
-        status, headers, _ = ft.Client(fleet.nginx_port).request("GET", "/healthz")
+        client = ft.Client(fleet.nginx_port)
+        status, headers, _ = client.request("GET", "/healthz")
+        if client.conn:
+            client.conn.close()
         self.assertEqual(status, 502)
         self.assertTrue(headers.get("server", "").startswith("nginx"), headers)
 
@@ -134,6 +138,41 @@ class PortsTest(unittest.TestCase):
         redis = ft.Redis(reservation.port)
         self.assertEqual(redis.call("PING"), "PONG")
         redis.close()
+
+
+class OutagesTest(unittest.TestCase):
+    """The fleet test's retry of a 503 from a replica it cut from Redis: only from that replica,
+    once its `redis_up` line came after the cut, or once it is gone."""
+
+    def replica(self):
+        read, write = os.pipe()
+        output = ft.Output(os.fdopen(read))
+        writer = os.fdopen(write, "w")
+        self.addCleanup(lambda: writer.closed or writer.close())
+        return output, writer
+
+    def test_a_503_is_retried_only_from_the_cut_replica_once_it_is_back(self):
+        output, writer = self.replica()
+        writer.write('{"event":"redis_up","replica":"r2","reconnects":0}\n')
+        writer.flush()
+        self.assertIsNotNone(output.wait(lambda l: ft.event_of(l) == "redis_up"))
+        outages = ft.Outages()
+        outages.begin("r2", output)  # the line above came before the cut: not the end of it
+        deadline = ft.time.monotonic() + 60
+        self.assertFalse(outages.wait_over({"x-shadelab-replica": "r1"}, deadline))
+        self.assertFalse(outages.wait_over({}, deadline))
+        writer.write('{"event":"redis_down","replica":"r2","error":"cut"}\n')
+        writer.write('{"event":"redis_up","replica":"r2","reconnects":1}\n')
+        writer.flush()
+        self.assertTrue(outages.wait_over({"x-shadelab-replica": "r2"}, deadline))
+
+    def test_a_replica_gone_ends_its_outage(self):
+        output, writer = self.replica()
+        outages = ft.Outages()
+        outages.begin("r2", output)
+        writer.close()  # the process died: its stdout ends
+        self.assertTrue(outages.wait_over({"x-shadelab-replica": "r2"},
+                                          ft.time.monotonic() + 60))
 
 
 if __name__ == "__main__":

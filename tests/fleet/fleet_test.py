@@ -98,7 +98,9 @@ def start_on_a_port(start, what, reserve=ReservedPort, attempts=5):
 
 
 def connections_to(pid, port):
-    """The local ports of the process's TCP connections to `port` on 127.0.0.1 (from /proc)."""
+    """The local ports of the process's established TCP connections to `port` on 127.0.0.1
+    (from /proc). One the server has closed already (CLOSE_WAIT: the process has not noticed
+    yet) is left out: the server knows it no more, and no command can come through it."""
     inodes = set()
     for fd in os.listdir("/proc/%d/fd" % pid):
         try:
@@ -111,7 +113,7 @@ def connections_to(pid, port):
     with open("/proc/net/tcp") as table:
         for row in table.read().splitlines()[1:]:
             f = row.split()
-            if f[9] in inodes and int(f[2].split(":")[1], 16) == port:
+            if f[9] in inodes and int(f[2].split(":")[1], 16) == port and f[3] == "01":
                 ports.append(int(f[1].split(":")[1], 16))
     return ports
 

@@ -54,13 +54,15 @@ size=$(podman "${pflags[@]}" image inspect "$image" --format '{{.Size}}')
 base=$(podman "${pflags[@]}" image inspect docker.io/library/debian:12-slim --format '{{.Size}}')
 echo "container.sh: built in ${build_s} s; image $(( size / 1000000 )) MB (base $(( base / 1000000 )) MB)"
 
-# Run it: user, /healthz, a render byte for byte, SIGTERM -> exit 0.
-port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])')
-cid=$(podman "${pflags[@]}" run -d --network host -e SHADELAB_HOST=127.0.0.1 -e SHADELAB_PORT="$port" "$image")
-for _ in $(seq 1 100); do
-  curl -fsS "http://127.0.0.1:$port/healthz" >/dev/null 2>&1 && break
-  sleep 0.1
-done
+# Run it: user, /healthz, a render byte for byte, SIGTERM -> exit 0. On port 0 of the host
+# network: its first line, the listening event, says which port it got, once it listens (no
+# port picked beforehand that another process could take, no polling).
+cid=$(podman "${pflags[@]}" run -d --network host -e SHADELAB_HOST=127.0.0.1 -e SHADELAB_PORT=0 "$image")
+exec {logs}< <(podman "${pflags[@]}" logs -f "$cid" 2>&1)
+read -r -t 60 listening <&"$logs" || { echo "container.sh: the container printed nothing within 60 s"; exit 1; }
+exec {logs}<&-
+port=$(sed -n 's/^{"event":"listening",.*"port":\([0-9]*\).*/\1/p' <<<"$listening")
+[[ -n "$port" ]] || { echo "container.sh: its first line is not the listening event: $listening"; exit 1; }
 uid=$(podman "${pflags[@]}" exec "$cid" id -u)
 health=$(curl -fsS "http://127.0.0.1:$port/healthz")
 curl -fsS -X POST "http://127.0.0.1:$port/v1/render" -H 'Content-Type: application/json' \

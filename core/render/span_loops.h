@@ -16,6 +16,7 @@
 
 #include <array>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 
 #include "core/image/image.h"
@@ -23,6 +24,15 @@
 #include "core/shading/illumination.h"
 
 namespace shadelab::core::pipeline {
+
+/// q(v, 1) per lane before its truncation to an integer: 0 where !(v > 0), 255 where v >= 1,
+/// else 255·v + 0.5.
+template <class L>
+[[gnu::always_inline]] inline L quantize_gamma1(L v) {
+    const L zero = 0.0;
+    const L top = select(greater_equal(v, 1.0), L(255.0), 255.0 * v + 0.5);
+    return select(less(zero, v), top, zero);
+}
 
 /// q(v, gamma) per lane (pipeline.h's q: gamma 1 inlined, else core::quantize).
 template <class L>
@@ -32,10 +42,7 @@ template <class L>
         for (int k = 0; k < L::kWidth; ++k) out[static_cast<std::size_t>(k)] = quantize(get(v, k), gamma);
         return out;
     }
-    // 0 where !(v > 0), 255 where v >= 1, else the truncation of 255·v + 0.5.
-    const L zero = 0.0;
-    const L top = select(greater_equal(v, 1.0), L(255.0), 255.0 * v + 0.5);
-    return truncate(select(less(zero, v), top, zero));
+    return truncate(quantize_gamma1(v));
 }
 
 /// Writes the lanes k < count set in `nearer` of the group at pixel i: depth z, colour c.
@@ -165,25 +172,115 @@ template <class L>
     });
 }
 
+/// The flush's first step for the group at entry i: the normals renormalized (phong_normal,
+/// written back to q.n), V and the attenuation factor (IlluminationKernel::view) and, when
+/// first_l, the first point light's L, into the queue's arrays. Every square root and division
+/// of the model is here.
+template <class L>
+[[gnu::always_inline]] inline void phong_prepare(PhongQueue& q, const IlluminationKernel& kernel,
+                                                 int i, bool first_l) {
+    const LaneVec3<L> p{L::load(q.p[0] + i), L::load(q.p[1] + i), L::load(q.p[2] + i)};
+    LaneVec3<L> n{L::load(q.n[0] + i), L::load(q.n[1] + i), L::load(q.n[2] + i)};
+    phong_normal(n, LaneVec3<L>{L::load(q.f[0] + i), L::load(q.f[1] + i), L::load(q.f[2] + i)});
+    LaneVec3<L> v;
+    L factor;
+    kernel.view(p, v, factor);
+    for (int j = 0; j < 3; ++j) {
+        n[j].store(q.n[j] + i);
+        v[j].store(q.v[j] + i);
+    }
+    factor.store(q.factor + i);
+    if (first_l) {
+        const LaneVec3<L> l = kernel.first_point_l(p);
+        for (int j = 0; j < 3; ++j) l[j].store(q.l[j] + i);
+    }
+}
+
+/// The flush's second step for the group at entry i (phong_prepare'd, unless the kernel has no
+/// lights): the rest of the model (IlluminationKernel::shade_lights), quantized, and the colours
+/// of the entries below `count` written in queue order.
+template <class L, bool kGamma1 = false>
+[[gnu::always_inline]] inline void phong_finish(const PhongQueue& q,
+                                                const IlluminationKernel& kernel, int i,
+                                                bool first_l, int count, double gamma) {
+    LaneVec3<L> c;
+    if (kernel.has_lights()) {
+        const LaneVec3<L> p{L::load(q.p[0] + i), L::load(q.p[1] + i), L::load(q.p[2] + i)};
+        const LaneVec3<L> n{L::load(q.n[0] + i), L::load(q.n[1] + i), L::load(q.n[2] + i)};
+        const LaneVec3<L> v{L::load(q.v[0] + i), L::load(q.v[1] + i), L::load(q.v[2] + i)};
+        const LaneVec3<L> l{L::load(q.l[0] + i), L::load(q.l[1] + i), L::load(q.l[2] + i)};
+        c = kernel.shade_lights(p, n, v, L::load(q.factor + i), first_l ? &l : nullptr);
+    } else {
+        c = kernel.shade(LaneVec3<L>{}, LaneVec3<L>{});  // Ia·Ka, whatever the point
+    }
+    std::uint8_t* const* pixel = q.pixel + i;
+    const int lanes = count - i < L::kWidth ? count - i : L::kWidth;
+    if constexpr (L::kWidth >= 4 && kGamma1) {
+        // The bytes packed in registers (L::rgb_bytes), then a full group of a run of pixels
+        // (the usual case) in a few stores, else pixel by pixel.
+        const auto rgb = L::rgb_bytes(quantize_gamma1(c[0]), quantize_gamma1(c[1]),
+                                      quantize_gamma1(c[2]));
+        if (lanes == L::kWidth && L::contiguous(pixel)) {
+            L::store_rgb(pixel[0], rgb);
+            return;
+        }
+        alignas(32) std::uint8_t bytes[sizeof(rgb)];
+        std::memcpy(bytes, &rgb, sizeof(rgb));
+        for (int k = 0; k < lanes; ++k) {
+            const std::uint8_t* from = bytes + L::rgb_offset(k);
+            std::uint8_t* px = pixel[k];
+            px[0] = from[0];
+            px[1] = from[1];
+            px[2] = from[2];
+        }
+        return;
+    }
+    std::array<std::array<int, L::kWidth>, 3> b;
+#pragma GCC unroll 3
+    for (int j = 0; j < 3; ++j)
+        b[static_cast<std::size_t>(j)] = quantize_lanes(c[j], kGamma1 ? 1.0 : gamma);
+    for (int k = 0; k < lanes; ++k) {
+        const auto lane = static_cast<std::size_t>(k);
+        std::uint8_t* px = pixel[k];
+        px[0] = static_cast<std::uint8_t>(b[0][lane]);
+        px[1] = static_cast<std::uint8_t>(b[1][lane]);
+        px[2] = static_cast<std::uint8_t>(b[2][lane]);
+    }
+}
+
 /// Renormalizes the queued normals (phong_normal) and lights the queued pixels, L::kWidth at a
 /// time (the lanes past the last entry are computed and dropped), and writes their colours in
-/// queue order. Empties the queue.
+/// queue order. Empties the queue. Software-pipelined: the square roots and divisions of the
+/// next group (phong_prepare) are issued before the rest of this group's model (phong_finish),
+/// so the divider, which the two share, works while the other units finish a group; each
+/// pixel's operations are shade()'s, in the same order.
+template <class L, bool kGamma1>
+[[gnu::always_inline]] inline void phong_flush_pipelined(PhongQueue& q,
+                                                         const IlluminationKernel& kernel,
+                                                         int count, double gamma) {
+    const bool lights = kernel.has_lights();
+    const bool first_l = kernel.first_point_light() >= 0;
+    if (lights) phong_prepare<L>(q, kernel, 0, first_l);
+    for (int i = 0; i < count; i += L::kWidth) {
+        if (lights && i + L::kWidth < count) phong_prepare<L>(q, kernel, i + L::kWidth, first_l);
+        phong_finish<L, kGamma1>(q, kernel, i, first_l, count, gamma);
+    }
+}
+
+/// Renormalizes the queued normals (phong_normal) and lights the queued pixels, L::kWidth at a
+/// time (the lanes past the last entry are computed and dropped), and writes their colours in
+/// queue order. Empties the queue. Software-pipelined: the square roots and divisions of the
+/// next group (phong_prepare) are issued before the rest of this group's model (phong_finish),
+/// so the divider, which the two share, works while the other units finish a group; each
+/// pixel's operations are shade()'s, in the same order.
 template <class L>
 [[gnu::always_inline]] inline void phong_flush(PhongQueue& q) {
-    for (int i = 0; i < q.count; i += L::kWidth) {
-        const LaneVec3<L> p{L::load(q.p[0] + i), L::load(q.p[1] + i), L::load(q.p[2] + i)};
-        LaneVec3<L> n{L::load(q.n[0] + i), L::load(q.n[1] + i), L::load(q.n[2] + i)};
-        phong_normal(n, LaneVec3<L>{L::load(q.f[0] + i), L::load(q.f[1] + i), L::load(q.f[2] + i)});
-        const LaneVec3<L> c = q.kernel->shade(p, n);
-        std::array<std::array<int, L::kWidth>, 3> b;
-        for (int j = 0; j < 3; ++j) b[static_cast<std::size_t>(j)] = quantize_lanes(c[j], q.gamma);
-        for (int k = 0; k < L::kWidth && i + k < q.count; ++k) {
-            const auto lane = static_cast<std::size_t>(k);
-            std::uint8_t* px = q.pixel[i + k];
-            px[0] = static_cast<std::uint8_t>(b[0][lane]);
-            px[1] = static_cast<std::uint8_t>(b[1][lane]);
-            px[2] = static_cast<std::uint8_t>(b[2][lane]);
-        }
+    const int count = q.count;
+    if (count > 0) {
+        if (q.gamma == 1.0)  // quantize_lanes' test, once
+            phong_flush_pipelined<L, true>(q, *q.kernel, count, 1.0);
+        else
+            phong_flush_pipelined<L, false>(q, *q.kernel, count, q.gamma);
     }
     q.count = 0;
 }

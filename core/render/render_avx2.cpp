@@ -65,10 +65,10 @@ std::int64_t phong_span4(const SpanRow& row, const std::array<double, kMaxAttrib
                          const std::array<double, kMaxAttributes>& da,
                          const IlluminationKernel& kernel, const glm::dvec3& face_normal,
                          PhongQueue& queue) {
-    return phong_span_queued<Lane4, Lane4>(row, al, da, kernel, face_normal, queue);
+    return phong_span_queued<Lane4, Lane8>(row, al, da, kernel, face_normal, queue);
 }
 
-void phong_flush4(PhongQueue& queue) { phong_flush<Lane4>(queue); }
+void phong_flush4(PhongQueue& queue) { phong_flush<Lane8>(queue); }
 
 /// first_centre_at_or_after(x, 0, hi) (edge_walker.h) on four lanes: ceil(x − 0.5) clamped to
 /// [0, hi]. Exactly the smallest n with n + 0.5 >= x: for x >= 0.25, x − 0.5 is exact (for
@@ -439,7 +439,7 @@ bool FaceShader::triangle_avx2(const glm::dvec3* s, const int* vrow,
             const SpanRow row{ix0[j], ix1[j], q.c[j][0], q.inv[j], lv[6], dv[6],
                               depth_.data() + static_cast<std::size_t>(y - y0_) * fw,
                               image_.rgb.data() + static_cast<std::size_t>(y) * fw * 3, gamma};
-            shaded_ += phong_span_queued<Lane4, Lane4>(row, al, da, *kernel_, face_normal_, queue_);
+            shaded_ += phong_span_queued<Lane4, Lane8>(row, al, da, *kernel_, face_normal_, queue_);
         }
     });
 }

@@ -15,9 +15,11 @@
 /// lanes.h first.
 
 #include <array>
+#include <bit>
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <type_traits>
 
 #include "core/image/image.h"
 #include "core/render/clip.h"
@@ -81,9 +83,13 @@ template <class L, class Pixels>
         const L t = (centre - row.xl) * row.inv_width;
         const L s = select(less(t, zero), zero, select(less(one, t), one, t));  // std::clamp
         const L z = row.zl + s * row.dz;
-        const int nearer = bits(less(z, L::load_depth(row.depth + i, row.x1 - i)));
+        const L depth = L::load_depth(row.depth + i, row.x1 - i);
+        const int nearer = bits(less(z, depth));
         if (nearer == 0) continue;
-        shaded += pixels(i, nearer, s, z);
+        if constexpr (std::is_invocable_v<Pixels&, int, int, L, L, L>)
+            shaded += pixels(i, nearer, s, z, depth);  // and the depths the group replaces
+        else
+            shaded += pixels(i, nearer, s, z);
     }
     return shaded;
 }
@@ -248,39 +254,31 @@ template <class L, bool kGamma1 = false>
     }
 }
 
-/// Renormalizes the queued normals (phong_normal) and lights the queued pixels, L::kWidth at a
-/// time (the lanes past the last entry are computed and dropped), and writes their colours in
-/// queue order. Empties the queue. Software-pipelined: the square roots and divisions of the
-/// next group (phong_prepare) are issued before the rest of this group's model (phong_finish),
-/// so the divider, which the two share, works while the other units finish a group; each
-/// pixel's operations are shade()'s, in the same order.
+/// phong_flush's loops: phong_prepare over every group, then phong_finish over every group.
+/// (Issuing the next group's square roots and divisions ahead of this group's finish was no
+/// faster: the divider's work does not overlap the rest beyond what one loop gets.)
 template <class L, bool kGamma1>
-[[gnu::always_inline]] inline void phong_flush_pipelined(PhongQueue& q,
-                                                         const IlluminationKernel& kernel,
-                                                         int count, double gamma) {
-    const bool lights = kernel.has_lights();
+[[gnu::always_inline]] inline void phong_flush_groups(PhongQueue& q,
+                                                      const IlluminationKernel& kernel,
+                                                      int count, double gamma) {
     const bool first_l = kernel.first_point_light() >= 0;
-    if (lights) phong_prepare<L>(q, kernel, 0, first_l);
-    for (int i = 0; i < count; i += L::kWidth) {
-        if (lights && i + L::kWidth < count) phong_prepare<L>(q, kernel, i + L::kWidth, first_l);
+    if (kernel.has_lights())
+        for (int i = 0; i < count; i += L::kWidth) phong_prepare<L>(q, kernel, i, first_l);
+    for (int i = 0; i < count; i += L::kWidth)
         phong_finish<L, kGamma1>(q, kernel, i, first_l, count, gamma);
-    }
 }
 
 /// Renormalizes the queued normals (phong_normal) and lights the queued pixels, L::kWidth at a
 /// time (the lanes past the last entry are computed and dropped), and writes their colours in
-/// queue order. Empties the queue. Software-pipelined: the square roots and divisions of the
-/// next group (phong_prepare) are issued before the rest of this group's model (phong_finish),
-/// so the divider, which the two share, works while the other units finish a group; each
-/// pixel's operations are shade()'s, in the same order.
+/// queue order. Empties the queue. Each pixel's operations are shade()'s, in the same order.
 template <class L>
 [[gnu::always_inline]] inline void phong_flush(PhongQueue& q) {
     const int count = q.count;
     if (count > 0) {
         if (q.gamma == 1.0)  // quantize_lanes' test, once
-            phong_flush_pipelined<L, true>(q, *q.kernel, count, 1.0);
+            phong_flush_groups<L, true>(q, *q.kernel, count, 1.0);
         else
-            phong_flush_pipelined<L, false>(q, *q.kernel, count, q.gamma);
+            phong_flush_groups<L, false>(q, *q.kernel, count, q.gamma);
     }
     q.count = 0;
 }
@@ -310,17 +308,35 @@ template <class L, class Flush = L>
     }
     q.gamma = row.gamma;
     const LaneVec3<L> f{L(face_normal[0]), L(face_normal[1]), L(face_normal[2])};
-    return for_each_group<L>(row, [&](int i, int nearer, L s, L z) {
+    return for_each_group<L>(row, [&](int i, int nearer, L s, L z, L depth)
+                                      __attribute__((always_inline)) {
         LaneVec3<L> p, n;
         phong_interpolate(al, da, s, p, n);
         if (q.count > PhongQueue::kCapacity - L::kWidth) phong_flush_queue<Flush>(q);
+        const int c = q.count;
+        for (int j = 0; j < 3; ++j) f[j].store(q.f[j] + c);
+        if constexpr (requires { L::compress_index(0); }) {
+            // Every group alike, without a branch per lane or on whether the group is full
+            // (the 200k sphere's spans are a group or two, so most groups are partial): the
+            // nearer lanes moved down to the queue's end by one permutation, and the depths of
+            // the lanes in the span written back, new where nearer.
+            const auto index = L::compress_index(nearer);
+            for (int j = 0; j < 3; ++j) {
+                L::permute(p[j], index).store(q.p[j] + c);
+                L::permute(n[j], index).store(q.n[j] + c);
+            }
+            L::store_pixels(q.pixel + c, row.rgb + static_cast<std::size_t>(i) * 3, index);
+            const int count = row.x1 - i < L::kWidth ? row.x1 - i : L::kWidth;
+            L::store_first(row.depth + i, select(less(z, depth), z, depth), count);
+            const int m = std::popcount(static_cast<unsigned>(nearer));
+            q.count = c + m;
+            return static_cast<std::int64_t>(m);
+        }
         // The group stored whole at the queue's end, then its nearer lanes moved down over the
         // others (lane k to slot m <= k, in order).
-        const int c = q.count;
         for (int j = 0; j < 3; ++j) {
             p[j].store(q.p[j] + c);
             n[j].store(q.n[j] + c);
-            f[j].store(q.f[j] + c);
         }
         if (nearer == L::kAll) {  // every lane nearer (so inside the span): nothing moves
             z.store(row.depth + i);

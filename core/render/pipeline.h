@@ -122,11 +122,6 @@ struct PhongQueue {
     alignas(32) double p[3][kCapacity + kSlack] = {};
     alignas(32) double n[3][kCapacity + kSlack] = {};
     alignas(32) double f[3][kCapacity + kSlack] = {};
-    /// The flush's: V, the attenuation factor and the first point light's L of each entry
-    /// (IlluminationKernel::view, first_point_l), computed a group ahead of the rest.
-    alignas(32) double v[3][kCapacity + kSlack] = {};
-    alignas(32) double l[3][kCapacity + kSlack] = {};
-    alignas(32) double factor[kCapacity + kSlack] = {};
     std::uint8_t* pixel[kCapacity + kSlack] = {};
     const IlluminationKernel* kernel = nullptr;
     double gamma = 1.0;

@@ -15,11 +15,9 @@
 /// lanes.h first.
 
 #include <array>
-#include <bit>
 #include <cstdint>
 #include <cstring>
 #include <limits>
-#include <type_traits>
 
 #include "core/image/image.h"
 #include "core/render/clip.h"
@@ -83,13 +81,9 @@ template <class L, class Pixels>
         const L t = (centre - row.xl) * row.inv_width;
         const L s = select(less(t, zero), zero, select(less(one, t), one, t));  // std::clamp
         const L z = row.zl + s * row.dz;
-        const L depth = L::load_depth(row.depth + i, row.x1 - i);
-        const int nearer = bits(less(z, depth));
+        const int nearer = bits(less(z, L::load_depth(row.depth + i, row.x1 - i)));
         if (nearer == 0) continue;
-        if constexpr (std::is_invocable_v<Pixels&, int, int, L, L, L>)
-            shaded += pixels(i, nearer, s, z, depth);  // and the depths the group replaces
-        else
-            shaded += pixels(i, nearer, s, z);
+        shaded += pixels(i, nearer, s, z);
     }
     return shaded;
 }
@@ -178,66 +172,34 @@ template <class L>
     });
 }
 
-/// The flush's first step for the group at entry i: the normals renormalized (phong_normal,
-/// written back to q.n), V and the attenuation factor (IlluminationKernel::view) and, when
-/// first_l, the first point light's L, into the queue's arrays. Every square root and division
-/// of the model is here.
-template <class L>
-[[gnu::always_inline]] inline void phong_prepare(PhongQueue& q, const IlluminationKernel& kernel,
-                                                 int i, bool first_l) {
-    const LaneVec3<L> p{L::load(q.p[0] + i), L::load(q.p[1] + i), L::load(q.p[2] + i)};
-    LaneVec3<L> n{L::load(q.n[0] + i), L::load(q.n[1] + i), L::load(q.n[2] + i)};
-    phong_normal(n, LaneVec3<L>{L::load(q.f[0] + i), L::load(q.f[1] + i), L::load(q.f[2] + i)});
-    LaneVec3<L> v;
-    L factor;
-    kernel.view(p, v, factor);
-    for (int j = 0; j < 3; ++j) {
-        n[j].store(q.n[j] + i);
-        v[j].store(q.v[j] + i);
-    }
-    factor.store(q.factor + i);
-    if (first_l) {
-        const LaneVec3<L> l = kernel.first_point_l(p);
-        for (int j = 0; j < 3; ++j) l[j].store(q.l[j] + i);
-    }
-}
-
-/// The flush's second step for the group at entry i (phong_prepare'd, unless the kernel has no
-/// lights): the rest of the model (IlluminationKernel::shade_lights), quantized, and the colours
-/// of the entries below `count` written in queue order.
+/// The flush's work on the group at entry i: its normals renormalized (phong_normal), the
+/// model (IlluminationKernel::shade), quantized, and the colours of the entries below `count`
+/// written in queue order.
 template <class L, bool kGamma1 = false>
 [[gnu::always_inline]] inline void phong_finish(const PhongQueue& q,
                                                 const IlluminationKernel& kernel, int i,
-                                                bool first_l, int count, double gamma) {
-    LaneVec3<L> c;
-    if (kernel.has_lights()) {
-        const LaneVec3<L> p{L::load(q.p[0] + i), L::load(q.p[1] + i), L::load(q.p[2] + i)};
-        const LaneVec3<L> n{L::load(q.n[0] + i), L::load(q.n[1] + i), L::load(q.n[2] + i)};
-        const LaneVec3<L> v{L::load(q.v[0] + i), L::load(q.v[1] + i), L::load(q.v[2] + i)};
-        const LaneVec3<L> l{L::load(q.l[0] + i), L::load(q.l[1] + i), L::load(q.l[2] + i)};
-        c = kernel.shade_lights(p, n, v, L::load(q.factor + i), first_l ? &l : nullptr);
-    } else {
-        c = kernel.shade(LaneVec3<L>{}, LaneVec3<L>{});  // Ia·Ka, whatever the point
-    }
+                                                int count, double gamma) {
+    const LaneVec3<L> p{L::load(q.p[0] + i), L::load(q.p[1] + i), L::load(q.p[2] + i)};
+    LaneVec3<L> n{L::load(q.n[0] + i), L::load(q.n[1] + i), L::load(q.n[2] + i)};
+    phong_normal(n, LaneVec3<L>{L::load(q.f[0] + i), L::load(q.f[1] + i), L::load(q.f[2] + i)});
+    const LaneVec3<L> c = kernel.shade(p, n);
     std::uint8_t* const* pixel = q.pixel + i;
     const int lanes = count - i < L::kWidth ? count - i : L::kWidth;
     if constexpr (L::kWidth >= 4 && kGamma1) {
-        // The bytes packed in registers (L::rgb_bytes), then a full group of a run of pixels
-        // (the usual case) in a few stores, else pixel by pixel.
-        const auto rgb = L::rgb_bytes(quantize_gamma1(c[0]), quantize_gamma1(c[1]),
-                                      quantize_gamma1(c[2]));
+        // A full group of a run of pixels (the usual case): the bytes packed in registers
+        // (L::rgb_bytes) and written in a few stores; else pixel by pixel.
+        const L v0 = quantize_gamma1(c[0]), v1 = quantize_gamma1(c[1]), v2 = quantize_gamma1(c[2]);
         if (lanes == L::kWidth && L::contiguous(pixel)) {
-            L::store_rgb(pixel[0], rgb);
+            L::store_rgb(pixel[0], L::rgb_bytes(v0, v1, v2));
             return;
         }
-        alignas(32) std::uint8_t bytes[sizeof(rgb)];
-        std::memcpy(bytes, &rgb, sizeof(rgb));
+        const std::array<std::array<int, L::kWidth>, 3> b{truncate(v0), truncate(v1), truncate(v2)};
         for (int k = 0; k < lanes; ++k) {
-            const std::uint8_t* from = bytes + L::rgb_offset(k);
+            const auto lane = static_cast<std::size_t>(k);
             std::uint8_t* px = pixel[k];
-            px[0] = from[0];
-            px[1] = from[1];
-            px[2] = from[2];
+            px[0] = static_cast<std::uint8_t>(b[0][lane]);
+            px[1] = static_cast<std::uint8_t>(b[1][lane]);
+            px[2] = static_cast<std::uint8_t>(b[2][lane]);
         }
         return;
     }
@@ -254,18 +216,12 @@ template <class L, bool kGamma1 = false>
     }
 }
 
-/// phong_flush's loops: phong_prepare over every group, then phong_finish over every group.
-/// (Issuing the next group's square roots and divisions ahead of this group's finish was no
-/// faster: the divider's work does not overlap the rest beyond what one loop gets.)
+/// phong_flush's loop over the groups (gamma 1 or not decided once).
 template <class L, bool kGamma1>
-[[gnu::always_inline]] inline void phong_flush_groups(PhongQueue& q,
+[[gnu::always_inline]] inline void phong_flush_groups(const PhongQueue& q,
                                                       const IlluminationKernel& kernel,
                                                       int count, double gamma) {
-    const bool first_l = kernel.first_point_light() >= 0;
-    if (kernel.has_lights())
-        for (int i = 0; i < count; i += L::kWidth) phong_prepare<L>(q, kernel, i, first_l);
-    for (int i = 0; i < count; i += L::kWidth)
-        phong_finish<L, kGamma1>(q, kernel, i, first_l, count, gamma);
+    for (int i = 0; i < count; i += L::kWidth) phong_finish<L, kGamma1>(q, kernel, i, count, gamma);
 }
 
 /// Renormalizes the queued normals (phong_normal) and lights the queued pixels, L::kWidth at a
@@ -308,35 +264,17 @@ template <class L, class Flush = L>
     }
     q.gamma = row.gamma;
     const LaneVec3<L> f{L(face_normal[0]), L(face_normal[1]), L(face_normal[2])};
-    return for_each_group<L>(row, [&](int i, int nearer, L s, L z, L depth)
-                                      __attribute__((always_inline)) {
+    return for_each_group<L>(row, [&](int i, int nearer, L s, L z) {
         LaneVec3<L> p, n;
         phong_interpolate(al, da, s, p, n);
         if (q.count > PhongQueue::kCapacity - L::kWidth) phong_flush_queue<Flush>(q);
-        const int c = q.count;
-        for (int j = 0; j < 3; ++j) f[j].store(q.f[j] + c);
-        if constexpr (requires { L::compress_index(0); }) {
-            // Every group alike, without a branch per lane or on whether the group is full
-            // (the 200k sphere's spans are a group or two, so most groups are partial): the
-            // nearer lanes moved down to the queue's end by one permutation, and the depths of
-            // the lanes in the span written back, new where nearer.
-            const auto index = L::compress_index(nearer);
-            for (int j = 0; j < 3; ++j) {
-                L::permute(p[j], index).store(q.p[j] + c);
-                L::permute(n[j], index).store(q.n[j] + c);
-            }
-            L::store_pixels(q.pixel + c, row.rgb + static_cast<std::size_t>(i) * 3, index);
-            const int count = row.x1 - i < L::kWidth ? row.x1 - i : L::kWidth;
-            L::store_first(row.depth + i, select(less(z, depth), z, depth), count);
-            const int m = std::popcount(static_cast<unsigned>(nearer));
-            q.count = c + m;
-            return static_cast<std::int64_t>(m);
-        }
         // The group stored whole at the queue's end, then its nearer lanes moved down over the
         // others (lane k to slot m <= k, in order).
+        const int c = q.count;
         for (int j = 0; j < 3; ++j) {
             p[j].store(q.p[j] + c);
             n[j].store(q.n[j] + c);
+            f[j].store(q.f[j] + c);
         }
         if (nearer == L::kAll) {  // every lane nearer (so inside the span): nothing moves
             z.store(row.depth + i);

@@ -70,7 +70,6 @@ IlluminationKernel::IlluminationKernel(const Lighting& lighting, const Material&
     for (std::size_t i = 0; i < lighting.lights.size(); ++i) {
         const Light& light = lighting.lights[i];
         const bool point = light.type == LightType::kPoint;
-        if (point && first_point_ < 0) first_point_ = static_cast<int>(i);
         // 1 · Ip: the product illuminate() forms with factor = 1 is Ip exactly.
         lights_.push_back({point, light.position, point ? glm::dvec3(0.0) : lighting.directional_l[i],
                            light.intensity});

@@ -19,7 +19,6 @@
 #include <cmath>
 #include <cstddef>
 #include <numbers>
-#include <type_traits>
 #include <vector>
 
 #include <glm/geometric.hpp>
@@ -123,44 +122,32 @@ public:
     /// I at world point `p` with unit normal `n` (one lane).
     glm::dvec3 operator()(const glm::dvec3& p, const glm::dvec3& n) const noexcept;
 
-    /// I at the points p (lane k: point k) with unit normals n (a zero n: ambient only):
-    /// view(), then shade_lights().
+    /// I at the points p (lane k: point k) with unit normals n (a zero n: ambient only).
     template <class L>
     [[gnu::always_inline]] LaneVec3<L> shade(const LaneVec3<L>& p,
                                             const LaneVec3<L>& n) const noexcept {
-        if (lights_.empty()) return ambient_lanes<L>();  // Ia·Ka alone
-        LaneVec3<L> v;
-        L point_factor;
-        view(p, v, point_factor);
-        return shade_lights(p, n, v, point_factor, nullptr);
-    }
-
-    /// The model's terms at p that need square roots and divisions but no normal: V, to the eye
-    /// (perspective; zero at the eye itself) or the view direction (parallel), and the
-    /// attenuation factor 1 / (d + K) of attenuation_distance()'s d (1 without attenuation).
-    /// The Phong queue computes them (with first_point_l()) a group ahead of the rest of the
-    /// model, so the divider works on one group while the other arithmetic finishes another.
-    template <class L>
-    [[gnu::always_inline]] void view(const LaneVec3<L>& p, LaneVec3<L>& v,
-                                     L& point_factor) const noexcept {
         const L zero = 0.0;
-        v = LaneVec3<L>{L(view_to_eye_.x), L(view_to_eye_.y), L(view_to_eye_.z)};
-        L distance = zero;  // |eye − P|, perspective only
+        // Ia·Ka: the ambient (scattered) light.
+        LaneVec3<L> intensity{L(ambient_.x), L(ambient_.y), L(ambient_.z)};
+        if (lights_.empty()) return intensity;
+        // V: to the eye (perspective; zero at the eye itself) or the view direction (parallel).
+        LaneVec3<L> v{L(view_to_eye_.x), L(view_to_eye_.y), L(view_to_eye_.z)};
+        L eye_len2 = zero;
         if (perspective_) {
             const LaneVec3<L> d{eye_.x - p[0], eye_.y - p[1], eye_.z - p[2]};
-            const L eye_len2 = dot(d, d);
-            distance = sqrt(eye_len2);  // once, for V and the attenuation distance
-            const L inv = 1.0 / distance;
+            eye_len2 = dot(d, d);
+            const L inv = 1.0 / sqrt(eye_len2);
             const auto positive = less(zero, eye_len2);
             for (int j = 0; j < 3; ++j) v[j] = d[j] * inv;
             if (bits(positive) != L::kAll)  // the eye at a point: rare, so the select is skipped
                 for (int j = 0; j < 3; ++j) v[j] = select(positive, v[j], zero);
         }
-        point_factor = 1.0;
+        // 1 / (d + K), d the distance of attenuation_distance().
+        L point_factor = 1.0;
         if (attenuation_) {
             L d;
             if (perspective_) {
-                d = distance;
+                d = sqrt(eye_len2);  // |eye − P|
             } else {
                 const LaneVec3<L> pe{p[0] - eye_.x, p[1] - eye_.y, p[2] - eye_.z};
                 const LaneVec3<L> ve{L(view_to_eye_.x), L(view_to_eye_.y), L(view_to_eye_.z)};
@@ -169,33 +156,19 @@ public:
             }
             point_factor = 1.0 / (d + k_);
         }
-    }
-
-    /// Index of the first point light (its L is point_l of that light), −1 when none.
-    [[nodiscard]] int first_point_light() const noexcept { return first_point_; }
-    [[nodiscard]] bool has_lights() const noexcept { return !lights_.empty(); }
-
-    /// L at p of the first point light (precondition: first_point_light() >= 0).
-    template <class L>
-    [[gnu::always_inline]] LaneVec3<L> first_point_l(const LaneVec3<L>& p) const noexcept {
-        return point_l(lights_[static_cast<std::size_t>(first_point_)], p);
-    }
-
-    /// The rest of shade(): Ia·Ka plus every light's term at p with normal n, V v and
-    /// attenuation factor point_factor (view()'s); l_first: first_point_l(p) when the caller
-    /// computed it, else null (computed here).
-    template <class L>
-    [[gnu::always_inline]] LaneVec3<L> shade_lights(const LaneVec3<L>& p, const LaneVec3<L>& n,
-                                                   const LaneVec3<L>& v, L point_factor,
-                                                   const std::type_identity_t<LaneVec3<L>>* l_first) const noexcept {
-        const L zero = 0.0;
-        LaneVec3<L> intensity = ambient_lanes<L>();
-        const KernelLight* first =
-            l_first != nullptr ? lights_.data() + first_point_ : nullptr;  // its L is given
         for (const KernelLight& light : lights_) {
             // L: to a point light (zero at the light itself), or the directional light's.
             LaneVec3<L> l{L(light.l.x), L(light.l.y), L(light.l.z)};
-            if (light.point) l = &light == first ? *l_first : point_l(light, p);
+            if (light.point) {
+                const LaneVec3<L> d{light.position.x - p[0], light.position.y - p[1],
+                                    light.position.z - p[2]};
+                const L len2 = dot(d, d);
+                const L inv = 1.0 / sqrt(len2);
+                const auto positive = less(zero, len2);
+                for (int j = 0; j < 3; ++j) l[j] = d[j] * inv;
+                if (bits(positive) != L::kAll)
+                    for (int j = 0; j < 3; ++j) l[j] = select(positive, l[j], zero);
+            }
             // Light behind the surface (N·L <= 0): no diffuse, no specular.
             const L n_dot_l = dot(n, l);
             const auto lit = less(zero, n_dot_l);
@@ -233,26 +206,6 @@ private:
         bool point;
         glm::dvec3 position, l, intensity;
     };
-    template <class L>
-    [[gnu::always_inline]] LaneVec3<L> ambient_lanes() const noexcept {
-        return LaneVec3<L>{L(ambient_.x), L(ambient_.y), L(ambient_.z)};
-    }
-    /// L to a point light at p: normalize(position − p), zero at the light itself.
-    template <class L>
-    [[gnu::always_inline]] static LaneVec3<L> point_l(const KernelLight& light,
-                                                     const LaneVec3<L>& p) noexcept {
-        const L zero = 0.0;
-        const LaneVec3<L> d{light.position.x - p[0], light.position.y - p[1],
-                            light.position.z - p[2]};
-        const L len2 = dot(d, d);
-        const L inv = 1.0 / sqrt(len2);
-        const auto positive = less(zero, len2);
-        LaneVec3<L> l;
-        for (int j = 0; j < 3; ++j) l[j] = d[j] * inv;
-        if (bits(positive) != L::kAll)
-            for (int j = 0; j < 3; ++j) l[j] = select(positive, l[j], zero);
-        return l;
-    }
     /// x^n: integer_power for integer n in [0, 4096], else std::pow per lane.
     template <class L>
     [[gnu::always_inline]] L power(L x) const noexcept {
@@ -266,7 +219,6 @@ private:
     bool perspective_, attenuation_, constant_w_;
     double k_, min_depth_, ks_, shininess_;
     int integer_power_;  ///< n when an integer in [0, 4096], else −1
-    int first_point_ = -1;  ///< index of the first point light, −1 when none
     const Material* material_;
     std::vector<KernelLight> lights_;
 };

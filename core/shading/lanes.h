@@ -162,63 +162,13 @@ struct Lane4 {
                                    static_cast<double>(i + 1), static_cast<double>(i)));
     }
     [[gnu::always_inline]] static Lane4 load_depth(const double* p, int count) {
-        // Without a branch on count (a span's last group is partial, its count varies): a
-        // masked load, which reads no lane past count, and −∞ (never nearer) in those lanes.
-        const __m256i in = _mm256_cmpgt_epi64(_mm256_set1_epi64x(count), _mm256_set_epi64x(3, 2, 1, 0));
-        return Lane4(_mm256_blendv_pd(_mm256_set1_pd(-std::numeric_limits<double>::infinity()),
-                                      _mm256_maskload_pd(p, in), _mm256_castsi256_pd(in)));
+        if (count >= 4) return Lane4(_mm256_loadu_pd(p));
+        const double beyond = -std::numeric_limits<double>::infinity();  // never nearer
+        return Lane4(_mm256_set_pd(count > 3 ? p[3] : beyond, count > 2 ? p[2] : beyond,
+                                   count > 1 ? p[1] : beyond, p[0]));
     }
     [[gnu::always_inline]] static Lane4 load(const double* p) { return Lane4(_mm256_loadu_pd(p)); }
     [[gnu::always_inline]] void store(double* p) const { _mm256_storeu_pd(p, v); }
-
-    /// Lane k of the result: lane index(k) of v, index a permutation from compress_index or
-    /// clamp_index (pairs of 32-bit lanes).
-    [[gnu::always_inline]] static Lane4 permute(Lane4 v, __m256i index) {
-        return Lane4(_mm256_castps_pd(_mm256_permutevar8x32_ps(_mm256_castpd_ps(v.v), index)));
-    }
-    /// The same on four 64-bit integers (pointers).
-    [[gnu::always_inline]] static __m256i permute(__m256i v, __m256i index) {
-        return _mm256_permutevar8x32_epi32(v, index);
-    }
-    /// The permutation that moves the lanes set in `mask` (bits(m)) down to lanes 0, 1, ...,
-    /// in order (the lanes above their count: anything).
-    [[gnu::always_inline]] static __m256i compress_index(int mask) {
-        alignas(32) static constexpr std::int32_t kTable[16][8] = {
-            {0, 1, 2, 3, 4, 5, 6, 7}, {0, 1, 2, 3, 4, 5, 6, 7}, {2, 3, 2, 3, 4, 5, 6, 7},
-            {0, 1, 2, 3, 4, 5, 6, 7}, {4, 5, 2, 3, 4, 5, 6, 7}, {0, 1, 4, 5, 4, 5, 6, 7},
-            {2, 3, 4, 5, 4, 5, 6, 7}, {0, 1, 2, 3, 4, 5, 6, 7}, {6, 7, 2, 3, 4, 5, 6, 7},
-            {0, 1, 6, 7, 4, 5, 6, 7}, {2, 3, 6, 7, 4, 5, 6, 7}, {0, 1, 2, 3, 6, 7, 6, 7},
-            {4, 5, 6, 7, 4, 5, 6, 7}, {0, 1, 4, 5, 6, 7, 6, 7}, {2, 3, 4, 5, 6, 7, 6, 7},
-            {0, 1, 2, 3, 4, 5, 6, 7}};
-        return _mm256_load_si256(reinterpret_cast<const __m256i*>(kTable[mask]));
-    }
-    /// The permutation whose lane k is lane min(k, count − 1) (count in 1..4).
-    [[gnu::always_inline]] static __m256i clamp_index(int count) {
-        alignas(32) static constexpr std::int32_t kTable[4][8] = {{0, 1, 0, 1, 0, 1, 0, 1},
-                                                                  {0, 1, 2, 3, 2, 3, 2, 3},
-                                                                  {0, 1, 2, 3, 4, 5, 4, 5},
-                                                                  {0, 1, 2, 3, 4, 5, 6, 7}};
-        return _mm256_load_si256(reinterpret_cast<const __m256i*>(kTable[count - 1]));
-    }
-    /// The addresses first + 3k of pixels k = 0..3 (a run in a row), permuted by index, to
-    /// dst[0..3].
-    [[gnu::always_inline]] static void store_pixels(std::uint8_t** dst, std::uint8_t* first,
-                                                    __m256i index) {
-        const __m256i pixels = _mm256_add_epi64(
-            _mm256_set1_epi64x(reinterpret_cast<long long>(first)), _mm256_set_epi64x(9, 6, 3, 0));
-        _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst), permute(pixels, index));
-    }
-    /// Lane k of v to p[min(k, count − 1)], lanes in order (count in 1..4): lanes 0 .. count − 1
-    /// each to its own element, none past them.
-    [[gnu::always_inline]] static void store_first(double* p, Lane4 v, int count) {
-        const __m256d w = permute(v, clamp_index(count)).v;
-        const __m128d lo = _mm256_castpd256_pd128(w), hi = _mm256_extractf128_pd(w, 1);
-        const int last = count - 1;
-        _mm_storel_pd(p, lo);
-        _mm_storeh_pd(p + (last < 1 ? last : 1), lo);
-        _mm_storel_pd(p + (last < 2 ? last : 2), hi);
-        _mm_storeh_pd(p + last, hi);
-    }
 
     /// Whether the four pixel addresses px[k] are px[0] + 3k (a run of pixels in a row).
     [[gnu::always_inline]] static bool contiguous(std::uint8_t* const* px) {
@@ -238,8 +188,6 @@ struct Lane4 {
         return _mm_shuffle_epi8(planes, _mm_setr_epi8(0, 4, 8, 1, 5, 9, 2, 6, 10, 3, 7, 11, -1, -1,
                                                       -1, -1));
     }
-    /// Pixel k's three bytes in a rgb_bytes value stored to memory start at 3k.
-    static constexpr int rgb_offset(int k) { return 3 * k; }
     /// The twelve bytes of rgb_bytes to dst.
     [[gnu::always_inline]] static void store_rgb(std::uint8_t* dst, __m128i rgb) {
         _mm_storel_epi64(reinterpret_cast<__m128i*>(dst), rgb);
@@ -315,8 +263,6 @@ struct Lane8 {
         return _mm256_set_m128i(Lane4::rgb_bytes(Lane4(r.hi), Lane4(g.hi), Lane4(b.hi)),
                                 Lane4::rgb_bytes(Lane4(r.lo), Lane4(g.lo), Lane4(b.lo)));
     }
-    /// Pixel k's three bytes in a rgb_bytes value stored to memory start here.
-    static constexpr int rgb_offset(int k) { return k < 4 ? 3 * k : 16 + 3 * (k - 4); }
     /// The 24 bytes r0 g0 b0 r1 g1 b1 ... r7 g7 b7 of rgb_bytes to dst.
     [[gnu::always_inline]] static void store_rgb(std::uint8_t* dst, __m256i rgb) {
         const __m128i second = _mm256_extracti128_si256(rgb, 1);

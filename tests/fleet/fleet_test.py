@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
 """The loopback fleet: redis-server, nginx and three `shadelab serve` replicas, for real.
 
-Everything listens on 127.0.0.1 ephemeral ports, with its configuration generated into a
-temporary folder that is removed at the end. The test
+Everything listens on 127.0.0.1 ephemeral ports (the replicas on port 0, reporting theirs;
+Redis and nginx on ports the test holds for them, another one taken when a port is in use: see
+"Ports" below), with its configuration generated into a temporary folder that is removed at
+the end. The test
 
   1. submits a burst of mixed jobs (render, fill, transform, check, compare) through nginx, each
      with an Idempotency-Key (a client retries 502/504 and lost connections with the same
@@ -49,14 +51,56 @@ def check(cond, what):
     return cond
 
 
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+# ---- Ports ----------------------------------------------------------------------------------
+#
+# The replicas listen on port 0 and print the port they got (their `listening` event line), so
+# nothing can take it from them. redis-server and nginx cannot report a port-0 bind: they are
+# given a port, held by the test as a ReservedPort, and started by start_on_a_port, which takes
+# another port when the child says its port was already in use.
+
+class PortInUse(Exception):
+    """A child could not listen: it said its port was already in use."""
+
+
+class ReservedPort:
+    """A loopback port held for a child server as long as the test needs it, across restarts of
+    the child: a socket bound to port 0 with SO_REUSEADDR that never listens. While it is held
+    the kernel gives the port to no other bind to port 0 and to no outgoing connection (the
+    usual ways a port picked and released is taken before the child binds it), yet a server that
+    sets SO_REUSEADDR too, as redis-server and nginx do, can bind it and listen. Only a process
+    that asks for this very port could still take it, and start_on_a_port copes with that."""
+
+    def __init__(self):
+        self.sock = socket.socket()
+        self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        self.sock.bind(("127.0.0.1", 0))
+        self.port = self.sock.getsockname()[1]
+
+    def close(self):
+        self.sock.close()
+
+
+def start_on_a_port(start, what, reserve=ReservedPort, attempts=5):
+    """Calls start(port) with the port of a new reservation (reserve()) until it returns rather
+    than raising PortInUse, at most `attempts` times; returns the reservation, held. start must
+    wait on the child's own word: listening, or its port in use (then it has stopped it)."""
+    failures = []
+    for _ in range(attempts):
+        reservation = reserve()
+        try:
+            start(reservation.port)
+            return reservation
+        except PortInUse as e:
+            reservation.close()
+            failures.append("port %d: %s" % (reservation.port, e))
+    raise RuntimeError("%s found its port already in use %d times:\n%s"
+                       % (what, attempts, "\n".join(failures)))
 
 
 def connections_to(pid, port):
-    """The local ports of the process's TCP connections to `port` on 127.0.0.1 (from /proc)."""
+    """The local ports of the process's established TCP connections to `port` on 127.0.0.1
+    (from /proc). One the server has closed already (CLOSE_WAIT: the process has not noticed
+    yet) is left out: the server knows it no more, and no command can come through it."""
     inodes = set()
     for fd in os.listdir("/proc/%d/fd" % pid):
         try:
@@ -69,7 +113,7 @@ def connections_to(pid, port):
     with open("/proc/net/tcp") as table:
         for row in table.read().splitlines()[1:]:
             f = row.split()
-            if f[9] in inodes and int(f[2].split(":")[1], 16) == port:
+            if f[9] in inodes and int(f[2].split(":")[1], 16) == port and f[3] == "01":
                 ports.append(int(f[1].split(":")[1], 16))
     return ports
 
@@ -94,6 +138,7 @@ class Output:
             with self.cond:
                 self.lines.append(line.rstrip("\n"))
                 self.cond.notify_all()
+        stream.close()
         with self.cond:
             self.closed = True
             self.cond.notify_all()
@@ -253,10 +298,12 @@ class Notifications:
 # ---- Processes ------------------------------------------------------------------------------
 
 class Fleet:
-    def __init__(self, exe, tmp, replicas):
+    def __init__(self, exe, tmp, replicas, reserve=ReservedPort):
         self.exe, self.tmp = exe, tmp
-        self.redis_port = free_port()
-        self.nginx_port = free_port()
+        self.reserve = reserve  # where start_on_a_port takes the ports of Redis and nginx
+        self.reservations = []
+        self.redis_port = None  # known once Redis listens (the same after a restart)
+        self.nginx_port = None
         self.replica_count = replicas
         self.redis_proc = None
         self.redis_out = None
@@ -267,17 +314,40 @@ class Fleet:
         self.logs = []
 
     def start_redis(self):
-        """Starts redis-server on its append-only file and returns once it accepts commands:
-        its log (on stdout, `logfile ""`) says so after the AOF is loaded."""
+        """Starts redis-server on its append-only file and returns once it accepts commands.
+        The first start takes a port (start_on_a_port); a restart listens on the same one, held
+        by the test meanwhile so that nothing else is given it."""
+        if self.redis_port is None:
+            reservation = start_on_a_port(self._run_redis, "redis-server", self.reserve)
+            self.reservations.append(reservation)
+            self.redis_port = reservation.port
+        else:
+            try:
+                self._run_redis(self.redis_port)
+            except PortInUse as e:
+                raise RuntimeError("redis-server could not listen again on its port %d, held by "
+                                   "the test but asked for by another process: %s"
+                                   % (self.redis_port, e)) from None
+
+    def _run_redis(self, port):
+        """redis-server on `port`, once its log (on stdout, `logfile ""`) says it accepts
+        connections (after the AOF is loaded); PortInUse (it has exited) when it says the port
+        is in use."""
         conf = os.path.join(self.tmp, "redis.conf")
         with open(conf, "w") as f:
             f.write("bind 127.0.0.1\nport %d\ndir %s\nappendonly yes\nappendfsync always\n"
                     "save \"\"\ndaemonize no\nprotected-mode yes\nlogfile \"\"\n"
-                    "notify-keyspace-events Khz\n" % (self.redis_port, self.tmp))
+                    "notify-keyspace-events Khz\n" % (port, self.tmp))
         self.redis_proc = subprocess.Popen(["redis-server", conf], stdout=subprocess.PIPE,
                                            stderr=subprocess.STDOUT, text=True)
         self.redis_out = Output(self.redis_proc.stdout)
-        if self.redis_out.wait(lambda line: "Ready to accept connections" in line) is None:
+        line = self.redis_out.wait(lambda l: "Ready to accept connections" in l
+                                   or "Address already in use" in l)
+        if line is not None and "Address already in use" in line:
+            self.redis_proc.wait(timeout=20)  # it aborts by itself
+            self.redis_proc = None
+            raise PortInUse(line)
+        if line is None:
             raise RuntimeError("redis-server did not start:\n" + self.redis_out.tail())
 
     def stop_redis(self):
@@ -310,8 +380,8 @@ class Fleet:
         servers = "".join("        server 127.0.0.1:%d max_fails=1 fail_timeout=2s;\n" % port
                           for _, port in self.replicas.values())
         user = "user root;\n" if os.geteuid() == 0 else ""
-        conf = open(os.path.join(os.path.dirname(os.path.abspath(__file__)),
-                                 "nginx.conf.in")).read()
+        with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "nginx.conf.in")) as f:
+            conf = f.read()
         conf = (conf.replace("@USER@", user).replace("@TMP@", self.tmp)
                 .replace("@PORT@", str(self.nginx_port)).replace("@SERVERS@", servers))
         path = os.path.join(self.tmp, "nginx.conf")
@@ -324,17 +394,33 @@ class Fleet:
         # configuration is open and a worker is forked for it: at start and after a reload.
         line = self.nginx_err.wait(lambda l: "start worker process " in l or "[emerg]" in l,
                                    since)
+        if line is not None and "[emerg]" in line and "Address already in use" in line:
+            raise PortInUse(line)
         if line is None or "[emerg]" in line:
             raise RuntimeError("nginx did not %s:\n%s" % (what, self.nginx_err.tail()))
 
     def start_nginx(self):
+        """Starts nginx in front of the replicas started so far (their ports known from their
+        `listening` lines) on a port of its own (start_on_a_port)."""
+        self.reservations.append(start_on_a_port(self._run_nginx, "nginx", self.reserve))
+
+    def _run_nginx(self, port):
+        self.nginx_port = port
         path = self.write_nginx()
         # -e stderr: the log before the configuration is read goes there too (not /var/log).
         self.nginx_proc = subprocess.Popen(["nginx", "-e", "stderr", "-p", self.tmp, "-c", path],
                                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                                            text=True)
         self.nginx_err = Output(self.nginx_proc.stderr)
-        self._nginx_started_workers(0, "start")
+        try:
+            self._nginx_started_workers(0, "start")
+        except PortInUse:
+            # nginx would try the bind four times more, half a second apart: stopped at once
+            # (it has no worker yet).
+            self.nginx_proc.kill()
+            self.nginx_proc.wait()
+            self.nginx_proc = self.nginx_port = None
+            raise
 
     def reload_nginx(self):
         """Points nginx at the current replicas; returns once a worker runs the new
@@ -364,6 +450,9 @@ class Fleet:
                     p.wait()
         for log in self.logs:
             log.close()
+        for reservation in self.reservations:
+            reservation.close()
+        self.reservations = []
 
 
 # ---- HTTP -----------------------------------------------------------------------------------
@@ -405,15 +494,47 @@ RETRIES = {}  # status -> retries made (a figure)
 RETRIES_LOCK = threading.Lock()
 
 
+class Outages:
+    """Replicas the test cut from Redis and let go again (a freeze of the victim undone after its
+    connections were cut, below): until one is back on Redis, its next `redis_up` line, its job
+    routes answer 503 with Retry-After, as documented for a replica without Redis."""
+
+    def __init__(self):
+        self.lock = threading.Lock()
+        self.cut = {}  # replica name -> (its Output, the mark after which redis_up ends it)
+
+    def begin(self, name, output):
+        with self.lock:
+            self.cut[name] = (output, output.mark())
+
+    def wait_over(self, hdrs, deadline):
+        """True once the replica that answered (X-Shadelab-Replica), if it is one the test cut,
+        is back on Redis or gone (killed: nginx sends the next try elsewhere); False at once for
+        any other replica, and past 10 s (the longest reconnect backoff is 5 s)."""
+        with self.lock:
+            entry = self.cut.get(hdrs.get("x-shadelab-replica"))
+        if entry is None:
+            return False
+        output, since = entry
+        return output.wait(lambda l: event_of(l) == "redis_up", since,
+                           min(10.0, remaining(deadline))) is not None or output.closed
+
+
+OUTAGES = Outages()
+
+
 def with_retries(client, deadline, method, path, body=None, headers=None, attempts=5):
     """Retries what a client should retry at once, `attempts` tries in all and none past
     `deadline`: a lost connection, 502 and 504 (nginx has marked the replica that failed, and
     sends the next try to another). A 503 is answered to the caller, whose check fails on it:
     the test stays under every limit that answers 503 (8 clients against a queue depth of 64 and
-    a memory budget of 896 MiB, no job submitted while Redis is away), so none is expected."""
+    a memory budget of 896 MiB, no job submitted while Redis is away), so none is expected;
+    except from a replica the test itself cut from Redis (OUTAGES), retried once it is back."""
     for attempt in range(attempts):
         status, hdrs, payload = client.request(method, path, body, headers)
-        if status not in RETRYABLE or attempt + 1 == attempts or time.monotonic() > deadline:
+        if attempt + 1 == attempts or time.monotonic() > deadline:
+            return status, hdrs, payload
+        if status not in RETRYABLE and not (status == 503 and OUTAGES.wait_over(hdrs, deadline)):
             return status, hdrs, payload
         with RETRIES_LOCK:
             RETRIES[status] = RETRIES.get(status, 0) + 1
@@ -560,6 +681,8 @@ def main():
         victim_proc = fleet.replicas[victim][0]
         victim_job = None
 
+        freezes_undone = {"before_the_cut": 0, "after_the_cut": 0}  # a figure
+
         def runs_on_victim(job_id):
             fields = redis.call("HMGET", "shadelab:job:" + job_id, "state", "worker")
             return fields[0] == b"running" and fields[1] == victim.encode()
@@ -576,6 +699,13 @@ def main():
             # sees every change the victim will ever make.
             victim_proc.send_signal(signal.SIGSTOP)
             os.waitpid(victim_proc.pid, os.WUNTRACED)
+            # A job that ended between the first look and the stop is seen now, before the
+            # connections are cut: the victim goes on with them intact. Cut and let go, it would
+            # answer 503 to the submissions nginx sends it until it is back on Redis.
+            if not runs_on_victim(job_id):
+                freezes_undone["before_the_cut"] += 1
+                victim_proc.send_signal(signal.SIGCONT)
+                return False
             cut = True
             for port in connections_to(victim_proc.pid, fleet.redis_port):
                 try:
@@ -584,6 +714,10 @@ def main():
                     cut = False  # not accepted by Redis yet: its commands may still run
             if cut and runs_on_victim(job_id):
                 return True
+            # Let go without (some of) its connections, it answers 503 to job routes until it
+            # is back on Redis: with_retries makes those submissions again once it is.
+            freezes_undone["after_the_cut"] += 1
+            OUTAGES.begin(victim, fleet.outputs[victim])
             victim_proc.send_signal(signal.SIGCONT)
             return False
 
@@ -620,6 +754,7 @@ def main():
                   "the victim's job was still running on it when it died: %s" % fields)
         killed_at = submitted[0]
         figures["killed_after_submissions"] = killed_at
+        figures["victim_freezes_undone"] = freezes_undone
         # Its replacement (a new pod, a new name), and nginx told about it.
         del fleet.replicas[victim]
         fleet.start_replica("r4")
@@ -786,7 +921,7 @@ def main():
         })
     finally:
         fleet.stop_all()
-        for name in ("r1", "r3", "r4"):
+        for name in ("r1", "r2", "r3", "r4"):
             path = os.path.join(tmp, name + ".log")
             if FAILURES and os.path.exists(path):
                 sys.stdout.write("--- %s stderr ---\n%s" % (name, open(path).read()[-2000:]))

@@ -16,7 +16,6 @@
 
 #include <array>
 #include <cstdint>
-#include <cstring>
 #include <limits>
 
 #include "core/image/image.h"
@@ -24,15 +23,6 @@
 #include "core/shading/illumination.h"
 
 namespace shadelab::core::pipeline {
-
-/// q(v, 1) per lane before its truncation to an integer: 0 where !(v > 0), 255 where v >= 1,
-/// else 255·v + 0.5.
-template <class L>
-[[gnu::always_inline]] inline L quantize_gamma1(L v) {
-    const L zero = 0.0;
-    const L top = select(greater_equal(v, 1.0), L(255.0), 255.0 * v + 0.5);
-    return select(less(zero, v), top, zero);
-}
 
 /// q(v, gamma) per lane (pipeline.h's q: gamma 1 inlined, else core::quantize).
 template <class L>
@@ -42,7 +32,10 @@ template <class L>
         for (int k = 0; k < L::kWidth; ++k) out[static_cast<std::size_t>(k)] = quantize(get(v, k), gamma);
         return out;
     }
-    return truncate(quantize_gamma1(v));
+    // 0 where !(v > 0), 255 where v >= 1, else the truncation of 255·v + 0.5.
+    const L zero = 0.0;
+    const L top = select(greater_equal(v, 1.0), L(255.0), 255.0 * v + 0.5);
+    return truncate(select(less(zero, v), top, zero));
 }
 
 /// Writes the lanes k < count set in `nearer` of the group at pixel i: depth z, colour c.
@@ -172,69 +165,25 @@ template <class L>
     });
 }
 
-/// The flush's work on the group at entry i: its normals renormalized (phong_normal), the
-/// model (IlluminationKernel::shade), quantized, and the colours of the entries below `count`
-/// written in queue order.
-template <class L, bool kGamma1 = false>
-[[gnu::always_inline]] inline void phong_finish(const PhongQueue& q,
-                                                const IlluminationKernel& kernel, int i,
-                                                int count, double gamma) {
-    const LaneVec3<L> p{L::load(q.p[0] + i), L::load(q.p[1] + i), L::load(q.p[2] + i)};
-    LaneVec3<L> n{L::load(q.n[0] + i), L::load(q.n[1] + i), L::load(q.n[2] + i)};
-    phong_normal(n, LaneVec3<L>{L::load(q.f[0] + i), L::load(q.f[1] + i), L::load(q.f[2] + i)});
-    const LaneVec3<L> c = kernel.shade(p, n);
-    std::uint8_t* const* pixel = q.pixel + i;
-    const int lanes = count - i < L::kWidth ? count - i : L::kWidth;
-    if constexpr (L::kWidth >= 4 && kGamma1) {
-        // A full group of a run of pixels (the usual case): the bytes packed in registers
-        // (L::rgb_bytes) and written in a few stores; else pixel by pixel.
-        const L v0 = quantize_gamma1(c[0]), v1 = quantize_gamma1(c[1]), v2 = quantize_gamma1(c[2]);
-        if (lanes == L::kWidth && L::contiguous(pixel)) {
-            L::store_rgb(pixel[0], L::rgb_bytes(v0, v1, v2));
-            return;
-        }
-        const std::array<std::array<int, L::kWidth>, 3> b{truncate(v0), truncate(v1), truncate(v2)};
-        for (int k = 0; k < lanes; ++k) {
+/// Renormalizes the queued normals (phong_normal) and lights the queued pixels, L::kWidth at a
+/// time (the lanes past the last entry are computed and dropped), and writes their colours in
+/// queue order. Empties the queue.
+template <class L>
+[[gnu::always_inline]] inline void phong_flush(PhongQueue& q) {
+    for (int i = 0; i < q.count; i += L::kWidth) {
+        const LaneVec3<L> p{L::load(q.p[0] + i), L::load(q.p[1] + i), L::load(q.p[2] + i)};
+        LaneVec3<L> n{L::load(q.n[0] + i), L::load(q.n[1] + i), L::load(q.n[2] + i)};
+        phong_normal(n, LaneVec3<L>{L::load(q.f[0] + i), L::load(q.f[1] + i), L::load(q.f[2] + i)});
+        const LaneVec3<L> c = q.kernel->shade(p, n);
+        std::array<std::array<int, L::kWidth>, 3> b;
+        for (int j = 0; j < 3; ++j) b[static_cast<std::size_t>(j)] = quantize_lanes(c[j], q.gamma);
+        for (int k = 0; k < L::kWidth && i + k < q.count; ++k) {
             const auto lane = static_cast<std::size_t>(k);
-            std::uint8_t* px = pixel[k];
+            std::uint8_t* px = q.pixel[i + k];
             px[0] = static_cast<std::uint8_t>(b[0][lane]);
             px[1] = static_cast<std::uint8_t>(b[1][lane]);
             px[2] = static_cast<std::uint8_t>(b[2][lane]);
         }
-        return;
-    }
-    std::array<std::array<int, L::kWidth>, 3> b;
-#pragma GCC unroll 3
-    for (int j = 0; j < 3; ++j)
-        b[static_cast<std::size_t>(j)] = quantize_lanes(c[j], kGamma1 ? 1.0 : gamma);
-    for (int k = 0; k < lanes; ++k) {
-        const auto lane = static_cast<std::size_t>(k);
-        std::uint8_t* px = pixel[k];
-        px[0] = static_cast<std::uint8_t>(b[0][lane]);
-        px[1] = static_cast<std::uint8_t>(b[1][lane]);
-        px[2] = static_cast<std::uint8_t>(b[2][lane]);
-    }
-}
-
-/// phong_flush's loop over the groups (gamma 1 or not decided once).
-template <class L, bool kGamma1>
-[[gnu::always_inline]] inline void phong_flush_groups(const PhongQueue& q,
-                                                      const IlluminationKernel& kernel,
-                                                      int count, double gamma) {
-    for (int i = 0; i < count; i += L::kWidth) phong_finish<L, kGamma1>(q, kernel, i, count, gamma);
-}
-
-/// Renormalizes the queued normals (phong_normal) and lights the queued pixels, L::kWidth at a
-/// time (the lanes past the last entry are computed and dropped), and writes their colours in
-/// queue order. Empties the queue. Each pixel's operations are shade()'s, in the same order.
-template <class L>
-[[gnu::always_inline]] inline void phong_flush(PhongQueue& q) {
-    const int count = q.count;
-    if (count > 0) {
-        if (q.gamma == 1.0)  // quantize_lanes' test, once
-            phong_flush_groups<L, true>(q, *q.kernel, count, 1.0);
-        else
-            phong_flush_groups<L, false>(q, *q.kernel, count, q.gamma);
     }
     q.count = 0;
 }

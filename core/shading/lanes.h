@@ -28,7 +28,6 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <limits>
 
 #if defined(__SSE2__)
@@ -169,31 +168,6 @@ struct Lane4 {
     }
     [[gnu::always_inline]] static Lane4 load(const double* p) { return Lane4(_mm256_loadu_pd(p)); }
     [[gnu::always_inline]] void store(double* p) const { _mm256_storeu_pd(p, v); }
-
-    /// Whether the four pixel addresses px[k] are px[0] + 3k (a run of pixels in a row).
-    [[gnu::always_inline]] static bool contiguous(std::uint8_t* const* px) {
-        const __m256i got = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(px));
-        const __m256i want = _mm256_add_epi64(
-            _mm256_set1_epi64x(reinterpret_cast<long long>(px[0])), _mm256_set_epi64x(9, 6, 3, 0));
-        return _mm256_movemask_pd(_mm256_castsi256_pd(_mm256_cmpeq_epi64(got, want))) == kAll;
-    }
-    /// The channels r, g, b of four pixels (each an integer-valued 0..255, truncated here) as
-    /// the bytes r0 g0 b0 r1 g1 b1 ... r3 g3 b3 in bytes 0..11 of the result (12..15: zero).
-    [[gnu::always_inline]] static __m128i rgb_bytes(Lane4 r, Lane4 g, Lane4 b) {
-        const __m128i ri = _mm256_cvttpd_epi32(r.v), gi = _mm256_cvttpd_epi32(g.v),
-                      bi = _mm256_cvttpd_epi32(b.v);
-        // r0..r3 g0..g3 b0..b3 b0..b3, then reordered pixel by pixel.
-        const __m128i planes =
-            _mm_packus_epi16(_mm_packus_epi32(ri, gi), _mm_packus_epi32(bi, bi));
-        return _mm_shuffle_epi8(planes, _mm_setr_epi8(0, 4, 8, 1, 5, 9, 2, 6, 10, 3, 7, 11, -1, -1,
-                                                      -1, -1));
-    }
-    /// The twelve bytes of rgb_bytes to dst.
-    [[gnu::always_inline]] static void store_rgb(std::uint8_t* dst, __m128i rgb) {
-        _mm_storel_epi64(reinterpret_cast<__m128i*>(dst), rgb);
-        const int last = _mm_extract_epi32(rgb, 2);
-        std::memcpy(dst + 8, &last, 4);
-    }
 };
 SHADELAB_LANE Lane4 operator+(Lane4 a, Lane4 b) { return Lane4(_mm256_add_pd(a.v, b.v)); }
 SHADELAB_LANE Lane4 operator-(Lane4 a, Lane4 b) { return Lane4(_mm256_sub_pd(a.v, b.v)); }
@@ -245,32 +219,6 @@ struct Lane8 {
     [[gnu::always_inline]] void store(double* p) const {
         _mm256_storeu_pd(p, lo);
         _mm256_storeu_pd(p + 4, hi);
-    }
-
-    /// Whether the eight pixel addresses px[k] are px[0] + 3k (a run of pixels in a row).
-    [[gnu::always_inline]] static bool contiguous(std::uint8_t* const* px) {
-        const __m256i base = _mm256_set1_epi64x(reinterpret_cast<long long>(px[0]));
-        const __m256i lo = _mm256_cmpeq_epi64(
-            _mm256_loadu_si256(reinterpret_cast<const __m256i*>(px)),
-            _mm256_add_epi64(base, _mm256_set_epi64x(9, 6, 3, 0)));
-        const __m256i hi = _mm256_cmpeq_epi64(
-            _mm256_loadu_si256(reinterpret_cast<const __m256i*>(px + 4)),
-            _mm256_add_epi64(base, _mm256_set_epi64x(21, 18, 15, 12)));
-        return _mm256_movemask_pd(_mm256_castsi256_pd(_mm256_and_si256(lo, hi))) == 15;
-    }
-    /// rgb_bytes of the two halves: pixels 0..3 in bytes 0..11, pixels 4..7 in bytes 16..27.
-    [[gnu::always_inline]] static __m256i rgb_bytes(Lane8 r, Lane8 g, Lane8 b) {
-        return _mm256_set_m128i(Lane4::rgb_bytes(Lane4(r.hi), Lane4(g.hi), Lane4(b.hi)),
-                                Lane4::rgb_bytes(Lane4(r.lo), Lane4(g.lo), Lane4(b.lo)));
-    }
-    /// The 24 bytes r0 g0 b0 r1 g1 b1 ... r7 g7 b7 of rgb_bytes to dst.
-    [[gnu::always_inline]] static void store_rgb(std::uint8_t* dst, __m256i rgb) {
-        const __m128i second = _mm256_extracti128_si256(rgb, 1);
-        // Bytes 12..15 of the first store are pixels 4 and 5, which the second one writes.
-        _mm_storeu_si128(reinterpret_cast<__m128i*>(dst), _mm256_castsi256_si128(rgb));
-        _mm_storel_epi64(reinterpret_cast<__m128i*>(dst + 12), second);
-        const int last = _mm_extract_epi32(second, 2);
-        std::memcpy(dst + 20, &last, 4);
     }
 };
 SHADELAB_LANE Lane8 operator+(Lane8 a, Lane8 b) {

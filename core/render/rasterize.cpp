@@ -64,20 +64,22 @@ bool draw_bands(const Frame& frame, const World& world, const Vertices& vertices
             }
             const BinEntry& entry = bins.bins[i];
             const ScreenFace& face = *entry.face;
-            // The usual face, an indexed triangle: its vertices gathered into fixed arrays.
+            // The usual face, an indexed triangle, its vertices read where they are (false only
+            // for a vertex not finite: then the general path below, which skips such edges).
             if (triangles && entry.v[0] != BinEntry::kNotTriangle) {
-                if (!phong) {  // Gouraud and flat read the vertices where they are
+                if (!phong) {
                     shader.begin_triangle(face, glm::dvec3(0.0));
                     if (shader.indexed_triangle_avx2(screen.data(), vertex_row.data(),
                                                      vertex_color.data(), entry.v, scene.width))
                         continue;
+                } else {
+                    shader.begin_triangle(face, world.face_normal[face.face]);
+                    if (shader.indexed_phong_triangle_avx2(screen.data(), vertex_row.data(),
+                                                           world.position.data(),
+                                                           world.normal.data(), entry.v,
+                                                           scene.width))
+                        continue;
                 }
-                shader.begin_triangle(face, phong ? world.face_normal[face.face] : glm::dvec3(0.0));
-                glm::dvec3 ts[3];
-                int tr[3];
-                double ta[3 * kMaxAttributes];
-                for (std::uint32_t k = 0; k < 3; ++k) gather(entry.v[k], k, ts, tr, ta);
-                if (shader.triangle_avx2(ts, tr, ta, scene.width)) continue;
             }
             // Only Phong reads the face normal (its zero-normal fallback).
             shader.begin_face(face, phong ? world.face_normal[face.face] : glm::dvec3(0.0));

@@ -258,10 +258,11 @@ struct RowQuad {
 /// walk_triangle_lanes with each group's rows written out row by row (RowQuad): visit(r0, rows,
 /// quad); the rows j >= `rows` of the quad are not set.
 template <class Visit>
-[[gnu::always_inline]] inline bool walk_triangle4(const glm::dvec3* s, const int* vrow, int y0,
-                                                  int y1, int width, Visit&& visit) {
+[[gnu::always_inline]] inline bool walk_triangle4(const glm::dvec3& a, const glm::dvec3& b,
+                                                  const glm::dvec3& c, int va, int vb, int vc,
+                                                  int y0, int y1, int width, Visit&& visit) {
     RowQuad quad;
-    return walk_triangle_lanes(s[0], s[1], s[2], vrow[0], vrow[1], vrow[2], y0, y1, width,
+    return walk_triangle_lanes(a, b, c, va, vb, vc, y0, y1, width,
                                [&](int r0, int rows, const RowLanes& q) {
         const __m256d tl = _mm256_blendv_pd(q.ta, q.tb, q.swap);
         const __m256d tr = _mm256_blendv_pd(q.tb, q.ta, q.swap);
@@ -316,7 +317,8 @@ namespace avx2 {
 bool triangle_rows(const glm::dvec3* s, const int* vrow, int y0, int y1, int width,
                    std::vector<TriangleRow>& out) {
     out.clear();
-    return walk_triangle4(s, vrow, y0, y1, width, [&](int r0, int rows, const RowQuad& q) {
+    return walk_triangle4(s[0], s[1], s[2], vrow[0], vrow[1], vrow[2], y0, y1, width,
+                          [&](int r0, int rows, const RowQuad& q) {
         for (int j = 0; j < rows; ++j)
             if (q.x0[static_cast<std::size_t>(j)] < q.x1[static_cast<std::size_t>(j)])
                 out.push_back(TriangleRow{r0 + j, q.x0[static_cast<std::size_t>(j)],
@@ -519,6 +521,59 @@ struct FaceShaderAvx2 {
         sh.filled_ += filled;
         sh.shaded_ += shaded;
     }
+    /// triangle_avx2's Phong rows: vertices a, b, c (x, y px, z ndc) with first rows va, vb, vc,
+    /// and vertex k's attributes and depth as pa[k] = (x, y, z, nx), pb[k] = (ny, nz, depth, 0).
+    [[gnu::always_inline]] static inline bool phong_triangle(FaceShader& sh, const glm::dvec3& a,
+                                                             const glm::dvec3& b,
+                                                             const glm::dvec3& c, int va, int vb,
+                                                             int vc, const __m256d* pa,
+                                                             const __m256d* pb, int width) {
+        const double gamma = sh.frame_.options->gamma;
+        // Edge k's differences to vertex k + 1 (at_crossing's a1 − a0).
+        __m256d ea[3], eb[3];
+        for (int k = 0; k < 3; ++k) {
+            const int k1 = k == 2 ? 0 : k + 1;
+            ea[k] = pa[k1] - pa[k];
+            eb[k] = pb[k1] - pb[k];
+        }
+        const std::size_t fw = static_cast<std::size_t>(sh.frame_.width);
+        return walk_triangle4(a, b, c, va, vb, vc, sh.y0_, sh.y1_, width,
+                              [&](int r0, int rows, const RowQuad& q)
+                                  __attribute__((always_inline)) {
+            const std::array<int, 4>& ix0 = q.x0;
+            const std::array<int, 4>& ix1 = q.x1;
+            // A crossing's position, normal and depth as two four-lane values (x, y, z, nx)
+            // and (ny, nz, depth, 0): at_crossing's a0 + t·(a1 − a0) on each lane.
+            for (int j = 0; j < rows; ++j) {
+                if (ix0[j] >= ix1[j]) continue;
+                const int kl = q.kl[j], kr = q.kr[j];
+                const __m256d tl = _mm256_set1_pd(q.c[j][2]), tr = _mm256_set1_pd(q.c[j][3]);
+                const __m256d la = pa[kl] + tl * ea[kl], lb = pb[kl] + tl * eb[kl];
+                const __m256d ra = pa[kr] + tr * ea[kr], rb = pb[kr] + tr * eb[kr];
+                alignas(32) double lv[8], dv[8];
+                _mm256_store_pd(lv, la);
+                _mm256_store_pd(lv + 4, lb);
+                _mm256_store_pd(dv, ra - la);  // da[j] = ar[j] − al[j], dz = zr − zl
+                _mm256_store_pd(dv + 4, rb - lb);
+                const std::array<double, kMaxAttributes> al{lv[0], lv[1], lv[2],
+                                                            lv[3], lv[4], lv[5]};
+                const std::array<double, kMaxAttributes> da{dv[0], dv[1], dv[2],
+                                                            dv[3], dv[4], dv[5]};
+                const int y = r0 + j;
+                sh.filled_ += ix1[j] - ix0[j];
+                // The row's first image bytes, fetched for writing now: the queue writes them at
+                // its flush, up to 128 pixels later (the image is not in the cache at a band's
+                // start).
+                std::uint8_t* rgb = sh.image_.rgb.data() + static_cast<std::size_t>(y) * fw * 3;
+                __builtin_prefetch(rgb + static_cast<std::size_t>(ix0[j]) * 3, 1);
+                const SpanRow row{ix0[j], ix1[j], q.c[j][0], q.inv[j], lv[6], dv[6],
+                                  sh.depth_.data() + static_cast<std::size_t>(y - sh.y0_) * fw,
+                                  rgb, gamma};
+                sh.shaded_ += phong_span_queued<Lane4, Lane8>(row, al, da, *sh.kernel_,
+                                                              sh.face_normal_, sh.queue_);
+            }
+        });
+    }
 };
 
 void FaceShader::flush_rows() {
@@ -535,7 +590,6 @@ void FaceShader::flush_rows() {
 bool FaceShader::triangle_avx2(const glm::dvec3* s, const int* vrow,
                                               const double* attr, int width) {
     const std::size_t stride = frame_.stride;
-    const double gamma = frame_.options->gamma;
     // Gouraud and flat: their own walk (FaceShaderAvx2::gouraud_or_flat_triangle).
     const Shading shading = frame_.options->shading;
     const bool gouraud_or_flat = shading != Shading::kPhong;
@@ -547,49 +601,30 @@ bool FaceShader::triangle_avx2(const glm::dvec3* s, const int* vrow,
                    : FaceShaderAvx2::gouraud_or_flat_triangle<false>(
                          *this, s[0], s[1], s[2], vrow[0], vrow[1], vrow[2], attr,
                          attr + stride, attr + 2 * stride, width);
-    // Phong: vertex k's attributes and depth as (x, y, z, nx), (ny, nz, depth, 0), and edge k's
-    // differences to vertex k + 1 (at_crossing's a1 − a0).
-    __m256d pa[3], pb[3], ea[3], eb[3];
-    if (!gouraud_or_flat) {
-        for (int k = 0; k < 3; ++k) {
-            const double* a = attr + static_cast<std::size_t>(k) * stride;
-            pa[k] = _mm256_loadu_pd(a);
-            pb[k] = _mm256_set_pd(0.0, s[k].z, a[5], a[4]);
-        }
-        for (int k = 0; k < 3; ++k) {
-            const int k1 = k == 2 ? 0 : k + 1;
-            ea[k] = pa[k1] - pa[k];
-            eb[k] = pb[k1] - pb[k];
-        }
+    // Phong: vertex k's attributes and depth as (x, y, z, nx), (ny, nz, depth, 0).
+    __m256d pa[3], pb[3];
+    for (int k = 0; k < 3; ++k) {
+        const double* a = attr + static_cast<std::size_t>(k) * stride;
+        pa[k] = _mm256_loadu_pd(a);
+        pb[k] = _mm256_set_pd(0.0, s[k].z, a[5], a[4]);
     }
-    const std::size_t fw = static_cast<std::size_t>(frame_.width);
-    return walk_triangle4(s, vrow, y0_, y1_, width, [&](int r0, int rows, const RowQuad& q)
-                                                        __attribute__((always_inline)) {
-        const std::array<int, 4>& ix0 = q.x0;
-        const std::array<int, 4>& ix1 = q.x1;
-        // Phong: a crossing's position, normal and depth as two four-lane values (x, y, z, nx)
-        // and (ny, nz, depth, 0): at_crossing's a0 + t·(a1 − a0) on each lane.
-        for (int j = 0; j < rows; ++j) {
-            if (ix0[j] >= ix1[j]) continue;
-            const int kl = q.kl[j], kr = q.kr[j];
-            const __m256d tl = _mm256_set1_pd(q.c[j][2]), tr = _mm256_set1_pd(q.c[j][3]);
-            const __m256d la = pa[kl] + tl * ea[kl], lb = pb[kl] + tl * eb[kl];
-            const __m256d ra = pa[kr] + tr * ea[kr], rb = pb[kr] + tr * eb[kr];
-            alignas(32) double lv[8], dv[8];
-            _mm256_store_pd(lv, la);
-            _mm256_store_pd(lv + 4, lb);
-            _mm256_store_pd(dv, ra - la);  // da[j] = ar[j] − al[j], dz = zr − zl
-            _mm256_store_pd(dv + 4, rb - lb);
-            const std::array<double, kMaxAttributes> al{lv[0], lv[1], lv[2], lv[3], lv[4], lv[5]};
-            const std::array<double, kMaxAttributes> da{dv[0], dv[1], dv[2], dv[3], dv[4], dv[5]};
-            const int y = r0 + j;
-            filled_ += ix1[j] - ix0[j];
-            const SpanRow row{ix0[j], ix1[j], q.c[j][0], q.inv[j], lv[6], dv[6],
-                              depth_.data() + static_cast<std::size_t>(y - y0_) * fw,
-                              image_.rgb.data() + static_cast<std::size_t>(y) * fw * 3, gamma};
-            shaded_ += phong_span_queued<Lane4, Lane8>(row, al, da, *kernel_, face_normal_, queue_);
-        }
-    });
+    return FaceShaderAvx2::phong_triangle(*this, s[0], s[1], s[2], vrow[0], vrow[1], vrow[2], pa,
+                                          pb, width);
+}
+
+bool FaceShader::indexed_phong_triangle_avx2(const glm::dvec3* screen, const int* vertex_row,
+                                             const glm::dvec3* position,
+                                             const glm::dvec3* normal, const std::uint32_t* v,
+                                             int width) {
+    __m256d pa[3], pb[3];
+    for (int k = 0; k < 3; ++k) {
+        const glm::dvec3 &p = position[v[k]], &n = normal[v[k]];
+        pa[k] = _mm256_set_pd(n.x, p.z, p.y, p.x);
+        pb[k] = _mm256_set_pd(0.0, screen[v[k]].z, n.z, n.y);
+    }
+    return FaceShaderAvx2::phong_triangle(*this, screen[v[0]], screen[v[1]], screen[v[2]],
+                                          vertex_row[v[0]], vertex_row[v[1]], vertex_row[v[2]],
+                                          pa, pb, width);
 }
 
 bool FaceShader::indexed_triangle_avx2(const glm::dvec3* screen, const int* vertex_row,

@@ -87,6 +87,11 @@ public:
     /// stage's arrays: vertices v[0..2] of screen, vertex_row and (Gouraud) colour.
     bool indexed_triangle_avx2(const glm::dvec3* screen, const int* vertex_row,
                                const glm::dvec3* colour, const std::uint32_t* v, int width);
+    /// triangle_avx2 of an indexed Phong triangle read straight from the vertex stage's and the
+    /// world's arrays: vertices v[0..2] of screen, vertex_row, position and normal.
+    bool indexed_phong_triangle_avx2(const glm::dvec3* screen, const int* vertex_row,
+                                     const glm::dvec3* position, const glm::dvec3* normal,
+                                     const std::uint32_t* v, int width);
     /// Shades the Gouraud and flat rows batched (render_avx2.cpp), in order.
     void flush_rows();
 

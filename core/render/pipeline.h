@@ -9,6 +9,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 #include <glm/mat4x4.hpp>
@@ -110,8 +111,10 @@ struct Bins {
 };
 
 /// Phong pixels of the two- and four-lane paths that passed the depth test and wait to be lit:
-/// their interpolated position p and normal n, not yet renormalized, their face's normal f (the
-/// fallback where n is zero), one array per coordinate, and where their bytes go, in the order the spans wrote their depths. The illumination model runs over
+/// their interpolated position p and normal n, not yet renormalized, one array per coordinate,
+/// and where their bytes go, in the order the spans wrote their depths; their faces' normals
+/// (the fallback where n is zero) as runs: entries face_first[r] .. face_first[r + 1] − 1 (the
+/// last run to count − 1) are of a face with normal face[r]. The illumination model runs over
 /// them kWidth entries at a time, so every lane of a group is a pixel even when the spans are
 /// a few pixels long (the 200k sphere's are about 2), and the colours are written in queue
 /// order, so a pixel queued twice takes the later colour, as in the immediate loop. One
@@ -121,11 +124,25 @@ struct PhongQueue {
     static constexpr int kSlack = 4;  ///< a group of lanes is stored whole before compaction
     alignas(32) double p[3][kCapacity + kSlack] = {};
     alignas(32) double n[3][kCapacity + kSlack] = {};
-    alignas(32) double f[3][kCapacity + kSlack] = {};
     std::uint8_t* pixel[kCapacity + kSlack] = {};
+    /// Every run but the last holds an entry, so there are at most count + 1.
+    glm::dvec3 face[kCapacity + kSlack + 1] = {};
+    int face_first[kCapacity + kSlack + 1] = {};
+    int faces = 0;
     const IlluminationKernel* kernel = nullptr;
     double gamma = 1.0;
     int count = 0;
+
+    /// The entries queued from now on are of a face with normal f (a run goes on while the
+    /// normal's bits are the same).
+    void start_face(const glm::dvec3& f) {
+        if (faces != 0 && std::memcmp(&face[faces - 1], &f, sizeof f) == 0) return;
+        if (faces == 0 || face_first[faces - 1] != count) ++faces;  // else the empty run is reused
+        face[faces - 1] = f;
+        face_first[faces - 1] = count;
+    }
+    /// Empties the queue (its kernel stays).
+    void clear() { count = faces = 0; }
 };
 
 /// Gouraud and flat rows of the four-lane triangle walk (render_avx2.cpp) waiting to be shaded,

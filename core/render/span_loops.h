@@ -112,10 +112,10 @@ template <class L>
     });
 }
 
-/// Phong's normal of a group: the interpolated normal n renormalized (normalized_or_zero), the
-/// face normal f where that is zero.
+/// The interpolated normal n renormalized (normalized_or_zero); returns the lanes where that is
+/// zero (phong_normal takes the face normal there).
 template <class L>
-[[gnu::always_inline]] inline void phong_normal(LaneVec3<L>& n, const LaneVec3<L>& f) {
+[[gnu::always_inline]] inline auto renormalize(LaneVec3<L>& n) {
     const L zero = 0.0;
     const L infinity = std::numeric_limits<double>::infinity();
     const L len2 = dot(n, n);
@@ -125,7 +125,14 @@ template <class L>
     // The selects only where a lane is not a plain unit normal (rare).
     if (bits(usable) != L::kAll)
         for (int j = 0; j < 3; ++j) n[j] = select(usable, n[j], zero);
-    const auto null = mask_and(mask_and(equal(n[0], zero), equal(n[1], zero)), equal(n[2], zero));
+    return mask_and(mask_and(equal(n[0], zero), equal(n[1], zero)), equal(n[2], zero));
+}
+
+/// Phong's normal of a group: the interpolated normal n renormalized, the face normal f where
+/// that is zero.
+template <class L>
+[[gnu::always_inline]] inline void phong_normal(LaneVec3<L>& n, const LaneVec3<L>& f) {
+    const auto null = renormalize(n);
     if (bits(null) != 0)
         for (int j = 0; j < 3; ++j) n[j] = select(null, f[j], n[j]);
 }
@@ -173,7 +180,16 @@ template <class L>
     for (int i = 0; i < q.count; i += L::kWidth) {
         const LaneVec3<L> p{L::load(q.p[0] + i), L::load(q.p[1] + i), L::load(q.p[2] + i)};
         LaneVec3<L> n{L::load(q.n[0] + i), L::load(q.n[1] + i), L::load(q.n[2] + i)};
-        phong_normal(n, LaneVec3<L>{L::load(q.f[0] + i), L::load(q.f[1] + i), L::load(q.f[2] + i)});
+        const auto null = renormalize(n);
+        if (bits(null) != 0) {  // rare: the face normals of the group's entries, from the runs
+            double f[3][L::kWidth];
+            int r = 0;
+            for (int k = 0; k < L::kWidth; ++k) {
+                while (r + 1 < q.faces && q.face_first[r + 1] <= i + k) ++r;
+                for (int j = 0; j < 3; ++j) f[j][k] = q.face[r][j];
+            }
+            for (int j = 0; j < 3; ++j) n[j] = select(null, L::load(f[j]), n[j]);
+        }
         const LaneVec3<L> c = q.kernel->shade(p, n);
         std::array<std::array<int, L::kWidth>, 3> b;
         for (int j = 0; j < 3; ++j) b[static_cast<std::size_t>(j)] = quantize_lanes(c[j], q.gamma);
@@ -185,7 +201,7 @@ template <class L>
             px[2] = static_cast<std::uint8_t>(b[2][lane]);
         }
     }
-    q.count = 0;
+    q.clear();
 }
 
 /// phong_flush, out of line (the queued loops call it once in kCapacity pixels; inlined, its body
@@ -212,18 +228,20 @@ template <class L, class Flush = L>
         q.kernel = &kernel;
     }
     q.gamma = row.gamma;
-    const LaneVec3<L> f{L(face_normal[0]), L(face_normal[1]), L(face_normal[2])};
+    q.start_face(face_normal);
     return for_each_group<L>(row, [&](int i, int nearer, L s, L z) {
         LaneVec3<L> p, n;
         phong_interpolate(al, da, s, p, n);
-        if (q.count > PhongQueue::kCapacity - L::kWidth) phong_flush_queue<Flush>(q);
+        if (q.count > PhongQueue::kCapacity - L::kWidth) {
+            phong_flush_queue<Flush>(q);
+            q.start_face(face_normal);
+        }
         // The group stored whole at the queue's end, then its nearer lanes moved down over the
         // others (lane k to slot m <= k, in order).
         const int c = q.count;
         for (int j = 0; j < 3; ++j) {
             p[j].store(q.p[j] + c);
             n[j].store(q.n[j] + c);
-            f[j].store(q.f[j] + c);
         }
         if (nearer == L::kAll) {  // every lane nearer (so inside the span): nothing moves
             z.store(row.depth + i);
@@ -241,7 +259,7 @@ template <class L, class Flush = L>
             if (m != k)
                 for (int j = 0; j < 3; ++j) {
                     q.p[j][c + m] = q.p[j][c + k];
-                    q.n[j][c + m] = q.n[j][c + k];  // f: the same in every lane
+                    q.n[j][c + m] = q.n[j][c + k];
                 }
             q.pixel[c + m] = row.rgb + static_cast<std::size_t>(i + k) * 3;
             ++m;

@@ -16,7 +16,7 @@ namespace shadelab::core::pipeline {
 void FaceShader::begin_band(int y0, int y1) {
     y0_ = y0;
     y1_ = y1;
-    queue_.count = 0;
+    queue_.clear();
     queue_.kernel = nullptr;
     batch_.slots = batch_.rows = 0;
     depth_.assign(static_cast<std::size_t>(y1 - y0) * static_cast<std::size_t>(frame_.width),

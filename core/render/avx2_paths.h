@@ -33,9 +33,12 @@ bool cpu_has_avx2() noexcept;
 /// color[k] = kernel(position[k], normal[k]) for k < 4, one lane each.
 void light_four(const IlluminationKernel& kernel, const glm::dvec3* position,
                 const glm::dvec3* normal, glm::dvec3* color);
-/// The same for k < 8 on Lane8 (the Phong queue's flush), one lane each.
+/// The same for k < 8 on Lane8, one lane each.
 void light_eight(const IlluminationKernel& kernel, const glm::dvec3* position,
                  const glm::dvec3* normal, glm::dvec3* color);
+/// The same for k < 16 on Lane16 (the Phong queue's flush), one lane each.
+void light_sixteen(const IlluminationKernel& kernel, const glm::dvec3* position,
+                   const glm::dvec3* normal, glm::dvec3* color);
 
 /// The vertex stage's loop for vertices [begin, end) four at a time, each lane the scalar
 /// loop's operations: GLM's matrix product (m0·x + m1·y) + (m2·z + m3·1), the near/far test,

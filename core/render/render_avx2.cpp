@@ -56,6 +56,20 @@ void light_eight(const IlluminationKernel& kernel, const glm::dvec3* position,
         for (int k = 0; k < 8; ++k) color[k][j] = get(c[j], k);
 }
 
+void light_sixteen(const IlluminationKernel& kernel, const glm::dvec3* position,
+                   const glm::dvec3* normal, glm::dvec3* color) {
+    LaneVec3<Lane16> p, n;
+    for (int j = 0; j < 3; ++j) {
+        double pl[16], nl[16];
+        for (int k = 0; k < 16; ++k) pl[k] = position[k][j], nl[k] = normal[k][j];
+        p[j] = Lane16::load(pl);
+        n[j] = Lane16::load(nl);
+    }
+    const LaneVec3<Lane16> c = kernel.shade(p, n);
+    for (int j = 0; j < 3; ++j)
+        for (int k = 0; k < 16; ++k) color[k][j] = get(c[j], k);
+}
+
 std::int64_t gouraud_span4(const SpanRow& row, const std::array<double, kMaxAttributes>& al,
                            const std::array<double, kMaxAttributes>& da) {
     return gouraud_span<Lane4>(row, al, da);
@@ -65,10 +79,10 @@ std::int64_t phong_span4(const SpanRow& row, const std::array<double, kMaxAttrib
                          const std::array<double, kMaxAttributes>& da,
                          const IlluminationKernel& kernel, const glm::dvec3& face_normal,
                          PhongQueue& queue) {
-    return phong_span_queued<Lane4, Lane8>(row, al, da, kernel, face_normal, queue);
+    return phong_span_queued<Lane4, Lane16>(row, al, da, kernel, face_normal, queue);
 }
 
-void phong_flush4(PhongQueue& queue) { phong_flush<Lane8>(queue); }
+void phong_flush4(PhongQueue& queue) { phong_flush<Lane16>(queue); }
 
 /// first_centre_at_or_after(x, 0, hi) (edge_walker.h) on four lanes: ceil(x − 0.5) clamped to
 /// [0, hi]. Exactly the smallest n with n + 0.5 >= x: for x >= 0.25, x − 0.5 is exact (for
@@ -569,7 +583,7 @@ struct FaceShaderAvx2 {
                 const SpanRow row{ix0[j], ix1[j], q.c[j][0], q.inv[j], lv[6], dv[6],
                                   sh.depth_.data() + static_cast<std::size_t>(y - sh.y0_) * fw,
                                   rgb, gamma};
-                sh.shaded_ += phong_span_queued<Lane4, Lane8>(row, al, da, *sh.kernel_,
+                sh.shaded_ += phong_span_queued<Lane4, Lane16>(row, al, da, *sh.kernel_,
                                                               sh.face_normal_, sh.queue_);
             }
         });

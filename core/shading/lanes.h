@@ -12,7 +12,9 @@
 /// - Lane4: four doubles (one AVX2 register), defined only where the file including this header
 ///   is compiled for AVX2 (core/render/render_avx2.cpp);
 /// - Lane8: eight doubles (two AVX2 registers, two independent halves), likewise; the model's
-///   operations only (the Phong queue's flush).
+///   operations only;
+/// - Lane16: sixteen doubles (two Lane8: four independent chains), likewise (the Phong queue's
+///   flush).
 ///
 /// This is the only header with intrinsics; the model's header (illumination.h) has none. Every
 /// function here is always inlined, so no out-of-line copy compiled for AVX2 can stand in for
@@ -266,6 +268,55 @@ SHADELAB_LANE std::array<int, 8> truncate(Lane8 a) {
     alignas(32) std::array<int, 8> out;
     _mm256_store_si256(reinterpret_cast<__m256i*>(out.data()),
                        _mm256_set_m128i(_mm256_cvttpd_epi32(a.hi), _mm256_cvttpd_epi32(a.lo)));
+    return out;
+}
+
+// ---- Sixteen lanes (two Lane8) -----------------------------------------------------------
+
+/// Two Lane8 side by side: four independent chains of the model's dependent operations in one
+/// loop body, for the Phong queue's flush only.
+struct Mask16 {
+    Mask8 lo, hi;
+};
+struct Lane16 {
+    static constexpr int kWidth = 16;
+    static constexpr int kAll = 0xffff;
+    Lane8 lo, hi;
+    Lane16() = default;
+    Lane16(double x) : lo(x), hi(x) {}  // NOLINT(google-explicit-constructor): every lane
+    Lane16(Lane8 l, Lane8 h) : lo(l), hi(h) {}
+    [[gnu::always_inline]] static Lane16 load(const double* p) {
+        return {Lane8::load(p), Lane8::load(p + 8)};
+    }
+    [[gnu::always_inline]] void store(double* p) const {
+        lo.store(p);
+        hi.store(p + 8);
+    }
+};
+SHADELAB_LANE Lane16 operator+(Lane16 a, Lane16 b) { return {a.lo + b.lo, a.hi + b.hi}; }
+SHADELAB_LANE Lane16 operator-(Lane16 a, Lane16 b) { return {a.lo - b.lo, a.hi - b.hi}; }
+SHADELAB_LANE Lane16 operator*(Lane16 a, Lane16 b) { return {a.lo * b.lo, a.hi * b.hi}; }
+SHADELAB_LANE Lane16 operator/(Lane16 a, Lane16 b) { return {a.lo / b.lo, a.hi / b.hi}; }
+SHADELAB_LANE Lane16 operator-(Lane16 a) { return {-a.lo, -a.hi}; }
+SHADELAB_LANE Lane16 sqrt(Lane16 a) { return {sqrt(a.lo), sqrt(a.hi)}; }
+SHADELAB_LANE Mask16 less(Lane16 a, Lane16 b) { return {less(a.lo, b.lo), less(a.hi, b.hi)}; }
+SHADELAB_LANE Mask16 equal(Lane16 a, Lane16 b) { return {equal(a.lo, b.lo), equal(a.hi, b.hi)}; }
+SHADELAB_LANE Mask16 greater_equal(Lane16 a, Lane16 b) {
+    return {greater_equal(a.lo, b.lo), greater_equal(a.hi, b.hi)};
+}
+SHADELAB_LANE Mask16 mask_and(Mask16 a, Mask16 b) {
+    return {mask_and(a.lo, b.lo), mask_and(a.hi, b.hi)};
+}
+SHADELAB_LANE Lane16 select(Mask16 m, Lane16 a, Lane16 b) {
+    return {select(m.lo, a.lo, b.lo), select(m.hi, a.hi, b.hi)};
+}
+SHADELAB_LANE int bits(Mask16 m) { return bits(m.lo) | (bits(m.hi) << 8); }
+SHADELAB_LANE double get(Lane16 a, int k) { return k < 8 ? get(a.lo, k) : get(a.hi, k - 8); }
+SHADELAB_LANE std::array<int, 16> truncate(Lane16 a) {
+    const std::array<int, 8> l = truncate(a.lo), h = truncate(a.hi);
+    std::array<int, 16> out;
+    for (int k = 0; k < 8; ++k) out[static_cast<std::size_t>(k)] = l[static_cast<std::size_t>(k)];
+    for (int k = 0; k < 8; ++k) out[static_cast<std::size_t>(k + 8)] = h[static_cast<std::size_t>(k)];
     return out;
 }
 #endif

@@ -158,6 +158,18 @@ TEST(SimdPaths, KernelOnEveryWidthIsTheLectureModelBitForBit) {
                 expect_same_bits(got8[k], want[k < 4 ? k : 7 - k],
                                  "trial " + std::to_string(trial) + " eight lanes, lane " +
                                      std::to_string(k));
+            // Sixteen lanes (the Phong queue's flush): the four points in four orders.
+            glm::dvec3 p16[16], n16[16], got16[16];
+            const auto point16 = [](int k) { return (k * 5 + k / 4) % 4; };
+            for (int k = 0; k < 16; ++k) {
+                p16[k] = p[point16(k)];
+                n16[k] = n[point16(k)];
+            }
+            pipeline::avx2::light_sixteen(kernel, p16, n16, got16);
+            for (int k = 0; k < 16; ++k)
+                expect_same_bits(got16[k], want[point16(k)],
+                                 "trial " + std::to_string(trial) + " sixteen lanes, lane " +
+                                     std::to_string(k));
         }
     }
 }

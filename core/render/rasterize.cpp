@@ -67,19 +67,8 @@ bool draw_bands(const Frame& frame, const World& world, const Vertices& vertices
             // The usual face, an indexed triangle, its vertices read where they are (false only
             // for a vertex not finite: then the general path below, which skips such edges).
             if (triangles && entry.v[0] != BinEntry::kNotTriangle) {
-                if (!phong) {
-                    shader.begin_triangle(face, glm::dvec3(0.0));
-                    if (shader.indexed_triangle_avx2(screen.data(), vertex_row.data(),
-                                                     vertex_color.data(), entry.v, scene.width))
-                        continue;
-                } else {
-                    shader.begin_triangle(face, world.face_normal[face.face]);
-                    if (shader.indexed_phong_triangle_avx2(screen.data(), vertex_row.data(),
-                                                           world.position.data(),
-                                                           world.normal.data(), entry.v,
-                                                           scene.width))
-                        continue;
-                }
+                shader.begin_triangle(face, phong ? world.face_normal[face.face] : glm::dvec3(0.0));
+                if (shader.indexed_triangle_avx2(vertices, world, entry.v, scene.width)) continue;
             }
             // Only Phong reads the face normal (its zero-normal fallback).
             shader.begin_face(face, phong ? world.face_normal[face.face] : glm::dvec3(0.0));

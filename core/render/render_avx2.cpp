@@ -626,32 +626,33 @@ bool FaceShader::triangle_avx2(const glm::dvec3* s, const int* vrow,
                                           pb, width);
 }
 
-bool FaceShader::indexed_phong_triangle_avx2(const glm::dvec3* screen, const int* vertex_row,
-                                             const glm::dvec3* position,
-                                             const glm::dvec3* normal, const std::uint32_t* v,
-                                             int width) {
+bool FaceShader::indexed_triangle_avx2(const Vertices& vertices, const World& world,
+                                       const std::uint32_t* v, int width) {
+    const glm::dvec3* screen = vertices.screen.data();
+    const int* row = vertices.row.data();
+    const glm::dvec3 &a = screen[v[0]], &b = screen[v[1]], &c = screen[v[2]];
+    switch (frame_.options->shading) {
+        case Shading::kFlat:
+            return FaceShaderAvx2::gouraud_or_flat_triangle<true>(
+                *this, a, b, c, row[v[0]], row[v[1]], row[v[2]], nullptr, nullptr, nullptr, width);
+        case Shading::kGouraud: {
+            const glm::dvec3* colour = vertices.color.data();
+            return FaceShaderAvx2::gouraud_or_flat_triangle<false>(
+                *this, a, b, c, row[v[0]], row[v[1]], row[v[2]], &colour[v[0]].r,
+                &colour[v[1]].r, &colour[v[2]].r, width);
+        }
+        case Shading::kPhong:
+            break;
+    }
+    // Phong: vertex k's attributes and depth as (x, y, z, nx), (ny, nz, depth, 0).
     __m256d pa[3], pb[3];
     for (int k = 0; k < 3; ++k) {
-        const glm::dvec3 &p = position[v[k]], &n = normal[v[k]];
+        const glm::dvec3 &p = world.position[v[k]], &n = world.normal[v[k]];
         pa[k] = _mm256_set_pd(n.x, p.z, p.y, p.x);
         pb[k] = _mm256_set_pd(0.0, screen[v[k]].z, n.z, n.y);
     }
-    return FaceShaderAvx2::phong_triangle(*this, screen[v[0]], screen[v[1]], screen[v[2]],
-                                          vertex_row[v[0]], vertex_row[v[1]], vertex_row[v[2]],
-                                          pa, pb, width);
-}
-
-bool FaceShader::indexed_triangle_avx2(const glm::dvec3* screen, const int* vertex_row,
-                                       const glm::dvec3* colour, const std::uint32_t* v,
-                                       int width) {
-    const glm::dvec3 &a = screen[v[0]], &b = screen[v[1]], &c = screen[v[2]];
-    if (frame_.options->shading == Shading::kFlat)
-        return FaceShaderAvx2::gouraud_or_flat_triangle<true>(
-            *this, a, b, c, vertex_row[v[0]], vertex_row[v[1]], vertex_row[v[2]], nullptr,
-            nullptr, nullptr, width);
-    return FaceShaderAvx2::gouraud_or_flat_triangle<false>(
-        *this, a, b, c, vertex_row[v[0]], vertex_row[v[1]], vertex_row[v[2]],
-        &colour[v[0]].r, &colour[v[1]].r, &colour[v[2]].r, width);
+    return FaceShaderAvx2::phong_triangle(*this, a, b, c, row[v[0]], row[v[1]], row[v[2]], pa,
+                                          pb, width);
 }
 
 }  // namespace shadelab::core::pipeline

@@ -83,15 +83,12 @@ public:
     /// Gouraud and flat rows go to the row batch, shaded when it is full, by begin_face and
     /// end_band, or by flush_rows.
     bool triangle_avx2(const glm::dvec3* s, const int* vrow, const double* attr, int width);
-    /// triangle_avx2 of an indexed Gouraud or flat triangle read straight from the vertex
-    /// stage's arrays: vertices v[0..2] of screen, vertex_row and (Gouraud) colour.
-    bool indexed_triangle_avx2(const glm::dvec3* screen, const int* vertex_row,
-                               const glm::dvec3* colour, const std::uint32_t* v, int width);
-    /// triangle_avx2 of an indexed Phong triangle read straight from the vertex stage's and the
-    /// world's arrays: vertices v[0..2] of screen, vertex_row, position and normal.
-    bool indexed_phong_triangle_avx2(const glm::dvec3* screen, const int* vertex_row,
-                                     const glm::dvec3* position, const glm::dvec3* normal,
-                                     const std::uint32_t* v, int width);
+    /// triangle_avx2 of an indexed triangle read straight from the vertex stage's and the
+    /// world's arrays: vertices v[0..2] of the screen positions and first rows, and the
+    /// attributes the shading interpolates (Gouraud: the vertices' intensities; Phong: their
+    /// world positions and normals).
+    bool indexed_triangle_avx2(const Vertices& vertices, const World& world,
+                               const std::uint32_t* v, int width);
     /// Shades the Gouraud and flat rows batched (render_avx2.cpp), in order.
     void flush_rows();
 

@@ -225,9 +225,26 @@ Scene random_scene(std::mt19937_64& rng, int i) {
     return s;
 }
 
+/// Renders `scene` with `o` on the SSE2 path and, where the CPU has it, the AVX2 path, and
+/// expects the scalar path's bytes and pixel counts (`scalar`); `where` names the case.
+void expect_other_paths_give(const Scene& scene, RenderOptions o, const RenderResult& scalar,
+                             const std::string& where) {
+    const bool avx2 = resolve_simd(Simd::kAvx2) == Simd::kAvx2;
+    for (Simd simd : {Simd::kSse2, Simd::kAvx2}) {
+        if (simd == Simd::kAvx2 && !avx2) continue;
+        o.simd = simd;
+        RunControl control;
+        auto other = render(scene, o, control);
+        ASSERT_TRUE(other.has_value());
+        EXPECT_EQ(other->image.rgb, scalar.image.rgb)
+            << where << " simd " << static_cast<int>(simd);
+        EXPECT_EQ(other->stats.pixels_shaded, scalar.stats.pixels_shaded) << where;
+        EXPECT_EQ(other->stats.pixels_filled, scalar.stats.pixels_filled) << where;
+    }
+}
+
 TEST(SimdPaths, EveryWidthRendersTheSameBytes) {
     std::mt19937_64 rng(20261218);
-    const bool avx2 = resolve_simd(Simd::kAvx2) == Simd::kAvx2;
     for (int i = 0; i < 24; ++i) {
         const Scene scene = random_scene(rng, i);
         for (Shading shading : {Shading::kFlat, Shading::kGouraud, Shading::kPhong}) {
@@ -243,17 +260,9 @@ TEST(SimdPaths, EveryWidthRendersTheSameBytes) {
             auto scalar = render(scene, o, control);
             ASSERT_TRUE(scalar.has_value());
             ASSERT_GT(scalar->stats.pixels_shaded, 0) << "scene " << i;
-            for (Simd simd : {Simd::kSse2, Simd::kAvx2}) {
-                if (simd == Simd::kAvx2 && !avx2) continue;
-                o.simd = simd;
-                auto other = render(scene, o, control);
-                ASSERT_TRUE(other.has_value());
-                EXPECT_EQ(other->image.rgb, scalar->image.rgb)
-                    << "scene " << i << " shading " << static_cast<int>(shading) << " simd "
-                    << static_cast<int>(simd);
-                EXPECT_EQ(other->stats.pixels_shaded, scalar->stats.pixels_shaded);
-                EXPECT_EQ(other->stats.pixels_filled, scalar->stats.pixels_filled);
-            }
+            expect_other_paths_give(scene, o, *scalar,
+                                    "scene " + std::to_string(i) + " shading " +
+                                        std::to_string(static_cast<int>(shading)));
         }
     }
 }
@@ -308,7 +317,6 @@ TEST(SimdPaths, BatchedRowsKeepTheFacesOrder) {
         if (t % 6 == 2) add({{-0.9, -0.8, 0.0}, {0.8, -0.9, 0.0}, {0.9, 0.7, 0.0}, {-0.8, 0.9, 0.0}}, 1);
         if (t % 6 == 4) add({{-1.2, 0.0, 0.0}, {1.2, -0.1, 0.0}, {0.0, 1.2, 0.0}}, 2 + t % 2);
     }
-    const bool avx2 = resolve_simd(Simd::kAvx2) == Simd::kAvx2;
     for (Shading shading : {Shading::kFlat, Shading::kGouraud}) {
         RenderOptions o;
         o.shading = shading;
@@ -323,15 +331,8 @@ TEST(SimdPaths, BatchedRowsKeepTheFacesOrder) {
         auto alone = render(first, o, control);
         ASSERT_TRUE(alone.has_value());
         EXPECT_EQ(scalar->image.at(50, 33), alone->image.at(50, 33));
-        for (Simd simd : {Simd::kSse2, Simd::kAvx2}) {
-            if (simd == Simd::kAvx2 && !avx2) continue;
-            o.simd = simd;
-            auto other = render(s, o, control);
-            ASSERT_TRUE(other.has_value());
-            EXPECT_EQ(other->image.rgb, scalar->image.rgb)
-                << "shading " << static_cast<int>(shading) << " simd " << static_cast<int>(simd);
-            EXPECT_EQ(other->stats.pixels_shaded, scalar->stats.pixels_shaded);
-        }
+        expect_other_paths_give(s, o, *scalar,
+                                "shading " + std::to_string(static_cast<int>(shading)));
     }
 }
 
